@@ -1,0 +1,1 @@
+//! actr-engine: not yet written.

@@ -1,0 +1,1 @@
+//! actr-reader: not yet written.

@@ -1,0 +1,52 @@
+//! `cognav`: the command line of the cognitive robot.
+//!
+//! A thin binary over the library crates: each subcommand lives in its own
+//! module and only parses arguments, calls a library and reports.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd_bench;
+mod cmd_maze;
+mod cmd_nxt;
+mod cmd_run;
+mod exit;
+
+pub use exit::BadInput;
+
+#[derive(Parser)]
+#[command(
+    name = "cognav",
+    version,
+    about = "ACT-R 7 controlling a maze-exploring LEGO NXT robot"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Load an ACT-R model file and execute its forms, printing ACT-R's trace.
+    Run(cmd_run::RunArgs),
+    /// Print the engine's speed on the standard workloads.
+    Bench(cmd_bench::BenchArgs),
+    /// Maze files: draw, render and check them.
+    #[command(subcommand)]
+    Maze(cmd_maze::MazeCmd),
+    /// The LEGO NXT brick: probe a real one, or emulate one.
+    #[command(subcommand)]
+    Nxt(cmd_nxt::NxtCmd),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => cmd_run::run(args),
+        Command::Bench(args) => cmd_bench::run(args),
+        Command::Maze(cmd) => cmd_maze::run(cmd),
+        Command::Nxt(cmd) => cmd_nxt::run(cmd),
+    };
+    exit::report(result)
+}

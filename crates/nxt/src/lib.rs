@@ -1,0 +1,1 @@
+//! nxt: not yet written.
