@@ -1,1 +1,32 @@
-//! maze: not yet written.
+//! The maze world of cognav: the paper's environments and its simulated
+//! robot.
+//!
+//! * [`Maze`]: a grid of square cells with walls on the grid lines, a start
+//!   (cell and heading) and a goal; read and written as a text file
+//!   ([`Maze::parse`], [`Maze::to_text`]; errors carry line:column).
+//! * Floor markings derived from the walls ([`Maze::marking`],
+//!   [`Maze::floor_color`]): [`JUNCTION`] green, [`WALL_AHEAD`] red,
+//!   [`GOAL`] blue, [`FLOOR`] white, [`SOLID`] black.
+//! * [`SimRobot`]: the paper's LEGO NXT body in a maze, implementing
+//!   [`robot::Robot`] on the caller's clock; exact by default, with an
+//!   optional seeded [`Noise`] model.
+//! * Shortest paths ([`Maze::shortest_path`], [`Maze::shortest_cm`]) and
+//!   [`pao`], the paper's percentage above optimum; a [`PathRecorder`] for
+//!   walked paths.
+//! * Pictures: [`draw::terminal`] and [`draw::svg`].
+//!
+//! This crate knows nothing of ACT-R.
+
+pub mod draw;
+mod format;
+mod geom;
+mod maze;
+mod path;
+mod sim;
+
+pub use format::{ErrorKind, ParseError};
+pub use geom::{heading_difference, heading_vector, normalize_heading, Cell, Dir};
+pub use maze::{pao, CellKind, Maze, MazeStats, FLOOR, GOAL, JUNCTION, SOLID, WALL_AHEAD};
+pub use path::{PathError, PathPoint, PathRecorder};
+pub use sim::{Body, Noise, Rng, SimConfig, SimRobot};
+pub use robot::{Color, Millis, MotionCommand, MotionState, Pose, Robot, Touch, NO_ECHO_CM};
