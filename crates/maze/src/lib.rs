@@ -18,12 +18,14 @@
 //! This crate knows nothing of ACT-R.
 
 pub mod draw;
+mod check;
 mod format;
 mod geom;
 mod maze;
 mod path;
 mod sim;
 
+pub use check::{Clearances, Problem};
 pub use format::{ErrorKind, ParseError};
 pub use geom::{heading_difference, heading_vector, normalize_heading, Cell, Dir};
 pub use maze::{pao, CellKind, Maze, MazeStats, FLOOR, GOAL, JUNCTION, SOLID, WALL_AHEAD};
