@@ -52,4 +52,4 @@ pub use error::{NxtError, Result};
 pub use protocol::{Command, InputPort, OutputPort, Reply, Status};
 pub use robot::{DriveGeometry, NxtConfig, NxtRobot, PortMap};
 pub use safety::{StopGuard, StopHandle};
-pub use transport::{BtSerial, EmulatorLink, Fault, Transport, Usb};
+pub use transport::{BtSerial, EmulatorLink, Fault, Shared, Transport, Usb};

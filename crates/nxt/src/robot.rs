@@ -60,7 +60,8 @@ impl Default for PortMap {
 pub struct DriveGeometry {
     /// Wheel diameter (the NXT 2.0 set's wheel: 5.6 cm).
     pub wheel_diameter_cm: f64,
-    /// Distance between the two wheels' contact points.
+    /// Distance between the two wheels' contact points (12 cm, the maze
+    /// simulator's body).
     pub track_cm: f64,
 }
 
@@ -68,7 +69,7 @@ impl Default for DriveGeometry {
     fn default() -> Self {
         DriveGeometry {
             wheel_diameter_cm: 5.6,
-            track_cm: 11.2,
+            track_cm: 12.0,
         }
     }
 }

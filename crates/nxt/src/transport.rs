@@ -507,3 +507,55 @@ impl<B: EmulatedBody> Transport for EmulatorLink<B> {
         "emulated brick (in memory)".to_string()
     }
 }
+
+// ---------------------------------------------------------------------------
+// Shared
+
+/// A transport shared between owners (a test that inspects an
+/// [`EmulatorLink`] while an [`crate::NxtRobot`] uses it, say). Each call
+/// locks it.
+pub struct Shared<T>(pub std::sync::Arc<std::sync::Mutex<T>>);
+
+impl<T> Shared<T> {
+    pub fn new(t: T) -> Shared<T> {
+        Shared(std::sync::Arc::new(std::sync::Mutex::new(t)))
+    }
+
+    /// Lock it (a poisoned lock is taken over: the link's state is plain data).
+    pub fn lock(&self) -> std::sync::MutexGuard<'_, T> {
+        self.0.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+impl<T> Clone for Shared<T> {
+    fn clone(&self) -> Self {
+        Shared(self.0.clone())
+    }
+}
+
+impl<T: Transport> Transport for Shared<T> {
+    fn send(&mut self, telegram: &[u8]) -> Result<()> {
+        self.lock().send(telegram)
+    }
+    fn recv(&mut self, opcode: u8, timeout: Duration) -> Result<Vec<u8>> {
+        self.lock().recv(opcode, timeout)
+    }
+    fn discard_input(&mut self) -> Result<()> {
+        self.lock().discard_input()
+    }
+    fn reconnect(&mut self) -> Result<()> {
+        self.lock().reconnect()
+    }
+    fn sleep(&mut self, d: Duration) {
+        self.lock().sleep(d)
+    }
+    fn model_time(&mut self, now_ms: u64) {
+        self.lock().model_time(now_ms)
+    }
+    fn latency(&self) -> Duration {
+        self.lock().latency()
+    }
+    fn describe(&self) -> String {
+        self.lock().describe()
+    }
+}

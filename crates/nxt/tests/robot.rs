@@ -1,0 +1,245 @@
+//! NxtRobot over the in-memory emulated brick: sensors, drive commands,
+//! turns by tacho count, polling rates, keep-alive and stopping on drop.
+
+use nxt::protocol::{op, OutputMode, RunState};
+use nxt::{
+    BrickConfig, EmulatedBrick, EmulatorLink, NxtConfig, NxtRobot, Physical, Shared, StaticBody,
+};
+use robot::{Color, MotionCommand, MotionState, Robot, Touch};
+
+type Link = Shared<EmulatorLink<StaticBody>>;
+
+fn setup(sensors: [Physical; 4], config: BrickConfig) -> (Link, NxtRobot<Link>) {
+    let brick = EmulatedBrick::with_config(StaticBody::new(sensors), config);
+    let link = Shared::new(EmulatorLink::new(brick));
+    let robot = NxtRobot::connect(link.clone(), NxtConfig::default()).expect("connect");
+    (link, robot)
+}
+
+fn default_setup() -> (Link, NxtRobot<Link>) {
+    setup(
+        [
+            Physical::Touch { pressed: true },
+            Physical::Touch { pressed: false },
+            Physical::Floor(Color::Red),
+            Physical::Sonar { cm: 37 },
+        ],
+        BrickConfig::default(),
+    )
+}
+
+#[test]
+fn reads_every_sensor() {
+    let (_link, mut robot) = default_setup();
+    assert_eq!(
+        robot.touch().unwrap(),
+        Touch {
+            left: true,
+            right: false
+        }
+    );
+    assert_eq!(robot.color().unwrap(), Color::Red);
+    assert_eq!(robot.distance_cm().unwrap(), 37);
+    assert_eq!(robot.firmware().firmware_minor, 29);
+}
+
+#[test]
+fn sensors_follow_the_body() {
+    let (link, mut robot) = default_setup();
+    link.lock().brick_mut().body_mut().sensors[3] = Physical::Sonar { cm: 255 };
+    link.lock().brick_mut().body_mut().sensors[1] = Physical::Touch { pressed: true };
+    assert_eq!(robot.distance_cm().unwrap(), robot::NO_ECHO_CM);
+    assert!(robot.touch().unwrap().right);
+}
+
+#[test]
+fn colour_is_polled_at_most_every_50_ms() {
+    let (link, mut robot) = default_setup();
+    robot.advance_to(1000).unwrap();
+    assert_eq!(robot.color().unwrap(), Color::Red);
+    link.lock().brick_mut().body_mut().sensors[2] = Physical::Floor(Color::Green);
+    robot.advance_to(1049).unwrap();
+    assert_eq!(robot.color().unwrap(), Color::Red, "cached within 50 ms");
+    robot.advance_to(1050).unwrap();
+    assert_eq!(robot.color().unwrap(), Color::Green);
+}
+
+#[test]
+fn drive_commands_set_both_motors() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    {
+        let mut l = link.lock();
+        for p in [1, 2] {
+            let s = l.brick_mut().output_setting(p).unwrap();
+            assert_eq!(s.power, 50);
+            assert!(s.mode.contains(OutputMode::MOTOR_ON | OutputMode::REGULATED));
+            assert_eq!(s.run_state, RunState::RUNNING);
+            assert_eq!(s.tacho_limit, 0);
+        }
+        assert_eq!(l.brick_mut().output_setting(0).unwrap().power, 0, "A unused");
+    }
+    assert_eq!(robot.motion().unwrap(), MotionState::Driving);
+    robot.advance_to(1000).unwrap();
+    let tacho = link.lock().brick_mut().body_mut().clone();
+    let mut body = tacho;
+    use nxt::EmulatedBody;
+    assert_eq!(body.motor(1).tacho, 450, "900°/s at 100 → 450° in 1 s at 50");
+    robot.command(MotionCommand::Backward).unwrap();
+    assert_eq!(link.lock().brick_mut().output_setting(2).unwrap().power, -50);
+    robot.command(MotionCommand::Stop).unwrap();
+    let s = link.lock().brick_mut().output_setting(1).unwrap();
+    assert_eq!(s.power, 0);
+    assert!(s.mode.contains(OutputMode::BRAKE));
+    assert_eq!(robot.motion().unwrap(), MotionState::Idle);
+}
+
+#[test]
+fn turns_end_by_tacho_count() {
+    let (link, mut robot) = default_setup();
+    let limit = robot.config().geometry.turn_limit(90.0);
+    assert_eq!(limit, 193, "90° × 12 cm / 5.6 cm");
+    robot.command(MotionCommand::TurnLeft).unwrap();
+    {
+        let mut l = link.lock();
+        let left = l.brick_mut().output_setting(1).unwrap();
+        let right = l.brick_mut().output_setting(2).unwrap();
+        assert_eq!((left.power, right.power), (-30, 30));
+        assert_eq!((left.tacho_limit, right.tacho_limit), (limit, limit));
+    }
+    assert_eq!(robot.motion().unwrap(), MotionState::Turning { until: None });
+    // 30 % of 900°/s = 270°/s: 193° take about 715 ms.
+    let mut t = 0;
+    while robot.motion().unwrap() != MotionState::Idle {
+        t += 50;
+        assert!(t < 5000, "the turn never ended");
+        robot.advance_to(t).unwrap();
+    }
+    assert!((700..=800).contains(&t), "turn ended at {t} ms");
+    let mut l = link.lock();
+    let s = l.brick_mut().output_setting(1).unwrap();
+    assert_eq!(s.power, 0);
+    assert!(s.mode.contains(OutputMode::BRAKE), "held after the turn");
+    use nxt::EmulatedBody;
+    assert_eq!(l.brick_mut().body_mut().motor(1).tacho, -193);
+    assert_eq!(l.brick_mut().body_mut().motor(2).tacho, 193);
+}
+
+#[test]
+fn turn_around_is_twice_the_angle() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::TurnAround).unwrap();
+    let s = link.lock().brick_mut().output_setting(1).unwrap();
+    assert_eq!(s.tacho_limit, 386);
+    assert_eq!(s.power, 30, "turning around to the right: left wheel forward");
+}
+
+#[test]
+fn motor_polls_are_rate_limited() {
+    let (link, mut robot) = default_setup();
+    link.lock().record = true;
+    robot.command(MotionCommand::TurnRight).unwrap();
+    let polls = |l: &Link| {
+        l.lock()
+            .sent()
+            .iter()
+            .filter(|t| t[1] == op::GET_OUTPUT_STATE)
+            .count()
+    };
+    let before = polls(&link);
+    for _ in 0..10 {
+        robot.motion().unwrap();
+    }
+    assert_eq!(polls(&link), before, "no new poll within the same 50 ms");
+    robot.advance_to(50).unwrap();
+    robot.motion().unwrap();
+    assert_eq!(polls(&link), before + 2, "one poll of each motor");
+}
+
+#[test]
+fn keep_alive_keeps_the_brick_awake() {
+    let config = BrickConfig {
+        sleep_timeout_ms: Some(60_000),
+        ..BrickConfig::default()
+    };
+    let (link, mut robot) = setup(
+        [
+            Physical::Touch { pressed: false },
+            Physical::Touch { pressed: false },
+            Physical::Floor(Color::White),
+            Physical::Sonar { cm: 80 },
+        ],
+        config.clone(),
+    );
+    // Ten minutes of model time, the engine advancing every second.
+    for s in 1..=600u64 {
+        robot.advance_to(s * 1000).unwrap();
+    }
+    assert!(!link.lock().brick().is_asleep());
+    assert_eq!(robot.color().unwrap(), Color::White);
+
+    // Without keep-alive the same brick switches itself off.
+    let mut brick = EmulatedBrick::with_config(StaticBody::default(), config);
+    brick.advance(60_001);
+    assert!(brick.is_asleep());
+    assert_eq!(brick.handle(&[0x00, op::GET_BATTERY_LEVEL]), None);
+}
+
+#[test]
+fn dropping_the_robot_stops_all_motors() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    assert_eq!(link.lock().brick_mut().output_setting(1).unwrap().power, 50);
+    drop(robot);
+    let mut l = link.lock();
+    for p in 0..3 {
+        let s = l.brick_mut().output_setting(p).unwrap();
+        assert_eq!(s.power, 0, "port {p}");
+        assert!(s.mode.contains(OutputMode::BRAKE), "port {p}");
+    }
+}
+
+#[test]
+fn stop_handle_stops_from_another_thread() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    let handle = robot.stop_handle();
+    std::thread::spawn(move || handle.stop_all().unwrap())
+        .join()
+        .unwrap();
+    assert_eq!(link.lock().brick_mut().output_setting(2).unwrap().power, 0);
+    drop(robot);
+}
+
+#[test]
+fn ports_are_configurable() {
+    let body = StaticBody::new([
+        Physical::Sonar { cm: 12 },
+        Physical::Floor(Color::Yellow),
+        Physical::Touch { pressed: false },
+        Physical::Touch { pressed: true },
+    ]);
+    let link = Shared::new(EmulatorLink::new(EmulatedBrick::new(body)));
+    let mut config = NxtConfig::default();
+    config.ports.ultrasonic = nxt::InputPort::S1;
+    config.ports.color = nxt::InputPort::S2;
+    config.ports.left_touch = nxt::InputPort::S3;
+    config.ports.right_touch = nxt::InputPort::S4;
+    config.ports.left_motor = nxt::OutputPort::A;
+    config.ports.right_motor = nxt::OutputPort::B;
+    let mut robot = NxtRobot::connect(link.clone(), config).unwrap();
+    assert_eq!(robot.distance_cm().unwrap(), 12);
+    assert_eq!(robot.color().unwrap(), Color::Yellow);
+    assert_eq!(
+        robot.touch().unwrap(),
+        Touch {
+            left: false,
+            right: true
+        }
+    );
+    robot.command(MotionCommand::Forward).unwrap();
+    let mut l = link.lock();
+    assert_eq!(l.brick_mut().output_setting(0).unwrap().power, 50);
+    assert_eq!(l.brick_mut().output_setting(1).unwrap().power, 50);
+    assert_eq!(l.brick_mut().output_setting(2).unwrap().power, 0);
+}
