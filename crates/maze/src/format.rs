@@ -235,7 +235,13 @@ impl Parser {
         };
         let key = key.trim();
         let value = value.trim();
-        let vcol = indent + t.find(':').map_or(0, |p| t[..p].chars().count()) + 2;
+        // The column where the value starts (or would start).
+        let vcol = {
+            let colon = t.find(':').unwrap_or(0);
+            let after = &t[colon + 1..];
+            let pad = after.chars().count() - after.trim_start().chars().count();
+            indent + t[..colon].chars().count() + 2 + pad
+        };
         match key {
             "name" => {
                 if self.name.is_some() {

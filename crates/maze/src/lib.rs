@@ -32,3 +32,8 @@ pub use maze::{pao, CellKind, Maze, MazeStats, FLOOR, GOAL, JUNCTION, SOLID, WAL
 pub use path::{PathError, PathPoint, PathRecorder};
 pub use sim::{Body, Noise, Rng, SimConfig, SimRobot};
 pub use robot::{Color, Millis, MotionCommand, MotionState, Pose, Robot, Touch, NO_ECHO_CM};
+
+#[cfg(test)]
+mod tests_model;
+#[cfg(test)]
+mod tests_sim;

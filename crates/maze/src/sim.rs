@@ -451,9 +451,21 @@ impl SimRobot {
                     None if *blocked => rest,
                     None => return Some(self.now + (rest / speed).ceil().max(1.0) as Millis),
                 };
-                // Just past the edge, so that the reading has changed.
-                let t = self.now as f64 + (d + 1e-6) / speed;
-                Some((t.ceil() as Millis).max(self.now + 1))
+                // The first whole millisecond at which the sensor is past
+                // the edge (or the bumper at the wall).
+                let mut t = ((self.now as f64 + d / speed).ceil() as Millis).max(self.now + 1);
+                if until_color.is_some() {
+                    let here = self.maze.floor_color(sx, sy);
+                    let at = |t: Millis| {
+                        let run = (((t as f64) - t0) * speed).min(*limit);
+                        (from.x_cm + dx * run + hx * c, from.y_cm + dy * run + hy * c)
+                    };
+                    let (px, py) = at(t);
+                    if self.maze.floor_color(px, py) == here {
+                        t += 1;
+                    }
+                }
+                Some(t)
             }
         }
     }
@@ -660,6 +672,9 @@ impl Robot for SimRobot {
             )));
         }
         self.integrate(now);
+        if matches!(self.motion, Motion::Drive { .. }) {
+            self.record();
+        }
         Ok(())
     }
 
