@@ -1,1 +1,47 @@
-//! actr-engine: not yet written.
+//! An ACT-R 7 engine that reproduces the reference implementation (ACT-R
+//! 7.27.7): the same events in the same order at the same millisecond, the
+//! same trace text, the same random stream when seeded.
+//!
+//! * [`Engine`] executes a model file's forms (`define-model`, `sgp`, `p`,
+//!   `run`, …); [`Model`] is one model: a [`Kernel`] plus modules.
+//! * Modules implement [`Module`]; the goal, imaginal, declarative and
+//!   vision modules are built in, the robot's modules come from outside.
+//! * The engine does no I/O of its own: trace and warnings go to an
+//!   [`Output`] the caller gives.
+
+pub mod buffer;
+pub mod chunk;
+pub mod declarative;
+pub mod dm;
+pub mod error;
+pub mod eval;
+pub mod format;
+pub mod goal;
+pub mod imaginal;
+pub mod kernel;
+pub mod loader;
+pub mod model;
+pub mod module;
+pub mod params;
+pub mod procedural;
+pub mod production;
+pub mod random;
+pub mod retrieval;
+pub mod sched;
+pub mod symbols;
+pub mod time;
+pub mod trace;
+pub mod value;
+pub mod vision;
+
+pub use buffer::{Buffer, BufferId};
+pub use chunk::{ChunkId, ChunkStore};
+pub use error::EngineError;
+pub use eval::HostCommand;
+pub use kernel::{Action, Event, Kernel};
+pub use loader::{Engine, RunOptions};
+pub use model::{Model, StopReason};
+pub use module::{BufferDef, Modifier, Module, ModuleId, Request, SlotSpec};
+pub use sched::{EventId, Priority};
+pub use trace::{Level, Output};
+pub use value::Value;

@@ -1,0 +1,45 @@
+//! Buffers: the interface between the procedural system and the modules.
+
+use crate::chunk::ChunkId;
+use crate::module::ModuleId;
+use crate::symbols::SymbolId;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BufferId(pub u32);
+
+/// A buffer holds at most one chunk, always a copy of its source.
+#[derive(Clone, Debug)]
+pub struct Buffer {
+    pub name: String,
+    pub symbol: SymbolId,
+    pub module: ModuleId,
+    pub chunk: Option<ChunkId>,
+    /// The failure flag (a failed request, no chunk).
+    pub failure: bool,
+    /// Whether the chunk (or failure) came from a request.
+    pub requested: bool,
+    /// Some production mentions this buffer's variable (`=goal`), so every
+    /// chunk placed in it is a fresh copy named after its source.
+    pub copies: bool,
+    /// The buffer always copies (visual-location).
+    pub always_copy: bool,
+    /// The reusable chunk (`GOAL-CHUNK0`) when the buffer does not copy.
+    pub reusable: Option<ChunkId>,
+    /// Source spread for spreading activation.
+    pub spread: f32,
+    pub spread_param: Option<String>,
+    pub harvest: bool,
+    pub implicit_query: bool,
+}
+
+impl Buffer {
+    pub fn is_full(&self) -> bool {
+        self.chunk.is_some()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.chunk.is_none() && !self.failure
+    }
+    pub fn copies(&self) -> bool {
+        self.copies || self.always_copy
+    }
+}

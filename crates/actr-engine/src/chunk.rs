@@ -1,0 +1,292 @@
+//! Chunks in an arena, addressed by [`ChunkId`], and chunk types.
+//!
+//! *Architecture invariant:* a `ChunkId` stays valid for the life of the
+//! model. Chunks are never removed; a buffer copy that merges into a
+//! declarative chunk becomes an alias of it ([`Chunk::alias`]) and every
+//! comparison resolves aliases first.
+
+use std::collections::HashMap;
+
+use crate::symbols::{Names, SlotId, SymbolId};
+use crate::time::Ms;
+use crate::value::Value;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ChunkId(pub u32);
+
+/// What declarative memory knows of a chunk it holds.
+#[derive(Clone, Debug, Default)]
+pub struct DmInfo {
+    /// Creation time in ms (may be negative when set by `set-base-levels`).
+    pub creation: i64,
+    /// Number of references n (a real number when set by hand).
+    pub ref_count: f64,
+    /// Reference times in ms, most recent first (kept under `:ol nil`/`k`).
+    pub refs: Vec<i64>,
+    /// A base-level set by `sdp`/`set-base-levels` with `:bll` off.
+    pub base_level: Option<f32>,
+    pub permanent_noise: f32,
+    /// Position in DM insertion order.
+    pub order: u32,
+    /// The last activation computed for this chunk (`sdp :activation`).
+    pub last_activation: Option<f32>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Chunk {
+    pub name: SymbolId,
+    /// Slot values sorted by slot id; nil slots are absent.
+    pub slots: Vec<(SlotId, Value)>,
+    /// Set when this chunk has been merged into another one.
+    pub alias: Option<ChunkId>,
+    /// Declarative memory's data, when the chunk is in DM.
+    pub dm: Option<Box<DmInfo>>,
+    /// Number of slot occurrences across DM chunks whose value is this chunk
+    /// (the fan of spreading activation, without the chunk itself).
+    pub fan_in: u32,
+}
+
+impl Chunk {
+    pub fn get(&self, slot: SlotId) -> Option<Value> {
+        self.slots
+            .binary_search_by_key(&slot, |&(s, _)| s)
+            .ok()
+            .map(|i| self.slots[i].1)
+    }
+    pub fn set(&mut self, slot: SlotId, value: Option<Value>) {
+        match (self.slots.binary_search_by_key(&slot, |&(s, _)| s), value) {
+            (Ok(i), Some(v)) => self.slots[i].1 = v,
+            (Ok(i), None) => {
+                self.slots.remove(i);
+            }
+            (Err(i), Some(v)) => self.slots.insert(i, (slot, v)),
+            (Err(_), None) => {}
+        }
+    }
+    pub fn in_dm(&self) -> bool {
+        self.dm.is_some()
+    }
+}
+
+/// A chunk type: a declaration of slots with default values.
+#[derive(Clone, Debug)]
+pub struct ChunkType {
+    pub name: SymbolId,
+    /// Slots in declaration order (inherited ones first) with defaults.
+    pub slots: Vec<(SlotId, Option<Value>)>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TypeId(pub u32);
+
+/// The arena of chunks plus the name table and ACT-R's name generator.
+#[derive(Default, Debug, Clone)]
+pub struct ChunkStore {
+    chunks: Vec<Chunk>,
+    by_name: HashMap<SymbolId, ChunkId>,
+    /// Per-prefix counters of the name generator (`CHUNK0`, `I1-0`, …).
+    counters: HashMap<String, u32>,
+    pub types: Vec<ChunkType>,
+    types_by_name: HashMap<SymbolId, TypeId>,
+}
+
+impl ChunkStore {
+    pub fn len(&self) -> usize {
+        self.chunks.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.chunks.is_empty()
+    }
+    pub fn chunk(&self, id: ChunkId) -> &Chunk {
+        &self.chunks[id.0 as usize]
+    }
+    pub fn chunk_mut(&mut self, id: ChunkId) -> &mut Chunk {
+        &mut self.chunks[id.0 as usize]
+    }
+    /// Follow merges to the chunk that stands for `id`.
+    pub fn resolve(&self, mut id: ChunkId) -> ChunkId {
+        while let Some(next) = self.chunks[id.0 as usize].alias {
+            id = next;
+        }
+        id
+    }
+    pub fn find(&self, name: SymbolId) -> Option<ChunkId> {
+        self.by_name.get(&name).copied()
+    }
+    /// The name printed for a chunk (that of the chunk it was merged into).
+    pub fn name(&self, id: ChunkId) -> SymbolId {
+        self.chunk(self.resolve(id)).name
+    }
+    /// The chunk's own name, even if it was merged.
+    pub fn own_name(&self, id: ChunkId) -> SymbolId {
+        self.chunk(id).name
+    }
+
+    /// Create a chunk with a given (unused) name.
+    pub fn create(&mut self, name: SymbolId, slots: Vec<(SlotId, Value)>) -> ChunkId {
+        let id = ChunkId(self.chunks.len() as u32);
+        let mut slots = slots;
+        slots.sort_by_key(|&(s, _)| s);
+        slots.dedup_by_key(|&mut (s, _)| s);
+        self.chunks.push(Chunk {
+            name,
+            slots,
+            alias: None,
+            dm: None,
+            fan_in: 0,
+        });
+        self.by_name.insert(name, id);
+        id
+    }
+
+    /// A fresh name `PREFIX<n>` (n counting per prefix from 0), skipping
+    /// names already in use: `CHUNK0`, `GOAL-CHUNK0`.
+    pub fn new_name(&mut self, names: &mut Names, prefix: &str) -> SymbolId {
+        loop {
+            let n = self.counters.entry(prefix.to_string()).or_insert(0);
+            let candidate = format!("{prefix}{n}");
+            *n += 1;
+            let sym = names.symbol(&candidate);
+            if !self.by_name.contains_key(&sym) {
+                return sym;
+            }
+        }
+    }
+
+    /// The name of a copy of `source`: `SOURCE-<n>`.
+    pub fn copy_name(&mut self, names: &mut Names, source: ChunkId) -> SymbolId {
+        let base = format!("{}-", names.symbol_name(self.chunk(source).name));
+        self.new_name(names, &base)
+    }
+
+    /// A copy of `source` (its slots) under a copy name, not in DM.
+    pub fn copy(&mut self, names: &mut Names, source: ChunkId) -> ChunkId {
+        let name = self.copy_name(names, source);
+        let slots = self.chunk(source).slots.clone();
+        self.create(name, slots)
+    }
+
+    pub fn define_type(&mut self, t: ChunkType) -> TypeId {
+        if let Some(&id) = self.types_by_name.get(&t.name) {
+            self.types[id.0 as usize] = t;
+            return id;
+        }
+        let id = TypeId(self.types.len() as u32);
+        self.types_by_name.insert(t.name, id);
+        self.types.push(t);
+        id
+    }
+    pub fn find_type(&self, name: SymbolId) -> Option<TypeId> {
+        self.types_by_name.get(&name).copied()
+    }
+    pub fn chunk_type(&self, id: TypeId) -> &ChunkType {
+        &self.types[id.0 as usize]
+    }
+    pub fn ids(&self) -> impl Iterator<Item = ChunkId> {
+        (0..self.chunks.len() as u32).map(ChunkId)
+    }
+}
+
+/// A hashable identity of a slot value, for indexes and merging: chunks by
+/// their resolved identity, numbers by value, strings case-insensitively.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ValueKey {
+    Chunk(u32),
+    Num(u64),
+    Str(u32),
+    Symbol(u32),
+}
+
+impl ValueKey {
+    pub fn of(value: Value, chunks: &ChunkStore, names: &Names) -> ValueKey {
+        match value {
+            Value::Chunk(c) => ValueKey::Chunk(chunks.resolve(c).0),
+            Value::Int(i) => ValueKey::Num(normal_bits(i as f64)),
+            Value::Float(f) => ValueKey::Num(normal_bits(f)),
+            Value::Str(s) => ValueKey::Str(names.folded(s)),
+            Value::Symbol(s) => ValueKey::Symbol(s.0),
+        }
+    }
+}
+
+fn normal_bits(x: f64) -> u64 {
+    if x == 0.0 {
+        0
+    } else {
+        x.to_bits()
+    }
+}
+
+/// ACT-R's `chunk-slot-equal`.
+pub fn values_equal(a: Value, b: Value, chunks: &ChunkStore, names: &Names) -> bool {
+    match (a, b) {
+        (Value::Chunk(x), Value::Chunk(y)) => chunks.resolve(x) == chunks.resolve(y),
+        (Value::Str(x), Value::Str(y)) => names.folded(x) == names.folded(y),
+        (Value::Symbol(x), Value::Symbol(y)) => x == y,
+        _ => match (a.as_number(), b.as_number()) {
+            (Some(x), Some(y)) => x == y,
+            _ => false,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_generated_per_prefix() {
+        let mut names = Names::default();
+        let mut store = ChunkStore::default();
+        let a = store.new_name(&mut names, "CHUNK");
+        let b = store.new_name(&mut names, "CHUNK");
+        assert_eq!(names.symbol_name(a), "CHUNK0");
+        assert_eq!(names.symbol_name(b), "CHUNK1");
+        let i1 = names.symbol("I1");
+        let c = store.create(i1, vec![]);
+        let c0 = store.copy(&mut names, c);
+        let c00 = store.copy(&mut names, c0);
+        let c1 = store.copy(&mut names, c);
+        assert_eq!(names.symbol_name(store.own_name(c0)), "I1-0");
+        assert_eq!(names.symbol_name(store.own_name(c00)), "I1-0-0");
+        assert_eq!(names.symbol_name(store.own_name(c1)), "I1-1");
+    }
+
+    #[test]
+    fn slots_stay_sorted() {
+        let mut names = Names::default();
+        let mut store = ChunkStore::default();
+        let s1 = names.slot("A");
+        let s2 = names.slot("B");
+        let n = names.symbol("X");
+        let c = store.create(n, vec![(s2, Value::Int(2)), (s1, Value::Int(1))]);
+        assert_eq!(store.chunk(c).get(s1), Some(Value::Int(1)));
+        store.chunk_mut(c).set(s1, None);
+        assert_eq!(store.chunk(c).get(s1), None);
+        assert_eq!(store.chunk(c).get(s2), Some(Value::Int(2)));
+    }
+
+    #[test]
+    fn equality_resolves_aliases_and_folds_strings() {
+        let mut names = Names::default();
+        let mut store = ChunkStore::default();
+        let a = store.create(names.symbol("A"), vec![]);
+        let b = store.create(names.symbol("B"), vec![]);
+        store.chunk_mut(b).alias = Some(a);
+        assert!(values_equal(
+            Value::Chunk(a),
+            Value::Chunk(b),
+            &store,
+            &names
+        ));
+        let s1 = names.string("x");
+        let s2 = names.string("X");
+        assert!(values_equal(Value::Str(s1), Value::Str(s2), &store, &names));
+        assert!(values_equal(
+            Value::Int(1),
+            Value::Float(1.0),
+            &store,
+            &names
+        ));
+    }
+}

@@ -1,0 +1,236 @@
+//! Declarative memory: the chunks it holds, its indexes, merging of cleared
+//! buffer chunks (spec §3.1) and the activation equation (§3.2–3.6).
+//!
+//! *Architecture invariant:* DM chunks are immutable once added, so the
+//! indexes (slot → chunks, slot+value → chunks, content → chunks) never need
+//! updating except on insertion. A retrieval looks only at the chunks of the
+//! smallest matching posting list, so its cost does not grow with DM size.
+
+use std::collections::hash_map::DefaultHasher;
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+
+use crate::chunk::{values_equal, ChunkId, DmInfo, ValueKey};
+use crate::kernel::Kernel;
+use crate::module::{Modifier, Request, SlotSpec};
+use crate::params::OptimizedLearning;
+use crate::symbols::SlotId;
+use crate::value::Value;
+
+#[derive(Default, Debug, Clone)]
+pub struct Dm {
+    /// DM chunks in insertion order.
+    pub members: Vec<ChunkId>,
+    by_slot_value: HashMap<(SlotId, ValueKey), Vec<ChunkId>>,
+    by_slot: HashMap<SlotId, Vec<ChunkId>>,
+    by_content: HashMap<u64, Vec<ChunkId>>,
+    /// Declarative finsts: (chunk, time set), most recent first.
+    pub finsts: Vec<(ChunkId, i64)>,
+    /// Explicit similarities, symmetric, by value identity.
+    pub similarities: HashMap<(ValueKey, ValueKey), f32>,
+}
+
+impl Dm {
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.members.is_empty()
+    }
+    pub fn with_slot(&self, slot: SlotId) -> &[ChunkId] {
+        self.by_slot.get(&slot).map(Vec::as_slice).unwrap_or(&[])
+    }
+    pub fn with_slot_value(&self, slot: SlotId, key: ValueKey) -> &[ChunkId] {
+        self.by_slot_value
+            .get(&(slot, key))
+            .map(Vec::as_slice)
+            .unwrap_or(&[])
+    }
+}
+
+impl Kernel {
+    fn content_hash(&self, slots: &[(SlotId, Value)]) -> u64 {
+        let mut h = DefaultHasher::new();
+        for &(s, v) in slots {
+            s.hash(&mut h);
+            ValueKey::of(v, &self.chunks, &self.names).hash(&mut h);
+        }
+        h.finish()
+    }
+
+    /// The DM chunk with exactly the same slots and values, if any.
+    pub fn dm_find_equal(&self, chunk: ChunkId) -> Option<ChunkId> {
+        let slots = &self.chunks.chunk(chunk).slots;
+        let hash = self.content_hash(slots);
+        let candidates = self.dm.by_content.get(&hash)?;
+        candidates.iter().copied().find(|&c| {
+            let other = &self.chunks.chunk(c).slots;
+            c != chunk
+                && other.len() == slots.len()
+                && other.iter().zip(slots).all(|(&(s1, v1), &(s2, v2))| {
+                    s1 == s2 && values_equal(v1, v2, &self.chunks, &self.names)
+                })
+        })
+    }
+
+    /// Add a chunk to DM as a new memory, created now.
+    pub fn dm_add(&mut self, chunk: ChunkId) {
+        if self.chunks.chunk(chunk).in_dm() {
+            return;
+        }
+        let now = self.now as i64;
+        let order = self.dm.members.len() as u32;
+        let permanent_noise = match self.params.pas {
+            Some(s) if self.params.esc => self.rng.noise(s),
+            _ => 0.0,
+        };
+        let slots = self.chunks.chunk(chunk).slots.clone();
+        for &(s, v) in &slots {
+            let key = ValueKey::of(v, &self.chunks, &self.names);
+            self.dm
+                .by_slot_value
+                .entry((s, key))
+                .or_default()
+                .push(chunk);
+            self.dm.by_slot.entry(s).or_default().push(chunk);
+            if let Value::Chunk(j) = v {
+                let j = self.chunks.resolve(j);
+                self.chunks.chunk_mut(j).fan_in += 1;
+            }
+        }
+        let hash = self.content_hash(&slots);
+        self.dm.by_content.entry(hash).or_default().push(chunk);
+        self.dm.members.push(chunk);
+        self.chunks.chunk_mut(chunk).dm = Some(Box::new(DmInfo {
+            creation: now,
+            ref_count: 1.0,
+            refs: vec![now],
+            base_level: None,
+            permanent_noise,
+            order,
+            last_activation: None,
+        }));
+    }
+
+    /// One more reference to a DM chunk, now.
+    pub fn dm_add_reference(&mut self, chunk: ChunkId) {
+        let now = self.now as i64;
+        let ol = self.params.ol;
+        if let Some(info) = self.chunks.chunk_mut(chunk).dm.as_deref_mut() {
+            info.ref_count += 1.0;
+            match ol {
+                OptimizedLearning::On => {}
+                OptimizedLearning::Off => info.refs.insert(0, now),
+                OptimizedLearning::Hybrid(k) => {
+                    info.refs.insert(0, now);
+                    info.refs.truncate(k as usize);
+                }
+            }
+        }
+    }
+
+    /// A chunk leaves a buffer: merge it into an equal DM chunk (which gets
+    /// a reference), or store it. A reused buffer chunk is stored as a copy
+    /// (`GOAL-CHUNK0-0`), a buffer copy is stored itself (`I1-0`).
+    pub(crate) fn dm_store_cleared(&mut self, chunk: ChunkId, reuse: bool) {
+        if let Some(existing) = self.dm_find_equal(chunk) {
+            self.dm_add_reference(existing);
+            if !reuse {
+                self.chunks.chunk_mut(chunk).alias = Some(existing);
+            }
+        } else if self.chunks.chunk(chunk).in_dm() {
+            // A DM chunk placed in a buffer by reference (not possible for
+            // ordinary buffers, which copy): count the use.
+            self.dm_add_reference(chunk);
+        } else if reuse {
+            let copy = self.chunks.copy(&mut self.names, chunk);
+            self.dm_add(copy);
+        } else {
+            self.dm_add(chunk);
+        }
+    }
+
+    /// Does a chunk satisfy one slot constraint of a request (exactly)?
+    pub fn slot_matches(&self, chunk: ChunkId, spec: &SlotSpec) -> bool {
+        let have = self.chunks.chunk(chunk).get(spec.slot);
+        match (spec.modifier, spec.value, have) {
+            (Modifier::Eq, None, h) => h.is_none(),
+            (Modifier::Ne, None, h) => h.is_some(),
+            (Modifier::Eq, Some(want), Some(h)) => values_equal(want, h, &self.chunks, &self.names),
+            (Modifier::Eq, Some(_), None) => false,
+            (Modifier::Ne, Some(want), Some(h)) => {
+                !values_equal(want, h, &self.chunks, &self.names)
+            }
+            (Modifier::Ne, Some(_), None) => true,
+            (m, Some(want), Some(h)) => match (h.as_number(), want.as_number()) {
+                (Some(a), Some(b)) => match m {
+                    Modifier::Lt => a < b,
+                    Modifier::Gt => a > b,
+                    Modifier::Le => a <= b,
+                    Modifier::Ge => a >= b,
+                    _ => false,
+                },
+                _ => false,
+            },
+            (_, _, _) => false,
+        }
+    }
+
+    /// DM chunks that could match a request: those of the smallest posting
+    /// list the request's slots select, in DM insertion order.
+    pub fn dm_candidates(&self, request: &Request) -> Vec<ChunkId> {
+        let mut best: Option<&[ChunkId]> = None;
+        for spec in &request.slots {
+            let list = match (spec.modifier, spec.value) {
+                (Modifier::Eq, Some(v)) => self
+                    .dm
+                    .with_slot_value(spec.slot, ValueKey::of(v, &self.chunks, &self.names)),
+                (Modifier::Eq, None) => continue,
+                _ => self.dm.with_slot(spec.slot),
+            };
+            if best.is_none_or(|b| list.len() < b.len()) {
+                best = Some(list);
+            }
+        }
+        best.map(<[ChunkId]>::to_vec)
+            .unwrap_or_else(|| self.dm.members.clone())
+    }
+
+    /// The base-level activation B_i now (spec §3.3), in single precision.
+    pub fn base_level(&self, chunk: ChunkId) -> f32 {
+        let Some(info) = self.chunks.chunk(chunk).dm.as_deref() else {
+            return 0.0;
+        };
+        let blc = self.params.blc;
+        let Some(d) = self.params.bll else {
+            return info.base_level.unwrap_or(blc);
+        };
+        let now = self.now as i64;
+        let age = |t: i64| -> f32 { (((now - t) as f32) / 1000.0).max(0.05) };
+        match self.params.ol {
+            OptimizedLearning::Off => {
+                let sum: f32 = info.refs.iter().map(|&t| age(t).powf(-d)).sum();
+                blc + sum.ln()
+            }
+            OptimizedLearning::On => {
+                let n = info.ref_count as f32;
+                let life = age(info.creation);
+                blc + (n / (1.0 - d)).ln() - d * life.ln()
+            }
+            OptimizedLearning::Hybrid(k) => {
+                let n = info.ref_count as f32;
+                let k = k as usize;
+                if info.refs.len() >= info.ref_count as usize || info.refs.len() < k {
+                    let sum: f32 = info.refs.iter().map(|&t| age(t).powf(-d)).sum();
+                    return blc + sum.ln();
+                }
+                let sum: f32 = info.refs.iter().take(k).map(|&t| age(t).powf(-d)).sum();
+                let tn = age(info.creation);
+                let tk = age(*info.refs.get(k - 1).unwrap_or(&info.creation));
+                let rest = (n - k as f32) * (tn.powf(1.0 - d) - tk.powf(1.0 - d))
+                    / ((1.0 - d) * (tn - tk).max(0.05));
+                blc + (sum + rest).ln()
+            }
+        }
+    }
+}

@@ -1,0 +1,327 @@
+//! A small evaluator for the Lisp in `!eval!` and `!bind!`: arithmetic,
+//! comparisons, a few ACT-R functions, and host commands — Rust functions a
+//! program registers under a name, the way a Lisp model calls a defun.
+
+use actr_reader::{Sexpr, SexprKind};
+
+use crate::chunk::values_equal;
+use crate::error::EngineError;
+use crate::kernel::Kernel;
+use crate::production::{is_variable, number_value, VarId, Vars};
+use crate::value::Value;
+
+/// A host command: gets the kernel and the evaluated arguments (`None` is
+/// nil) and returns a value or nil.
+pub type HostCommand =
+    Box<dyn FnMut(&mut Kernel, &[Option<Value>]) -> Result<Option<Value>, String> + Send>;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Builtin {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Inc,
+    Dec,
+    NumEq,
+    NumNe,
+    Lt,
+    Gt,
+    Le,
+    Ge,
+    Not,
+    Equal,
+    And,
+    Or,
+    Max,
+    Min,
+    Abs,
+    Round,
+    Floor,
+    Ceiling,
+    Truncate,
+    Mod,
+    Sqrt,
+    Exp,
+    Log,
+    Random,
+    Noise,
+    MpTime,
+    NumberP,
+}
+
+fn builtin(name: &str) -> Option<Builtin> {
+    use Builtin::*;
+    Some(match name {
+        "+" => Add,
+        "-" => Sub,
+        "*" => Mul,
+        "/" => Div,
+        "1+" => Inc,
+        "1-" => Dec,
+        "=" => NumEq,
+        "/=" => NumNe,
+        "<" => Lt,
+        ">" => Gt,
+        "<=" => Le,
+        ">=" => Ge,
+        "NOT" | "NULL" => Not,
+        "EQ" | "EQL" | "EQUAL" | "EQUALP" | "CHUNK-SLOT-EQUAL" => Equal,
+        "AND" => And,
+        "OR" => Or,
+        "MAX" => Max,
+        "MIN" => Min,
+        "ABS" => Abs,
+        "ROUND" => Round,
+        "FLOOR" => Floor,
+        "CEILING" => Ceiling,
+        "TRUNCATE" => Truncate,
+        "MOD" => Mod,
+        "SQRT" => Sqrt,
+        "EXP" => Exp,
+        "LOG" => Log,
+        "RANDOM" | "ACT-R-RANDOM" => Random,
+        "ACT-R-NOISE" => Noise,
+        "MP-TIME" => MpTime,
+        "NUMBERP" => NumberP,
+        _ => return None,
+    })
+}
+
+#[derive(Clone, Debug)]
+pub enum Expr {
+    Const(Option<Value>),
+    Var(VarId),
+    Builtin(Builtin, Vec<Expr>),
+    Host(String, Vec<Expr>),
+}
+
+/// Compile a form. Unknown function names are load-time errors.
+pub(crate) fn compile(
+    x: &Sexpr,
+    vars: &mut Vars,
+    k: &mut Kernel,
+    commands: &dyn Fn(&str) -> bool,
+) -> Result<Expr, EngineError> {
+    Ok(match &x.kind {
+        SexprKind::Symbol(s) if is_variable(s) => Expr::Var(vars.get_or_add(s)),
+        SexprKind::Symbol(s) if s == "NIL" => Expr::Const(None),
+        SexprKind::Symbol(s) if s == "T" => Expr::Const(Some(Value::Symbol(k.sym_t))),
+        SexprKind::Symbol(s) => {
+            return Err(EngineError::load(
+                x.span,
+                format!("{s} has no value here (quote it: '{s})"),
+            ))
+        }
+        SexprKind::Number(n) => Expr::Const(Some(number_value(n))),
+        SexprKind::String(s) => Expr::Const(Some(Value::Str(k.names.string(s)))),
+        SexprKind::List(items) if items.is_empty() => Expr::Const(None),
+        SexprKind::List(items) => {
+            let head = items[0].as_symbol().ok_or_else(|| {
+                EngineError::load(
+                    items[0].span,
+                    format!("{} is not a function name", items[0]),
+                )
+            })?;
+            if head == "QUOTE" {
+                let q = items
+                    .get(1)
+                    .ok_or_else(|| EngineError::load(x.span, "quote needs a form"))?;
+                return match &q.kind {
+                    SexprKind::Symbol(s) if s == "NIL" => Ok(Expr::Const(None)),
+                    SexprKind::Symbol(s) => {
+                        Ok(Expr::Const(Some(Value::Chunk(k.chunk_for_name(s)))))
+                    }
+                    _ => compile(q, vars, k, commands),
+                };
+            }
+            let args = items[1..]
+                .iter()
+                .map(|a| compile(a, vars, k, commands))
+                .collect::<Result<Vec<_>, _>>()?;
+            if let Some(b) = builtin(head) {
+                Expr::Builtin(b, args)
+            } else if commands(head) {
+                Expr::Host(head.to_string(), args)
+            } else {
+                return Err(EngineError::load(
+                    items[0].span,
+                    format!("{head} is not a function cognav knows: register it as a host command"),
+                ));
+            }
+        }
+        _ => {
+            return Err(EngineError::load(
+                x.span,
+                format!("{x} cannot be evaluated"),
+            ))
+        }
+    })
+}
+
+/// What evaluation needs from the model.
+pub struct EvalContext<'a> {
+    pub k: &'a mut Kernel,
+    pub bindings: &'a [Option<Value>],
+    pub hosts:
+        &'a mut dyn FnMut(&str, &mut Kernel, &[Option<Value>]) -> Result<Option<Value>, String>,
+}
+
+fn num(v: Option<Value>) -> Result<f64, String> {
+    v.and_then(Value::as_number)
+        .ok_or_else(|| "a number was expected".to_string())
+}
+
+fn is_int(v: Option<Value>) -> bool {
+    matches!(v, Some(Value::Int(_)))
+}
+
+fn make_num(x: f64, int: bool) -> Option<Value> {
+    if int && x.fract() == 0.0 && x.abs() < 9.0e15 {
+        Some(Value::Int(x as i64))
+    } else {
+        Some(Value::Float(f64::from(x as f32)))
+    }
+}
+
+pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String> {
+    use Builtin::*;
+    match e {
+        Expr::Const(v) => Ok(*v),
+        Expr::Var(v) => Ok(cx.bindings.get(v.0 as usize).copied().flatten()),
+        Expr::Host(name, args) => {
+            let vals = args
+                .iter()
+                .map(|a| eval(a, cx))
+                .collect::<Result<Vec<_>, _>>()?;
+            (cx.hosts)(name, cx.k, &vals)
+        }
+        Expr::Builtin(b, args) => {
+            if *b == And {
+                let mut last = Some(Value::Symbol(cx.k.sym_t));
+                for a in args {
+                    last = eval(a, cx)?;
+                    if last.is_none() {
+                        return Ok(None);
+                    }
+                }
+                return Ok(last);
+            }
+            if *b == Or {
+                for a in args {
+                    let v = eval(a, cx)?;
+                    if v.is_some() {
+                        return Ok(v);
+                    }
+                }
+                return Ok(None);
+            }
+            let vals = args
+                .iter()
+                .map(|a| eval(a, cx))
+                .collect::<Result<Vec<_>, _>>()?;
+            let t = Some(Value::Symbol(cx.k.sym_t));
+            let truth = |b: bool| if b { t } else { None };
+            let all_int = vals.iter().all(|v| is_int(*v));
+            let first = vals.first().copied().flatten();
+            Ok(match b {
+                Add | Mul => {
+                    let mut acc = if *b == Add { 0.0 } else { 1.0 };
+                    for v in &vals {
+                        let x = num(*v)?;
+                        acc = if *b == Add { acc + x } else { acc * x };
+                    }
+                    make_num(acc, all_int)
+                }
+                Sub => match vals.as_slice() {
+                    [] => return Err("- needs an argument".into()),
+                    [x] => make_num(-num(*x)?, all_int),
+                    [x, rest @ ..] => {
+                        let mut acc = num(*x)?;
+                        for v in rest {
+                            acc -= num(*v)?;
+                        }
+                        make_num(acc, all_int)
+                    }
+                },
+                Div => match vals.as_slice() {
+                    [x, y] => {
+                        let d = num(*y)?;
+                        if d == 0.0 {
+                            return Err("division by zero".into());
+                        }
+                        let q = num(*x)? / d;
+                        make_num(q, all_int && q.fract() == 0.0)
+                    }
+                    _ => return Err("/ takes two arguments".into()),
+                },
+                Inc => make_num(num(first)? + 1.0, all_int),
+                Dec => make_num(num(first)? - 1.0, all_int),
+                NumEq | NumNe | Lt | Gt | Le | Ge => {
+                    let xs = vals
+                        .iter()
+                        .map(|v| num(*v))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    let ok = xs.windows(2).all(|w| match b {
+                        NumEq => w[0] == w[1],
+                        NumNe => w[0] != w[1],
+                        Lt => w[0] < w[1],
+                        Gt => w[0] > w[1],
+                        Le => w[0] <= w[1],
+                        _ => w[0] >= w[1],
+                    });
+                    truth(ok)
+                }
+                Not => truth(first.is_none()),
+                Equal => match vals.as_slice() {
+                    [Some(a), Some(b)] => truth(values_equal(*a, *b, &cx.k.chunks, &cx.k.names)),
+                    [None, None] => t,
+                    _ => None,
+                },
+                Max | Min => {
+                    let xs = vals
+                        .iter()
+                        .map(|v| num(*v))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    let r = xs
+                        .iter()
+                        .copied()
+                        .reduce(|a, c| if *b == Max { a.max(c) } else { a.min(c) })
+                        .ok_or("max/min need an argument")?;
+                    make_num(r, all_int)
+                }
+                Abs => make_num(num(first)?.abs(), all_int),
+                Round => make_num(num(first)?.round_ties_even(), true),
+                Floor => make_num(num(first)?.floor(), true),
+                Ceiling => make_num(num(first)?.ceil(), true),
+                Truncate => make_num(num(first)?.trunc(), true),
+                Mod => match vals.as_slice() {
+                    [x, y] => {
+                        let (a, m) = (num(*x)?, num(*y)?);
+                        if m == 0.0 {
+                            return Err("mod by zero".into());
+                        }
+                        make_num(a - m * (a / m).floor(), all_int)
+                    }
+                    _ => return Err("mod takes two arguments".into()),
+                },
+                Sqrt => make_num(num(first)?.sqrt(), false),
+                Exp => make_num(num(first)?.exp(), false),
+                Log => make_num(num(first)?.ln(), false),
+                Random => match first {
+                    Some(Value::Int(n)) if n > 0 => {
+                        Some(Value::Int(cx.k.rng.random_int(n as u64) as i64))
+                    }
+                    Some(Value::Float(f)) if f > 0.0 => {
+                        Some(Value::Float(f64::from(cx.k.rng.random_float(f as f32))))
+                    }
+                    _ => return Err("random needs a positive number".into()),
+                },
+                Noise => Some(Value::Float(f64::from(cx.k.rng.noise(num(first)? as f32)))),
+                MpTime => Some(Value::Float(f64::from((cx.k.now as f32) / 1000.0))),
+                NumberP => truth(first.is_some_and(Value::is_number)),
+                And | Or => unreachable!("handled above"),
+            })
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! The goal module (spec §5.4): buffer `goal`, requests create a chunk at
+//! once, state always free.
+
+use crate::buffer::BufferId;
+use crate::error::EngineError;
+use crate::kernel::{Action, Event, Kernel};
+use crate::module::{BufferDef, Module, ModuleId, Request};
+use crate::sched::Priority;
+use crate::trace::Level;
+
+#[derive(Default)]
+pub struct GoalModule;
+
+impl Module for GoalModule {
+    fn name(&self) -> &str {
+        "GOAL"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        let mut b = BufferDef::new("goal");
+        b.spread_param = Some("GA".into());
+        vec![b]
+    }
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        let spec = k.store_spec(request.clone());
+        k.schedule(
+            0,
+            Priority::num(-100),
+            Event {
+                module: me,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::SetBufferFromSpec { buffer, spec },
+                detail: None,
+            },
+        );
+        Ok(())
+    }
+    fn mod_request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        let spec = k.store_spec(request.clone());
+        k.schedule(
+            0,
+            Priority::num(0),
+            Event {
+                module: me,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::ModuleModBuffer { buffer, spec },
+                detail: None,
+            },
+        );
+        Ok(())
+    }
+    crate::module_any!();
+}

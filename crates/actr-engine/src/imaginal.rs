@@ -1,0 +1,105 @@
+//! The imaginal module (spec §5.5): requests and modification requests
+//! complete after `:imaginal-delay` (0.2 s); busy meanwhile.
+
+use crate::buffer::BufferId;
+use crate::error::EngineError;
+use crate::kernel::{Action, Event, Kernel};
+use crate::module::{BufferDef, Module, ModuleId, Request};
+use crate::sched::Priority;
+use crate::time::seconds_to_ms;
+use crate::trace::Level;
+
+#[derive(Default)]
+pub struct ImaginalModule {
+    busy: bool,
+    error: bool,
+}
+
+impl ImaginalModule {
+    fn delay(&self, k: &mut Kernel) -> u64 {
+        let ms = seconds_to_ms(f64::from(k.params.imaginal_delay)).max(0);
+        if k.params.vidt {
+            k.rng.randomize_time_ms(ms, 3).max(0) as u64
+        } else {
+            ms as u64
+        }
+    }
+
+    fn start(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+        modify: bool,
+    ) -> Result<(), EngineError> {
+        if self.busy {
+            k.warn("Imaginal request made to the IMAGINAL buffer while the imaginal module was busy. New request ignored.");
+            return Ok(());
+        }
+        self.busy = true;
+        self.error = false;
+        let spec = k.store_spec(request.clone());
+        let delay = self.delay(k);
+        let action = if modify {
+            Action::ModuleModBuffer { buffer, spec }
+        } else {
+            Action::SetBufferFromSpec { buffer, spec }
+        };
+        k.schedule(
+            delay,
+            Priority::num(0),
+            Event {
+                module: me,
+                level: Level::Low,
+                maintenance: false,
+                action,
+                detail: None,
+            },
+        );
+        Ok(())
+    }
+}
+
+impl Module for ImaginalModule {
+    fn name(&self) -> &str {
+        "IMAGINAL"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        let mut b = BufferDef::new("imaginal");
+        b.spread = 1.0;
+        b.spread_param = Some("IMAGINAL-ACTIVATION".into());
+        vec![b]
+    }
+    fn reset(&mut self, _k: &mut Kernel, _me: ModuleId) {
+        *self = ImaginalModule::default();
+    }
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        self.start(k, me, buffer, request, false)
+    }
+    fn mod_request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        self.start(k, me, buffer, request, true)
+    }
+    fn scheduled_action_done(&mut self, _k: &mut Kernel, _me: ModuleId, _buffer: BufferId) {
+        self.busy = false;
+    }
+    fn busy(&self) -> bool {
+        self.busy
+    }
+    fn error(&self) -> bool {
+        self.error
+    }
+    crate::module_any!();
+}

@@ -1,0 +1,488 @@
+//! The kernel: everything a module may touch — names, chunks, declarative
+//! memory, buffers, the event queue, parameters, the random stream and the
+//! output. The model owns one kernel and its modules side by side, so a
+//! module call can borrow both.
+
+use std::collections::HashMap;
+use std::io::Write;
+
+use crate::buffer::{Buffer, BufferId};
+use crate::chunk::{ChunkId, ChunkStore};
+use crate::dm::Dm;
+use crate::module::{BufferDef, ModuleId, Request, SlotSpec};
+use crate::params::Params;
+use crate::random::ActrRandom;
+use crate::sched::{EventId, Priority, Queue};
+use crate::symbols::{Names, SymbolId};
+use crate::time::Ms;
+use crate::trace::{self, Level, Output};
+use crate::value::{format_float, Value};
+
+/// An index into the kernel's table of instantiated requests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SpecId(pub u32);
+
+/// What an event does when it runs.
+#[derive(Clone, Debug)]
+pub enum Action {
+    ConflictResolution,
+    ProductionSelected(u32),
+    BufferRead(BufferId),
+    QueryBuffer(BufferId),
+    ProductionFired(u32),
+    ModBuffer {
+        buffer: BufferId,
+        spec: SpecId,
+    },
+    OverwriteBuffer {
+        buffer: BufferId,
+        spec: SpecId,
+    },
+    EraseBuffer(BufferId),
+    ModRequest {
+        buffer: BufferId,
+        spec: SpecId,
+    },
+    Request {
+        buffer: BufferId,
+        spec: SpecId,
+    },
+    ClearBuffer(BufferId),
+    SetBufferChunk {
+        buffer: BufferId,
+        chunk: ChunkId,
+        requested: bool,
+    },
+    SetBufferFromSpec {
+        buffer: BufferId,
+        spec: SpecId,
+    },
+    /// A module's own modification of its buffer (imaginal's `*imaginal>`).
+    ModuleModBuffer {
+        buffer: BufferId,
+        spec: SpecId,
+    },
+    GoalModification(SpecId),
+    /// A production's own `:reward`; the value as given.
+    TriggerReward(Value),
+    /// `trigger-reward`: a number, or anything else to just empty the history.
+    PropagateReward(Value),
+    Module {
+        code: u32,
+        arg: u64,
+    },
+    /// `!stop!` and `schedule-break`.
+    Break,
+}
+
+/// A scheduled event.
+#[derive(Clone, Debug)]
+pub struct Event {
+    /// The module in whose name the event runs (the trace column).
+    pub module: ModuleId,
+    pub level: Level,
+    /// Maintenance events do not wake a waiting conflict resolution.
+    pub maintenance: bool,
+    pub action: Action,
+    /// The details text of the trace line, for module events.
+    pub detail: Option<Box<str>>,
+}
+
+pub struct Kernel {
+    pub names: Names,
+    pub chunks: ChunkStore,
+    pub dm: Dm,
+    pub buffers: Vec<Buffer>,
+    buffer_by_name: HashMap<String, BufferId>,
+    pub queue: Queue<Event>,
+    pub now: Ms,
+    pub params: Params,
+    pub rng: ActrRandom,
+    pub output: Output,
+    pub module_names: Vec<String>,
+    specs: Vec<Option<Request>>,
+    free_specs: Vec<u32>,
+    /// Buffers cleared since the modules were last told.
+    pub(crate) cleared: Vec<(BufferId, ChunkId)>,
+    /// Set by a break event: the run stops after the current event.
+    pub(crate) break_requested: bool,
+    /// Model name.
+    pub model_name: String,
+    pub sym_t: SymbolId,
+    /// Whether the trace is silenced by `-q`.
+    pub quiet: bool,
+    /// A `--trace-detail` that overrides the model's `:trace-detail`.
+    pub detail_override: Option<Level>,
+}
+
+impl Kernel {
+    pub fn new(output: Output) -> Kernel {
+        let mut names = Names::default();
+        let sym_t = names.symbol("T");
+        Kernel {
+            names,
+            chunks: ChunkStore::default(),
+            dm: Dm::default(),
+            buffers: Vec::new(),
+            buffer_by_name: HashMap::new(),
+            queue: Queue::default(),
+            now: 0,
+            params: Params::default(),
+            rng: ActrRandom::from_clock(0),
+            output,
+            module_names: Vec::new(),
+            specs: Vec::new(),
+            free_specs: Vec::new(),
+            cleared: Vec::new(),
+            break_requested: false,
+            model_name: String::new(),
+            sym_t,
+            quiet: false,
+            detail_override: None,
+        }
+    }
+
+    // ----- buffers -------------------------------------------------------
+
+    pub fn add_buffer(&mut self, module: ModuleId, def: &BufferDef) -> BufferId {
+        let id = BufferId(self.buffers.len() as u32);
+        let symbol = self.names.symbol(&def.name);
+        self.buffers.push(Buffer {
+            name: def.name.clone(),
+            symbol,
+            module,
+            chunk: None,
+            failure: false,
+            requested: false,
+            copies: false,
+            always_copy: def.always_copy,
+            reusable: None,
+            spread: def.spread,
+            spread_param: def.spread_param.clone(),
+            harvest: def.harvest,
+            implicit_query: def.implicit_query,
+        });
+        self.buffer_by_name.insert(def.name.clone(), id);
+        id
+    }
+
+    pub fn buffer(&self, id: BufferId) -> &Buffer {
+        &self.buffers[id.0 as usize]
+    }
+    pub fn buffer_mut(&mut self, id: BufferId) -> &mut Buffer {
+        &mut self.buffers[id.0 as usize]
+    }
+    pub fn find_buffer(&self, name: &str) -> Option<BufferId> {
+        self.buffer_by_name.get(name).copied()
+    }
+    pub fn buffer_chunk(&self, id: BufferId) -> Option<ChunkId> {
+        self.buffer(id).chunk
+    }
+
+    /// Put a copy of `source` into a buffer (ACT-R's `set-buffer-chunk`).
+    /// A chunk already there is cleared first, silently (it still enters
+    /// declarative memory).
+    pub fn set_buffer_chunk(
+        &mut self,
+        buffer: BufferId,
+        source: ChunkId,
+        requested: bool,
+    ) -> ChunkId {
+        if self.buffer(buffer).chunk.is_some() {
+            self.clear_buffer(buffer);
+        }
+        let source = self.chunks.resolve(source);
+        let chunk = if self.buffer(buffer).copies() {
+            self.chunks.copy(&mut self.names, source)
+        } else {
+            let reusable = self.reusable_chunk(buffer);
+            let slots = self.chunks.chunk(source).slots.clone();
+            self.chunks.chunk_mut(reusable).slots = slots;
+            reusable
+        };
+        let b = self.buffer_mut(buffer);
+        b.chunk = Some(chunk);
+        b.failure = false;
+        b.requested = requested;
+        chunk
+    }
+
+    /// Put a new chunk built from a request's slots into a buffer (ACT-R's
+    /// `set-buffer-chunk` of a chunk created from a spec).
+    pub fn set_buffer_from_slots(
+        &mut self,
+        buffer: BufferId,
+        slots: Vec<(crate::symbols::SlotId, Value)>,
+    ) -> ChunkId {
+        if self.buffer(buffer).chunk.is_some() {
+            self.clear_buffer(buffer);
+        }
+        let chunk = if self.buffer(buffer).copies() {
+            let name = self.chunks.new_name(&mut self.names, "CHUNK");
+            self.chunks.create(name, slots)
+        } else {
+            let reusable = self.reusable_chunk(buffer);
+            let mut slots = slots;
+            slots.sort_by_key(|&(s, _)| s);
+            slots.dedup_by_key(|&mut (s, _)| s);
+            self.chunks.chunk_mut(reusable).slots = slots;
+            reusable
+        };
+        let b = self.buffer_mut(buffer);
+        b.chunk = Some(chunk);
+        b.failure = false;
+        b.requested = true;
+        chunk
+    }
+
+    fn reusable_chunk(&mut self, buffer: BufferId) -> ChunkId {
+        if let Some(c) = self.buffer(buffer).reusable {
+            return c;
+        }
+        let prefix = format!("{}-CHUNK", self.buffer(buffer).name);
+        let name = self.chunks.new_name(&mut self.names, &prefix);
+        let c = self.chunks.create(name, Vec::new());
+        self.buffer_mut(buffer).reusable = Some(c);
+        c
+    }
+
+    /// Empty a buffer; its chunk enters declarative memory (merging with an
+    /// equal chunk there). Returns the chunk that was in the buffer.
+    pub fn clear_buffer(&mut self, buffer: BufferId) -> Option<ChunkId> {
+        let b = self.buffer_mut(buffer);
+        b.failure = false;
+        let chunk = b.chunk.take()?;
+        let reuse = !b.copies();
+        self.dm_store_cleared(chunk, reuse);
+        self.cleared.push((buffer, chunk));
+        Some(chunk)
+    }
+
+    /// Empty a buffer without telling anyone (an empty `@buf>`).
+    pub fn erase_buffer(&mut self, buffer: BufferId) {
+        let b = self.buffer_mut(buffer);
+        b.chunk = None;
+        b.failure = false;
+    }
+
+    /// Mark a request to a buffer as failed.
+    pub fn set_buffer_failure(&mut self, buffer: BufferId, requested: bool) {
+        if self.buffer(buffer).chunk.is_some() {
+            self.clear_buffer(buffer);
+        }
+        let b = self.buffer_mut(buffer);
+        b.failure = true;
+        b.requested = requested;
+    }
+
+    /// Change slots of the chunk in a buffer (`=buf> slot value`).
+    pub fn mod_buffer_chunk(&mut self, buffer: BufferId, mods: &[SlotSpec]) {
+        if let Some(chunk) = self.buffer(buffer).chunk {
+            let c = self.chunks.chunk_mut(chunk);
+            for m in mods {
+                c.set(m.slot, m.value);
+            }
+        }
+    }
+
+    // ----- specs ---------------------------------------------------------
+
+    pub fn store_spec(&mut self, r: Request) -> SpecId {
+        if let Some(i) = self.free_specs.pop() {
+            self.specs[i as usize] = Some(r);
+            SpecId(i)
+        } else {
+            self.specs.push(Some(r));
+            SpecId(self.specs.len() as u32 - 1)
+        }
+    }
+    pub fn take_spec(&mut self, id: SpecId) -> Request {
+        let r = self.specs[id.0 as usize].take().unwrap_or_default();
+        self.free_specs.push(id.0);
+        r
+    }
+
+    // ----- scheduling ----------------------------------------------------
+
+    /// Schedule an event `delay` ms from now.
+    pub fn schedule(&mut self, delay: Ms, priority: Priority, event: Event) -> EventId {
+        self.queue.schedule(self.now + delay, priority, event)
+    }
+
+    /// Schedule one of a module's own events; its [`crate::Module::event`]
+    /// gets `code` and `arg`. `detail` builds the trace text, and is called
+    /// only when the event will print.
+    #[allow(clippy::too_many_arguments)]
+    pub fn schedule_module_event(
+        &mut self,
+        module: ModuleId,
+        delay: Ms,
+        priority: Priority,
+        code: u32,
+        arg: u64,
+        level: Level,
+        detail: impl FnOnce() -> String,
+    ) -> EventId {
+        let detail = self.would_trace(level).then(|| detail().into_boxed_str());
+        self.schedule(
+            delay,
+            priority,
+            Event {
+                module,
+                level,
+                maintenance: false,
+                action: Action::Module { code, arg },
+                detail,
+            },
+        )
+    }
+
+    /// Like [`Kernel::schedule_module_event`], but a maintenance event: it
+    /// does not wake a waiting conflict resolution and never prints.
+    pub fn schedule_maintenance(
+        &mut self,
+        module: ModuleId,
+        delay: Ms,
+        code: u32,
+        arg: u64,
+    ) -> EventId {
+        self.schedule(
+            delay,
+            Priority::num(0),
+            Event {
+                module,
+                level: Level::High,
+                maintenance: true,
+                action: Action::Module { code, arg },
+                detail: None,
+            },
+        )
+    }
+
+    /// Schedule putting a chunk into a buffer (SET-BUFFER-CHUNK).
+    pub fn schedule_set_buffer_chunk(
+        &mut self,
+        module: ModuleId,
+        delay: Ms,
+        priority: Priority,
+        buffer: BufferId,
+        chunk: ChunkId,
+        requested: bool,
+    ) -> EventId {
+        self.schedule(
+            delay,
+            priority,
+            Event {
+                module,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::SetBufferChunk {
+                    buffer,
+                    chunk,
+                    requested,
+                },
+                detail: None,
+            },
+        )
+    }
+
+    /// Schedule a break: the run stops after it.
+    pub fn schedule_break(&mut self, module: ModuleId, delay: Ms) -> EventId {
+        self.schedule(
+            delay,
+            Priority::MIN,
+            Event {
+                module,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::Break,
+                detail: None,
+            },
+        )
+    }
+
+    pub fn cancel(&mut self, id: EventId) {
+        self.queue.cancel(id);
+    }
+
+    // ----- output --------------------------------------------------------
+
+    pub fn detail(&self) -> Level {
+        self.detail_override.unwrap_or(self.params.trace_detail)
+    }
+
+    /// Whether an event at `level` prints.
+    pub fn would_trace(&self, level: Level) -> bool {
+        self.params.v && !self.quiet && level <= self.detail()
+    }
+
+    /// Print a trace line now.
+    pub fn trace_line(&mut self, module: ModuleId, details: &str) {
+        let name = self.module_name(module).to_string();
+        let line = trace::line(self.now, &name, details);
+        let _ = writeln!(self.output.out, "{line}");
+    }
+
+    pub fn module_name(&self, module: ModuleId) -> &str {
+        self.module_names
+            .get(module.0 as usize)
+            .map(String::as_str)
+            .unwrap_or("------")
+    }
+
+    /// Print model output (`!output!`): shown at every detail level while
+    /// `:v` is on.
+    pub fn print_output(&mut self, text: &str) {
+        if self.params.v && !self.quiet {
+            let _ = writeln!(self.output.out, "{text}");
+        }
+    }
+
+    /// Print text that is not part of the trace (e.g. `:ult`, `:act`).
+    pub fn print_raw(&mut self, text: &str) {
+        if self.params.v && !self.quiet {
+            let _ = write!(self.output.out, "{text}");
+        }
+    }
+
+    /// An ACT-R warning, in the reference's words, on the warning stream.
+    pub fn warn(&mut self, message: &str) {
+        let _ = writeln!(self.output.warnings, "#|Warning: {message} |#");
+    }
+
+    // ----- printing values -----------------------------------------------
+
+    /// A value as Lisp's `princ` prints it (strings without quotes).
+    pub fn princ(&self, v: Value) -> String {
+        match v {
+            Value::Str(s) => self.names.string_text(s).to_string(),
+            _ => self.prin1(v),
+        }
+    }
+
+    /// A value as Lisp's `prin1` prints it (strings with quotes).
+    pub fn prin1(&self, v: Value) -> String {
+        match v {
+            Value::Chunk(c) => self.names.symbol_name(self.chunks.name(c)).to_string(),
+            Value::Int(i) => i.to_string(),
+            Value::Float(f) => format_float(f),
+            Value::Str(s) => format!("{:?}", self.names.string_text(s)),
+            Value::Symbol(s) => self.names.symbol_name(s).to_string(),
+        }
+    }
+
+    pub fn chunk_name(&self, c: ChunkId) -> &str {
+        self.names.symbol_name(self.chunks.name(c))
+    }
+
+    /// The chunk of a name, creating an empty one (with ACT-R's warning) if
+    /// there is none.
+    pub fn chunk_for_name(&mut self, name: &str) -> ChunkId {
+        let sym = self.names.symbol(name);
+        if let Some(c) = self.chunks.find(sym) {
+            return c;
+        }
+        self.warn(&format!("Creating chunk {name} with no slots"));
+        self.chunks.create(sym, Vec::new())
+    }
+}

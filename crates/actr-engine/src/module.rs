@@ -1,0 +1,242 @@
+//! The module contract, as in ACT-R: a module owns buffers, takes requests
+//! and modification requests to them, answers queries, keeps parameters and
+//! runs its own scheduled events. The goal, imaginal, declarative and vision
+//! modules implement it, and so do the robot's modules (crate `actr-robot`).
+//!
+//! A module never holds references into the engine: every call gets the
+//! [`Kernel`] (chunks, buffers, declarative memory, the event queue, the
+//! random stream, the output) and addresses things by id.
+//!
+//! ```
+//! use actr_engine::{Kernel, Module, ModuleId, BufferDef, Request, EngineError, Level, Priority};
+//!
+//! /// A module with one buffer `clock` whose requests complete 100 ms later.
+//! #[derive(Default)]
+//! struct Clock { busy: bool }
+//!
+//! impl Module for Clock {
+//!     fn name(&self) -> &str { "CLOCK" }
+//!     fn buffers(&self) -> Vec<BufferDef> { vec![BufferDef::new("clock")] }
+//!     fn request(&mut self, k: &mut Kernel, me: ModuleId, _buffer: actr_engine::BufferId,
+//!                _req: &Request) -> Result<(), EngineError> {
+//!         self.busy = true;
+//!         k.schedule_module_event(me, 100, Priority::num(0), 1, 0, Level::Medium, || "TICK".into());
+//!         Ok(())
+//!     }
+//!     fn event(&mut self, _k: &mut Kernel, _me: ModuleId, _code: u32, _arg: u64) { self.busy = false; }
+//!     fn busy(&self) -> bool { self.busy }
+//! }
+//! ```
+
+use std::any::Any;
+
+use crate::buffer::BufferId;
+use crate::chunk::{ChunkId, TypeId};
+use crate::error::EngineError;
+use crate::kernel::Kernel;
+use crate::symbols::{SlotId, SymbolId};
+use crate::value::Value;
+
+/// Index of a module in the model (also names the trace column).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ModuleId(pub u32);
+
+impl ModuleId {
+    pub const PROCEDURAL: ModuleId = ModuleId(0);
+    pub const UTILITY: ModuleId = ModuleId(1);
+    pub const DECLARATIVE: ModuleId = ModuleId(2);
+    pub const GOAL: ModuleId = ModuleId(3);
+    pub const IMAGINAL: ModuleId = ModuleId(4);
+    pub const VISION: ModuleId = ModuleId(5);
+    /// The `------` column of break events and run ends.
+    pub const NONE: ModuleId = ModuleId(6);
+}
+
+/// A slot test modifier.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Modifier {
+    Eq,
+    Ne,
+    Lt,
+    Gt,
+    Le,
+    Ge,
+}
+
+impl Modifier {
+    pub fn from_symbol(s: &str) -> Option<Modifier> {
+        Some(match s {
+            "=" => Modifier::Eq,
+            "-" => Modifier::Ne,
+            "<" => Modifier::Lt,
+            ">" => Modifier::Gt,
+            "<=" => Modifier::Le,
+            ">=" => Modifier::Ge,
+            _ => return None,
+        })
+    }
+    pub fn is_inequality(self) -> bool {
+        !matches!(self, Modifier::Eq | Modifier::Ne)
+    }
+}
+
+/// One slot constraint of a request (or one slot change of a modification:
+/// modifier `=`, value `None` meaning nil).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlotSpec {
+    pub modifier: Modifier,
+    pub slot: SlotId,
+    pub value: Option<Value>,
+}
+
+/// A request to a buffer, fully instantiated (no variables left).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Request {
+    /// The `isa` type, if given (a declaration only; defaults already filled).
+    pub chunk_type: Option<TypeId>,
+    pub slots: Vec<SlotSpec>,
+    /// Request parameters such as `:recently-retrieved t`, by keyword name.
+    pub params: Vec<(SymbolId, Value)>,
+    /// `+buf> =chunk` / `@buf> chunk`: a whole chunk instead of slots.
+    pub chunk: Option<ChunkId>,
+}
+
+impl Request {
+    pub fn slot_value(&self, slot: SlotId) -> Option<&SlotSpec> {
+        self.slots.iter().find(|s| s.slot == slot)
+    }
+    pub fn param(&self, name: SymbolId) -> Option<Value> {
+        self.params
+            .iter()
+            .find(|(k, _)| *k == name)
+            .map(|&(_, v)| v)
+    }
+}
+
+/// A buffer a module owns.
+#[derive(Clone, Debug)]
+pub struct BufferDef {
+    /// Lower or upper case; stored upper case.
+    pub name: String,
+    /// Default source spread for spreading activation (`:ga` style).
+    pub spread: f32,
+    /// The name of the parameter that sets the spread, e.g. `GA`.
+    pub spread_param: Option<String>,
+    /// Strict harvesting applies unless the buffer is on `:do-not-harvest`.
+    pub harvest: bool,
+    /// Implicit `state free` queries apply unless on `:do-not-query`.
+    pub implicit_query: bool,
+    /// Buffer always gets a fresh copy (visual-location does).
+    pub always_copy: bool,
+}
+
+impl BufferDef {
+    pub fn new(name: &str) -> BufferDef {
+        BufferDef {
+            name: name.to_ascii_uppercase(),
+            spread: 0.0,
+            spread_param: None,
+            harvest: true,
+            implicit_query: true,
+            always_copy: false,
+        }
+    }
+}
+
+/// The contract every module fulfils. Only `name` and `buffers` are
+/// required; the rest defaults to "nothing to do".
+pub trait Module: Any {
+    /// The name printed in the trace's module column (upper case).
+    fn name(&self) -> &str;
+    /// The buffers this module owns.
+    fn buffers(&self) -> Vec<BufferDef> {
+        Vec::new()
+    }
+    /// Called at model creation and on `(reset)`, after the kernel is reset.
+    fn reset(&mut self, _k: &mut Kernel, _me: ModuleId) {}
+    /// A `+buffer>` request, at the MODULE-REQUEST event.
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        let _ = (me, request);
+        let name = k.buffer(buffer).name.clone();
+        k.warn(&format!(
+            "Module {} does not handle requests to buffer {name}",
+            self.name()
+        ));
+        Ok(())
+    }
+    /// A `*buffer>` modification request, at the MODULE-MOD-REQUEST event.
+    fn mod_request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        self.request(k, me, buffer, request)
+    }
+    /// `state busy`.
+    fn busy(&self) -> bool {
+        false
+    }
+    /// `state error`.
+    fn error(&self) -> bool {
+        false
+    }
+    /// A module-specific query (`?buf> item value`), other than `state` and
+    /// `buffer`. `None`: not a query this module knows (an error at load).
+    fn query(
+        &self,
+        _k: &Kernel,
+        _buffer: BufferId,
+        _item: &str,
+        _value: Option<Value>,
+    ) -> Option<bool> {
+        None
+    }
+    /// The names of module-specific query items, checked at load time.
+    fn query_items(&self) -> &[&str] {
+        &[]
+    }
+    /// One of this module's own scheduled events (see
+    /// [`Kernel::schedule_module_event`]).
+    fn event(&mut self, _k: &mut Kernel, _me: ModuleId, _code: u32, _arg: u64) {}
+    /// A buffer change this module scheduled as a core action
+    /// (SET-BUFFER-CHUNK-FROM-SPEC, MOD-BUFFER-CHUNK) has just been made.
+    fn scheduled_action_done(&mut self, _k: &mut Kernel, _me: ModuleId, _buffer: BufferId) {}
+    /// A chunk has left one of the model's buffers (any module's).
+    fn buffer_cleared(&mut self, _k: &mut Kernel, _buffer: BufferId, _chunk: ChunkId) {}
+    /// Set a parameter this module owns. `None`: not this module's.
+    fn set_param(
+        &mut self,
+        _k: &mut Kernel,
+        _name: &str,
+        _value: &actr_reader::Sexpr,
+    ) -> Option<Result<(), String>> {
+        None
+    }
+    /// Read a parameter this module owns, printed as Lisp would.
+    fn get_param(&self, _name: &str) -> Option<String> {
+        None
+    }
+    fn as_any(&self) -> &dyn Any;
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+/// Implements the `as_any` boilerplate of [`Module`].
+#[macro_export]
+macro_rules! module_any {
+    () => {
+        fn as_any(&self) -> &dyn ::std::any::Any {
+            self
+        }
+        fn as_any_mut(&mut self) -> &mut dyn ::std::any::Any {
+            self
+        }
+    };
+}

@@ -1,0 +1,371 @@
+//! Model parameters (`sgp`) with ACT-R's defaults and checks.
+//!
+//! All parameters of the modules built into the engine live in one struct
+//! with typed fields, so the hot paths read plain fields, never a map.
+
+use actr_reader::{Sexpr, SexprKind};
+
+use crate::trace::Level;
+
+/// `:ol`: optimized learning.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OptimizedLearning {
+    On,
+    Off,
+    Hybrid(u32),
+}
+
+/// `:nsji`: what to do with negative associative strengths.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NegativeSji {
+    Warn,
+    Allow,
+    ClampSilently,
+}
+
+#[derive(Clone, Debug)]
+pub struct Params {
+    // central
+    pub esc: bool,
+    pub er: bool,
+    pub ol: OptimizedLearning,
+    // declarative
+    pub bll: Option<f32>,
+    pub blc: f32,
+    pub ans: Option<f32>,
+    pub pas: Option<f32>,
+    pub lf: f32,
+    pub le: f32,
+    pub rt: f32,
+    pub mas: Option<f32>,
+    pub mp: Option<f32>,
+    pub ms: f32,
+    pub md: f32,
+    pub nsji: NegativeSji,
+    pub declarative_num_finsts: usize,
+    pub declarative_finst_span: f32,
+    pub act: Option<Level>,
+    // trace
+    pub trace_detail: Level,
+    pub v: bool,
+    // procedural & utility
+    pub dat: f32,
+    pub ul: bool,
+    pub ult: bool,
+    pub egs: f32,
+    pub alpha: f32,
+    pub iu: f32,
+    pub nu: f32,
+    pub ut: Option<f32>,
+    pub do_not_harvest: Vec<String>,
+    pub do_not_query: Vec<String>,
+    pub utility_offsets: Vec<String>,
+    pub randomize_time: Option<u32>,
+    pub vpft: bool,
+    // imaginal
+    pub imaginal_delay: f32,
+    pub vidt: bool,
+    // vision
+    pub visual_attention_latency: f32,
+    pub visual_num_finsts: usize,
+    pub visual_finst_span: f32,
+    pub visual_onset_span: f32,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            esc: false,
+            er: false,
+            ol: OptimizedLearning::On,
+            bll: None,
+            blc: 0.0,
+            ans: None,
+            pas: None,
+            lf: 1.0,
+            le: 1.0,
+            rt: 0.0,
+            mas: None,
+            mp: None,
+            ms: 0.0,
+            md: -1.0,
+            nsji: NegativeSji::Warn,
+            declarative_num_finsts: 4,
+            declarative_finst_span: 3.0,
+            act: None,
+            trace_detail: Level::Medium,
+            v: true,
+            dat: 0.05,
+            ul: false,
+            ult: false,
+            egs: 0.0,
+            alpha: 0.2,
+            iu: 0.0,
+            nu: 0.0,
+            ut: None,
+            do_not_harvest: vec!["GOAL".into(), "TEMPORAL".into()],
+            do_not_query: vec![
+                "VISUAL-LOCATION".into(),
+                "TEMPORAL".into(),
+                "GOAL".into(),
+                "RETRIEVAL".into(),
+            ],
+            utility_offsets: Vec::new(),
+            randomize_time: None,
+            vpft: false,
+            imaginal_delay: 0.2,
+            vidt: false,
+            visual_attention_latency: 0.085,
+            visual_num_finsts: 4,
+            visual_finst_span: 3.0,
+            visual_onset_span: 0.5,
+        }
+    }
+}
+
+/// What setting a parameter did.
+pub enum SetOutcome {
+    Set,
+    /// A parameter this struct does not hold (maybe a module's).
+    Unknown,
+}
+
+fn is_nil(v: &Sexpr) -> bool {
+    v.is_nil()
+}
+
+fn is_t(v: &Sexpr) -> bool {
+    v.is_symbol("T")
+}
+
+fn boolean(v: &Sexpr) -> Result<bool, String> {
+    if is_t(v) {
+        Ok(true)
+    } else if is_nil(v) {
+        Ok(false)
+    } else {
+        Err("must be t or nil".into())
+    }
+}
+
+fn number(v: &Sexpr) -> Result<f32, String> {
+    v.as_number()
+        .map(|n| n.as_f32())
+        .ok_or_else(|| "must be a number".into())
+}
+
+fn number_or_nil(v: &Sexpr) -> Result<Option<f32>, String> {
+    if is_nil(v) {
+        Ok(None)
+    } else {
+        number(v)
+            .map(Some)
+            .map_err(|_| "must be a number or nil".into())
+    }
+}
+
+fn non_negative(v: &Sexpr) -> Result<f32, String> {
+    let x = number(v)?;
+    if x < 0.0 {
+        Err("must be a non-negative number".into())
+    } else {
+        Ok(x)
+    }
+}
+
+fn positive_or_nil(v: &Sexpr) -> Result<Option<f32>, String> {
+    match number_or_nil(v)? {
+        Some(x) if x <= 0.0 => Err("must be a positive number or nil".into()),
+        x => Ok(x),
+    }
+}
+
+fn natural(v: &Sexpr) -> Result<usize, String> {
+    match v.as_i64() {
+        Some(i) if i >= 0 => Ok(i as usize),
+        _ => Err("must be a non-negative integer".into()),
+    }
+}
+
+/// A symbol or a list of symbols, as upper-case names.
+pub fn name_list(v: &Sexpr) -> Result<Vec<String>, String> {
+    if is_nil(v) {
+        return Ok(Vec::new());
+    }
+    if let Some(s) = v.as_symbol() {
+        return Ok(vec![s.to_string()]);
+    }
+    let list = v.as_list().ok_or("must be a name or a list of names")?;
+    list.iter()
+        .map(|x| {
+            x.as_symbol()
+                .map(str::to_string)
+                .ok_or_else(|| "must be a name or a list of names".to_string())
+        })
+        .collect()
+}
+
+impl Params {
+    /// Set one parameter from its Lisp value.
+    pub fn set(&mut self, name: &str, v: &Sexpr) -> Result<SetOutcome, String> {
+        match name {
+            "ESC" => self.esc = boolean(v)?,
+            "ER" => self.er = boolean(v)?,
+            "OL" => {
+                self.ol = if is_t(v) {
+                    OptimizedLearning::On
+                } else if is_nil(v) {
+                    OptimizedLearning::Off
+                } else {
+                    match v.as_i64() {
+                        Some(k) if k > 0 => OptimizedLearning::Hybrid(k as u32),
+                        _ => return Err("must be t, nil or a positive integer".into()),
+                    }
+                }
+            }
+            "BLL" => self.bll = positive_or_nil(v)?,
+            "BLC" => self.blc = number(v)?,
+            "ANS" => self.ans = number_or_nil(v)?,
+            "PAS" => self.pas = number_or_nil(v)?,
+            "LF" => self.lf = non_negative(v)?,
+            "LE" => self.le = non_negative(v)?,
+            "RT" => self.rt = number(v)?,
+            "MAS" => self.mas = number_or_nil(v)?,
+            "MP" => self.mp = number_or_nil(v)?,
+            "MS" => self.ms = number(v)?,
+            "MD" => self.md = number(v)?,
+            "NSJI" => {
+                self.nsji = if v.is_symbol("WARN") {
+                    NegativeSji::Warn
+                } else if is_t(v) {
+                    NegativeSji::Allow
+                } else if is_nil(v) {
+                    NegativeSji::ClampSilently
+                } else {
+                    return Err("must be t, nil or warn".into());
+                }
+            }
+            "DECLARATIVE-NUM-FINSTS" => self.declarative_num_finsts = natural(v)?,
+            "DECLARATIVE-FINST-SPAN" => self.declarative_finst_span = non_negative(v)?,
+            "ACT" => {
+                self.act = if is_t(v) {
+                    Some(Level::High)
+                } else if is_nil(v) {
+                    None
+                } else if v.is_symbol("MEDIUM") {
+                    Some(Level::Medium)
+                } else if v.is_symbol("LOW") {
+                    Some(Level::Low)
+                } else {
+                    return Err("must be t, nil, medium or low".into());
+                }
+            }
+            "TRACE-DETAIL" => {
+                self.trace_detail = v
+                    .as_symbol()
+                    .and_then(Level::from_name)
+                    .ok_or("must be high, medium or low")?
+            }
+            "V" => {
+                // :v takes t, nil or an output stream designator; anything
+                // non-nil prints.
+                self.v = !is_nil(v)
+            }
+            "DAT" => self.dat = non_negative(v)?,
+            "UL" => self.ul = boolean(v)?,
+            "ULT" => self.ult = boolean(v)?,
+            "EGS" => self.egs = number(v)?,
+            "ALPHA" => self.alpha = number(v)?,
+            "IU" => self.iu = number(v)?,
+            "NU" => self.nu = number(v)?,
+            "UT" => self.ut = number_or_nil(v)?,
+            "DO-NOT-HARVEST" => self.do_not_harvest = name_list(v)?,
+            "DO-NOT-QUERY" => self.do_not_query = name_list(v)?,
+            "UTILITY-OFFSETS" => self.utility_offsets = name_list(v)?,
+            "RANDOMIZE-TIME" => {
+                self.randomize_time = if is_t(v) {
+                    Some(3)
+                } else if is_nil(v) {
+                    None
+                } else {
+                    match v.as_i64() {
+                        Some(n) if n > 1 => Some(n as u32),
+                        _ => return Err("must be t, nil or an integer greater than 1".into()),
+                    }
+                }
+            }
+            "VPFT" => self.vpft = boolean(v)?,
+            "IMAGINAL-DELAY" => self.imaginal_delay = non_negative(v)?,
+            "VIDT" => self.vidt = boolean(v)?,
+            "VISUAL-ATTENTION-LATENCY" => self.visual_attention_latency = non_negative(v)?,
+            "VISUAL-NUM-FINSTS" => self.visual_num_finsts = natural(v)?,
+            "VISUAL-FINST-SPAN" => self.visual_finst_span = non_negative(v)?,
+            "VISUAL-ONSET-SPAN" => self.visual_onset_span = non_negative(v)?,
+            _ => return Ok(SetOutcome::Unknown),
+        }
+        Ok(SetOutcome::Set)
+    }
+}
+
+/// Parameters of the reference that cognav accepts but whose mechanism it
+/// does not model (devices, motor timing, compilation, GUI); setting them is
+/// harmless, so models written for ACT-R load unchanged.
+pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
+    "NEEDS-MOUSE",
+    "SHOW-FOCUS",
+    "TRACE-FILTER",
+    "CURSOR-NOISE",
+    "PROCESS-CURSOR",
+    "INCREMENTAL-MOUSE-MOVES",
+    "MODEL-WARNINGS",
+    "STYLE-WARNINGS",
+    "CMDT",
+    "LHST",
+    "RHST",
+    "CST",
+    "CRT",
+    "EPL",
+    "PCT",
+    "TT",
+    "CIA",
+    "RIR",
+    "MOTOR-FEATURE-PREP-TIME",
+    "MOTOR-INITIATION-TIME",
+    "MOTOR-BURST-TIME",
+    "KEY-CLOSURE-TIME",
+    "PECK-FITTS-COEFF",
+    "MIN-FITTS-TIME",
+    "DEFAULT-TARGET-WIDTH",
+    "SYLLABLE-RATE",
+    "CHAR-PER-SYLLABLE",
+    "SUBVOCALIZE-DETECT-DELAY",
+    "TONE-DETECT-DELAY",
+    "TONE-RECODE-DELAY",
+    "DIGIT-DETECT-DELAY",
+    "DIGIT-RECODE-DELAY",
+    "DIGIT-DURATION",
+    "SOUND-DECAY-TIME",
+    "VIEWING-DISTANCE",
+    "PIXELS-PER-INCH",
+    "AUTO-ATTEND",
+    "SCENE-CHANGE-THRESHOLD",
+    "VISUAL-MOVEMENT-TOLERANCE",
+    "UNSTUFF-VISUAL-LOCATION",
+    "OPTIMIZE-VISUAL",
+    "DECLARATIVE-STUFFING",
+    "SACT",
+    "SAVE-BUFFER-TRACE",
+    "TRACE-MOTOR",
+    "USE-TREE",
+    "PPM",
+    "DUAL-EXECUTION-STAGES",
+    "MOTOR-FEATURE-PREP-TIME",
+];
+
+/// Render a parameter value for `(sgp :name)` style reports.
+pub fn render(v: &Sexpr) -> String {
+    match &v.kind {
+        SexprKind::Symbol(s) => s.clone(),
+        _ => v.to_string(),
+    }
+}

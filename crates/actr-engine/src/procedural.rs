@@ -1,0 +1,748 @@
+//! The procedural system: matching, conflict resolution, firing (spec §4),
+//! and utility learning (§4.4).
+
+use std::collections::HashMap;
+
+use crate::buffer::BufferId;
+use crate::chunk::{values_equal, ChunkId};
+use crate::eval::{eval, EvalContext};
+use crate::kernel::{Action, Event, Kernel};
+use crate::module::{Modifier, Module, ModuleId, Request, SlotSpec};
+use crate::production::{
+    Condition, OutputForm, Pattern, Production, QueryItem, RhsAction, RhsSlot, SlotRef,
+};
+use crate::sched::Priority;
+use crate::symbols::SymbolId;
+use crate::trace::Level;
+use crate::value::{format_f32, Value};
+
+/// The modules of a model, indexed by [`ModuleId`] (`None` for the
+/// procedural and utility modules, which the model runs itself).
+pub type Modules = Vec<Option<Box<dyn Module + Send>>>;
+
+/// A host function that adds to a production's utility (`:utility-offsets`).
+pub type UtilityOffset = Box<dyn FnMut(&mut Kernel, SymbolId) -> Option<f32> + Send>;
+
+/// Host commands by name.
+pub type Hosts = HashMap<String, crate::eval::HostCommand>;
+
+#[derive(Default)]
+pub struct Procedural {
+    pub productions: Vec<Production>,
+    pub by_name: HashMap<SymbolId, u32>,
+    /// The selected production and its bindings, until it fires.
+    pub selected: Option<(u32, Vec<Option<Value>>)>,
+    /// Conflict resolution waits for the next model event.
+    pub waiting: bool,
+    /// Utility learning: (production, selection time) since the last reward.
+    pub history: Vec<(u32, u64)>,
+    scratch: Vec<Option<Value>>,
+    best: Vec<Option<Value>>,
+    pub firings: u64,
+}
+
+fn is_symbol(k: &Kernel, v: Value, name: &str) -> bool {
+    matches!(v, Value::Symbol(s) if k.names.symbol_name(s) == name)
+}
+
+/// Resolve a slot reference with bindings (dynamic slot names).
+fn slot_of(k: &mut Kernel, slot: SlotRef, b: &[Option<Value>]) -> Option<crate::symbols::SlotId> {
+    match slot {
+        SlotRef::Fixed(s) => Some(s),
+        SlotRef::Var(v) => {
+            let c = b[v.0 as usize]?.as_chunk()?;
+            let name = k.chunk_name(c).to_string();
+            Some(k.names.slot(&name))
+        }
+    }
+}
+
+fn find_slot(k: &Kernel, slot: SlotRef, b: &[Option<Value>]) -> Option<crate::symbols::SlotId> {
+    match slot {
+        SlotRef::Fixed(s) => Some(s),
+        SlotRef::Var(v) => {
+            let c = b[v.0 as usize]?.as_chunk()?;
+            k.names.find_slot(k.chunk_name(c))
+        }
+    }
+}
+
+fn test_value(k: &Kernel, modifier: Modifier, have: Option<Value>, want: Option<Value>) -> bool {
+    match (modifier, want, have) {
+        (Modifier::Eq, None, h) => h.is_none(),
+        (Modifier::Ne, None, h) => h.is_some(),
+        (Modifier::Eq, Some(w), Some(h)) => values_equal(w, h, &k.chunks, &k.names),
+        (Modifier::Eq, Some(_), None) => false,
+        (Modifier::Ne, Some(w), Some(h)) => !values_equal(w, h, &k.chunks, &k.names),
+        (Modifier::Ne, Some(_), None) => true,
+        (m, Some(w), Some(h)) => match (h.as_number(), w.as_number()) {
+            (Some(a), Some(b)) => match m {
+                Modifier::Lt => a < b,
+                Modifier::Gt => a > b,
+                Modifier::Le => a <= b,
+                _ => a >= b,
+            },
+            _ => false,
+        },
+        _ => false,
+    }
+}
+
+fn pattern_value(p: Pattern, b: &[Option<Value>]) -> Option<Value> {
+    match p {
+        Pattern::Const(v) => Some(v),
+        Pattern::Nil => None,
+        Pattern::Var(v) => b[v.0 as usize],
+    }
+}
+
+fn query_holds(
+    k: &Kernel,
+    modules: &Modules,
+    buffer: BufferId,
+    item: QueryItem,
+    value: Option<Value>,
+) -> bool {
+    let buf = k.buffer(buffer);
+    let module = modules
+        .get(buf.module.0 as usize)
+        .and_then(|m| m.as_deref());
+    match item {
+        QueryItem::Buffer => {
+            let Some(v) = value else { return false };
+            match v {
+                Value::Symbol(s) => match k.names.symbol_name(s) {
+                    "FULL" => buf.chunk.is_some(),
+                    "EMPTY" => buf.is_empty(),
+                    "FAILURE" => buf.failure && buf.chunk.is_none(),
+                    "REQUESTED" => (buf.chunk.is_some() || buf.failure) && buf.requested,
+                    "UNREQUESTED" => (buf.chunk.is_some() || buf.failure) && !buf.requested,
+                    _ => false,
+                },
+                _ => false,
+            }
+        }
+        QueryItem::State => {
+            let (busy, error) = module
+                .map(|m| (m.busy(), m.error()))
+                .unwrap_or((false, false));
+            match value {
+                Some(Value::Symbol(s)) => match k.names.symbol_name(s) {
+                    "FREE" => !busy,
+                    "BUSY" => busy,
+                    "ERROR" => error,
+                    _ => false,
+                },
+                _ => false,
+            }
+        }
+        QueryItem::Error => {
+            let error = module.map(|m| m.error()).unwrap_or(false);
+            error == value.is_some_and(|v| !is_symbol(k, v, "NIL"))
+        }
+        QueryItem::Other(name) => {
+            let name = k.names.symbol_name(name);
+            module
+                .and_then(|m| m.query(k, buffer, name, value))
+                .unwrap_or(false)
+        }
+    }
+}
+
+impl Procedural {
+    pub fn find(&self, name: SymbolId) -> Option<u32> {
+        self.by_name.get(&name).copied()
+    }
+
+    pub fn add(&mut self, p: Production, k: &mut Kernel) -> bool {
+        let name = p.name;
+        if let Some(&i) = self.by_name.get(&name) {
+            let pname = k.names.symbol_name(name).to_string();
+            k.warn(&format!(
+                "Production {pname} already exists and it is being redefined."
+            ));
+            self.productions[i as usize] = p;
+            true
+        } else {
+            self.by_name.insert(name, self.productions.len() as u32);
+            self.productions.push(p);
+            false
+        }
+    }
+
+    /// Match production `pi` against the current buffers; bindings in
+    /// `self.scratch`.
+    fn matches(&mut self, pi: usize, k: &mut Kernel, modules: &Modules, hosts: &mut Hosts) -> bool {
+        let p = &self.productions[pi];
+        // Quick rejection on the first constant test.
+        if let Some((b, s, v)) = p.key {
+            match k.buffer(b).chunk {
+                Some(c) => match k.chunks.chunk(c).get(s) {
+                    Some(h) if values_equal(v, h, &k.chunks, &k.names) => {}
+                    _ => return false,
+                },
+                None => return false,
+            }
+        }
+        let b = &mut self.scratch;
+        b.clear();
+        b.resize(p.var_names.len(), None);
+        let mut deferred = false;
+        // Bind buffer variables and test what can be tested at once.
+        for c in &p.conditions {
+            if let Condition::Buffer { buffer, var, tests } = c {
+                let Some(chunk) = k.buffer(*buffer).chunk else {
+                    return false;
+                };
+                b[var.0 as usize] = Some(Value::Chunk(chunk));
+                let ch = k.chunks.chunk(chunk);
+                for t in tests {
+                    if t.binds {
+                        let SlotRef::Fixed(s) = t.slot else { continue };
+                        let Pattern::Var(v) = t.value else { continue };
+                        match ch.get(s) {
+                            Some(val) => b[v.0 as usize] = Some(val),
+                            None => return false,
+                        }
+                    } else if let (SlotRef::Fixed(s), Pattern::Const(want)) = (t.slot, t.value) {
+                        if !test_value(k, t.modifier, ch.get(s), Some(want)) {
+                            return false;
+                        }
+                    } else if let (SlotRef::Fixed(s), Pattern::Nil) = (t.slot, t.value) {
+                        if !test_value(k, t.modifier, ch.get(s), None) {
+                            return false;
+                        }
+                    } else {
+                        deferred = true;
+                    }
+                }
+            }
+        }
+        // !bind! conditions, in order.
+        let has_bind = p
+            .conditions
+            .iter()
+            .any(|c| matches!(c, Condition::Bind(..)));
+        if has_bind {
+            for c in &p.conditions {
+                if let Condition::Bind(v, e) = c {
+                    let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
+                        call_host(hosts, name, k, args)
+                    };
+                    let mut cx = EvalContext {
+                        k,
+                        bindings: b,
+                        hosts: &mut host,
+                    };
+                    match eval(e, &mut cx) {
+                        Ok(Some(val)) => b[v.0 as usize] = Some(val),
+                        Ok(None) => return false,
+                        Err(msg) => {
+                            k.warn(&format!("!bind! failed: {msg}"));
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        // Tests with variables (and dynamic slots).
+        if deferred {
+            for c in &p.conditions {
+                if let Condition::Buffer { buffer, tests, .. } = c {
+                    let chunk = k.buffer(*buffer).chunk.expect("checked full above");
+                    for t in tests {
+                        if t.binds {
+                            continue;
+                        }
+                        if matches!(
+                            (t.slot, t.value),
+                            (SlotRef::Fixed(_), Pattern::Const(_) | Pattern::Nil)
+                        ) {
+                            continue;
+                        }
+                        let have =
+                            find_slot(k, t.slot, b).and_then(|s| k.chunks.chunk(chunk).get(s));
+                        let want = pattern_value(t.value, b);
+                        if let Pattern::Var(v) = t.value {
+                            if want.is_none() {
+                                // A variable bound to nothing only matches
+                                // through a binding test.
+                                let _ = v;
+                                return false;
+                            }
+                        }
+                        if !test_value(k, t.modifier, have, want) {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        // Queries.
+        for c in &p.conditions {
+            if let Condition::Query { buffer, tests, .. } = c {
+                for t in tests {
+                    let value = pattern_value(t.value, b);
+                    if query_holds(k, modules, *buffer, t.item, value) == t.negated {
+                        return false;
+                    }
+                }
+            }
+        }
+        // !eval! conditions.
+        for c in &p.conditions {
+            if let Condition::Eval(e) = c {
+                let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
+                    call_host(hosts, name, k, args)
+                };
+                let mut cx = EvalContext {
+                    k,
+                    bindings: b,
+                    hosts: &mut host,
+                };
+                match eval(e, &mut cx) {
+                    Ok(Some(_)) => {}
+                    Ok(None) => return false,
+                    Err(msg) => {
+                        k.warn(&format!("!eval! failed: {msg}"));
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// The CONFLICT-RESOLUTION event.
+    pub fn conflict_resolution(
+        &mut self,
+        k: &mut Kernel,
+        modules: &Modules,
+        hosts: &mut Hosts,
+        offsets: &mut HashMap<String, UtilityOffset>,
+    ) {
+        let mut best: Option<(usize, f32)> = None;
+        let mut ties: Vec<usize> = Vec::new();
+        let noise = k.params.esc && k.params.egs != 0.0;
+        for pi in 0..self.productions.len() {
+            if !self.productions[pi].enabled || !self.matches(pi, k, modules, hosts) {
+                continue;
+            }
+            let p = &self.productions[pi];
+            let mut u = p.u;
+            if noise {
+                u += k.rng.noise(k.params.egs);
+            }
+            if !k.params.utility_offsets.is_empty() {
+                let name = p.name;
+                for off in k.params.utility_offsets.clone() {
+                    if let Some(f) = offsets.get_mut(&off) {
+                        if let Some(x) = f(k, name) {
+                            u += x;
+                        }
+                    }
+                }
+            }
+            self.productions[pi].utility = Some(u);
+            if let Some(ut) = k.params.ut {
+                if u < ut {
+                    continue;
+                }
+            }
+            match best {
+                Some((_, bu)) if u < bu => {}
+                Some((_, bu)) if u == bu => {
+                    ties.push(pi);
+                    best = Some((pi, u));
+                    std::mem::swap(&mut self.scratch, &mut self.best);
+                }
+                _ => {
+                    ties.clear();
+                    ties.push(pi);
+                    best = Some((pi, u));
+                    std::mem::swap(&mut self.scratch, &mut self.best);
+                }
+            }
+        }
+        let Some((mut chosen, _)) = best else {
+            self.waiting = true;
+            return;
+        };
+        if ties.len() > 1 && k.params.er {
+            chosen = ties[k.rng.random_int(ties.len() as u64) as usize];
+            // Re-match to get the chosen production's bindings.
+            self.matches(chosen, k, modules, hosts);
+            std::mem::swap(&mut self.scratch, &mut self.best);
+        }
+        let bindings = self.best.clone();
+        self.select(chosen, bindings, k);
+    }
+
+    fn select(&mut self, pi: usize, bindings: Vec<Option<Value>>, k: &mut Kernel) {
+        let p = &self.productions[pi];
+        if k.would_trace(Level::High) {
+            k.schedule(
+                0,
+                Priority::MAX,
+                ev(
+                    ModuleId::PROCEDURAL,
+                    Level::High,
+                    Action::ProductionSelected(pi as u32),
+                ),
+            );
+            for &(b, query) in &p.read_order {
+                let action = if query {
+                    Action::QueryBuffer(b)
+                } else {
+                    Action::BufferRead(b)
+                };
+                k.schedule(
+                    0,
+                    Priority::MAX,
+                    ev(ModuleId::PROCEDURAL, Level::High, action),
+                );
+            }
+        }
+        if k.params.ul {
+            self.history.push((pi as u32, k.now));
+        }
+        let mut at = p.at_ms;
+        if k.params.vpft {
+            let n = k.params.randomize_time.unwrap_or(3);
+            at = k.rng.randomize_time_ms(at as i64, i64::from(n)).max(0) as u64;
+        }
+        k.schedule(
+            at,
+            Priority::num(0),
+            ev(
+                ModuleId::PROCEDURAL,
+                Level::Low,
+                Action::ProductionFired(pi as u32),
+            ),
+        );
+        self.selected = Some((pi as u32, bindings));
+    }
+
+    fn instantiate(&self, k: &mut Kernel, slots: &[RhsSlot], b: &[Option<Value>]) -> Vec<SlotSpec> {
+        slots
+            .iter()
+            .filter_map(|s| {
+                Some(SlotSpec {
+                    modifier: s.modifier,
+                    slot: slot_of(k, s.slot, b)?,
+                    value: pattern_value(s.value, b),
+                })
+            })
+            .collect()
+    }
+
+    /// The PRODUCTION-FIRED event.
+    pub fn fire(&mut self, pi: u32, k: &mut Kernel, hosts: &mut Hosts) {
+        let Some((sel, mut b)) = self.selected.take() else {
+            return;
+        };
+        debug_assert_eq!(sel, pi);
+        self.firings += 1;
+        let p = &self.productions[pi as usize];
+        let me = ModuleId::PROCEDURAL;
+        // Evaluations and output run first, inside the firing.
+        for a in &p.actions {
+            match a {
+                RhsAction::Output(form) => {
+                    let text = render_output(k, form, &b);
+                    k.print_output(&text);
+                }
+                RhsAction::Eval(e) | RhsAction::Bind(_, e) => {
+                    let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
+                        call_host(hosts, name, k, args)
+                    };
+                    let result = {
+                        let mut cx = EvalContext {
+                            k,
+                            bindings: &b,
+                            hosts: &mut host,
+                        };
+                        eval(e, &mut cx)
+                    };
+                    match result {
+                        Ok(v) => {
+                            if let RhsAction::Bind(var, _) = a {
+                                b[var.0 as usize] = v;
+                            }
+                        }
+                        Err(msg) => {
+                            let pname = k.names.symbol_name(p.name).to_string();
+                            k.warn(&format!("Error in the right-hand side of {pname}: {msg}"));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        for a in &p.actions {
+            match a {
+                RhsAction::Modify { buffer, slots } => {
+                    if slots.is_empty() {
+                        continue;
+                    }
+                    let slots = self.instantiate(k, slots, &b);
+                    let spec = k.store_spec(Request {
+                        slots,
+                        ..Request::default()
+                    });
+                    k.schedule(
+                        0,
+                        Priority::num(100),
+                        ev(
+                            me,
+                            Level::High,
+                            Action::ModBuffer {
+                                buffer: *buffer,
+                                spec,
+                            },
+                        ),
+                    );
+                }
+                RhsAction::Overwrite {
+                    buffer,
+                    slots,
+                    chunk,
+                } => {
+                    let action = match chunk {
+                        Some(c) => match pattern_value(*c, &b).and_then(Value::as_chunk) {
+                            Some(c) => Action::SetBufferChunk {
+                                buffer: *buffer,
+                                chunk: c,
+                                requested: false,
+                            },
+                            None => Action::EraseBuffer(*buffer),
+                        },
+                        None if slots.is_empty() => Action::EraseBuffer(*buffer),
+                        None => {
+                            let slots = self.instantiate(k, slots, &b);
+                            let spec = k.store_spec(Request {
+                                slots,
+                                ..Request::default()
+                            });
+                            Action::OverwriteBuffer {
+                                buffer: *buffer,
+                                spec,
+                            }
+                        }
+                    };
+                    k.schedule(0, Priority::num(90), ev(me, Level::High, action));
+                }
+                RhsAction::ModRequest { buffer, slots } => {
+                    let slots = self.instantiate(k, slots, &b);
+                    let spec = k.store_spec(Request {
+                        slots,
+                        ..Request::default()
+                    });
+                    k.schedule(
+                        0,
+                        Priority::num(60),
+                        ev(
+                            me,
+                            Level::High,
+                            Action::ModRequest {
+                                buffer: *buffer,
+                                spec,
+                            },
+                        ),
+                    );
+                }
+                RhsAction::Request {
+                    buffer,
+                    chunk_type,
+                    slots,
+                    params,
+                    chunk,
+                } => {
+                    let slots = self.instantiate(k, slots, &b);
+                    let params = params
+                        .iter()
+                        .map(|&(n, v)| {
+                            (
+                                n,
+                                pattern_value(v, &b)
+                                    .unwrap_or(Value::Symbol(k.names.symbol("NIL"))),
+                            )
+                        })
+                        .collect();
+                    let chunk = chunk
+                        .and_then(|c| pattern_value(c, &b))
+                        .and_then(Value::as_chunk);
+                    let mut request = Request {
+                        chunk_type: *chunk_type,
+                        slots,
+                        params,
+                        chunk,
+                    };
+                    if let Some(c) = request.chunk {
+                        // `+buf> =chunk`: the chunk's slots are the request.
+                        let c = k.chunks.resolve(c);
+                        request.slots = k
+                            .chunks
+                            .chunk(c)
+                            .slots
+                            .iter()
+                            .map(|&(slot, v)| SlotSpec {
+                                modifier: Modifier::Eq,
+                                slot,
+                                value: Some(v),
+                            })
+                            .collect();
+                    }
+                    let spec = k.store_spec(request);
+                    k.schedule(
+                        0,
+                        Priority::num(50),
+                        ev(
+                            me,
+                            Level::High,
+                            Action::Request {
+                                buffer: *buffer,
+                                spec,
+                            },
+                        ),
+                    );
+                }
+                RhsAction::Clear(buffer) => {
+                    k.schedule(
+                        0,
+                        Priority::num(10),
+                        ev(me, Level::Medium, Action::ClearBuffer(*buffer)),
+                    );
+                }
+                RhsAction::Stop => {
+                    k.schedule_break(me, 0);
+                }
+                _ => {}
+            }
+        }
+        for &buffer in p.harvest.iter().chain(&p.request_clears) {
+            k.schedule(
+                0,
+                Priority::num(10),
+                ev(me, Level::Medium, Action::ClearBuffer(buffer)),
+            );
+        }
+        if let Some(r) = p.reward {
+            k.schedule(
+                0,
+                Priority::MIN,
+                ev(me, Level::High, Action::TriggerReward(float_value(r))),
+            );
+        }
+        k.schedule(
+            0,
+            Priority::MIN,
+            ev(me, Level::Medium, Action::ConflictResolution),
+        );
+    }
+
+    /// The PROPAGATE-REWARD event: utility learning (spec §4.4).
+    pub fn propagate_reward(&mut self, k: &mut Kernel, reward: Value) {
+        let history = std::mem::take(&mut self.history);
+        let Some(r) = reward.as_number().map(|x| x as f32) else {
+            return;
+        };
+        if !k.params.ul {
+            return;
+        }
+        let alpha = k.params.alpha;
+        if k.params.ult {
+            k.print_raw(&format!(
+                " Utility updates with Reward = {}   alpha = {}\n",
+                format_f32(r),
+                format_f32(alpha)
+            ));
+        }
+        for (pi, selected_at) in history {
+            let p = &mut self.productions[pi as usize];
+            let pname = k.names.symbol_name(p.name).to_string();
+            if p.fixed_utility {
+                if k.params.ult {
+                    k.print_raw(&format!(
+                        "  Updating of production {pname} skipped because it has a fixed utility\n"
+                    ));
+                }
+                continue;
+            }
+            let elapsed = (k.now - selected_at) as f32 / 1000.0;
+            let rn = r - elapsed;
+            let old = p.u;
+            let new = old + alpha * (rn - old);
+            p.u = new;
+            if k.params.ult {
+                k.print_raw(&format!(
+                    "  Updating utility of production {pname}\n   U(n-1) = {}   R(n) = {} [{} - {} seconds since selection]\n   U(n) = {}\n",
+                    format_f32(old),
+                    format_f32(rn),
+                    format_f32(r),
+                    format_f32(elapsed),
+                    format_f32(new)
+                ));
+            }
+        }
+    }
+}
+
+fn float_value(x: f32) -> Value {
+    if x.fract() == 0.0 && x.abs() < 1.0e9 {
+        Value::Int(x as i64)
+    } else {
+        Value::Float(f64::from(x))
+    }
+}
+
+pub(crate) fn ev(module: ModuleId, level: Level, action: Action) -> Event {
+    Event {
+        module,
+        level,
+        maintenance: false,
+        action,
+        detail: None,
+    }
+}
+
+pub(crate) fn call_host(
+    hosts: &mut Hosts,
+    name: &str,
+    k: &mut Kernel,
+    args: &[Option<Value>],
+) -> Result<Option<Value>, String> {
+    match hosts.get_mut(name) {
+        Some(f) => f(k, args),
+        None => Err(format!("no host command {name}")),
+    }
+}
+
+fn render_output(k: &Kernel, form: &OutputForm, b: &[Option<Value>]) -> String {
+    let show = |p: &Pattern| -> (String, String, Option<f64>) {
+        match pattern_value(*p, b) {
+            Some(v) => (k.princ(v), k.prin1(v), v.as_number()),
+            None => ("NIL".into(), "NIL".into(), None),
+        }
+    };
+    match form {
+        OutputForm::Single(p) => show(p).1,
+        OutputForm::List(items) => {
+            let mut s = String::new();
+            for i in items {
+                s.push_str(&show(i).1);
+                s.push(' ');
+            }
+            s
+        }
+        OutputForm::Format(control, args) => {
+            let args: Vec<_> = args.iter().map(show).collect();
+            crate::format::lisp_format(control, &args)
+        }
+    }
+}
+
+/// The chunk a production's buffer variable names.
+pub fn bound_chunk(b: &[Option<Value>], var: usize) -> Option<ChunkId> {
+    b.get(var).copied().flatten().and_then(Value::as_chunk)
+}

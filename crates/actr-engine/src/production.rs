@@ -1,0 +1,867 @@
+//! Productions: their compiled form and the compiler from `(p …)` forms.
+//!
+//! A production is compiled once into conditions over buffer ids, slot ids
+//! and variable indexes; matching then fills a small array of bindings.
+
+use actr_reader::{Sexpr, SexprKind, Span};
+
+use crate::buffer::BufferId;
+use crate::chunk::TypeId;
+use crate::error::EngineError;
+use crate::eval::Expr;
+use crate::kernel::Kernel;
+use crate::module::Modifier;
+use crate::symbols::{SlotId, SymbolId};
+use crate::value::Value;
+
+/// Index of a production variable in the bindings array.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct VarId(pub u16);
+
+/// A value position: a constant, nil, or a variable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Pattern {
+    Const(Value),
+    Nil,
+    Var(VarId),
+}
+
+/// A slot name position: fixed, or a variable bound to a chunk naming the slot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SlotRef {
+    Fixed(SlotId),
+    Var(VarId),
+}
+
+#[derive(Clone, Debug)]
+pub struct SlotCond {
+    pub modifier: Modifier,
+    pub slot: SlotRef,
+    pub value: Pattern,
+    /// This test binds its variable (its first `=` occurrence).
+    pub binds: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QueryItem {
+    State,
+    Buffer,
+    Error,
+    /// A module-specific query item.
+    Other(SymbolId),
+}
+
+#[derive(Clone, Debug)]
+pub struct QueryTest {
+    pub negated: bool,
+    pub item: QueryItem,
+    pub value: Pattern,
+}
+
+#[derive(Clone, Debug)]
+pub enum Condition {
+    Buffer {
+        buffer: BufferId,
+        var: VarId,
+        tests: Vec<SlotCond>,
+    },
+    Query {
+        buffer: BufferId,
+        tests: Vec<QueryTest>,
+        implicit: bool,
+    },
+    Eval(Expr),
+    Bind(VarId, Expr),
+}
+
+/// One slot of a right-hand-side modification or request.
+#[derive(Clone, Debug)]
+pub struct RhsSlot {
+    pub modifier: Modifier,
+    pub slot: SlotRef,
+    pub value: Pattern,
+}
+
+#[derive(Clone, Debug)]
+pub enum OutputForm {
+    /// `!output! x`: one value, printed with `prin1`.
+    Single(Pattern),
+    /// `!output! (a =b c)`: items each followed by a space.
+    List(Vec<Pattern>),
+    /// `!output! ("fmt ~a" =x)`: a Lisp format control.
+    Format(String, Vec<Pattern>),
+}
+
+#[derive(Clone, Debug)]
+pub enum RhsAction {
+    Modify {
+        buffer: BufferId,
+        slots: Vec<RhsSlot>,
+    },
+    Request {
+        buffer: BufferId,
+        chunk_type: Option<TypeId>,
+        slots: Vec<RhsSlot>,
+        params: Vec<(SymbolId, Pattern)>,
+        chunk: Option<Pattern>,
+    },
+    ModRequest {
+        buffer: BufferId,
+        slots: Vec<RhsSlot>,
+    },
+    Overwrite {
+        buffer: BufferId,
+        slots: Vec<RhsSlot>,
+        chunk: Option<Pattern>,
+    },
+    Clear(BufferId),
+    Output(OutputForm),
+    Eval(Expr),
+    Bind(VarId, Expr),
+    Stop,
+}
+
+#[derive(Clone, Debug)]
+pub struct Production {
+    pub name: SymbolId,
+    pub span: Span,
+    pub conditions: Vec<Condition>,
+    pub actions: Vec<RhsAction>,
+    pub var_names: Vec<String>,
+    /// Buffers cleared by strict harvesting, in LHS order.
+    pub harvest: Vec<BufferId>,
+    /// Buffers whose `+buf>` request implies a clear (no explicit `-buf>`).
+    pub request_clears: Vec<BufferId>,
+    /// Buffers read or queried, in LHS order, for the trace's
+    /// BUFFER-READ-ACTION / QUERY-BUFFER-ACTION lines (true = query).
+    pub read_order: Vec<(BufferId, bool)>,
+    pub at_ms: u64,
+    pub u: f32,
+    pub reward: Option<f32>,
+    pub fixed_utility: bool,
+    pub enabled: bool,
+    /// The last utility computed in conflict resolution (`:utility`).
+    pub utility: Option<f32>,
+    /// The first buffer tested and a slot value it must have, used to skip
+    /// productions quickly (an index of the goal state).
+    pub key: Option<(BufferId, SlotId, Value)>,
+}
+
+fn err(span: Span, msg: impl Into<String>) -> EngineError {
+    EngineError::load(span, msg)
+}
+
+/// Is this symbol a buffer marker like `=goal>`, `?retrieval>`, `+imaginal>`?
+fn buffer_marker(sym: &str) -> Option<(char, &str)> {
+    let mut chars = sym.chars();
+    let first = chars.next()?;
+    if !"=?+-@*".contains(first) || !sym.ends_with('>') || sym.len() < 3 {
+        return None;
+    }
+    Some((first, &sym[1..sym.len() - 1]))
+}
+
+fn is_command(sym: &str) -> bool {
+    sym.len() > 2 && sym.starts_with('!') && sym.ends_with('!')
+}
+
+fn is_section_start(x: &Sexpr) -> bool {
+    x.as_symbol()
+        .is_some_and(|s| buffer_marker(s).is_some() || is_command(s) || s == "==>")
+}
+
+/// Variables of one production being compiled.
+pub(crate) struct Vars {
+    pub names: Vec<String>,
+}
+
+impl Vars {
+    pub fn get_or_add(&mut self, name: &str) -> VarId {
+        if let Some(i) = self.names.iter().position(|n| n == name) {
+            return VarId(i as u16);
+        }
+        self.names.push(name.to_string());
+        VarId(self.names.len() as u16 - 1)
+    }
+    pub fn find(&self, name: &str) -> Option<VarId> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| VarId(i as u16))
+    }
+}
+
+pub fn is_variable(sym: &str) -> bool {
+    sym.len() > 1 && sym.starts_with('=')
+}
+
+/// Compiles `(p …)` forms against a model's kernel.
+pub struct Compiler<'a> {
+    pub k: &'a mut Kernel,
+    /// Valid module-specific query items per buffer.
+    pub query_items: &'a dyn Fn(BufferId) -> Vec<String>,
+    /// Names of host commands that `!eval!` and `!bind!` may call.
+    pub commands: &'a dyn Fn(&str) -> bool,
+}
+
+impl Compiler<'_> {
+    pub fn value(&mut self, x: &Sexpr, vars: &mut Vars) -> Result<Pattern, EngineError> {
+        Ok(match &x.kind {
+            SexprKind::Symbol(s) if is_variable(s) => Pattern::Var(vars.get_or_add(s)),
+            SexprKind::Symbol(s) if s == "NIL" => Pattern::Nil,
+            SexprKind::Symbol(s) if s == "T" => Pattern::Const(Value::Symbol(self.k.sym_t)),
+            SexprKind::Symbol(s) => Pattern::Const(Value::Chunk(self.k.chunk_for_name(s))),
+            SexprKind::Keyword(s) => {
+                Pattern::Const(Value::Symbol(self.k.names.symbol(&format!(":{s}"))))
+            }
+            SexprKind::Number(n) => Pattern::Const(number_value(n)),
+            SexprKind::String(s) => Pattern::Const(Value::Str(self.k.names.string(s))),
+            SexprKind::List(l) if l.is_empty() => Pattern::Nil,
+            _ => return Err(err(x.span, format!("{x} is not a valid slot value"))),
+        })
+    }
+
+    fn slot_ref(&mut self, x: &Sexpr, vars: &mut Vars) -> Result<SlotRef, EngineError> {
+        match x.as_symbol() {
+            Some(s) if is_variable(s) => Ok(SlotRef::Var(vars.get_or_add(s))),
+            Some(s) if buffer_marker(s).is_none() && !is_command(s) && s != "==>" => {
+                Ok(SlotRef::Fixed(self.k.names.slot(s)))
+            }
+            _ => Err(err(x.span, format!("{x} is not a slot name"))),
+        }
+    }
+
+    /// Parse `[isa type] {[modifier] slot value}*` (and `:param value` when
+    /// `allow_params`), up to the next section.
+    #[allow(clippy::type_complexity)]
+    fn slot_list(
+        &mut self,
+        items: &[Sexpr],
+        vars: &mut Vars,
+        allow_modifiers: bool,
+        allow_params: bool,
+    ) -> Result<(Option<TypeId>, Vec<RhsSlot>, Vec<(SymbolId, Pattern)>), EngineError> {
+        let mut i = 0;
+        let mut chunk_type = None;
+        let mut slots = Vec::new();
+        let mut params = Vec::new();
+        if items.first().is_some_and(|x| x.is_symbol("ISA")) {
+            let t = items
+                .get(1)
+                .ok_or_else(|| err(items[0].span, "isa without a chunk type"))?;
+            let name = t
+                .as_symbol()
+                .ok_or_else(|| err(t.span, format!("{t} is not a chunk type name")))?;
+            let sym = self.k.names.symbol(name);
+            chunk_type = Some(
+                self.k
+                    .chunks
+                    .find_type(sym)
+                    .ok_or_else(|| err(t.span, format!("chunk type {name} is not defined")))?,
+            );
+            i = 2;
+        }
+        while i < items.len() {
+            let x = &items[i];
+            if let Some(kw) = x.as_keyword() {
+                if !allow_params {
+                    return Err(err(
+                        x.span,
+                        format!("request parameter :{kw} is not allowed here"),
+                    ));
+                }
+                let v = items
+                    .get(i + 1)
+                    .ok_or_else(|| err(x.span, format!("request parameter :{kw} has no value")))?;
+                let value = self.value(v, vars)?;
+                params.push((self.k.names.symbol(&format!(":{kw}")), value));
+                i += 2;
+                continue;
+            }
+            let mut modifier = Modifier::Eq;
+            if let Some(m) = x.as_symbol().and_then(Modifier::from_symbol) {
+                if !allow_modifiers && m != Modifier::Eq {
+                    return Err(err(
+                        x.span,
+                        format!("the slot modifier {x} is not allowed here"),
+                    ));
+                }
+                modifier = m;
+                i += 1;
+            }
+            let slot_x = items
+                .get(i)
+                .ok_or_else(|| err(x.span, "a slot modifier without a slot"))?;
+            if slot_x.as_symbol().and_then(Modifier::from_symbol).is_some() {
+                return Err(err(slot_x.span, format!("bad slot modifier {x} {slot_x}")));
+            }
+            let slot = self.slot_ref(slot_x, vars)?;
+            let value_x = items
+                .get(i + 1)
+                .ok_or_else(|| err(slot_x.span, format!("slot {slot_x} has no value")))?;
+            let value = self.value(value_x, vars)?;
+            slots.push(RhsSlot {
+                modifier,
+                slot,
+                value,
+            });
+            i += 2;
+        }
+        // Chunk-type default values fill slots the spec does not mention.
+        if let Some(t) = chunk_type {
+            let defaults: Vec<(SlotId, Value)> = self
+                .k
+                .chunks
+                .chunk_type(t)
+                .slots
+                .iter()
+                .filter_map(|&(s, d)| d.map(|d| (s, d)))
+                .collect();
+            for (s, d) in defaults {
+                if !slots.iter().any(|x| x.slot == SlotRef::Fixed(s)) {
+                    slots.push(RhsSlot {
+                        modifier: Modifier::Eq,
+                        slot: SlotRef::Fixed(s),
+                        value: Pattern::Const(d),
+                    });
+                }
+            }
+        }
+        Ok((chunk_type, slots, params))
+    }
+
+    fn buffer(&self, name: &str, span: Span) -> Result<BufferId, EngineError> {
+        self.k
+            .find_buffer(name)
+            .ok_or_else(|| err(span, format!("buffer {name} does not exist")))
+    }
+
+    fn query(
+        &mut self,
+        buffer: BufferId,
+        items: &[Sexpr],
+        vars: &mut Vars,
+    ) -> Result<Vec<QueryTest>, EngineError> {
+        let mut tests = Vec::new();
+        let mut i = 0;
+        while i < items.len() {
+            let mut negated = false;
+            if items[i].is_symbol("-") {
+                negated = true;
+                i += 1;
+            } else if items[i].is_symbol("=") {
+                i += 1;
+            }
+            let item_x = items
+                .get(i)
+                .ok_or_else(|| err(items[i - 1].span, "a query modifier without a query"))?;
+            let item_name = item_x
+                .as_symbol()
+                .ok_or_else(|| err(item_x.span, format!("{item_x} is not a query")))?;
+            let value_x = items
+                .get(i + 1)
+                .ok_or_else(|| err(item_x.span, format!("query {item_name} has no value")))?;
+            let item = match item_name {
+                "STATE" => {
+                    let v = value_x.as_symbol().unwrap_or("");
+                    if !matches!(v, "FREE" | "BUSY" | "ERROR") {
+                        return Err(err(
+                            value_x.span,
+                            format!("state {value_x} is not a valid query (free, busy or error)"),
+                        ));
+                    }
+                    QueryItem::State
+                }
+                "BUFFER" => {
+                    let v = value_x.as_symbol().unwrap_or("");
+                    if !matches!(
+                        v,
+                        "FULL" | "EMPTY" | "FAILURE" | "REQUESTED" | "UNREQUESTED"
+                    ) {
+                        return Err(err(value_x.span, format!("buffer {value_x} is not a valid query (full, empty, failure, requested or unrequested)")));
+                    }
+                    QueryItem::Buffer
+                }
+                "ERROR" => QueryItem::Error,
+                other => {
+                    let valid = (self.query_items)(buffer);
+                    if !valid.iter().any(|v| v == other) {
+                        let bname = &self.k.buffer(buffer).name;
+                        return Err(err(
+                            item_x.span,
+                            format!("{other} is not a valid query for buffer {bname}"),
+                        ));
+                    }
+                    QueryItem::Other(self.k.names.symbol(other))
+                }
+            };
+            let value = match &value_x.kind {
+                SexprKind::Symbol(s) if !is_variable(s) && s != "NIL" && s != "T" => {
+                    Pattern::Const(Value::Symbol(self.k.names.symbol(s)))
+                }
+                _ => self.value(value_x, vars)?,
+            };
+            tests.push(QueryTest {
+                negated,
+                item,
+                value,
+            });
+            i += 2;
+        }
+        Ok(tests)
+    }
+
+    /// Compile a `(p name …)` form (the list without `p`).
+    pub fn production(&mut self, form: &Sexpr, body: &[Sexpr]) -> Result<Production, EngineError> {
+        let name_x = body
+            .first()
+            .ok_or_else(|| err(form.span, "a production needs a name"))?;
+        let name = name_x
+            .as_symbol()
+            .ok_or_else(|| err(name_x.span, format!("{name_x} is not a production name")))?;
+        let mut rest = &body[1..];
+        if rest.first().is_some_and(|x| x.as_str().is_some()) {
+            rest = &rest[1..]; // documentation string
+        }
+        let arrow = rest
+            .iter()
+            .position(|x| x.is_symbol("==>"))
+            .ok_or_else(|| err(form.span, format!("production {name} has no ==>")))?;
+        let (lhs, rhs) = (&rest[..arrow], &rest[arrow + 1..]);
+        let mut vars = Vars { names: Vec::new() };
+        let mut conditions = Vec::new();
+        let mut read_order = Vec::new();
+        let mut harvest_candidates = Vec::new();
+        let mut queried = Vec::new();
+
+        let mut i = 0;
+        if lhs.is_empty() {
+            return Err(err(
+                form.span,
+                format!("production {name} has no conditions"),
+            ));
+        }
+        while i < lhs.len() {
+            let head = &lhs[i];
+            let sym = head.as_symbol().ok_or_else(|| {
+                err(
+                    head.span,
+                    format!("expected a buffer test like =goal> but found {head}"),
+                )
+            })?;
+            let end = i
+                + 1
+                + lhs[i + 1..]
+                    .iter()
+                    .position(is_section_start)
+                    .unwrap_or(lhs.len() - i - 1);
+            let items = &lhs[i + 1..end];
+            if let Some((kind, bname)) = buffer_marker(sym) {
+                let buffer = self.buffer(bname, head.span)?;
+                match kind {
+                    '=' => {
+                        let var = vars.get_or_add(&format!("={bname}"));
+                        let (_, slots, _) = self.slot_list(items, &mut vars, true, false)?;
+                        let tests = slots
+                            .into_iter()
+                            .map(|s| SlotCond {
+                                modifier: s.modifier,
+                                slot: s.slot,
+                                value: s.value,
+                                binds: false,
+                            })
+                            .collect();
+                        conditions.push(Condition::Buffer { buffer, var, tests });
+                        read_order.push((buffer, false));
+                        harvest_candidates.push(buffer);
+                    }
+                    '?' => {
+                        let tests = self.query(buffer, items, &mut vars)?;
+                        let failure_test = tests.iter().any(|t| {
+                            t.item == QueryItem::Buffer
+                                && !t.negated
+                                && matches!(t.value, Pattern::Const(Value::Symbol(s)) if self.k.names.symbol_name(s) == "FAILURE")
+                        });
+                        if failure_test {
+                            harvest_candidates.push(buffer);
+                        }
+                        conditions.push(Condition::Query {
+                            buffer,
+                            tests,
+                            implicit: false,
+                        });
+                        read_order.push((buffer, true));
+                        queried.push(buffer);
+                    }
+                    _ => {
+                        return Err(err(
+                            head.span,
+                            format!(
+                                "{sym} is not allowed on the left-hand side of production {name}"
+                            ),
+                        ))
+                    }
+                }
+            } else if is_command(sym) {
+                match sym {
+                    "!EVAL!" | "!SAFE-EVAL!" => {
+                        let e = self.expr_arg(head, items, &mut vars)?;
+                        conditions.push(Condition::Eval(e));
+                    }
+                    "!BIND!" | "!SAFE-BIND!" => {
+                        let (v, e) = self.bind_args(head, items, &mut vars)?;
+                        conditions.push(Condition::Bind(v, e));
+                    }
+                    _ => {
+                        return Err(err(
+                            head.span,
+                            format!("{sym} is not allowed on the left-hand side"),
+                        ))
+                    }
+                }
+            } else {
+                return Err(err(
+                    head.span,
+                    format!("expected a buffer test like =goal> but found {sym}"),
+                ));
+            }
+            i = end;
+        }
+
+        // Right-hand side.
+        let mut actions = Vec::new();
+        let mut touched = Vec::new();
+        let mut explicit_clears = Vec::new();
+        let mut requested = Vec::new();
+        let mut i = 0;
+        while i < rhs.len() {
+            let head = &rhs[i];
+            let sym = head.as_symbol().ok_or_else(|| {
+                err(
+                    head.span,
+                    format!("expected an action like +retrieval> but found {head}"),
+                )
+            })?;
+            let end = i
+                + 1
+                + rhs[i + 1..]
+                    .iter()
+                    .position(is_section_start)
+                    .unwrap_or(rhs.len() - i - 1);
+            let items = &rhs[i + 1..end];
+            if let Some((kind, bname)) = buffer_marker(sym) {
+                let buffer = self.buffer(bname, head.span)?;
+                touched.push(buffer);
+                match kind {
+                    '=' => {
+                        if !harvest_candidates.contains(&buffer) {
+                            return Err(err(head.span, format!("={bname}> modifies buffer {bname}, which the left-hand side does not test")));
+                        }
+                        let (_, slots, _) = self.slot_list(items, &mut vars, false, false)?;
+                        actions.push(RhsAction::Modify { buffer, slots });
+                    }
+                    '+' => {
+                        let (chunk, chunk_type, slots, params) =
+                            if items.len() == 1 && !items[0].is_symbol("ISA") {
+                                (
+                                    Some(self.value(&items[0], &mut vars)?),
+                                    None,
+                                    Vec::new(),
+                                    Vec::new(),
+                                )
+                            } else {
+                                let (t, s, p) = self.slot_list(items, &mut vars, true, true)?;
+                                (None, t, s, p)
+                            };
+                        actions.push(RhsAction::Request {
+                            buffer,
+                            chunk_type,
+                            slots,
+                            params,
+                            chunk,
+                        });
+                        requested.push((buffer, true));
+                    }
+                    '*' => {
+                        if !harvest_candidates.contains(&buffer) {
+                            return Err(err(
+                                head.span,
+                                format!(
+                                    "*{bname}> needs buffer {bname} tested on the left-hand side"
+                                ),
+                            ));
+                        }
+                        let (_, slots, _) = self.slot_list(items, &mut vars, false, false)?;
+                        actions.push(RhsAction::ModRequest { buffer, slots });
+                        requested.push((buffer, false));
+                    }
+                    '@' => {
+                        let (chunk, slots) = if items.len() == 1 {
+                            (Some(self.value(&items[0], &mut vars)?), Vec::new())
+                        } else {
+                            (None, self.slot_list(items, &mut vars, false, false)?.1)
+                        };
+                        actions.push(RhsAction::Overwrite {
+                            buffer,
+                            slots,
+                            chunk,
+                        });
+                    }
+                    '-' => {
+                        if !items.is_empty() {
+                            return Err(err(
+                                items[0].span,
+                                format!("-{bname}> takes nothing after it"),
+                            ));
+                        }
+                        actions.push(RhsAction::Clear(buffer));
+                        explicit_clears.push(buffer);
+                    }
+                    _ => {
+                        return Err(err(
+                            head.span,
+                            format!("{sym} is not allowed on the right-hand side"),
+                        ))
+                    }
+                }
+            } else if is_command(sym) {
+                match sym {
+                    "!OUTPUT!" => {
+                        let x = match items {
+                            [x] => x,
+                            _ => return Err(err(head.span, "!output! takes one argument")),
+                        };
+                        let form = self.output_form(x, &mut vars)?;
+                        actions.push(RhsAction::Output(form));
+                    }
+                    "!EVAL!" | "!SAFE-EVAL!" => {
+                        let e = self.expr_arg(head, items, &mut vars)?;
+                        actions.push(RhsAction::Eval(e));
+                    }
+                    "!BIND!" | "!SAFE-BIND!" => {
+                        let (v, e) = self.bind_args(head, items, &mut vars)?;
+                        actions.push(RhsAction::Bind(v, e));
+                    }
+                    "!STOP!" => actions.push(RhsAction::Stop),
+                    _ => return Err(err(head.span, format!("{sym} is not a supported action"))),
+                }
+            } else {
+                return Err(err(
+                    head.span,
+                    format!("expected an action like +retrieval> but found {sym}"),
+                ));
+            }
+            i = end;
+        }
+
+        // Strict harvesting: buffers tested (or failure-queried) and not acted on.
+        let mut harvest = Vec::new();
+        for b in harvest_candidates {
+            let buf = self.k.buffer(b);
+            let exempt =
+                !buf.harvest || self.k.params.do_not_harvest.iter().any(|n| *n == buf.name);
+            if !exempt && !touched.contains(&b) && !harvest.contains(&b) {
+                harvest.push(b);
+            }
+        }
+        let mut request_clears = Vec::new();
+        for &(b, is_plain) in &requested {
+            if is_plain && !explicit_clears.contains(&b) && !request_clears.contains(&b) {
+                request_clears.push(b);
+            }
+        }
+        // Implicit `state free` queries for requested buffers not queried.
+        let free = self.k.names.symbol("FREE");
+        let mut implicit = Vec::new();
+        for &(b, _) in &requested {
+            let buf = self.k.buffer(b);
+            let exempt =
+                !buf.implicit_query || self.k.params.do_not_query.iter().any(|n| *n == buf.name);
+            if !exempt && !queried.contains(&b) && !implicit.contains(&b) {
+                implicit.push(b);
+            }
+        }
+        for b in implicit {
+            conditions.push(Condition::Query {
+                buffer: b,
+                tests: vec![QueryTest {
+                    negated: false,
+                    item: QueryItem::State,
+                    value: Pattern::Const(Value::Symbol(free)),
+                }],
+                implicit: true,
+            });
+            read_order.push((b, true));
+        }
+
+        // Which tests bind their variable, and that every variable is bound.
+        let mut bound = vec![false; vars.names.len()];
+        for c in &mut conditions {
+            if let Condition::Buffer { var, tests, .. } = c {
+                bound[var.0 as usize] = true;
+                for t in tests.iter_mut() {
+                    if let (Modifier::Eq, Pattern::Var(v), SlotRef::Fixed(_)) =
+                        (t.modifier, t.value, t.slot)
+                    {
+                        if !bound[v.0 as usize] {
+                            bound[v.0 as usize] = true;
+                            t.binds = true;
+                        }
+                    }
+                }
+            }
+        }
+        for c in &conditions {
+            if let Condition::Bind(v, _) = c {
+                bound[v.0 as usize] = true;
+            }
+        }
+        for a in &actions {
+            if let RhsAction::Bind(v, _) = a {
+                bound[v.0 as usize] = true;
+            }
+        }
+        if let Some(i) = bound.iter().position(|b| !b) {
+            let vname = &vars.names[i];
+            // A buffer variable of a buffer not tested: =retrieval used
+            // without =retrieval> on the left-hand side.
+            return Err(err(
+                form.span,
+                format!("variable {vname} in production {name} is never bound"),
+            ));
+        }
+        // A production that mentions a buffer's variable while testing that
+        // buffer makes the buffer hand out fresh copies.
+        for c in &conditions {
+            if let Condition::Buffer { buffer, var, .. } = c {
+                let bname = &vars.names[var.0 as usize];
+                if mentions(rest, bname) {
+                    self.k.buffer_mut(*buffer).copies = true;
+                }
+            }
+        }
+
+        let key = conditions.iter().find_map(|c| match c {
+            Condition::Buffer { buffer, tests, .. } => {
+                tests
+                    .iter()
+                    .find_map(|t| match (t.modifier, t.slot, t.value) {
+                        (Modifier::Eq, SlotRef::Fixed(s), Pattern::Const(v)) => {
+                            Some((*buffer, s, v))
+                        }
+                        _ => None,
+                    })
+            }
+            _ => None,
+        });
+
+        let sym = self.k.names.symbol(name);
+        Ok(Production {
+            name: sym,
+            span: form.span,
+            conditions,
+            actions,
+            var_names: vars.names,
+            harvest,
+            request_clears,
+            read_order,
+            at_ms: crate::time::seconds_to_ms(f64::from(self.k.params.dat)).max(0) as u64,
+            u: self.k.params.iu,
+            reward: None,
+            fixed_utility: false,
+            enabled: true,
+            utility: None,
+            key,
+        })
+    }
+
+    fn output_form(&mut self, x: &Sexpr, vars: &mut Vars) -> Result<OutputForm, EngineError> {
+        match &x.kind {
+            SexprKind::List(items) if items.first().is_some_and(|f| f.as_str().is_some()) => {
+                let control = items[0].as_str().unwrap_or_default().to_string();
+                let args = items[1..]
+                    .iter()
+                    .map(|a| self.output_value(a, vars))
+                    .collect::<Result<_, _>>()?;
+                Ok(OutputForm::Format(control, args))
+            }
+            SexprKind::List(items) => Ok(OutputForm::List(
+                items
+                    .iter()
+                    .map(|a| self.output_value(a, vars))
+                    .collect::<Result<_, _>>()?,
+            )),
+            _ => Ok(OutputForm::Single(self.output_value(x, vars)?)),
+        }
+    }
+
+    /// A value printed by `!output!`: symbols stay symbols (no chunk is made).
+    fn output_value(&mut self, x: &Sexpr, vars: &mut Vars) -> Result<Pattern, EngineError> {
+        match &x.kind {
+            SexprKind::Symbol(s) if !is_variable(s) && s != "NIL" => {
+                Ok(Pattern::Const(Value::Symbol(self.k.names.symbol(s))))
+            }
+            SexprKind::Symbol(s) if s == "NIL" => {
+                Ok(Pattern::Const(Value::Symbol(self.k.names.symbol("NIL"))))
+            }
+            _ => self.value(x, vars),
+        }
+    }
+
+    fn expr_arg(
+        &mut self,
+        head: &Sexpr,
+        items: &[Sexpr],
+        vars: &mut Vars,
+    ) -> Result<Expr, EngineError> {
+        match items {
+            [x] => crate::eval::compile(x, vars, self.k, self.commands),
+            _ => Err(err(head.span, format!("{head} takes one form"))),
+        }
+    }
+
+    fn bind_args(
+        &mut self,
+        head: &Sexpr,
+        items: &[Sexpr],
+        vars: &mut Vars,
+    ) -> Result<(VarId, Expr), EngineError> {
+        match items {
+            [v, x] => {
+                let name = v
+                    .as_symbol()
+                    .filter(|s| is_variable(s))
+                    .ok_or_else(|| err(v.span, format!("{head} needs a variable, not {v}")))?;
+                let var = vars.get_or_add(name);
+                let e = crate::eval::compile(x, vars, self.k, self.commands)?;
+                Ok((var, e))
+            }
+            _ => Err(err(
+                head.span,
+                format!("{head} takes a variable and a form"),
+            )),
+        }
+    }
+}
+
+fn mentions(forms: &[Sexpr], var: &str) -> bool {
+    let mut in_lhs_marker = 0;
+    for x in forms {
+        match &x.kind {
+            SexprKind::Symbol(s) if s == var => {
+                in_lhs_marker += 1;
+            }
+            SexprKind::List(items) if mentions(items, var) => return true,
+            _ => {}
+        }
+    }
+    in_lhs_marker > 0
+}
+
+pub fn number_value(n: &actr_reader::Number) -> Value {
+    match n {
+        actr_reader::Number::Integer(i) => Value::Int(*i),
+        actr_reader::Number::Single(f) => Value::Float(f64::from(*f)),
+        other => Value::Float(other.as_f64()),
+    }
+}

@@ -1,0 +1,152 @@
+//! The event queue: integer-ms times, ACT-R priorities, first-in first-out
+//! among equals (spec §5.1).
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashSet};
+
+use crate::time::Ms;
+
+/// An event priority. `MAX` runs before every number, `MIN` after.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Priority(pub i64);
+
+impl Priority {
+    pub const MAX: Priority = Priority(i64::MAX);
+    pub const MIN: Priority = Priority(i64::MIN);
+    pub const fn num(p: i64) -> Priority {
+        Priority(p)
+    }
+}
+
+/// A handle to a scheduled event, to cancel it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct EventId(pub u64);
+
+struct Entry<A> {
+    time: Ms,
+    priority: Priority,
+    seq: u64,
+    action: A,
+}
+
+impl<A> PartialEq for Entry<A> {
+    fn eq(&self, other: &Self) -> bool {
+        self.seq == other.seq
+    }
+}
+impl<A> Eq for Entry<A> {}
+impl<A> PartialOrd for Entry<A> {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl<A> Ord for Entry<A> {
+    // BinaryHeap is a max-heap: the "greatest" entry is the next to run.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .time
+            .cmp(&self.time)
+            .then(self.priority.cmp(&other.priority))
+            .then(other.seq.cmp(&self.seq))
+    }
+}
+
+/// A priority queue of actions of type `A`.
+pub struct Queue<A> {
+    heap: BinaryHeap<Entry<A>>,
+    next_seq: u64,
+    cancelled: HashSet<u64>,
+}
+
+impl<A> Default for Queue<A> {
+    fn default() -> Self {
+        Queue {
+            heap: BinaryHeap::new(),
+            next_seq: 0,
+            cancelled: HashSet::new(),
+        }
+    }
+}
+
+impl<A> Queue<A> {
+    pub fn schedule(&mut self, time: Ms, priority: Priority, action: A) -> EventId {
+        let seq = self.next_seq;
+        self.next_seq += 1;
+        self.heap.push(Entry {
+            time,
+            priority,
+            seq,
+            action,
+        });
+        EventId(seq)
+    }
+
+    /// Remove a scheduled event; it will not run.
+    pub fn cancel(&mut self, id: EventId) {
+        self.cancelled.insert(id.0);
+    }
+
+    fn drop_cancelled(&mut self) {
+        while let Some(top) = self.heap.peek() {
+            if self.cancelled.is_empty() || !self.cancelled.contains(&top.seq) {
+                break;
+            }
+            let seq = top.seq;
+            self.heap.pop();
+            self.cancelled.remove(&seq);
+        }
+    }
+
+    /// The time of the next event to run.
+    pub fn next_time(&mut self) -> Option<Ms> {
+        self.drop_cancelled();
+        self.heap.peek().map(|e| e.time)
+    }
+
+    pub fn pop(&mut self) -> Option<(Ms, A)> {
+        self.drop_cancelled();
+        self.heap.pop().map(|e| (e.time, e.action))
+    }
+
+    pub fn clear(&mut self) {
+        self.heap.clear();
+        self.cancelled.clear();
+    }
+
+    pub fn len(&self) -> usize {
+        self.heap.len() - self.cancelled.len().min(self.heap.len())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orders_by_time_priority_then_fifo() {
+        let mut q = Queue::default();
+        q.schedule(10, Priority::num(0), "late");
+        q.schedule(5, Priority::MIN, "min");
+        q.schedule(5, Priority::num(10), "ten-a");
+        q.schedule(5, Priority::MAX, "max");
+        q.schedule(5, Priority::num(10), "ten-b");
+        q.schedule(5, Priority::num(-2000), "low");
+        let order: Vec<_> = std::iter::from_fn(|| q.pop().map(|(_, a)| a)).collect();
+        assert_eq!(order, ["max", "ten-a", "ten-b", "low", "min", "late"]);
+    }
+
+    #[test]
+    fn cancelled_events_do_not_run() {
+        let mut q = Queue::default();
+        let a = q.schedule(1, Priority::num(0), 'a');
+        q.schedule(2, Priority::num(0), 'b');
+        q.cancel(a);
+        assert_eq!(q.next_time(), Some(2));
+        assert_eq!(q.pop(), Some((2, 'b')));
+        assert_eq!(q.pop(), None);
+    }
+}

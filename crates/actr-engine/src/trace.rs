@@ -1,0 +1,122 @@
+//! The trace: which events print at which `:trace-detail`, and the line
+//! format of the reference (spec §5.9).
+
+use std::io::Write;
+
+use crate::time::Ms;
+
+/// The detail level an event prints at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Level {
+    Low = 0,
+    Medium = 1,
+    High = 2,
+}
+
+impl Level {
+    pub fn from_name(name: &str) -> Option<Level> {
+        match name {
+            "LOW" => Some(Level::Low),
+            "MEDIUM" => Some(Level::Medium),
+            "HIGH" => Some(Level::High),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Low => "LOW",
+            Level::Medium => "MEDIUM",
+            Level::High => "HIGH",
+        }
+    }
+}
+
+/// Width of the module column: the longest module name of the standard
+/// build, PRODUCTION-COMPILATION.
+pub const MODULE_COLUMN: usize = 22;
+
+/// Format one trace line (without the newline).
+pub fn line(time: Ms, module: &str, details: &str) -> String {
+    format!(
+        "{:>6}.{:03}   {:<width$} {}",
+        time / 1000,
+        time % 1000,
+        module,
+        details,
+        width = MODULE_COLUMN
+    )
+}
+
+/// Where a model's printed text goes: the trace and model output (ACT-R's
+/// standard output) and warnings (standard error).
+pub struct Output {
+    pub out: Box<dyn Write + Send>,
+    pub warnings: Box<dyn Write + Send>,
+}
+
+impl Output {
+    pub fn stdio() -> Output {
+        Output {
+            out: Box::new(std::io::stdout()),
+            warnings: Box::new(std::io::stderr()),
+        }
+    }
+    pub fn sink() -> Output {
+        Output {
+            out: Box::new(std::io::sink()),
+            warnings: Box::new(std::io::sink()),
+        }
+    }
+    /// Capture both streams into shared buffers.
+    pub fn capture() -> (Output, Captured, Captured) {
+        let out = Captured::default();
+        let warn = Captured::default();
+        (
+            Output {
+                out: Box::new(out.clone()),
+                warnings: Box::new(warn.clone()),
+            },
+            out,
+            warn,
+        )
+    }
+}
+
+/// A clonable in-memory writer.
+#[derive(Clone, Default)]
+pub struct Captured(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+
+impl Captured {
+    pub fn text(&self) -> String {
+        let guard = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        String::from_utf8_lossy(&guard).into_owned()
+    }
+}
+
+impl Write for Captured {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let mut guard = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        guard.extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_matches_reference_layout() {
+        assert_eq!(
+            line(50, "PROCEDURAL", "PRODUCTION-FIRED START"),
+            "     0.050   PROCEDURAL             PRODUCTION-FIRED START"
+        );
+        assert_eq!(
+            line(350, "------", "Stopped because no events left to process"),
+            "     0.350   ------                 Stopped because no events left to process"
+        );
+    }
+}
