@@ -189,5 +189,10 @@ fn report(maze: &Maze, body: &Body) -> String {
          {:.0} cm ({:.2} s) to stop after seeing red",
         k.closed_cm, k.open_cm, k.stop_margin_cm, k.stop_margin_s
     );
+    let _ = writeln!(
+        out,
+        "robot: stop {:.0}–{:.0} ms after first seeing a patch to stand on it and find the next one after turning",
+        k.stop_window_ms.0, k.stop_window_ms.1
+    );
     out
 }

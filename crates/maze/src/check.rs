@@ -32,6 +32,14 @@ pub struct Clearances {
     /// How far short of the cell centre the axle is when the colour sensor
     /// first sees a patch.
     pub sees_patch_before_center_cm: f64,
+    /// When to stop after the colour sensor first sees a patch (ms at the
+    /// body's speed), `(earliest, latest)`. Stopping `L` cm after the first
+    /// sighting leaves the axle `half + ahead − L` short of the centre,
+    /// which after a quarter turn is the robot's offset from the next
+    /// corridor's centre line: it must not exceed half a patch, or the
+    /// sensor passes beside the next patch (earliest: `L ≥ ahead`). The
+    /// sensor must still be on the patch when it stops (latest: `L ≤ patch`).
+    pub stop_window_ms: (f64, f64),
 }
 
 impl Maze {
@@ -47,6 +55,10 @@ impl Maze {
             stop_margin_s: stop / body.speed_cm_s,
             gap_cm: c - 2.0 * half,
             sees_patch_before_center_cm: half + body.color_ahead_cm,
+            stop_window_ms: (
+                body.color_ahead_cm / body.speed_cm_s * 1000.0,
+                (2.0 * half).min(stop) / body.speed_cm_s * 1000.0,
+            ),
         }
     }
 
@@ -127,6 +139,16 @@ impl Maze {
                 message: format!(
                     "only {:.1} cm of plain floor between neighbouring patches: the sensor may miss the change",
                     k.gap_cm
+                ),
+            });
+        }
+        if k.stop_window_ms.1 - k.stop_window_ms.0 < 200.0 {
+            out.push(Problem {
+                key: "patch",
+                message: format!(
+                    "patches of {} cm leave the robot only {:.0}–{:.0} ms after seeing one to stop on it \
+                     and still find the next one after turning",
+                    self.patch_cm, k.stop_window_ms.0, k.stop_window_ms.1
                 ),
             });
         }

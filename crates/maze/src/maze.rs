@@ -119,9 +119,10 @@ impl Maze {
         }
     }
 
-    /// The default side of a marking patch: two fifths of the cell.
+    /// The default side of a marking patch: 12/25 of the cell (24 cm in a
+    /// 50 cm cell), as wide as the robot can be off the centre line.
     pub fn default_patch_cm(cell_cm: u32) -> u32 {
-        ((cell_cm * 2 + 2) / 5).max(1)
+        ((cell_cm * 12 + 12) / 25).max(1)
     }
 
     /// Open (or close) the wall on side `dir` of `cell`, and the same wall

@@ -45,7 +45,7 @@ impl Default for Body {
             track_cm: 12.0,
             speed_cm_s: 25.0,
             turn_deg_s: 150.0,
-            color_ahead_cm: 5.0,
+            color_ahead_cm: 4.0,
             ultrasonic_ahead_cm: 10.0,
             ultrasonic_range_cm: 255.0,
             bumper_ahead_cm: 12.0,

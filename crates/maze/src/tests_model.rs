@@ -84,7 +84,7 @@ fn the_writer_draws_the_map_as_read() {
     assert_eq!(m.patch_cm(), 20);
     let h = parse(HAND);
     assert_eq!(h.patch_cm(), Maze::default_patch_cm(40));
-    assert_eq!(h.patch_cm(), 16);
+    assert_eq!(h.patch_cm(), 19);
 }
 
 #[test]
@@ -136,10 +136,10 @@ fn kinds_and_markings_follow_the_walls() {
     assert_eq!(h.junctions(), vec![Cell::new(2, 0), Cell::new(1, 2)]);
     assert_eq!(h.dead_ends(), vec![Cell::new(2, 2), Cell::new(3, 2)]);
     assert_eq!(h.kind(Cell::new(1, 0)), CellKind::Straight);
-    // Floor: patch of 16 cm at the centre of (2,0) = (100, 20) in cm.
+    // Floor: patch of 19 cm at the centre of (2,0) = (100, 20) in cm.
     assert_eq!(h.floor_color(100.0, 20.0), Color::Green);
-    assert_eq!(h.floor_color(108.0, 20.0), Color::Green);
-    assert_eq!(h.floor_color(108.5, 20.0), Color::White);
+    assert_eq!(h.floor_color(109.5, 20.0), Color::Green);
+    assert_eq!(h.floor_color(109.6, 20.0), Color::White);
     assert_eq!(h.floor_color(100.0, 2.0), Color::White);
     assert_eq!(h.floor_color(140.0, 100.0), Color::Blue);
     assert_eq!(h.floor_color(160.0, 100.0), Color::Black);

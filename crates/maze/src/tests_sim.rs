@@ -40,7 +40,7 @@ fn sensors_read_the_geometry_at_the_start() {
     // Ultrasonic 10 cm ahead of the axle, at x = 35; the east outer wall
     // at x = 200 along the open top row.
     assert_eq!(r.distance_cm().unwrap(), 165);
-    // The colour sensor 5 cm ahead, at x = 30: the red patch of the dead
+    // The colour sensor 4 cm ahead, at x = 29: the red patch of the dead
     // end (x from 15 to 35).
     assert_eq!(r.color().unwrap(), Color::Red);
     assert_eq!(r.touch().unwrap(), Touch::default());
@@ -86,7 +86,7 @@ fn colours_at_a_junction_and_at_the_goal() {
     // The straight cell (1,0) has no patch.
     at(&mut r, 75.0, 25.0, 90.0);
     assert_eq!(r.color().unwrap(), Color::White);
-    // Between patches: sensor at x = 40 → white.
+    // Between patches: sensor at x = 39 → white.
     at(&mut r, 35.0, 25.0, 90.0);
     assert_eq!(r.color().unwrap(), Color::White);
 }
@@ -244,13 +244,13 @@ fn next_change_is_exact() {
         events.push((t, c));
         assert!(events.len() < 20);
     }
-    // Leaves the red start patch when the sensor passes x = 35 (axle 30,
-    // 200 ms, so the first ms past is 201); green from x = 115 (axle 110,
-    // 3400 ms) to 135 (4201 ms); red from 165 (axle 160, 5400 ms); the wall
-    // leaves red at 185 (6201 ms); the wall at 6520 ms.
+    // The sensor is 4 cm ahead of the axle. It leaves the red start patch
+    // when it passes x = 35 (axle 31, 240 ms, so the first ms past is 241);
+    // green from x = 115 (axle 111, 3440 ms) to 135 (4241 ms); red from 165
+    // (axle 161, 5440 ms); leaves red at 185 (6241 ms); the wall at 6520 ms.
     assert_eq!(
         events,
-        [(201, Color::White), (3400, Color::Green), (4201, Color::White), (5400, Color::Red), (6201, Color::White), (6520, Color::White)]
+        [(241, Color::White), (3440, Color::Green), (4241, Color::White), (5440, Color::Red), (6241, Color::White), (6520, Color::White)]
     );
     assert!(r.stalled());
 }
