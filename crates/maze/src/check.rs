@@ -84,7 +84,9 @@ impl Maze {
             if got != want {
                 out.push(Problem {
                     key: "map",
-                    message: format!("cell {cell}: floor at the centre is {got}, the walls say {want}"),
+                    message: format!(
+                        "cell {cell}: floor at the centre is {got}, the walls say {want}"
+                    ),
                 });
             }
             for d in Dir::ALL {
@@ -94,7 +96,9 @@ impl Maze {
                 if got != base {
                     out.push(Problem {
                         key: "patch",
-                        message: format!("cell {cell}: no plain floor between the patch and the {d} side"),
+                        message: format!(
+                            "cell {cell}: no plain floor between the patch and the {d} side"
+                        ),
                     });
                 }
             }
@@ -130,7 +134,10 @@ impl Maze {
         if 2.0 * half < seen {
             out.push(Problem {
                 key: "patch",
-                message: format!("patches of {} cm pass under the sensor in less than two 50 ms polls", self.patch_cm),
+                message: format!(
+                    "patches of {} cm pass under the sensor in less than two 50 ms polls",
+                    self.patch_cm
+                ),
             });
         }
         if k.gap_cm < seen {

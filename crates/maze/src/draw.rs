@@ -189,7 +189,10 @@ pub fn svg(maze: &Maze, path: Option<&PathRecorder>) -> String {
         h = height
     );
     let _ = writeln!(s, "<title>{}</title>", esc(maze.name()));
-    let _ = writeln!(s, r##"<rect x="0" y="0" width="{width}" height="{height}" fill="#f4f4f0"/>"##);
+    let _ = writeln!(
+        s,
+        r##"<rect x="0" y="0" width="{width}" height="{height}" fill="#f4f4f0"/>"##
+    );
     let stats = maze.stats();
     let shortest = maze.shortest_cm().unwrap_or(0.0);
     let _ = writeln!(
@@ -209,11 +212,21 @@ pub fn svg(maze: &Maze, path: Option<&PathRecorder>) -> String {
         stats.loops,
         shortest
     );
-    let _ = writeln!(s, r#"<g transform="translate({margin},{})">"#, margin + title_h - 14.0);
+    let _ = writeln!(
+        s,
+        r#"<g transform="translate({margin},{})">"#,
+        margin + title_h - 14.0
+    );
     // Floor.
-    let _ = writeln!(s, r##"<rect x="0" y="0" width="{mw}" height="{mh}" fill="#ffffff"/>"##);
+    let _ = writeln!(
+        s,
+        r##"<rect x="0" y="0" width="{mw}" height="{mh}" fill="#ffffff"/>"##
+    );
     // Faint grid.
-    let _ = write!(s, r##"<path stroke="#e2e2e2" stroke-width="0.6" fill="none" d=""##);
+    let _ = write!(
+        s,
+        r##"<path stroke="#e2e2e2" stroke-width="0.6" fill="none" d=""##
+    );
     for col in 1..maze.width() {
         let _ = write!(s, "M{} 0V{mh}", col as f64 * c);
     }
@@ -290,8 +303,14 @@ pub fn svg(maze: &Maze, path: Option<&PathRecorder>) -> String {
     let (nx, ny) = (-hy, hx);
     let r = c * 0.3;
     let tip = (sx + hx * r, sy + hy * r);
-    let l = (sx - hx * r * 0.6 - nx * r * 0.7, sy - hy * r * 0.6 - ny * r * 0.7);
-    let rr = (sx - hx * r * 0.6 + nx * r * 0.7, sy - hy * r * 0.6 + ny * r * 0.7);
+    let l = (
+        sx - hx * r * 0.6 - nx * r * 0.7,
+        sy - hy * r * 0.6 - ny * r * 0.7,
+    );
+    let rr = (
+        sx - hx * r * 0.6 + nx * r * 0.7,
+        sy - hy * r * 0.6 + ny * r * 0.7,
+    );
     let _ = writeln!(
         s,
         r##"<polygon points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="#f28e2b" stroke="#7a4000" stroke-width="1"/>"##,

@@ -60,7 +60,12 @@ pub struct ParseError {
     pub message: String,
 }
 
-fn err<T>(line: usize, column: usize, kind: ErrorKind, message: impl Into<String>) -> Result<T, ParseError> {
+fn err<T>(
+    line: usize,
+    column: usize,
+    kind: ErrorKind,
+    message: impl Into<String>,
+) -> Result<T, ParseError> {
     Err(ParseError {
         line,
         column,
@@ -82,9 +87,15 @@ impl Maze {
     pub fn to_text(&self) -> String {
         let mut out = String::new();
         out.push_str("# cognav maze file (docs/maze.md).\n");
-        out.push_str("# Legend: '+' corner, '---' or '|' wall, spaces open; in a cell '^' '>' 'v' '<'\n");
-        out.push_str("# the start facing north/east/south/west, 'G' the goal. Floor markings follow\n");
-        out.push_str("# from the walls: green junction, red wall ahead, blue goal, white corridor.\n");
+        out.push_str(
+            "# Legend: '+' corner, '---' or '|' wall, spaces open; in a cell '^' '>' 'v' '<'\n",
+        );
+        out.push_str(
+            "# the start facing north/east/south/west, 'G' the goal. Floor markings follow\n",
+        );
+        out.push_str(
+            "# from the walls: green junction, red wall ahead, blue goal, white corridor.\n",
+        );
         let _ = writeln!(out, "name: {}", self.name);
         let _ = writeln!(out, "cell: {}", self.cell_cm);
         let _ = writeln!(out, "patch: {}", self.patch_cm);
@@ -107,9 +118,8 @@ impl Maze {
         let mut out = String::new();
         for row in 0..=self.height {
             for col in 0..self.width {
-                let closed = row == 0
-                    || row == self.height
-                    || !self.is_open(Cell { col, row }, Dir::North);
+                let closed =
+                    row == 0 || row == self.height || !self.is_open(Cell { col, row }, Dir::North);
                 out.push('+');
                 out.push_str(if closed { "---" } else { "   " });
             }
@@ -180,7 +190,12 @@ impl Parser {
             return err(1, 1, ErrorKind::Header, "missing 'name:' in the header");
         };
         let Some((cell_cm, _)) = self.cell else {
-            return err(1, 1, ErrorKind::Header, "missing 'cell:' (the cell size in cm) in the header");
+            return err(
+                1,
+                1,
+                ErrorKind::Header,
+                "missing 'cell:' (the cell size in cm) in the header",
+            );
         };
         let patch_cm = match self.patch {
             Some((p, line)) => {
@@ -255,7 +270,12 @@ impl Parser {
             "cell" | "patch" => {
                 let seen = if key == "cell" { self.cell } else { self.patch };
                 if seen.is_some() {
-                    return err(lno, indent + 1, ErrorKind::Header, format!("'{key}' given twice"));
+                    return err(
+                        lno,
+                        indent + 1,
+                        ErrorKind::Header,
+                        format!("'{key}' given twice"),
+                    );
                 }
                 let n: u32 = value.parse().map_err(|_| ParseError {
                     line: lno,
@@ -279,7 +299,12 @@ impl Parser {
                     self.cell = Some((n, lno));
                 } else {
                     if n == 0 {
-                        return err(lno, vcol, ErrorKind::Header, "patch size must be at least 1 cm");
+                        return err(
+                            lno,
+                            vcol,
+                            ErrorKind::Header,
+                            "patch size must be at least 1 cm",
+                        );
                     }
                     self.patch = Some((n, lno));
                 }
@@ -298,12 +323,18 @@ impl Parser {
     }
 }
 
-fn parse_map(first: usize, map: &[&str], name: &str, cell_cm: u32, patch_cm: u32) -> Result<Maze, ParseError> {
+fn parse_map(
+    first: usize,
+    map: &[&str],
+    name: &str,
+    cell_cm: u32,
+    patch_cm: u32,
+) -> Result<Maze, ParseError> {
     let rows: Vec<Vec<char>> = map.iter().map(|l| l.chars().collect()).collect();
     let line_no = |k: usize| first + k + 1;
     let top = &rows[0];
     let n = top.len();
-    if n < 5 || (n - 1) % 4 != 0 {
+    if n < 5 || n % 4 != 1 {
         return err(
             line_no(0),
             n + 1,
@@ -323,11 +354,14 @@ fn parse_map(first: usize, map: &[&str], name: &str, cell_cm: u32, patch_cm: u32
                 line_no(k),
                 col,
                 ErrorKind::Ragged,
-                format!("ragged rows: this row is {what} than the first ({} characters, not {n})", row.len()),
+                format!(
+                    "ragged rows: this row is {what} than the first ({} characters, not {n})",
+                    row.len()
+                ),
             );
         }
     }
-    if rows.len() < 3 || rows.len() % 2 == 0 {
+    if rows.len() < 3 || rows.len() % 2 != 1 {
         return err(
             line_no(rows.len().saturating_sub(1)) + 1,
             1,
@@ -336,7 +370,15 @@ fn parse_map(first: usize, map: &[&str], name: &str, cell_cm: u32, patch_cm: u32
         );
     }
     let height = (rows.len() - 1) / 2;
-    let mut maze = Maze::closed(name, width, height, cell_cm, Cell::new(0, 0), Dir::North, Cell::new(0, 0));
+    let mut maze = Maze::closed(
+        name,
+        width,
+        height,
+        cell_cm,
+        Cell::new(0, 0),
+        Dir::North,
+        Cell::new(0, 0),
+    );
     maze.patch_cm = patch_cm;
     let mut start: Option<(Cell, Dir, usize, usize)> = None;
     let mut goal: Option<(Cell, usize, usize)> = None;
@@ -361,7 +403,12 @@ fn parse_map(first: usize, map: &[&str], name: &str, cell_cm: u32, patch_cm: u32
                         .position(|&ch| ch != '-' && ch != ' ')
                         .or_else(|| seg.iter().position(|&ch| ch == ' '))
                         .unwrap_or(0);
-                    return bad_char(lno, 4 * c + 2 + p, seg[p], "a wall between corners is '---' or three spaces");
+                    return bad_char(
+                        lno,
+                        4 * c + 2 + p,
+                        seg[p],
+                        "a wall between corners is '---' or three spaces",
+                    );
                 };
                 if !closed {
                     if r == 0 || r == height {
@@ -385,7 +432,14 @@ fn parse_map(first: usize, map: &[&str], name: &str, cell_cm: u32, patch_cm: u32
                 let closed = match ch {
                     '|' => true,
                     ' ' => false,
-                    _ => return bad_char(lno, 4 * c + 1, ch, "between cells is '|' (a wall) or a space"),
+                    _ => {
+                        return bad_char(
+                            lno,
+                            4 * c + 1,
+                            ch,
+                            "between cells is '|' (a wall) or a space",
+                        )
+                    }
                 };
                 if !closed {
                     if c == 0 || c == width {
@@ -415,12 +469,22 @@ fn parse_map(first: usize, map: &[&str], name: &str, cell_cm: u32, patch_cm: u32
                     let cell = Cell::new(c, r);
                     if let Some(dir) = Dir::from_arrow(ch) {
                         if let Some((_, _, l, cc)) = start {
-                            return err(lno, col, ErrorKind::TwoStarts, format!("a second start (the first is at {l}:{cc})"));
+                            return err(
+                                lno,
+                                col,
+                                ErrorKind::TwoStarts,
+                                format!("a second start (the first is at {l}:{cc})"),
+                            );
                         }
                         start = Some((cell, dir, lno, col));
                     } else if ch == 'G' {
                         if let Some((_, l, cc)) = goal {
-                            return err(lno, col, ErrorKind::TwoGoals, format!("a second goal (the first is at {l}:{cc})"));
+                            return err(
+                                lno,
+                                col,
+                                ErrorKind::TwoGoals,
+                                format!("a second goal (the first is at {l}:{cc})"),
+                            );
                         }
                         goal = Some((cell, lno, col));
                     } else {
@@ -439,13 +503,23 @@ fn parse_map(first: usize, map: &[&str], name: &str, cell_cm: u32, patch_cm: u32
         );
     };
     let Some((goal, gl, gc)) = goal else {
-        return err(line_no(0), 1, ErrorKind::NoGoal, "no goal: mark the goal cell with 'G'");
+        return err(
+            line_no(0),
+            1,
+            ErrorKind::NoGoal,
+            "no goal: mark the goal cell with 'G'",
+        );
     };
     maze.start = start;
     maze.start_heading = heading;
     maze.goal = goal;
     if maze.shortest_path(start, goal).is_none() {
-        return err(gl, gc, ErrorKind::UnreachableGoal, "the goal cannot be reached from the start");
+        return err(
+            gl,
+            gc,
+            ErrorKind::UnreachableGoal,
+            "the goal cannot be reached from the start",
+        );
     }
     Ok(maze)
 }

@@ -17,8 +17,8 @@
 //!
 //! This crate knows nothing of ACT-R.
 
-pub mod draw;
 mod check;
+pub mod draw;
 mod format;
 mod geom;
 mod maze;
@@ -30,8 +30,8 @@ pub use format::{ErrorKind, ParseError};
 pub use geom::{heading_difference, heading_vector, normalize_heading, Cell, Dir};
 pub use maze::{pao, CellKind, Maze, MazeStats, FLOOR, GOAL, JUNCTION, SOLID, WALL_AHEAD};
 pub use path::{PathError, PathPoint, PathRecorder};
-pub use sim::{Body, Noise, Rng, SimConfig, SimRobot};
 pub use robot::{Color, Millis, MotionCommand, MotionState, Pose, Robot, Touch, NO_ECHO_CM};
+pub use sim::{Body, Noise, Rng, SimConfig, SimRobot};
 
 #[cfg(test)]
 mod tests_model;

@@ -486,7 +486,7 @@ impl Maze {
             } else {
                 (t_r, if step_r > 0 { Dir::South } else { Dir::North })
             };
-            if !(t < max_cm) {
+            if t.is_nan() || t >= max_cm {
                 return None;
             }
             let here = (row * w + col) as usize;

@@ -64,7 +64,11 @@ impl PathRecorder {
             if n >= 2 && !last.jump {
                 let prev = self.points[n - 2].pose;
                 if continues_line(&prev, &last.pose, &pose) {
-                    self.points[n - 1] = PathPoint { t, pose, jump: false };
+                    self.points[n - 1] = PathPoint {
+                        t,
+                        pose,
+                        jump: false,
+                    };
                     return;
                 }
             }
@@ -81,7 +85,11 @@ impl PathRecorder {
                 return;
             }
         }
-        self.points.push(PathPoint { t, pose, jump: true });
+        self.points.push(PathPoint {
+            t,
+            pose,
+            jump: true,
+        });
     }
 
     /// The length driven, in cm (turns on the spot add nothing, jumps are
@@ -138,7 +146,9 @@ impl PathRecorder {
 
     /// The path file text.
     pub fn to_text(&self) -> String {
-        let mut out = String::from("# cognav path: t_ms x_cm y_cm heading_deg; 'jump' = placed, not driven\n");
+        let mut out = String::from(
+            "# cognav path: t_ms x_cm y_cm heading_deg; 'jump' = placed, not driven\n",
+        );
         for (k, p) in self.points.iter().enumerate() {
             if p.jump && k > 0 {
                 out.push_str("jump\n");
@@ -201,11 +211,18 @@ impl PathRecorder {
                 column: f.0,
                 message: format!("{what} must be a number, not '{}'", f.1),
             };
-            let tm: Millis = fields[0].1.parse().map_err(|_| bad(&fields[0], "t_ms (whole ms)"))?;
+            let tm: Millis = fields[0]
+                .1
+                .parse()
+                .map_err(|_| bad(&fields[0], "t_ms (whole ms)"))?;
             let mut v = [0.0; 3];
             for (i, what) in ["x_cm", "y_cm", "heading_deg"].into_iter().enumerate() {
                 let f = &fields[i + 1];
-                v[i] = f.1.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| bad(f, what))?;
+                v[i] =
+                    f.1.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| bad(f, what))?;
             }
             if tm < last_t {
                 return Err(PathError {

@@ -3,7 +3,9 @@
 
 use std::sync::Arc;
 
-use robot::{Color, Millis, MotionCommand, MotionState, Pose, Robot, RobotError, Touch, NO_ECHO_CM};
+use robot::{
+    Color, Millis, MotionCommand, MotionState, Pose, Robot, RobotError, Touch, NO_ECHO_CM,
+};
 
 use crate::geom::{heading_vector, normalize_heading, Cell, Dir};
 use crate::maze::Maze;
@@ -69,7 +71,9 @@ impl Body {
 
     /// How long a turn by `deg` takes, in whole milliseconds (rounded up).
     pub fn turn_ms(&self, deg: f64) -> Millis {
-        (deg.abs() / self.turn_deg_s * 1000.0 - 1e-9).ceil().max(0.0) as Millis
+        (deg.abs() / self.turn_deg_s * 1000.0 - 1e-9)
+            .ceil()
+            .max(0.0) as Millis
     }
 
     /// The radius of the circle the bumper's corners sweep when turning on
@@ -361,8 +365,10 @@ impl SimRobot {
     }
 
     fn start_drive(&mut self, sign: f64) {
-        let speed = self.body.speed_cm_s / 1000.0 * (1.0 + self.noise.speed_sd * self.gauss_if(self.noise.speed_sd));
-        let drift = self.noise.drift_sd_deg_per_m / 100.0 * self.gauss_if(self.noise.drift_sd_deg_per_m);
+        let speed = self.body.speed_cm_s / 1000.0
+            * (1.0 + self.noise.speed_sd * self.gauss_if(self.noise.speed_sd));
+        let drift =
+            self.noise.drift_sd_deg_per_m / 100.0 * self.gauss_if(self.noise.drift_sd_deg_per_m);
         let mut m = Motion::Drive {
             sign,
             speed: speed.max(1e-9),
@@ -398,7 +404,11 @@ impl SimRobot {
         } = m
         {
             let (free, _) = self.free_run(from, *sign);
-            let piece = if *drift == 0.0 { f64::INFINITY } else { DRIFT_PIECE_CM };
+            let piece = if *drift == 0.0 {
+                f64::INFINITY
+            } else {
+                DRIFT_PIECE_CM
+            };
             *blocked = free <= piece;
             *limit = free.min(piece);
             *stalled = *blocked && free <= CONTACT_CM;
@@ -512,7 +522,8 @@ impl SimRobot {
         let Some(mut d) = d else {
             return NO_ECHO_CM;
         };
-        if self.noise.ultrasonic_dropout > 0.0 && self.rng.uniform() < self.noise.ultrasonic_dropout {
+        if self.noise.ultrasonic_dropout > 0.0 && self.rng.uniform() < self.noise.ultrasonic_dropout
+        {
             return NO_ECHO_CM;
         }
         if self.noise.ultrasonic_sd_cm > 0.0 {
@@ -556,7 +567,12 @@ impl SimRobot {
         while self.now < t {
             match self.motion.clone() {
                 Motion::Idle => self.now = t,
-                Motion::Turn { from, delta, t0, until } => {
+                Motion::Turn {
+                    from,
+                    delta,
+                    t0,
+                    until,
+                } => {
                     if t >= until {
                         self.now = until;
                         self.pose.heading_deg = normalize_heading(from + delta);
@@ -592,7 +608,8 @@ impl SimRobot {
                     };
                     self.pose.x_cm = from.x_cm + hx * sign * run;
                     self.pose.y_cm = from.y_cm + hy * sign * run;
-                    self.odometer += (self.pose.x_cm - before.x_cm).hypot(self.pose.y_cm - before.y_cm);
+                    self.odometer +=
+                        (self.pose.x_cm - before.x_cm).hypot(self.pose.y_cm - before.y_cm);
                     if (t as f64) < end_t {
                         self.now = t;
                     } else if blocked {

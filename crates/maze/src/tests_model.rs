@@ -60,9 +60,15 @@ fn parse_err(s: &str) -> ParseError {
 
 pub(crate) const SHIPPED: [(&str, &str); 4] = [
     ("maze1-edge", include_str!("../../../mazes/maze1-edge.maze")),
-    ("maze1-center", include_str!("../../../mazes/maze1-center.maze")),
+    (
+        "maze1-center",
+        include_str!("../../../mazes/maze1-center.maze"),
+    ),
     ("maze2-edge", include_str!("../../../mazes/maze2-edge.maze")),
-    ("maze2-center", include_str!("../../../mazes/maze2-center.maze")),
+    (
+        "maze2-center",
+        include_str!("../../../mazes/maze2-center.maze"),
+    ),
 ];
 
 #[test]
@@ -103,11 +109,21 @@ fn the_shipped_environments_are_what_the_issue_asks() {
     for (name, text) in SHIPPED {
         let m = parse(text);
         assert_eq!(m.name(), name);
-        assert!(m.notes().iter().any(|n| n.contains("STAND-IN")), "{name} says it is a stand-in");
-        assert!(m.check(&Body::default()).is_empty(), "{name}: {:?}", m.check(&Body::default()));
+        assert!(
+            m.notes().iter().any(|n| n.contains("STAND-IN")),
+            "{name} says it is a stand-in"
+        );
+        assert!(
+            m.check(&Body::default()).is_empty(),
+            "{name}: {:?}",
+            m.check(&Body::default())
+        );
         let s = m.stats();
         assert_eq!(s.reachable, m.width() * m.height());
-        assert!(s.junctions >= 5 && s.dead_ends >= 3 && s.loops >= 1, "{name}: {s:?}");
+        assert!(
+            s.junctions >= 5 && s.dead_ends >= 3 && s.loops >= 1,
+            "{name}: {s:?}"
+        );
         assert_eq!(m.goal_on_edge(), name.ends_with("edge"), "{name}");
         assert!(m.shortest_cm().unwrap() >= 500.0);
     }
@@ -115,8 +131,14 @@ fn the_shipped_environments_are_what_the_issue_asks() {
     for pair in [[0, 1], [2, 3]] {
         let a = parse(SHIPPED[pair[0]].1);
         let b = parse(SHIPPED[pair[1]].1);
-        assert_eq!(a.map_text_with(|_| None).replace('G', " "), b.map_text().replace('G', " "));
-        assert_eq!((a.start(), a.start_heading()), (b.start(), b.start_heading()));
+        assert_eq!(
+            a.map_text_with(|_| None).replace('G', " "),
+            b.map_text().replace('G', " ")
+        );
+        assert_eq!(
+            (a.start(), a.start_heading()),
+            (b.start(), b.start_heading())
+        );
         assert_eq!(b.goal(), Cell::new(4, 4));
     }
 }
@@ -144,7 +166,11 @@ fn kinds_and_markings_follow_the_walls() {
     assert_eq!(h.floor_color(140.0, 100.0), Color::Blue);
     assert_eq!(h.floor_color(160.0, 100.0), Color::Black);
     assert_eq!(h.floor_color(-1.0, 20.0), Color::Black);
-    assert_eq!(m.floor_color(75.0, 75.0), Color::Black, "solid centre of the ring");
+    assert_eq!(
+        m.floor_color(75.0, 75.0),
+        Color::Black,
+        "solid centre of the ring"
+    );
 }
 
 #[test]
@@ -156,14 +182,30 @@ fn shortest_paths_worked_by_hand() {
     assert_eq!(h.shortest_cm(), Some(5.0 * 40.0));
     // From (0,2) the loop's two sides: west-north (0,1),(0,0),(1,0),(2,0)
     // = 4 steps, or east (1,2),(1,1),(2,1),(2,0) = 4 steps; then 3 more.
-    assert_eq!(h.shortest_path(Cell::new(0, 2), h.goal()).unwrap().len() - 1, 7);
+    assert_eq!(
+        h.shortest_path(Cell::new(0, 2), h.goal()).unwrap().len() - 1,
+        7
+    );
     let s = h.stats();
-    assert_eq!((s.junctions, s.dead_ends, s.loops, s.shortest_steps), (2, 2, 1, 5));
+    assert_eq!(
+        (s.junctions, s.dead_ends, s.loops, s.shortest_steps),
+        (2, 2, 1, 5)
+    );
     // The ring: 4 steps either way round.
     let r = parse(RING);
     assert_eq!(r.shortest_cm(), Some(200.0));
     let s = r.stats();
-    assert_eq!((s.reachable, s.junctions, s.dead_ends, s.curves, s.straights, s.loops), (8, 0, 0, 4, 4, 1));
+    assert_eq!(
+        (
+            s.reachable,
+            s.junctions,
+            s.dead_ends,
+            s.curves,
+            s.straights,
+            s.loops
+        ),
+        (8, 0, 0, 4, 4, 1)
+    );
     assert_eq!(r.shortest_path(Cell::new(0, 0), Cell::new(1, 1)), None);
 }
 
@@ -201,7 +243,11 @@ fn pose_helpers() {
     let p = h.start_pose();
     assert_eq!((p.x_cm, p.y_cm, p.heading_deg), (20.0, 20.0, 180.0));
     assert_eq!(h.cell_and_heading(&p), Some((Cell::new(0, 0), Dir::South)));
-    let off = Pose { x_cm: 63.0, y_cm: 18.0, heading_deg: 85.0 };
+    let off = Pose {
+        x_cm: 63.0,
+        y_cm: 18.0,
+        heading_deg: 85.0,
+    };
     assert_eq!(h.cell_and_heading(&off), Some((Cell::new(1, 0), Dir::East)));
     assert_eq!(h.at_cell_center(&off, 2.0), None);
     assert_eq!(h.at_cell_center(&off, 3.0), Some(Cell::new(1, 0)));
@@ -210,15 +256,36 @@ fn pose_helpers() {
 
 #[test]
 fn building_in_code_matches_parsing() {
-    let mut m = Maze::closed("ring", 3, 3, 50, Cell::new(0, 0), Dir::East, Cell::new(2, 2));
+    let mut m = Maze::closed(
+        "ring",
+        3,
+        3,
+        50,
+        Cell::new(0, 0),
+        Dir::East,
+        Cell::new(2, 2),
+    );
     m.set_patch_cm(20);
-    for (c, d) in [((0, 0), Dir::East), ((1, 0), Dir::East), ((2, 0), Dir::South), ((2, 1), Dir::South)] {
+    for (c, d) in [
+        ((0, 0), Dir::East),
+        ((1, 0), Dir::East),
+        ((2, 0), Dir::South),
+        ((2, 1), Dir::South),
+    ] {
         assert!(m.set_open(Cell::new(c.0, c.1), d, true));
     }
-    for (c, d) in [((0, 0), Dir::South), ((0, 1), Dir::South), ((0, 2), Dir::East), ((1, 2), Dir::East)] {
+    for (c, d) in [
+        ((0, 0), Dir::South),
+        ((0, 1), Dir::South),
+        ((0, 2), Dir::East),
+        ((1, 2), Dir::East),
+    ] {
         assert!(m.set_open(Cell::new(c.0, c.1), d, true));
     }
-    assert!(!m.set_open(Cell::new(0, 0), Dir::North, true), "the outer wall stays");
+    assert!(
+        !m.set_open(Cell::new(0, 0), Dir::North, true),
+        "the outer wall stays"
+    );
     assert_eq!(m, parse(RING));
 }
 
@@ -273,8 +340,18 @@ fn start_and_goal_must_be_there_once() {
 #[test]
 fn unreachable_goal() {
     let e = parse_err(&with_map("+---+---+\n| > | G |\n+---+---+\n"));
-    assert_eq!((e.line, e.column, e.kind), (5, 7, ErrorKind::UnreachableGoal));
-    let e = parse_err(&format!("name: hand\ncell: 40\n\n{}", HAND.lines().skip(3).collect::<Vec<_>>().join("\n").replacen("| v             |", "| v         |   |", 1)));
+    assert_eq!(
+        (e.line, e.column, e.kind),
+        (5, 7, ErrorKind::UnreachableGoal)
+    );
+    let e = parse_err(&format!(
+        "name: hand\ncell: 40\n\n{}",
+        HAND.lines()
+            .skip(3)
+            .collect::<Vec<_>>()
+            .join("\n")
+            .replacen("| v             |", "| v         |   |", 1)
+    ));
     assert_eq!(e.kind, ErrorKind::UnreachableGoal);
 }
 
@@ -287,7 +364,11 @@ fn open_outer_wall() {
         ("+---+---+\n| >   G |\n+   +---+\n", 6, 2),
     ] {
         let e = parse_err(&with_map(map));
-        assert_eq!((e.line, e.column, e.kind), (line, col, ErrorKind::OpenOuterWall), "{map}");
+        assert_eq!(
+            (e.line, e.column, e.kind),
+            (line, col, ErrorKind::OpenOuterWall),
+            "{map}"
+        );
     }
 }
 
@@ -331,7 +412,14 @@ fn no_panic_on_junk() {
             let _ = Maze::parse(&text[..cut]);
         }
     }
-    for junk in ["+", "+\n|", "+---+\n", "+---+\n|   |\n+---+\n", "\u{feff}+---+", "name: é\ncell: 50\n+---+\n| é |\n+---+\n"] {
+    for junk in [
+        "+",
+        "+\n|",
+        "+---+\n",
+        "+---+\n|   |\n+---+\n",
+        "\u{feff}+---+",
+        "name: é\ncell: 50\n+---+\n| é |\n+---+\n",
+    ] {
         assert!(Maze::parse(junk).is_err(), "{junk:?}");
     }
 }

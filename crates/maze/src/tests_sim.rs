@@ -30,13 +30,24 @@ fn robot() -> SimRobot {
 }
 
 fn at(r: &mut SimRobot, x: f64, y: f64, heading: f64) {
-    r.place(Pose { x_cm: x, y_cm: y, heading_deg: heading });
+    r.place(Pose {
+        x_cm: x,
+        y_cm: y,
+        heading_deg: heading,
+    });
 }
 
 #[test]
 fn sensors_read_the_geometry_at_the_start() {
     let mut r = robot();
-    assert_eq!(r.pose(), Some(Pose { x_cm: 25.0, y_cm: 25.0, heading_deg: 90.0 }));
+    assert_eq!(
+        r.pose(),
+        Some(Pose {
+            x_cm: 25.0,
+            y_cm: 25.0,
+            heading_deg: 90.0
+        })
+    );
     // Ultrasonic 10 cm ahead of the axle, at x = 35; the east outer wall
     // at x = 200 along the open top row.
     assert_eq!(r.distance_cm().unwrap(), 165);
@@ -48,7 +59,11 @@ fn sensors_read_the_geometry_at_the_start() {
     // Facing west: the wall at x = 0 is 25 − 10 = 15 cm from the sensor.
     at(&mut r, 25.0, 25.0, 270.0);
     assert_eq!(r.distance_cm().unwrap(), 15);
-    assert_eq!(r.touch().unwrap(), Touch::default(), "bumper 13 cm from the wall");
+    assert_eq!(
+        r.touch().unwrap(),
+        Touch::default(),
+        "bumper 13 cm from the wall"
+    );
 }
 
 #[test]
@@ -126,7 +141,13 @@ fn driving_into_a_wall_presses_both_touch_sensors() {
     assert!(!r.stalled());
     r.advance_to(6520).unwrap();
     assert_eq!(r.true_pose().x_cm, 188.0);
-    assert_eq!(r.touch().unwrap(), Touch { left: true, right: true });
+    assert_eq!(
+        r.touch().unwrap(),
+        Touch {
+            left: true,
+            right: true
+        }
+    );
     assert!(r.stalled());
     assert_eq!(r.motion().unwrap(), MotionState::Driving, "motors still on");
     r.advance_to(20_000).unwrap();
@@ -151,7 +172,13 @@ fn one_side_of_the_bumper() {
     r.advance_to(10_000).unwrap();
     assert!(r.stalled());
     assert_eq!(r.true_pose().y_cm, 62.0, "bumper at y = 50");
-    assert_eq!(r.touch().unwrap(), Touch { left: true, right: false });
+    assert_eq!(
+        r.touch().unwrap(),
+        Touch {
+            left: true,
+            right: false
+        }
+    );
 }
 
 #[test]
@@ -170,7 +197,10 @@ fn turns_end_exactly_at_their_angle() {
     let mut r = robot();
     r.advance_to(100).unwrap();
     r.command(MotionCommand::TurnRight).unwrap();
-    assert_eq!(r.motion().unwrap(), MotionState::Turning { until: Some(700) });
+    assert_eq!(
+        r.motion().unwrap(),
+        MotionState::Turning { until: Some(700) }
+    );
     r.advance_to(400).unwrap();
     assert_eq!(r.true_pose().heading_deg, 135.0);
     r.advance_to(699).unwrap();
@@ -180,7 +210,10 @@ fn turns_end_exactly_at_their_angle() {
     assert_eq!(r.motion().unwrap(), MotionState::Idle);
     assert_eq!((r.true_pose().x_cm, r.true_pose().y_cm), (25.0, 25.0));
     r.command(MotionCommand::TurnAround).unwrap();
-    assert_eq!(r.motion().unwrap(), MotionState::Turning { until: Some(1900) });
+    assert_eq!(
+        r.motion().unwrap(),
+        MotionState::Turning { until: Some(1900) }
+    );
     r.advance_to(5000).unwrap();
     assert_eq!(r.true_pose().heading_deg, 0.0);
     r.command(MotionCommand::TurnLeft).unwrap();
@@ -204,7 +237,9 @@ fn turning_in_a_cell_centre_tells_walls_from_ways() {
     for _ in 0..4 {
         seen.push(r.distance_cm().unwrap());
         r.command(MotionCommand::TurnRight).unwrap();
-        let MotionState::Turning { until: Some(t) } = r.motion().unwrap() else { panic!() };
+        let MotionState::Turning { until: Some(t) } = r.motion().unwrap() else {
+            panic!()
+        };
         r.advance_to(t).unwrap();
     }
     let closed = f64::from(r.maze().cell_cm()) / 2.0 - r.body().ultrasonic_ahead_cm;
@@ -221,7 +256,11 @@ fn ultrasonic_range_is_the_nxts() {
     at(&mut r, 125.0, 25.0, 90.0);
     assert_eq!(r.distance_cm().unwrap(), 215);
     at(&mut r, 85.0, 25.0, 90.0);
-    assert_eq!(r.distance_cm().unwrap(), NO_ECHO_CM, "255 cm is beyond the range");
+    assert_eq!(
+        r.distance_cm().unwrap(),
+        NO_ECHO_CM,
+        "255 cm is beyond the range"
+    );
     at(&mut r, 86.0, 25.0, 90.0);
     assert_eq!(r.distance_cm().unwrap(), 254);
 }
@@ -250,7 +289,14 @@ fn next_change_is_exact() {
     // (axle 161, 5440 ms); leaves red at 185 (6241 ms); the wall at 6520 ms.
     assert_eq!(
         events,
-        [(241, Color::White), (3440, Color::Green), (4241, Color::White), (5440, Color::Red), (6241, Color::White), (6520, Color::White)]
+        [
+            (241, Color::White),
+            (3440, Color::Green),
+            (4241, Color::White),
+            (5440, Color::Red),
+            (6241, Color::White),
+            (6520, Color::White)
+        ]
     );
     assert!(r.stalled());
 }
@@ -268,11 +314,19 @@ fn the_path_is_recorded_as_vertices() {
     r.advance_to(5600).unwrap();
     r.command(MotionCommand::Stop).unwrap();
     let p = r.path().unwrap();
-    let pts: Vec<(u64, f64, f64, f64)> =
-        p.points().iter().map(|q| (q.t, q.pose.x_cm, q.pose.y_cm, q.pose.heading_deg)).collect();
+    let pts: Vec<(u64, f64, f64, f64)> = p
+        .points()
+        .iter()
+        .map(|q| (q.t, q.pose.x_cm, q.pose.y_cm, q.pose.heading_deg))
+        .collect();
     assert_eq!(
         pts,
-        [(0, 25.0, 25.0, 90.0), (4000, 125.0, 25.0, 90.0), (4600, 125.0, 25.0, 180.0), (5600, 125.0, 50.0, 180.0)]
+        [
+            (0, 25.0, 25.0, 90.0),
+            (4000, 125.0, 25.0, 90.0),
+            (4600, 125.0, 25.0, 180.0),
+            (5600, 125.0, 50.0, 180.0)
+        ]
     );
     assert_eq!(p.length_cm(), 125.0);
     assert_eq!(r.odometer_cm(), 125.0);
@@ -304,13 +358,30 @@ fn noise_is_seeded_and_off_by_default() {
         (r.true_pose(), d)
     };
     let exact = run(SimConfig::default());
-    assert_eq!(exact.0, Pose { x_cm: 75.0, y_cm: 25.0, heading_deg: 180.0 });
-    let noisy = |seed| run(SimConfig { noise: Noise::typical(), seed, ..SimConfig::default() });
+    assert_eq!(
+        exact.0,
+        Pose {
+            x_cm: 75.0,
+            y_cm: 25.0,
+            heading_deg: 180.0
+        }
+    );
+    let noisy = |seed| {
+        run(SimConfig {
+            noise: Noise::typical(),
+            seed,
+            ..SimConfig::default()
+        })
+    };
     let a = noisy(7);
     assert_eq!(a, noisy(7), "same seed, same world");
     assert_ne!(a, noisy(8));
     assert_ne!(a.0, exact.0);
-    assert!((a.0.x_cm - 75.0).abs() < 10.0 && (a.0.y_cm - 25.0).abs() < 3.0, "{:?}", a.0);
+    assert!(
+        (a.0.x_cm - 75.0).abs() < 10.0 && (a.0.y_cm - 25.0).abs() < 3.0,
+        "{:?}",
+        a.0
+    );
     assert!((a.0.heading_deg - 180.0).abs() < 10.0);
     assert!(a.1.iter().any(|&d| d != a.1[0]), "readings vary: {:?}", a.1);
     assert_eq!(exact.1, vec![15; 20]);
@@ -320,7 +391,10 @@ fn noise_is_seeded_and_off_by_default() {
 fn a_drifting_robot_still_stops_at_walls() {
     let m = maze();
     for seed in 0..20 {
-        let mut cfg = SimConfig { seed, ..SimConfig::default() };
+        let mut cfg = SimConfig {
+            seed,
+            ..SimConfig::default()
+        };
         cfg.noise.drift_sd_deg_per_m = 8.0;
         let mut r = SimRobot::with_config(m.clone(), cfg);
         r.command(MotionCommand::Forward).unwrap();
@@ -337,10 +411,17 @@ fn a_drifting_robot_still_stops_at_walls() {
         let ahead = r.body().bumper_ahead_cm;
         let (hx, hy) = heading_vector(p.heading_deg);
         for s in [-7.0, 0.0, 7.0] {
-            let q = Pose { x_cm: p.x_cm - hy * s, y_cm: p.y_cm + hx * s, ..p };
+            let q = Pose {
+                x_cm: p.x_cm - hy * s,
+                y_cm: p.y_cm + hx * s,
+                ..p
+            };
             let d = m.ray_from_pose(&q, 0.0, 1000.0).unwrap();
             assert!(d >= ahead - 0.5, "seed {seed}: {p:?} {d}");
         }
-        assert!(p.x_cm > 100.0 && p.y_cm > 5.0 && p.y_cm < 60.0, "seed {seed}: {p:?}");
+        assert!(
+            p.x_cm > 100.0 && p.y_cm > 5.0 && p.y_cm < 60.0,
+            "seed {seed}: {p:?}"
+        );
     }
 }

@@ -37,7 +37,13 @@ fn turn(r: &mut SimRobot, cmd: MotionCommand) {
     r.advance_to(t).unwrap();
 }
 
-fn explore(maze: &Arc<Maze>, config: SimConfig, strategy: Strategy, seed: u64, limit_ms: u64) -> Option<Outcome> {
+fn explore(
+    maze: &Arc<Maze>,
+    config: SimConfig,
+    strategy: Strategy,
+    seed: u64,
+    limit_ms: u64,
+) -> Option<Outcome> {
     let mut r = SimRobot::with_config(maze.clone(), config);
     let mut rng = Rng::new(seed);
     let mut last = r.color().unwrap();
@@ -123,8 +129,14 @@ fn a_sensor_only_robot_finds_every_goal() {
         let shortest = maze.shortest_cm().unwrap();
         // The right hand on the wall finds goals at the edge.
         if name.ends_with("edge") {
-            let o = explore(&maze, SimConfig::default(), Strategy::RightHand, 0, 4_000_000)
-                .unwrap_or_else(|| panic!("{name}: right hand"));
+            let o = explore(
+                &maze,
+                SimConfig::default(),
+                Strategy::RightHand,
+                0,
+                4_000_000,
+            )
+            .unwrap_or_else(|| panic!("{name}: right hand"));
             assert!(o.walked_cm >= shortest);
             eprintln!(
                 "{name}: right hand: goal after {:.0} s, {} decisions, walked {} cm, PAO {:.0}",
@@ -137,13 +149,22 @@ fn a_sensor_only_robot_finds_every_goal() {
         // Random choices find every goal within the paper's 4000 s.
         let mut times = Vec::new();
         for seed in 1..=10 {
-            let o = explore(&maze, SimConfig::default(), Strategy::Random, seed, 4_000_000)
-                .unwrap_or_else(|| panic!("{name}: random walk {seed}"));
+            let o = explore(
+                &maze,
+                SimConfig::default(),
+                Strategy::Random,
+                seed,
+                4_000_000,
+            )
+            .unwrap_or_else(|| panic!("{name}: random walk {seed}"));
             assert!(o.walked_cm >= shortest, "{name}");
             times.push(o.found_at_ms as f64 / 1000.0);
         }
         times.sort_by(f64::total_cmp);
-        eprintln!("{name}: random walk: goal after {:.0}–{:.0} s (median {:.0})", times[0], times[9], times[5]);
+        eprintln!(
+            "{name}: random walk: goal after {:.0}–{:.0} s (median {:.0})",
+            times[0], times[9], times[5]
+        );
         // Exploring takes the robot minutes, not seconds.
         assert!(times[5] > 120.0, "{name}: {times:?}");
     }
@@ -159,7 +180,11 @@ fn sensor_noise_alone_does_not_stop_it() {
                 color_error: 0.002,
                 ..Noise::none()
             };
-            let config = SimConfig { noise, seed, ..SimConfig::default() };
+            let config = SimConfig {
+                noise,
+                seed,
+                ..SimConfig::default()
+            };
             let o = explore(&maze, config, Strategy::RightHand, seed, 4_000_000);
             assert!(o.is_some(), "{name}, noise seed {seed}");
         }
@@ -173,8 +198,13 @@ fn full_noise_is_reproducible() {
     // evaluated on an exact simulator. A seed gives the same world again.
     let (_, maze) = shipped().remove(0);
     let run = |seed| {
-        let config = SimConfig { noise: Noise::typical(), seed, ..SimConfig::default() };
-        explore(&maze, config, Strategy::RightHand, 0, 300_000).map(|o| (o.found_at_ms, o.decisions))
+        let config = SimConfig {
+            noise: Noise::typical(),
+            seed,
+            ..SimConfig::default()
+        };
+        explore(&maze, config, Strategy::RightHand, 0, 300_000)
+            .map(|o| (o.found_at_ms, o.decisions))
     };
     assert_eq!(run(5), run(5));
 }
