@@ -283,13 +283,17 @@ impl SimRobot {
         self.odometer
     }
 
-    /// The recorded path (if recording is on).
-    pub fn path(&self) -> Option<&PathRecorder> {
+    /// The path walked so far, up to now (if recording is on). Vertices are
+    /// recorded at commands, turn ends and walls, so this also records
+    /// where the robot is now.
+    pub fn path(&mut self) -> Option<&PathRecorder> {
+        self.record();
         self.path.as_ref()
     }
 
     /// Take the recorded path, leaving an empty one that continues from now.
     pub fn take_path(&mut self) -> Option<PathRecorder> {
+        self.record();
         let mut fresh = PathRecorder::new();
         fresh.record(self.now, self.pose);
         self.path.as_mut().map(|p| std::mem::replace(p, fresh))
@@ -552,6 +556,22 @@ impl SimRobot {
     }
 
     fn read_touch(&self) -> Touch {
+        // Driving forward short of the planned stop, or backing off, the
+        // bumper touches nothing: no need to look.
+        if let Motion::Drive {
+            sign,
+            speed,
+            t0,
+            limit,
+            stalled: false,
+            ..
+        } = self.motion
+        {
+            let run = (self.now as f64 - t0) * speed;
+            if (sign > 0.0 && run < limit) || (sign < 0.0 && run > CONTACT_CM) {
+                return Touch::default();
+            }
+        }
         let (free, runs) = self.free_run(&self.pose, 1.0);
         if free > CONTACT_CM {
             return Touch::default();
@@ -689,9 +709,6 @@ impl Robot for SimRobot {
             )));
         }
         self.integrate(now);
-        if matches!(self.motion, Motion::Drive { .. }) {
-            self.record();
-        }
         Ok(())
     }
 

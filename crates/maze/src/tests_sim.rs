@@ -313,7 +313,7 @@ fn the_path_is_recorded_as_vertices() {
     r.command(MotionCommand::Forward).unwrap();
     r.advance_to(5600).unwrap();
     r.command(MotionCommand::Stop).unwrap();
-    let p = r.path().unwrap();
+    let p = r.path().unwrap().clone();
     let pts: Vec<(u64, f64, f64, f64)> = p
         .points()
         .iter()
@@ -337,12 +337,12 @@ fn the_path_is_recorded_as_vertices() {
     r.reset_to_start();
     r.command(MotionCommand::Forward).unwrap();
     r.advance_to(6600).unwrap();
-    let p = r.path().unwrap();
+    let p = r.path().unwrap().clone();
     assert_eq!(p.length_cm(), 150.0);
     assert_eq!(p.cell_steps(r.maze()), 4);
     let text = p.to_text();
     let back = PathRecorder::parse(&text).unwrap();
-    assert_eq!(&back, p);
+    assert_eq!(back, p);
 }
 
 #[test]
