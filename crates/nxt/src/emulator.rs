@@ -306,27 +306,36 @@ fn reflected(color: Color, lamp: SensorType) -> u16 {
     (per_mille * 1023 / 1000) as u16
 }
 
-/// The ultrasonic sensor's register file as read over I2C, for `len` bytes
-/// from `reg`.
+/// What the ultrasonic sensor answers to an I2C read of `len` bytes from
+/// `reg`. The identification fields overlap by address (the type string at
+/// 0x10 is 8 bytes, yet the scale factor is at 0x12), so, as on the sensor,
+/// a read answers the field that starts at its address; the measurement and
+/// settings registers (0x40 on) read as consecutive bytes.
 fn sonar_registers(reg: u8, len: usize, cm: u8, interval: u8, command: u8) -> Vec<u8> {
-    let mut map = [0u8; 256];
-    map[0x00..0x04].copy_from_slice(b"V1.0");
-    map[0x08..0x0C].copy_from_slice(b"LEGO");
-    map[0x10..0x15].copy_from_slice(b"Sonar");
-    map[0x12] = 0x01; // factory scale factor (overlaps the type string's tail as on the sensor)
-    map[0x13] = 0x0E; // factory scale divisor
-    map[0x14..0x1A].copy_from_slice(b"10E-2m");
-    map[0x40] = interval;
-    map[0x41] = command;
-    map[0x42] = cm;
-    for b in &mut map[0x43..0x4A] {
-        *b = 255;
+    let field: Option<&[u8]> = match reg {
+        0x00 => Some(b"V1.0"),
+        0x08 => Some(b"LEGO"),
+        0x10 => Some(b"Sonar"),
+        0x14 => Some(b"10E-2m"),
+        _ => None,
+    };
+    if let Some(f) = field {
+        let mut v = f.to_vec();
+        v.resize(len, 0);
+        return v;
     }
-    map[0x51] = 0x01;
-    map[0x52] = 0x0E;
-    (0..len)
-        .map(|i| map[(usize::from(reg) + i) & 0xFF])
-        .collect()
+    let byte = |r: usize| -> u8 {
+        match r {
+            0x12 | 0x51 => 0x01, // scale factor
+            0x13 | 0x52 => 0x0E, // scale divisor
+            0x40 => interval,
+            0x41 => command,
+            0x42 => cm,
+            0x43..=0x49 => 255, // no further echoes
+            _ => 0,
+        }
+    };
+    (0..len).map(|i| byte(usize::from(reg) + i)).collect()
 }
 
 impl<B: EmulatedBody> EmulatedBrick<B> {

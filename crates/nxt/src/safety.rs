@@ -71,3 +71,16 @@ pub fn stop_on_interrupt(handle: StopHandle) -> std::io::Result<()> {
         })?;
     Ok(())
 }
+
+/// A flag set on SIGINT, SIGTERM or SIGHUP, for loops that end cleanly
+/// (the emulator's server). Once set, a second signal ends the process.
+pub fn interrupt_flag() -> std::io::Result<Arc<std::sync::atomic::AtomicBool>> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let flag = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM, SIGHUP] {
+        // A second signal while the flag is already set ends the process.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, flag.clone())?;
+        signal_hook::flag::register(sig, flag.clone())?;
+    }
+    Ok(flag)
+}
