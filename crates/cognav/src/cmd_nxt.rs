@@ -64,8 +64,9 @@ pub struct PortArgs {
 impl PortArgs {
     fn port_map(&self) -> anyhow::Result<PortMap> {
         let out = |name: &str, s: &str| {
-            OutputPort::from_letter(s)
-                .ok_or_else(|| bad_input(format!("--{name}: {s:?} is not an output port A, B or C")))
+            OutputPort::from_letter(s).ok_or_else(|| {
+                bad_input(format!("--{name}: {s:?} is not an output port A, B or C"))
+            })
         };
         let inp = |name: &str, n: u8| {
             InputPort::from_number(n)
@@ -146,9 +147,15 @@ fn open_link(port: &str) -> anyhow::Result<Box<dyn Transport>> {
             Some(n) => n
                 .parse()
                 .map_err(|_| bad_input(format!("--port: {port:?}: expected usb or usb:N")))?,
-            None => return Err(bad_input(format!("--port: {port:?}: expected usb or usb:N"))),
+            None => {
+                return Err(bad_input(format!(
+                    "--port: {port:?}: expected usb or usb:N"
+                )))
+            }
         };
-        return Ok(Box::new(Usb::open(index).context("opening the brick on USB")?));
+        return Ok(Box::new(
+            Usb::open(index).context("opening the brick on USB")?,
+        ));
     }
     if !Path::new(port).exists() {
         return Err(bad_input(format!(
@@ -181,7 +188,12 @@ fn probe(args: ProbeArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("no brick answering on {describe}"))?;
     let mut out = std::io::stdout().lock();
     match b.device_info() {
-        Ok(d) => writeln!(out, "brick: {} ({}) on {describe}", d.name, d.address_string())?,
+        Ok(d) => writeln!(
+            out,
+            "brick: {} ({}) on {describe}",
+            d.name,
+            d.address_string()
+        )?,
         Err(e) => writeln!(out, "brick: on {describe} (device info: {e})")?,
     }
     writeln!(
@@ -320,7 +332,8 @@ fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
         None => Box::new(static_body(&args, &map)?),
     };
     let config = nxt::BrickConfig {
-        sleep_timeout_ms: (args.sleep_minutes > 0).then(|| args.sleep_minutes.saturating_mul(60_000)),
+        sleep_timeout_ms: (args.sleep_minutes > 0)
+            .then(|| args.sleep_minutes.saturating_mul(60_000)),
         ..nxt::BrickConfig::default()
     };
     let mut brick = EmulatedBrick::with_config(body, config);

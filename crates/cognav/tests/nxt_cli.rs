@@ -175,8 +175,15 @@ fn nxt_python_drives_the_emulated_brick() {
         text(&out.stdout),
         text(&out.stderr)
     );
-    assert!(text(&out.stdout).contains("checks passed"), "{}", text(&out.stdout));
-    assert!(status.success(), "emulator exit after SIGINT: {status}\n{err}");
+    assert!(
+        text(&out.stdout).contains("checks passed"),
+        "{}",
+        text(&out.stdout)
+    );
+    assert!(
+        status.success(),
+        "emulator exit after SIGINT: {status}\n{err}"
+    );
     assert!(err.contains("emulator stopped"), "{err}");
 }
 
@@ -245,7 +252,10 @@ fn emulate_carries_a_maze() {
     // The robot stands in the corridor facing east: both bumpers free, a
     // colour under it, and the end wall within the corridor's length.
     assert!(stdout.contains("touch left (port 1): released"), "{stdout}");
-    assert!(stdout.contains("touch right (port 2): released"), "{stdout}");
+    assert!(
+        stdout.contains("touch right (port 2): released"),
+        "{stdout}"
+    );
     let cm: u32 = stdout
         .lines()
         .find_map(|l| l.strip_prefix("ultrasonic (port 4): "))
@@ -277,7 +287,11 @@ fn bad_input_exits_with_status_2() {
             text(&out.stdout),
             text(&out.stderr)
         );
-        assert!(text(&out.stdout).is_empty(), "{args:?} printed {}", text(&out.stdout));
+        assert!(
+            text(&out.stdout).is_empty(),
+            "{args:?} printed {}",
+            text(&out.stdout)
+        );
     }
 }
 
@@ -294,5 +308,9 @@ fn probe_of_a_vanished_emulator_fails_cleanly() {
         Duration::from_secs(30),
     );
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
-    assert!(!text(&out.stderr).contains("panicked"), "{}", text(&out.stderr));
+    assert!(
+        !text(&out.stderr).contains("panicked"),
+        "{}",
+        text(&out.stderr)
+    );
 }

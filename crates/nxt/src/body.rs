@@ -83,7 +83,10 @@ impl<R: Robot + Send> RobotBody<R> {
     }
 
     fn drive_indices(&self) -> Option<(usize, usize)> {
-        Some((self.ports.left_motor.index()?, self.ports.right_motor.index()?))
+        Some((
+            self.ports.left_motor.index()?,
+            self.ports.right_motor.index()?,
+        ))
     }
 
     /// Give the carried robot the motion the two drive motors now describe.
@@ -158,7 +161,8 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
             return;
         }
         self.drives[port] = drive;
-        if Some(port) == self.ports.left_motor.index() || Some(port) == self.ports.right_motor.index()
+        if Some(port) == self.ports.left_motor.index()
+            || Some(port) == self.ports.right_motor.index()
         {
             self.dirty = true;
         } else {
@@ -189,7 +193,9 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
             }
         } else if is(p.color) {
             let c = self.robot.color();
-            self.note(c).map(Physical::Floor).unwrap_or(Physical::Nothing)
+            self.note(c)
+                .map(Physical::Floor)
+                .unwrap_or(Physical::Nothing)
         } else if is(p.ultrasonic) {
             let d = self.robot.distance_cm();
             self.note(d)

@@ -75,9 +75,7 @@ impl<T: Transport> Brick<T> {
 
     fn round_trip(&mut self, telegram: &[u8], command: &Command) -> Result<Reply> {
         self.transport.send(telegram)?;
-        let reply = self
-            .transport
-            .recv(command.opcode(), self.policy.timeout)?;
+        let reply = self.transport.recv(command.opcode(), self.policy.timeout)?;
         decode_reply(command, &reply)
     }
 
@@ -256,7 +254,9 @@ impl<T: Transport> Brick<T> {
                 return Ok(v);
             }
         }
-        Err(NxtError::SensorNotReady { port: port.number() })
+        Err(NxtError::SensorNotReady {
+            port: port.number(),
+        })
     }
 
     /// Write `tx` on the port's I2C bus, then read `rx_len` bytes: LSWRITE,

@@ -735,7 +735,11 @@ impl<B: EmulatedBody> EmulatedBrick<B> {
                     return Err(Status::NO_ACTIVE_PROGRAM);
                 }
                 let q = &mut self.mailboxes[usize::from(remote_inbox)];
-                let data = if remove { q.pop_front() } else { q.front().cloned() };
+                let data = if remove {
+                    q.pop_front()
+                } else {
+                    q.front().cloned()
+                };
                 match data {
                     Some(data) => Ok(Reply::Message { local_inbox, data }),
                     None => Err(Status::MAILBOX_EMPTY),

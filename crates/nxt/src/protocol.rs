@@ -933,10 +933,21 @@ pub enum RequestError {
     Empty,
     /// A reply telegram or an unknown type byte: never answered.
     NotARequest(u8),
-    UnknownOpcode { opcode: u8, reply: bool },
-    Malformed { opcode: u8, reply: bool, what: String },
+    UnknownOpcode {
+        opcode: u8,
+        reply: bool,
+    },
+    Malformed {
+        opcode: u8,
+        reply: bool,
+        what: String,
+    },
     /// Well-formed but refused with this status.
-    Rejected { opcode: u8, reply: bool, status: Status },
+    Rejected {
+        opcode: u8,
+        reply: bool,
+        status: Status,
+    },
 }
 
 /// PC side: check and decode the reply telegram to `command`.

@@ -47,7 +47,9 @@ impl Pty {
         // SAFETY: plain libc calls on a descriptor we own; ptsname_r writes
         // a NUL-terminated string into the buffer of the given length.
         unsafe {
-            let m = check(libc::posix_openpt(libc::O_RDWR | libc::O_NOCTTY | libc::O_CLOEXEC))?;
+            let m = check(libc::posix_openpt(
+                libc::O_RDWR | libc::O_NOCTTY | libc::O_CLOEXEC,
+            ))?;
             let master = OwnedFd::from_raw_fd(m);
             check(libc::grantpt(m))?;
             check(libc::unlockpt(m))?;

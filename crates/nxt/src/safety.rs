@@ -64,7 +64,9 @@ pub fn stop_on_interrupt(handle: StopHandle) -> std::io::Result<()> {
                 let r = handle.stop_all();
                 match r {
                     Ok(()) => eprintln!("interrupted (signal {sig}): motors stopped"),
-                    Err(e) => eprintln!("interrupted (signal {sig}): could not stop the motors: {e}"),
+                    Err(e) => {
+                        eprintln!("interrupted (signal {sig}): could not stop the motors: {e}")
+                    }
                 }
                 std::process::exit(130);
             }

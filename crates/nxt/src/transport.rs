@@ -284,12 +284,24 @@ impl Transport for Usb {
                     self.index
                 ))
             })?;
-        self.name = format!("USB NXT at bus {} address {}", info.busnum(), info.device_address());
+        self.name = format!(
+            "USB NXT at bus {} address {}",
+            info.busnum(),
+            info.device_address()
+        );
         let device = info.open().wait().map_err(usb_err)?;
-        if device.active_configuration().map(|c| c.configuration_value()).ok() != Some(1) {
+        if device
+            .active_configuration()
+            .map(|c| c.configuration_value())
+            .ok()
+            != Some(1)
+        {
             device.set_configuration(1).wait().map_err(usb_err)?;
         }
-        let interface = device.detach_and_claim_interface(0).wait().map_err(usb_err)?;
+        let interface = device
+            .detach_and_claim_interface(0)
+            .wait()
+            .map_err(usb_err)?;
         let out = interface
             .endpoint::<nusb::transfer::Bulk, nusb::transfer::Out>(EP_OUT)
             .map_err(usb_err)?;

@@ -66,7 +66,11 @@ fn truncated_replies_every_time_give_a_typed_error_and_stop_the_motors() {
     let e = robot.touch().unwrap_err();
     assert!(matches!(e, RobotError::Link(_)), "{e:?}");
     assert!(e.to_string().contains("truncated"), "{e}");
-    assert_eq!(count(&l, op::GET_INPUT_VALUES) - before, 3, "one try and two retries");
+    assert_eq!(
+        count(&l, op::GET_INPUT_VALUES) - before,
+        3,
+        "one try and two retries"
+    );
     assert_motors_stopped(&l);
 
     let mut b = Brick::new(l.clone());
@@ -111,7 +115,11 @@ fn an_error_status_is_typed_and_not_retried() {
     l.lock().inject(Fault::Status(0xC0));
     let e = robot.color().unwrap_err();
     assert!(matches!(e, RobotError::Device(_)), "{e:?}");
-    assert!(e.to_string().contains("0xC0: data contains out-of-range values"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("0xC0: data contains out-of-range values"),
+        "{e}"
+    );
     assert_motors_stopped(&l);
 }
 
@@ -119,7 +127,8 @@ fn an_error_status_is_typed_and_not_retried() {
 fn garbage_bytes_are_retried_then_reported() {
     let l = link();
     let mut b = Brick::new(l.clone());
-    l.lock().inject(Fault::Garbage(vec![0xFF, 0x00, 0x13, 0x37]));
+    l.lock()
+        .inject(Fault::Garbage(vec![0xFF, 0x00, 0x13, 0x37]));
     assert_eq!(b.battery_mv().unwrap(), 8123);
 
     let (l, mut robot) = driving();
@@ -148,7 +157,10 @@ fn a_reply_that_never_comes_times_out_and_is_retried() {
     l.lock().persistent_fault = Some(Fault::Drop);
     let e = robot.distance_cm().unwrap_err();
     assert!(matches!(e, RobotError::Link(_)), "{e:?}");
-    assert!(e.to_string().contains("no reply to LSWRITE within 1000 ms"), "{e}");
+    assert!(
+        e.to_string().contains("no reply to LSWRITE within 1000 ms"),
+        "{e}"
+    );
     // The stop is sent without asking for a reply, so it still arrives.
     assert_motors_stopped(&l);
 }

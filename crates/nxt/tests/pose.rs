@@ -141,9 +141,21 @@ fn the_carried_robot_sensors_read_its_maze() {
             nxt.advance_to(t).unwrap();
             // The NXT robot polls its turn; keep the direct one in step.
             let _ = nxt.motion().unwrap();
-            assert_eq!(nxt.touch().unwrap(), direct.touch().unwrap(), "touch at {t}");
-            assert_eq!(nxt.distance_cm().unwrap(), direct.distance_cm().unwrap(), "distance at {t}");
-            assert_eq!(nxt.color().unwrap(), direct.color().unwrap(), "colour at {t}");
+            assert_eq!(
+                nxt.touch().unwrap(),
+                direct.touch().unwrap(),
+                "touch at {t}"
+            );
+            assert_eq!(
+                nxt.distance_cm().unwrap(),
+                direct.distance_cm().unwrap(),
+                "distance at {t}"
+            );
+            assert_eq!(
+                nxt.color().unwrap(),
+                direct.color().unwrap(),
+                "colour at {t}"
+            );
         }
     }
 }

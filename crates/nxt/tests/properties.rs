@@ -46,13 +46,16 @@ fn any_command() -> impl Strategy<Value = Command> {
             port: OutputPort(p),
             relative
         }),
-        (port, proptest::collection::vec(any::<u8>(), 0..=16), 0u8..=16).prop_map(
-            |(p, tx, rx_len)| Command::LsWrite {
+        (
+            port,
+            proptest::collection::vec(any::<u8>(), 0..=16),
+            0u8..=16
+        )
+            .prop_map(|(p, tx, rx_len)| Command::LsWrite {
                 port: InputPort(p),
                 tx,
                 rx_len
-            }
-        ),
+            }),
         (any::<u8>(), any::<u8>(), any::<bool>()).prop_map(|(r, l, remove)| {
             Command::MessageRead {
                 remote_inbox: r,

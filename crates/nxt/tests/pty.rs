@@ -10,8 +10,7 @@ use std::time::Duration;
 use nxt::protocol::{frame_bt, Deframer, OutputMode};
 use nxt::pty::{serve, Pty};
 use nxt::{
-    Brick, BtSerial, EmulatedBrick, LinkPolicy, NxtConfig, NxtError, NxtRobot, Physical,
-    StaticBody,
+    Brick, BtSerial, EmulatedBrick, LinkPolicy, NxtConfig, NxtError, NxtRobot, Physical, StaticBody,
 };
 use robot::{Color, MotionCommand, Robot, Touch};
 
@@ -86,7 +85,8 @@ fn garbage_on_the_line_is_survived() {
         // An impossible length prefix, then a frame the brick ignores
         // (a reply telegram is never answered).
         raw.write_all(&[0xFF, 0xFF, 0x13, 0x37]).unwrap();
-        raw.write_all(&frame_bt(&[0x02, 0x0B, 0x00, 0x00, 0x00])).unwrap();
+        raw.write_all(&frame_bt(&[0x02, 0x0B, 0x00, 0x00, 0x00]))
+            .unwrap();
     }
     // The brick resynchronises; the client retries if a request was lost.
     assert_eq!(brick.battery_mv().unwrap(), 8123);
@@ -105,7 +105,9 @@ fn fake_brick(reply: fn(&[u8]) -> Vec<u8>) -> (std::path::PathBuf, Arc<AtomicBoo
         let mut d = Deframer::new();
         let mut buf = [0u8; 256];
         while !s.load(Ordering::Relaxed) {
-            let n = pty.read_timeout(&mut buf, Duration::from_millis(20)).unwrap();
+            let n = pty
+                .read_timeout(&mut buf, Duration::from_millis(20))
+                .unwrap();
             d.push(&buf[..n]);
             while let Some(Ok(t)) = d.next_telegram() {
                 let r = reply(&t);

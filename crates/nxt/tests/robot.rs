@@ -73,20 +73,33 @@ fn drive_commands_set_both_motors() {
         for p in [1, 2] {
             let s = l.brick_mut().output_setting(p).unwrap();
             assert_eq!(s.power, 50);
-            assert!(s.mode.contains(OutputMode::MOTOR_ON | OutputMode::REGULATED));
+            assert!(s
+                .mode
+                .contains(OutputMode::MOTOR_ON | OutputMode::REGULATED));
             assert_eq!(s.run_state, RunState::RUNNING);
             assert_eq!(s.tacho_limit, 0);
         }
-        assert_eq!(l.brick_mut().output_setting(0).unwrap().power, 0, "A unused");
+        assert_eq!(
+            l.brick_mut().output_setting(0).unwrap().power,
+            0,
+            "A unused"
+        );
     }
     assert_eq!(robot.motion().unwrap(), MotionState::Driving);
     robot.advance_to(1000).unwrap();
     let tacho = link.lock().brick_mut().body_mut().clone();
     let mut body = tacho;
     use nxt::EmulatedBody;
-    assert_eq!(body.motor(1).tacho, 450, "900°/s at 100 → 450° in 1 s at 50");
+    assert_eq!(
+        body.motor(1).tacho,
+        450,
+        "900°/s at 100 → 450° in 1 s at 50"
+    );
     robot.command(MotionCommand::Backward).unwrap();
-    assert_eq!(link.lock().brick_mut().output_setting(2).unwrap().power, -50);
+    assert_eq!(
+        link.lock().brick_mut().output_setting(2).unwrap().power,
+        -50
+    );
     robot.command(MotionCommand::Stop).unwrap();
     let s = link.lock().brick_mut().output_setting(1).unwrap();
     assert_eq!(s.power, 0);
@@ -107,7 +120,10 @@ fn turns_end_by_tacho_count() {
         assert_eq!((left.power, right.power), (-30, 30));
         assert_eq!((left.tacho_limit, right.tacho_limit), (limit, limit));
     }
-    assert_eq!(robot.motion().unwrap(), MotionState::Turning { until: None });
+    assert_eq!(
+        robot.motion().unwrap(),
+        MotionState::Turning { until: None }
+    );
     // 30 % of 900°/s = 270°/s: 193° take about 715 ms.
     let mut t = 0;
     while robot.motion().unwrap() != MotionState::Idle {
@@ -131,7 +147,10 @@ fn turn_around_is_twice_the_angle() {
     robot.command(MotionCommand::TurnAround).unwrap();
     let s = link.lock().brick_mut().output_setting(1).unwrap();
     assert_eq!(s.tacho_limit, 386);
-    assert_eq!(s.power, 30, "turning around to the right: left wheel forward");
+    assert_eq!(
+        s.power, 30,
+        "turning around to the right: left wheel forward"
+    );
 }
 
 #[test]

@@ -66,7 +66,8 @@ fn brick() -> EmulatedBrick<StaticBody> {
 
 /// Hand a documented request frame to the emulator; its reply framed.
 fn ask(b: &mut EmulatedBrick<StaticBody>, request_frame: &str) -> Option<Vec<u8>> {
-    b.handle(&unframe(&hex(request_frame))).map(|r| frame_bt(&r))
+    b.handle(&unframe(&hex(request_frame)))
+        .map(|r| frame_bt(&r))
 }
 
 // --- 3.1 Motors -----------------------------------------------------------
@@ -103,7 +104,8 @@ fn m3_get_output_state_after_m2() {
         port: OutputPort::B,
     };
     assert_eq!(bt(&c, true), hex("03 00 | 00 06 01"));
-    let reply = "19 00 | 02 06 00 01 4b 05 01 00 20 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00";
+    let reply =
+        "19 00 | 02 06 00 01 4b 05 01 00 20 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00";
     assert_eq!(
         decode(&c, reply).unwrap(),
         Reply::OutputState(OutputState {
@@ -122,7 +124,10 @@ fn m3_get_output_state_after_m2() {
         })
     );
     let mut b = brick();
-    assert_eq!(ask(&mut b, "0c 00 | 80 04 01 4b 05 01 00 20 00 00 00 00"), None);
+    assert_eq!(
+        ask(&mut b, "0c 00 | 80 04 01 4b 05 01 00 20 00 00 00 00"),
+        None
+    );
     assert_eq!(ask(&mut b, "03 00 | 00 06 01"), Some(hex(reply)));
 }
 
@@ -175,7 +180,10 @@ fn m7_idle() {
 #[test]
 fn m8_synchronized_motors() {
     let mut b = brick();
-    for (port, frame) in [(OutputPort::B, "04 00 | 00 0a 01 01"), (OutputPort::C, "04 00 | 00 0a 02 01")] {
+    for (port, frame) in [
+        (OutputPort::B, "04 00 | 00 0a 01 01"),
+        (OutputPort::C, "04 00 | 00 0a 02 01"),
+    ] {
         let c = Command::ResetMotorPosition {
             port,
             relative: true,
@@ -289,16 +297,26 @@ fn s3_s4_color_green() {
 #[test]
 fn s5_s6_s7_s8_other_modes() {
     assert_eq!(
-        bt(&input_mode(InputPort::S3, SensorType::COLOR_RED, SensorMode::RAW), false),
+        bt(
+            &input_mode(InputPort::S3, SensorType::COLOR_RED, SensorMode::RAW),
+            false
+        ),
         hex("05 00 | 80 05 02 0e 00")
     );
     assert_eq!(
-        bt(&input_mode(InputPort::S3, SensorType::COLOR_NONE, SensorMode::RAW), false),
+        bt(
+            &input_mode(InputPort::S3, SensorType::COLOR_NONE, SensorMode::RAW),
+            false
+        ),
         hex("05 00 | 80 05 02 11 00")
     );
     assert_eq!(
         bt(
-            &input_mode(InputPort::S2, SensorType::LIGHT_ACTIVE, SensorMode::PCT_FULL_SCALE),
+            &input_mode(
+                InputPort::S2,
+                SensorType::LIGHT_ACTIVE,
+                SensorMode::PCT_FULL_SCALE
+            ),
             false
         ),
         hex("05 00 | 80 05 01 05 80")
@@ -355,14 +373,20 @@ fn u1_to_u5_distance_read() {
         decode(&u4, "04 00 | 02 0e 00 01").unwrap(),
         Reply::LsStatus { bytes_ready: 1 }
     );
-    assert_eq!(ask(&mut b, "03 00 | 00 0e 03"), Some(hex("04 00 | 02 0e 00 01")));
+    assert_eq!(
+        ask(&mut b, "03 00 | 00 0e 03"),
+        Some(hex("04 00 | 02 0e 00 01"))
+    );
 
     let u5 = Command::LsRead {
         port: InputPort::S4,
     };
     assert_eq!(bt(&u5, true), hex("03 00 | 00 10 03"));
     let reply = "14 00 | 02 10 00 01 2a 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00";
-    assert_eq!(decode(&u5, reply).unwrap(), Reply::LsRead { data: vec![42] });
+    assert_eq!(
+        decode(&u5, reply).unwrap(),
+        Reply::LsRead { data: vec![42] }
+    );
     assert_eq!(ask(&mut b, "03 00 | 00 10 03"), Some(hex(reply)));
 }
 
@@ -394,8 +418,14 @@ fn u6_read_version() {
     let mut b = brick();
     ask(&mut b, "05 00 | 80 05 03 0b 00");
     b.advance(100);
-    assert_eq!(ask(&mut b, "07 00 | 00 0f 03 02 08 02 00"), Some(hex("03 00 | 02 0f 00")));
-    assert_eq!(ask(&mut b, "03 00 | 00 0e 03"), Some(hex("04 00 | 02 0e 00 08")));
+    assert_eq!(
+        ask(&mut b, "07 00 | 00 0f 03 02 08 02 00"),
+        Some(hex("03 00 | 02 0f 00"))
+    );
+    assert_eq!(
+        ask(&mut b, "03 00 | 00 0e 03"),
+        Some(hex("04 00 | 02 0e 00 08"))
+    );
     assert_eq!(ask(&mut b, "03 00 | 00 10 03"), Some(hex(reply)));
 }
 
@@ -406,7 +436,10 @@ fn u7_pending_and_u8_bus_error() {
     };
     let e = decode(&c, "04 00 | 02 0e 20 00").unwrap_err();
     assert_eq!(e.status(), Some(Status::PENDING));
-    assert!(e.to_string().contains("pending communication transaction"), "{e}");
+    assert!(
+        e.to_string().contains("pending communication transaction"),
+        "{e}"
+    );
     let e = decode(&c, "04 00 | 02 0e dd 00").unwrap_err();
     assert_eq!(e.status(), Some(Status::BUS_ERROR));
     assert!(e.to_string().contains("communication bus error"), "{e}");
@@ -417,12 +450,21 @@ fn u7_pending_and_u8_bus_error() {
     ask(&mut b, "05 00 | 80 05 03 0b 00");
     b.advance_firmware(100);
     ask(&mut b, "07 00 | 00 0f 03 02 01 02 42");
-    assert_eq!(ask(&mut b, "03 00 | 00 0e 03"), Some(hex("04 00 | 02 0e 20 00")));
-    assert_eq!(ask(&mut b, "03 00 | 00 0e 03"), Some(hex("04 00 | 02 0e 00 01")));
+    assert_eq!(
+        ask(&mut b, "03 00 | 00 0e 03"),
+        Some(hex("04 00 | 02 0e 20 00"))
+    );
+    assert_eq!(
+        ask(&mut b, "03 00 | 00 0e 03"),
+        Some(hex("04 00 | 02 0e 00 01"))
+    );
     ask(&mut b, "03 00 | 00 10 03");
     // Wrong I2C address 0x04: no device answers.
     ask(&mut b, "07 00 | 00 0f 03 02 01 04 42");
-    assert_eq!(ask(&mut b, "03 00 | 00 0e 03"), Some(hex("04 00 | 02 0e dd 00")));
+    assert_eq!(
+        ask(&mut b, "03 00 | 00 0e 03"),
+        Some(hex("04 00 | 02 0e dd 00"))
+    );
 }
 
 // --- 3.4 Brick / system -----------------------------------------------------
@@ -435,7 +477,10 @@ fn b1_battery() {
         decode(&c, "05 00 | 02 0b 00 bb 1f").unwrap(),
         Reply::BatteryLevel { millivolts: 8123 }
     );
-    assert_eq!(ask(&mut brick(), "02 00 | 00 0b"), Some(hex("05 00 | 02 0b 00 bb 1f")));
+    assert_eq!(
+        ask(&mut brick(), "02 00 | 00 0b"),
+        Some(hex("05 00 | 02 0b 00 bb 1f"))
+    );
 }
 
 #[test]
@@ -515,7 +560,10 @@ fn b5_device_info() {
 #[test]
 fn x1_to_x4_usb() {
     let x1 = motor(OutputPort::B, 75, 0x05, 1, 0, 0x20);
-    assert_eq!(x1.encode(false).unwrap(), hex("80 04 01 4b 05 01 00 20 00 00 00 00"));
+    assert_eq!(
+        x1.encode(false).unwrap(),
+        hex("80 04 01 4b 05 01 00 20 00 00 00 00")
+    );
     let x2 = input_mode(InputPort::S1, SensorType::SWITCH, SensorMode::BOOLEAN);
     assert_eq!(x2.encode(false).unwrap(), hex("80 05 00 01 20"));
     let x3 = Command::GetInputValues {
@@ -542,7 +590,10 @@ fn x1_to_x4_usb() {
 fn derived_vectors_from_the_emulator() {
     let mut b = brick();
     let cases = [
-        ("0c 00 | 00 04 01 4b 05 01 00 20 00 00 00 00", "03 00 | 02 04 00"),
+        (
+            "0c 00 | 00 04 01 4b 05 01 00 20 00 00 00 00",
+            "03 00 | 02 04 00",
+        ),
         ("05 00 | 00 05 00 01 20", "03 00 | 02 05 00"),
         ("05 00 | 00 05 07 01 20", "03 00 | 02 05 c0"),
         (
@@ -565,7 +616,10 @@ fn derived_vectors_from_the_emulator() {
         bt(&c, false),
         hex("0c 00 | 80 04 ff 00 00 00 00 00 00 00 00 00")
     );
-    assert_eq!(ask(&mut b, "0c 00 | 80 04 ff 00 00 00 00 00 00 00 00 00"), None);
+    assert_eq!(
+        ask(&mut b, "0c 00 | 80 04 ff 00 00 00 00 00 00 00 00 00"),
+        None
+    );
     // And the errors decode to typed statuses naming their meaning.
     let e = decode(
         &Command::MessageWrite {
@@ -580,7 +634,13 @@ fn derived_vectors_from_the_emulator() {
         e.to_string(),
         "brick answered MESSAGEWRITE with status 0xEC: no active program"
     );
-    let e = decode(&Command::GetOutputState { port: OutputPort(3) }, "19 00 | 02 06 c0 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00").unwrap_err();
+    let e = decode(
+        &Command::GetOutputState {
+            port: OutputPort(3),
+        },
+        "19 00 | 02 06 c0 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00",
+    )
+    .unwrap_err();
     assert_eq!(e.status(), Some(Status::OUT_OF_RANGE));
 }
 
