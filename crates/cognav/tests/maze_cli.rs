@@ -84,12 +84,13 @@ fn check_prints_the_numbers_of_maze1_edge() {
     let o = cognav(&["maze", "check", &shipped("maze1-edge.maze")]);
     let out = stdout(&o);
     for line in [
-        "start: (4,8) facing north; goal: (0,2) (on the edge)",
+        "start: (8,8) facing north; goal: (0,4) (on the edge)",
         "cells: 81 reachable, 0 solid, 0 open but unreachable",
-        "junctions: 15",
-        "dead ends: 10",
-        "loops: 4",
-        "shortest path: 28 steps = 1400 cm",
+        "junctions: 19",
+        "dead ends: 9",
+        "loops: 7",
+        "shortest path: 20 steps = 1000 cm",
+        "route: WNNNNNNWWWNNWSWWWSSS",
     ] {
         assert!(out.lines().any(|l| l == line), "no line '{line}' in\n{out}");
     }
