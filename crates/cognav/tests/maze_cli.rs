@@ -121,7 +121,7 @@ fn check_works_out_a_small_maze() {
 
 #[test]
 fn show_draws_the_maze() {
-    let o = cognav(&["maze", "show", &shipped("maze2-edge.maze")]);
+    let o = cognav(&["maze", "show", &shipped("maze1-edge.maze")]);
     assert!(o.status.success());
     let out = stdout(&o);
     assert_eq!(
