@@ -25,9 +25,11 @@ pub struct DmInfo {
     pub refs: Vec<i64>,
     /// A base-level set by `sdp`/`set-base-levels` with `:bll` off.
     pub base_level: Option<f32>,
-    pub permanent_noise: f32,
     /// Position in DM insertion order.
     pub order: u32,
+    /// Index of the chunk's slot signature (the set of its slots), in the
+    /// order signatures first appeared in DM.
+    pub group: u32,
     /// The last activation computed for this chunk (`sdp :activation`).
     pub last_activation: Option<f32>,
 }
@@ -44,6 +46,9 @@ pub struct Chunk {
     /// Number of slot occurrences across DM chunks whose value is this chunk
     /// (the fan of spreading activation, without the chunk itself).
     pub fan_in: u32,
+    /// Permanent activation noise, drawn the first time it is needed (as
+    /// the reference's lazily computed chunk parameter) and carried by copies.
+    pub permanent_noise: Option<f32>,
 }
 
 impl Chunk {
@@ -134,6 +139,7 @@ impl ChunkStore {
             alias: None,
             dm: None,
             fan_in: 0,
+            permanent_noise: None,
         });
         self.by_name.insert(name, id);
         id

@@ -34,7 +34,7 @@ impl DeclarativeModule {
         match outcome {
             Some((chunk, activation)) => {
                 let delay = if k.params.esc {
-                    latency_ms(k.params.lf * (-k.params.le * activation).exp())
+                    latency_ms(k, activation)
                 } else {
                     0
                 };
@@ -52,7 +52,7 @@ impl DeclarativeModule {
             None => {
                 let delay = if k.params.esc {
                     let rt = request_rt(k, &request);
-                    latency_ms(k.params.lf * (-k.params.le * rt).exp())
+                    latency_ms(k, rt)
                 } else {
                     0
                 };
@@ -79,8 +79,12 @@ fn request_rt(k: &Kernel, request: &Request) -> f32 {
         .unwrap_or(k.params.rt)
 }
 
-fn latency_ms(seconds: f32) -> u64 {
-    seconds_to_ms(f64::from(seconds)).max(0) as u64
+/// Retrieval latency F·e^(−f·A) in whole ms, computed as the reference:
+/// `:lf` held in ms, the product in single precision, rounded half to even.
+fn latency_ms(k: &Kernel, activation: f32) -> u64 {
+    let lf_ms = seconds_to_ms(f64::from(k.params.lf)) as f32;
+    let t = lf_ms * (-k.params.le * activation).exp();
+    f64::from(t).round_ties_even().max(0.0) as u64
 }
 
 impl Module for DeclarativeModule {

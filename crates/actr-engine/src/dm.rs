@@ -15,7 +15,7 @@ use crate::kernel::Kernel;
 use crate::module::{Modifier, Request, SlotSpec};
 use crate::params::OptimizedLearning;
 use crate::symbols::SlotId;
-use crate::value::Value;
+use crate::value::{format_f32, Value};
 
 #[derive(Default, Debug, Clone)]
 pub struct Dm {
@@ -26,6 +26,8 @@ pub struct Dm {
     by_content: HashMap<u64, Vec<ChunkId>>,
     /// Declarative finsts: (chunk, time set), most recent first.
     pub finsts: Vec<(ChunkId, i64)>,
+    /// Slot signatures seen so far, numbered in order of appearance.
+    pub groups: HashMap<Vec<SlotId>, u32>,
     /// Explicit similarities, symmetric, by value identity.
     pub similarities: HashMap<(ValueKey, ValueKey), f32>,
 }
@@ -80,10 +82,6 @@ impl Kernel {
         }
         let now = self.now as i64;
         let order = self.dm.members.len() as u32;
-        let permanent_noise = match self.params.pas {
-            Some(s) if self.params.esc => self.rng.noise(s),
-            _ => 0.0,
-        };
         let slots = self.chunks.chunk(chunk).slots.clone();
         for &(s, v) in &slots {
             let key = ValueKey::of(v, &self.chunks, &self.names);
@@ -98,6 +96,9 @@ impl Kernel {
                 self.chunks.chunk_mut(j).fan_in += 1;
             }
         }
+        let signature: Vec<SlotId> = slots.iter().map(|&(s, _)| s).collect();
+        let next_group = self.dm.groups.len() as u32;
+        let group = *self.dm.groups.entry(signature).or_insert(next_group);
         let hash = self.content_hash(&slots);
         self.dm.by_content.entry(hash).or_default().push(chunk);
         self.dm.members.push(chunk);
@@ -106,8 +107,8 @@ impl Kernel {
             ref_count: 1.0,
             refs: vec![now],
             base_level: None,
-            permanent_noise,
             order,
+            group,
             last_activation: None,
         }));
     }
@@ -143,7 +144,7 @@ impl Kernel {
             // ordinary buffers, which copy): count the use.
             self.dm_add_reference(chunk);
         } else if reuse {
-            let copy = self.chunks.copy(&mut self.names, chunk);
+            let copy = self.copy_chunk(chunk);
             self.dm_add(copy);
         } else {
             self.dm_add(chunk);
@@ -196,41 +197,112 @@ impl Kernel {
             .unwrap_or_else(|| self.dm.members.clone())
     }
 
-    /// The base-level activation B_i now (spec §3.3), in single precision.
-    pub fn base_level(&self, chunk: ChunkId) -> f32 {
+    /// The base-level activation B_i now (spec §3.3), computed with the
+    /// reference's single-float arithmetic; `trace` collects the `:act` lines.
+    pub fn base_level_traced(&self, chunk: ChunkId, trace: Option<&mut Vec<String>>) -> f32 {
+        let mut lines = trace;
+        let mut say = |s: String| {
+            if let Some(l) = lines.as_deref_mut() {
+                l.push(s);
+            }
+        };
+        say("Computing base-level".into());
         let Some(info) = self.chunks.chunk(chunk).dm.as_deref() else {
             return 0.0;
         };
         let blc = self.params.blc;
         let Some(d) = self.params.bll else {
-            return info.base_level.unwrap_or(blc);
-        };
-        let now = self.now as i64;
-        let age = |t: i64| -> f32 { (((now - t) as f32) / 1000.0).max(0.05) };
-        match self.params.ol {
-            OptimizedLearning::Off => {
-                let sum: f32 = info.refs.iter().map(|&t| age(t).powf(-d)).sum();
-                blc + sum.ln()
-            }
-            OptimizedLearning::On => {
-                let n = info.ref_count as f32;
-                let life = age(info.creation);
-                blc + (n / (1.0 - d)).ln() - d * life.ln()
-            }
-            OptimizedLearning::Hybrid(k) => {
-                let n = info.ref_count as f32;
-                let k = k as usize;
-                if info.refs.len() >= info.ref_count as usize || info.refs.len() < k {
-                    let sum: f32 = info.refs.iter().map(|&t| age(t).powf(-d)).sum();
-                    return blc + sum.ln();
+            let b = match info.base_level {
+                Some(b) => {
+                    say(format!("User provided chunk base-level: {}", format_f32(b)));
+                    b
                 }
-                let sum: f32 = info.refs.iter().take(k).map(|&t| age(t).powf(-d)).sum();
-                let tn = age(info.creation);
-                let tk = age(*info.refs.get(k - 1).unwrap_or(&info.creation));
-                let rest = (n - k as f32) * (tn.powf(1.0 - d) - tk.powf(1.0 - d))
-                    / ((1.0 - d) * (tn - tk).max(0.05));
-                blc + (sum + rest).ln()
-            }
+                None => {
+                    say(format!("Starting with blc: {}", format_f32(blc)));
+                    blc
+                }
+            };
+            say(format!("Total base-level: {}", format_f32(b)));
+            return b;
+        };
+        say(format!("Starting with blc: {}", format_f32(blc)));
+        if info.ref_count == 0.0 {
+            say("Cannot compute base-level for a chunk with no references.".into());
+            return blc + -999_999.0;
         }
+        let now = self.now as i64;
+        let ol = self.params.ol;
+        let n = info.ref_count as f32;
+        let refs: &[i64] = if ol == OptimizedLearning::On {
+            &[]
+        } else {
+            &info.refs
+        };
+        let refs_text: Vec<String> = refs.iter().map(|&t| format_seconds(t)).collect();
+        say(format!(
+            "Computing base-level from {} references ({})",
+            format_count(info.ref_count),
+            refs_text.join(" ")
+        ));
+        say(format!(
+            "  creation time: {} decay: {}  Optimized-learning: {}",
+            format_seconds(info.creation),
+            format_f32(d),
+            match ol {
+                OptimizedLearning::On => "T".to_string(),
+                OptimizedLearning::Off => "NIL".to_string(),
+                OptimizedLearning::Hybrid(k) => k.to_string(),
+            }
+        ));
+        let minus_d = -d;
+        let act_scale = d * 1000.0f32.ln();
+        let value = match ol {
+            OptimizedLearning::On => {
+                let life = ((now - info.creation) as f32 / 1000.0).max(0.05);
+                ((n * life.powf(minus_d)) / (1.0 + minus_d)).ln()
+            }
+            _ => {
+                let mut sum = 0.0f32;
+                let mut last = 0i64;
+                for &r in refs {
+                    sum += ((now - r).max(50) as f32).powf(minus_d);
+                    last = r;
+                }
+                if let OptimizedLearning::Hybrid(k) = ol {
+                    if n > k as f32 {
+                        let denom = 1.0 + minus_d;
+                        let tn = ((now - info.creation).max(0) as f32).powf(denom);
+                        let tk = ((now - last).max(0) as f32).powf(denom);
+                        sum += ((n - k as f32) * (tn - tk))
+                            / (((last - info.creation).max(50) as f32) * denom);
+                    }
+                }
+                sum.ln() + act_scale
+            }
+        };
+        say(format!("base-level value: {}", format_f32(value)));
+        let total = blc + value;
+        say(format!("Total base-level: {}", format_f32(total)));
+        total
+    }
+
+    /// The base-level activation B_i now.
+    pub fn base_level(&self, chunk: ChunkId) -> f32 {
+        self.base_level_traced(chunk, None)
+    }
+}
+
+/// A time in ms as the reference prints seconds: three decimals.
+pub fn format_seconds(ms: i64) -> String {
+    let sign = if ms < 0 { "-" } else { "" };
+    let a = ms.unsigned_abs();
+    format!("{sign}{}.{:03}", a / 1000, a % 1000)
+}
+
+fn format_count(n: f64) -> String {
+    if n.fract() == 0.0 {
+        format!("{}", n as i64)
+    } else {
+        format_f32(n as f32)
     }
 }

@@ -193,11 +193,14 @@ impl Kernel {
         }
         let source = self.chunks.resolve(source);
         let chunk = if self.buffer(buffer).copies() {
-            self.chunks.copy(&mut self.names, source)
+            self.copy_chunk(source)
         } else {
             let reusable = self.reusable_chunk(buffer);
             let slots = self.chunks.chunk(source).slots.clone();
-            self.chunks.chunk_mut(reusable).slots = slots;
+            let noise = self.permanent_noise(source);
+            let r = self.chunks.chunk_mut(reusable);
+            r.slots = slots;
+            r.permanent_noise = Some(noise);
             reusable
         };
         let b = self.buffer_mut(buffer);
@@ -225,7 +228,9 @@ impl Kernel {
             let mut slots = slots;
             slots.sort_by_key(|&(s, _)| s);
             slots.dedup_by_key(|&mut (s, _)| s);
-            self.chunks.chunk_mut(reusable).slots = slots;
+            let r = self.chunks.chunk_mut(reusable);
+            r.slots = slots;
+            r.permanent_noise = None;
             reusable
         };
         let b = self.buffer_mut(buffer);
@@ -233,6 +238,28 @@ impl Kernel {
         b.failure = false;
         b.requested = true;
         chunk
+    }
+
+    /// A chunk's permanent noise, drawn with `:pas` on first use.
+    pub fn permanent_noise(&mut self, chunk: ChunkId) -> f32 {
+        if let Some(n) = self.chunks.chunk(chunk).permanent_noise {
+            return n;
+        }
+        let n = match self.params.pas {
+            Some(s) => self.rng.noise(s),
+            None => 0.0,
+        };
+        self.chunks.chunk_mut(chunk).permanent_noise = Some(n);
+        n
+    }
+
+    /// A copy of a chunk under a copy name (`SOURCE-n`), with its
+    /// parameters (the permanent noise) copied.
+    pub fn copy_chunk(&mut self, source: ChunkId) -> ChunkId {
+        let noise = self.permanent_noise(source);
+        let copy = self.chunks.copy(&mut self.names, source);
+        self.chunks.chunk_mut(copy).permanent_noise = Some(noise);
+        copy
     }
 
     fn reusable_chunk(&mut self, buffer: BufferId) -> ChunkId {

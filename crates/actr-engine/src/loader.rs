@@ -892,9 +892,7 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
                 }
                 "PERMANENT-NOISE" => {
                     let x = num()?;
-                    if let Some(info) = k.chunks.chunk_mut(c).dm.as_deref_mut() {
-                        info.permanent_noise = x as f32;
-                    }
+                    k.chunks.chunk_mut(c).permanent_noise = Some(x as f32);
                 }
                 "REFERENCE-LIST" => {
                     let l = v

@@ -5,7 +5,8 @@ use crate::chunk::{values_equal, ChunkId, ValueKey};
 use crate::kernel::Kernel;
 use crate::module::{Modifier, Request, SlotSpec};
 use crate::params::NegativeSji;
-use crate::value::Value;
+use crate::trace::Level;
+use crate::value::{format_f32, Value};
 
 /// The parts of one chunk's activation, for the `:act` trace.
 #[derive(Clone, Debug, Default)]
@@ -57,6 +58,51 @@ impl Kernel {
         }
     }
 
+    /// Chunks that match a request exactly.
+    pub fn exact_matches(&self, request: &Request) -> Vec<ChunkId> {
+        self.dm_candidates(request)
+            .into_iter()
+            .filter(|&c| request.slots.iter().all(|s| self.slot_matches(c, s)))
+            .filter(|&c| self.passes_finst_filter(c, request))
+            .collect()
+    }
+
+    /// The partial-matching candidate set: the slot signature, inequality
+    /// tests and finsts must hold; `=`/`-` mismatches only cost activation.
+    pub fn partial_candidates(&self, request: &Request) -> Vec<ChunkId> {
+        let structural = |s: &SlotSpec| -> bool { s.value.is_none() || s.modifier.is_inequality() };
+        self.dm_candidates_by_signature(request)
+            .into_iter()
+            .filter(|&c| {
+                request.slots.iter().all(|s| {
+                    if structural(s) {
+                        self.slot_matches(c, s)
+                    } else {
+                        self.chunks.chunk(c).get(s.slot).is_some()
+                    }
+                })
+            })
+            .filter(|&c| self.passes_finst_filter(c, request))
+            .collect()
+    }
+
+    /// DM chunks having the slots a request fills (a superset of the
+    /// signature matches), from the smallest slot posting list.
+    fn dm_candidates_by_signature(&self, request: &Request) -> Vec<ChunkId> {
+        let mut best: Option<&[ChunkId]> = None;
+        for s in &request.slots {
+            if s.value.is_none() && s.modifier == Modifier::Eq {
+                continue;
+            }
+            let list = self.dm.with_slot(s.slot);
+            if best.is_none_or(|b| list.len() < b.len()) {
+                best = Some(list);
+            }
+        }
+        best.map(<[ChunkId]>::to_vec)
+            .unwrap_or_else(|| self.dm.members.clone())
+    }
+
     /// The fan-based associative strength S_ji from source j to chunk i.
     fn sji(&mut self, j: ChunkId, i: ChunkId, mas: f32) -> f32 {
         let j = self.chunks.resolve(j);
@@ -84,8 +130,7 @@ impl Kernel {
                         self.chunk_name(i).to_string(),
                     );
                     self.warn(&format!(
-                        "Calculating a negative Sji value of {} from {jn} to {inn}. Setting it to 0.",
-                        crate::value::format_f32(s)
+                        "Calculated Sji value between {jn} and {inn} is negative, but using a value of 0."
                     ));
                     0.0
                 }
@@ -96,10 +141,16 @@ impl Kernel {
     }
 
     /// Spreading activation S_i from all source buffers.
-    pub fn spreading(&mut self, i: ChunkId) -> f32 {
+    fn spreading_traced(&mut self, i: ChunkId, trace: &mut Option<Vec<String>>) -> f32 {
         let Some(mas) = self.params.mas else {
             return 0.0;
         };
+        let say = |t: &mut Option<Vec<String>>, s: String| {
+            if let Some(l) = t.as_mut() {
+                l.push(s);
+            }
+        };
+        say(trace, "Computing activation spreading from buffers".into());
         let mut total = 0.0f32;
         for b in 0..self.buffers.len() {
             let buf = &self.buffers[b];
@@ -109,6 +160,7 @@ impl Kernel {
             if spread == 0.0 {
                 continue;
             }
+            let bname = buf.name.clone();
             let sources: Vec<ChunkId> = self
                 .chunks
                 .chunk(c)
@@ -116,62 +168,163 @@ impl Kernel {
                 .iter()
                 .filter_map(|&(_, v)| v.as_chunk())
                 .collect();
-            if sources.is_empty() {
-                continue;
+            if trace.is_some() {
+                let cname = self.names.symbol_name(self.chunks.own_name(c)).to_string();
+                say(
+                    trace,
+                    format!(
+                        "  Spreading {} from buffer {bname} chunk {cname}",
+                        format_f32(spread)
+                    ),
+                );
+                let names: Vec<String> = sources
+                    .iter()
+                    .map(|&j| self.chunk_name(j).to_string())
+                    .collect();
+                say(
+                    trace,
+                    if names.is_empty() {
+                        "    sources of activation are: NIL".to_string()
+                    } else {
+                        format!("    sources of activation are: ({})", names.join(" "))
+                    },
+                );
             }
-            let w = spread / sources.len() as f32;
+            let n = sources.len() as f32;
             for j in sources {
-                total += w * self.sji(j, i, mas);
+                let sji = self.sji(j, i, mas);
+                let level = spread / n;
+                let part = level * sji;
+                if trace.is_some() {
+                    let jn = self.chunk_name(j).to_string();
+                    say(
+                        trace,
+                        format!(
+                            "    Spreading activation  {} from source {jn} level  {} times Sji {}",
+                            format_f32(part),
+                            format_f32(level),
+                            format_f32(sji)
+                        ),
+                    );
+                }
+                total += part;
             }
         }
+        say(
+            trace,
+            format!("Total spreading activation: {}", format_f32(total)),
+        );
         total
     }
 
     /// Partial-matching term P_i for a request.
-    pub fn partial_match(&self, i: ChunkId, request: &Request, mp: f32) -> f32 {
+    fn partial_traced(
+        &self,
+        i: ChunkId,
+        request: &Request,
+        mp: f32,
+        trace: &mut Option<Vec<String>>,
+    ) -> f32 {
+        let say = |t: &mut Option<Vec<String>>, s: String| {
+            if let Some(l) = t.as_mut() {
+                l.push(s);
+            }
+        };
+        say(trace, "Computing partial matching component".into());
         let chunk = self.chunks.chunk(i);
         let mut p = 0.0f32;
         for spec in &request.slots {
-            let Some(want) = spec.value else { continue };
-            let Some(have) = chunk.get(spec.slot) else {
+            if spec.modifier.is_inequality() {
                 continue;
+            }
+            let want = spec.value;
+            let have = chunk.get(spec.slot);
+            if trace.is_some() {
+                let show =
+                    |v: Option<Value>| v.map(|v| self.prin1(v)).unwrap_or_else(|| "NIL".into());
+                let m = if spec.modifier == Modifier::Eq {
+                    "="
+                } else {
+                    "-"
+                };
+                say(
+                    trace,
+                    format!("  comparing slot {}", self.names.slot_name(spec.slot)),
+                );
+                say(
+                    trace,
+                    format!(
+                        "  Requested: {m} {}  Chunk's slot value: {}",
+                        show(want),
+                        show(have)
+                    ),
+                );
+            }
+            let sim = match (want, have) {
+                (Some(w), Some(h)) => self.similarity(w, h),
+                (None, None) => self.params.ms,
+                _ => self.params.md,
             };
-            match spec.modifier {
-                Modifier::Eq => p += mp * self.similarity(want, have),
-                Modifier::Ne => {
-                    if self.similarity(want, have) == self.params.ms {
-                        p += mp * self.params.md;
+            say(trace, format!("  similarity: {}", format_f32(sim)));
+            let effect = match spec.modifier {
+                Modifier::Eq => mp * sim,
+                _ => {
+                    if sim == self.params.ms {
+                        mp * self.params.md
+                    } else {
+                        say(
+                            trace,
+                            "  negation test with similarity not ms has no effect".into(),
+                        );
+                        0.0
                     }
                 }
-                _ => {}
-            }
+            };
+            say(
+                trace,
+                format!("  effective similarity value is {}", format_f32(effect)),
+            );
+            p += effect;
         }
+        say(trace, format!("Total similarity score {}", format_f32(p)));
         p
     }
 
-    /// Compute a candidate's activation now (B + S + P + noise).
+    /// Spreading activation S_i (for callers outside retrieval).
+    pub fn spreading(&mut self, i: ChunkId) -> f32 {
+        self.spreading_traced(i, &mut None)
+    }
+
+    /// Compute a candidate's activation now (B + S + P + noise), adding
+    /// the reference's `:act` lines to `trace` when given.
     pub fn activation(
         &mut self,
         i: ChunkId,
         request: &Request,
         mp: Option<f32>,
+        trace: &mut Option<Vec<String>>,
     ) -> ActivationParts {
-        let base = self.base_level(i);
-        let spreading = self.spreading(i);
-        let partial = mp
-            .map(|mp| self.partial_match(i, request, mp))
-            .unwrap_or(0.0);
+        if let Some(l) = trace.as_mut() {
+            l.push(format!(
+                "Computing activation for chunk {}",
+                self.chunk_name(i)
+            ));
+        }
+        let base = self.base_level_traced(i, trace.as_mut());
+        let spreading = self.spreading_traced(i, trace);
+        let partial = match mp {
+            Some(mp) => self.partial_traced(i, request, mp, trace),
+            None => 0.0,
+        };
         let transient = match self.params.ans {
             Some(s) if s > 0.0 => self.rng.noise(s),
             _ => 0.0,
         };
-        let permanent = self
-            .chunks
-            .chunk(i)
-            .dm
-            .as_ref()
-            .map(|d| d.permanent_noise)
-            .unwrap_or(0.0);
+        let permanent = self.permanent_noise(i);
+        if let Some(l) = trace.as_mut() {
+            l.push(format!("Adding transient noise {}", format_f32(transient)));
+            l.push(format!("Adding permanent noise {}", format_f32(permanent)));
+        }
         let noise = transient + permanent;
         let total = base + spreading + partial + noise;
         if let Some(info) = self.chunks.chunk_mut(i).dm.as_deref_mut() {
@@ -196,57 +349,29 @@ impl Kernel {
         }
     }
 
-    /// Chunks that match a request exactly, in DM order.
-    pub fn exact_matches(&self, request: &Request) -> Vec<ChunkId> {
-        let mut out: Vec<ChunkId> = self
-            .dm_candidates(request)
-            .into_iter()
-            .filter(|&c| request.slots.iter().all(|s| self.slot_matches(c, s)))
-            .filter(|&c| self.passes_finst_filter(c, request))
-            .collect();
-        out.sort_by_key(|&c| self.chunks.chunk(c).dm.as_ref().map(|d| d.order));
-        out
+    /// The key that orders DM chunks as the reference visits them: by slot
+    /// signature (newest signature first), newest chunk first.
+    fn visit_key(&self, c: ChunkId) -> (std::cmp::Reverse<u32>, std::cmp::Reverse<u32>) {
+        let info = self.chunks.chunk(c).dm.as_deref();
+        (
+            std::cmp::Reverse(info.map_or(0, |d| d.group)),
+            std::cmp::Reverse(info.map_or(0, |d| d.order)),
+        )
     }
 
-    /// The partial-matching candidate set: the slot signature, inequality
-    /// tests and finsts must hold; `=`/`-` mismatches only cost activation.
-    pub fn partial_candidates(&self, request: &Request) -> Vec<ChunkId> {
-        let structural = |s: &SlotSpec| -> bool { s.value.is_none() || s.modifier.is_inequality() };
-        let mut out: Vec<ChunkId> = self
-            .dm_candidates_by_signature(request)
-            .into_iter()
-            .filter(|&c| {
-                request.slots.iter().all(|s| {
-                    if structural(s) {
-                        self.slot_matches(c, s)
-                    } else {
-                        self.chunks.chunk(c).get(s.slot).is_some()
-                    }
-                })
-            })
-            .filter(|&c| self.passes_finst_filter(c, request))
-            .collect();
-        out.sort_by_key(|&c| self.chunks.chunk(c).dm.as_ref().map(|d| d.order));
-        out
-    }
-
-    fn dm_candidates_by_signature(&self, request: &Request) -> Vec<ChunkId> {
-        let mut best: Option<&[ChunkId]> = None;
-        for s in &request.slots {
-            if s.value.is_none() && s.modifier == Modifier::Eq {
-                continue;
-            }
-            let list = self.dm.with_slot(s.slot);
-            if best.is_none_or(|b| list.len() < b.len()) {
-                best = Some(list);
-            }
-        }
-        best.map(<[ChunkId]>::to_vec)
-            .unwrap_or_else(|| self.dm.members.clone())
+    /// Does a chunk have the slot signature a request asks for (every slot
+    /// it fills present, every slot it wants nil absent)?
+    fn has_signature(&self, c: ChunkId, request: &Request) -> bool {
+        let chunk = self.chunks.chunk(c);
+        request.slots.iter().all(|s| match (s.modifier, s.value) {
+            (Modifier::Eq, None) => chunk.get(s.slot).is_none(),
+            (Modifier::Eq, Some(_)) => chunk.get(s.slot).is_some(),
+            _ => true,
+        })
     }
 
     /// Choose the chunk a request retrieves, with its activation; `None`
-    /// is a retrieval failure.
+    /// is a retrieval failure. Prints the `:act` trace when it is on.
     pub fn retrieve(&mut self, request: &Request) -> Option<(ChunkId, f32)> {
         let esc = self.params.esc;
         let mp = if esc {
@@ -257,10 +382,52 @@ impl Kernel {
         } else {
             None
         };
-        let mut candidates = if mp.is_some() {
-            self.partial_candidates(request)
+        let act = if esc { self.params.act } else { None };
+        let mut lines: Vec<String> = Vec::new();
+        let medium = act.is_some_and(|a| a >= Level::Medium);
+        let high = act.is_some_and(|a| a >= Level::High);
+        // The candidate set, in the order the reference visits it.
+        let candidates: Vec<ChunkId> = if mp.is_some() {
+            let mut c = self.partial_candidates(request);
+            c.sort_by_key(|&x| std::cmp::Reverse(self.visit_key(x)));
+            if high {
+                let mut pool: Vec<ChunkId> = self
+                    .dm_candidates_by_signature(request)
+                    .into_iter()
+                    .filter(|&x| self.has_signature(x, request) && !c.contains(&x))
+                    .collect();
+                pool.sort_by_key(|&x| std::cmp::Reverse(self.visit_key(x)));
+                for x in pool {
+                    lines.push(format!("Chunk {} does not match", self.chunk_name(x)));
+                }
+            }
+            c
+        } else if act.is_some() {
+            // Visit every chunk of the right signature, saying which match.
+            let mut pool: Vec<ChunkId> = self
+                .dm_candidates_by_signature(request)
+                .into_iter()
+                .filter(|&x| self.has_signature(x, request))
+                .collect();
+            pool.sort_by_key(|&x| self.visit_key(x));
+            let mut found = Vec::new();
+            for x in pool {
+                let ok = request.slots.iter().all(|s| self.slot_matches(x, s))
+                    && self.passes_finst_filter(x, request);
+                if ok {
+                    if medium {
+                        lines.push(format!("Chunk {} matches", self.chunk_name(x)));
+                    }
+                    found.push(x);
+                } else if high {
+                    lines.push(format!("Chunk {} does not match", self.chunk_name(x)));
+                }
+            }
+            found
         } else {
-            self.exact_matches(request)
+            let mut c = self.exact_matches(request);
+            c.sort_by_key(|&x| self.visit_key(x));
+            c
         };
         if !esc {
             return candidates
@@ -268,65 +435,104 @@ impl Kernel {
                 .min_by(|&a, &b| self.chunk_name(a).cmp(self.chunk_name(b)))
                 .map(|c| (c, 0.0));
         }
-        if mp.is_none() {
-            // Exact matching visits the newest chunk first (as the reference).
-            candidates.reverse();
-        }
         let rt = self
             .param_value(request, ":RT-VALUE")
             .and_then(Value::as_number)
             .map(|x| x as f32)
             .unwrap_or(self.params.rt);
-        let trace_act = self.params.act.is_some();
-        let mut best: Vec<(ChunkId, f32)> = Vec::new();
+        // `best` in the reference's push order: the latest tie first.
+        let mut best: Vec<ChunkId> = Vec::new();
+        let mut best_val: Option<f32> = None;
         for c in candidates {
-            let parts = self.activation(c, request, mp);
-            if trace_act {
-                self.trace_activation(c, &parts, mp.is_some());
+            let mut trace = medium.then(Vec::new);
+            let parts = self.activation(c, request, mp, &mut trace);
+            if let Some(t) = trace {
+                lines.extend(t);
             }
-            match best.first() {
-                Some(&(_, a)) if parts.total < a => {}
-                Some(&(_, a)) if parts.total == a => best.push((c, parts.total)),
-                _ => {
-                    best.clear();
-                    best.push((c, parts.total));
-                }
-            }
-        }
-        let chosen = if best.len() > 1 && self.params.er {
-            let i = self.rng.random_int(best.len() as u64) as usize;
-            best[i]
-        } else {
-            *best
-                .iter()
-                .min_by(|a, b| self.chunk_name(a.0).cmp(self.chunk_name(b.0)))?
-        };
-        if chosen.1 < rt {
-            if trace_act {
-                self.print_raw(&format!(
-                    "No chunk above the retrieval threshold: {}\n",
-                    crate::value::format_f32(rt)
+            let a = parts.total;
+            let name = self.chunk_name(c).to_string();
+            if act.is_some() {
+                lines.push(format!(
+                    "Chunk {name} has an activation of: {}",
+                    format_f32(a)
                 ));
             }
-            return None;
+            match best_val {
+                None => {
+                    best_val = Some(a);
+                    best.insert(0, c);
+                    if medium {
+                        lines.push(format!(
+                            "Chunk {name} has the current best activation {}",
+                            format_f32(a)
+                        ));
+                    }
+                }
+                Some(b) if a == b => {
+                    best.insert(0, c);
+                    if medium {
+                        lines.push(format!(
+                            "Chunk {name} matches the current best activation {}",
+                            format_f32(b)
+                        ));
+                    }
+                }
+                Some(b) if a > b => {
+                    best_val = Some(a);
+                    best = vec![c];
+                    if medium {
+                        lines.push(format!(
+                            "Chunk {name} is now the current best with activation {}",
+                            format_f32(a)
+                        ));
+                    }
+                }
+                _ => {}
+            }
         }
-        if trace_act {
-            let name = self.chunk_name(chosen.0).to_string();
-            self.print_raw(&format!(
-                "Chunk {name} with activation {} is the best\n",
-                crate::value::format_f32(chosen.1)
-            ));
+        if best.len() > 1 {
+            if self.params.er {
+                let i = self.rng.random_int(best.len() as u64) as usize;
+                let b = best.remove(i);
+                best.insert(0, b);
+            } else {
+                best.sort_by(|&a, &b| self.chunk_name(a).cmp(self.chunk_name(b)));
+            }
         }
-        Some(chosen)
-    }
-
-    /// The `:act` trace of one candidate. Completed against the reference
-    /// text in the subsymbolic issue.
-    fn trace_activation(&mut self, c: ChunkId, parts: &ActivationParts, _partial: bool) {
-        let name = self.chunk_name(c).to_string();
-        self.print_raw(&format!(
-            "Chunk {name} has an activation of: {}\n",
-            crate::value::format_f32(parts.total)
-        ));
+        let result = match (best.first(), best_val) {
+            (Some(&c), Some(a)) if a >= rt => {
+                if act.is_some() {
+                    let name = self.chunk_name(c).to_string();
+                    lines.push(if best.len() == 1 {
+                        format!("Chunk {name} with activation {} is the best", format_f32(a))
+                    } else {
+                        format!(
+                            "Chunk {name} chosen among the chunks with activation {}",
+                            format_f32(a)
+                        )
+                    });
+                }
+                Some((c, a))
+            }
+            (Some(_), _) => {
+                if act.is_some() {
+                    lines.push(format!(
+                        "No chunk above the retrieval threshold: {}",
+                        format_f32(rt)
+                    ));
+                }
+                None
+            }
+            (None, _) => {
+                if act.is_some() {
+                    lines.push("No matching chunk found retrieval failure".into());
+                }
+                None
+            }
+        };
+        for l in lines {
+            self.print_output(&l);
+        }
+        result
     }
 }
