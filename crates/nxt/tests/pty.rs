@@ -199,3 +199,30 @@ fn a_reply_that_never_comes_times_out() {
         &[12, 0, 0x80, 0x04, 0xFF, 0, 0x07, 1, 0, 0x20, 0, 0, 0, 0]
     );
 }
+
+#[test]
+fn a_link_lost_mid_run_is_a_typed_error_and_the_robot_does_not_panic() {
+    let served = serve_brick([
+        Physical::Touch { pressed: false },
+        Physical::Touch { pressed: false },
+        Physical::Floor(Color::White),
+        Physical::Sonar { cm: 30 },
+    ]);
+    let policy = LinkPolicy {
+        timeout: Duration::from_millis(300),
+        ..LinkPolicy::default()
+    };
+    let config = NxtConfig {
+        link: policy,
+        ..NxtConfig::default()
+    };
+    let mut robot = NxtRobot::connect(BtSerial::open(&served.path).unwrap(), config).unwrap();
+    robot.command(MotionCommand::Forward).unwrap();
+    // The brick goes away (the server ends and its pseudo-terminal closes).
+    drop(served.finish());
+    let e = robot.touch().unwrap_err();
+    assert!(matches!(e, robot::RobotError::Link(_)), "{e:?}");
+    // Stopping over a dead link reports an error rather than panicking.
+    let _ = robot.emergency_stop();
+    drop(robot);
+}
