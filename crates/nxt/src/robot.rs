@@ -6,7 +6,9 @@
 //!   [`PortMap`].
 //! * Forward/backward run both motors speed-regulated until told otherwise;
 //!   turns run them in opposite directions for a tacho limit computed from
-//!   [`DriveGeometry`], and end when both motors report the limit reached.
+//!   [`DriveGeometry`], and end when both motors report the limit reached
+//!   (run state IDLE, or the rotation counter past the limit); a turn still
+//!   under way after `turn_timeout_ms` is stopped and reported.
 //! * The colour sensor is read at most every 50 ms of model time (the
 //!   paper's vision module polls every 50 ms); in between the last reading
 //!   is returned. Motor state during a turn is polled at most every
@@ -107,6 +109,9 @@ pub struct NxtConfig {
     pub motor_poll_ms: Millis,
     /// Send KEEPALIVE when this much model time has passed since the last.
     pub keepalive_ms: Millis,
+    /// A turn not finished after this much model time (a blocked wheel)
+    /// is stopped and reported as an error.
+    pub turn_timeout_ms: Millis,
     /// Ask the brick to acknowledge motor commands (slower over Bluetooth,
     /// but a refused command is seen at once).
     pub confirm_motor_commands: bool,
@@ -123,6 +128,7 @@ impl Default for NxtConfig {
             color_poll_ms: 50,
             motor_poll_ms: 50,
             keepalive_ms: 60_000,
+            turn_timeout_ms: 10_000,
             confirm_motor_commands: false,
             link: LinkPolicy::default(),
         }
@@ -137,6 +143,7 @@ enum Drive {
         start_left: i32,
         start_right: i32,
         limit: u32,
+        since: Millis,
     },
 }
 
@@ -249,10 +256,12 @@ impl<T: Transport + 'static> NxtRobot<T> {
 
     fn turn(&mut self, robot_deg: f64, left_forward: bool) -> Result<(), RobotError> {
         let p = self.config.ports;
+        // Progress is measured on the rotation counter, which only an
+        // absolute RESETMOTORPOSITION clears.
         let (l, r) = self.guarded(|b| {
             Ok((
-                b.get_output_state(p.left_motor)?.tacho_count,
-                b.get_output_state(p.right_motor)?.tacho_count,
+                b.get_output_state(p.left_motor)?.rotation_count,
+                b.get_output_state(p.right_motor)?.rotation_count,
             ))
         })?;
         let limit = self.config.geometry.turn_limit(robot_deg);
@@ -270,6 +279,7 @@ impl<T: Transport + 'static> NxtRobot<T> {
             start_left: l,
             start_right: r,
             limit,
+            since: self.now,
         };
         self.last_motor_poll = Some(self.now);
         Ok(())
@@ -320,6 +330,7 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
                 start_left,
                 start_right,
                 limit,
+                since,
             } => {
                 let due = match self.last_motor_poll {
                     Some(t) => self.now >= t + self.config.motor_poll_ms,
@@ -336,14 +347,25 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
                         b.get_output_state(p.right_motor)?,
                     ))
                 })?;
+                // The firmware ends a tacho-limited run with run state IDLE;
+                // the counter is a second witness.
                 let done = |s: &crate::protocol::OutputState, start: i32| {
                     s.setting.run_state == RunState::IDLE
-                        || s.tacho_count.wrapping_sub(start).unsigned_abs() >= limit
+                        || s.rotation_count.wrapping_sub(start).unsigned_abs() >= limit
                 };
                 if done(&l, start_left) && done(&r, start_right) {
                     self.brake_both()?;
                     self.drive = Drive::Idle;
                     Ok(MotionState::Idle)
+                } else if self.now >= since + self.config.turn_timeout_ms {
+                    let _ = self.with_brick(|b| b.stop_all_motors());
+                    self.drive = Drive::Idle;
+                    Err(RobotError::Device(format!(
+                        "turn not finished after {} ms (motors at {} and {} of {limit}°): stopped",
+                        self.config.turn_timeout_ms,
+                        l.rotation_count.wrapping_sub(start_left),
+                        r.rotation_count.wrapping_sub(start_right),
+                    )))
                 } else {
                     Ok(MotionState::Turning { until: None })
                 }

@@ -262,3 +262,25 @@ fn ports_are_configurable() {
     assert_eq!(l.brick_mut().output_setting(1).unwrap().power, 50);
     assert_eq!(l.brick_mut().output_setting(2).unwrap().power, 0);
 }
+
+#[test]
+fn a_blocked_turn_is_stopped_and_reported() {
+    let (link, mut robot) = default_setup();
+    // A body whose motors do not move (a wheel held against a wall).
+    link.lock().brick_mut().body_mut().deg_per_s_at_full = 0.0;
+    robot.command(MotionCommand::TurnLeft).unwrap();
+    let mut t = 0;
+    let err = loop {
+        t += 50;
+        robot.advance_to(t).unwrap();
+        match robot.motion() {
+            Ok(MotionState::Turning { .. }) => assert!(t <= 10_000, "never reported"),
+            Ok(other) => panic!("{other:?}"),
+            Err(e) => break e,
+        }
+    };
+    assert!(err.to_string().contains("turn not finished"), "{err}");
+    assert_eq!(t, 10_000);
+    assert_eq!(link.lock().brick_mut().output_setting(1).unwrap().power, 0);
+    assert_eq!(robot.motion().unwrap(), MotionState::Idle);
+}
