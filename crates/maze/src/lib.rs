@@ -34,6 +34,8 @@ pub use robot::{Color, Millis, MotionCommand, MotionState, Pose, Robot, Touch, N
 pub use sim::{Body, Noise, Rng, SimConfig, SimRobot};
 
 #[cfg(test)]
+mod tests_misc;
+#[cfg(test)]
 mod tests_model;
 #[cfg(test)]
 mod tests_sim;
