@@ -292,7 +292,7 @@ impl Model {
             } => format!(
                 "SET-BUFFER-CHUNK {} {}{}",
                 bname(*buffer),
-                k.chunk_name(*chunk),
+                k.names.symbol_name(k.chunks.own_name(*chunk)),
                 if *requested { "" } else { " NIL" }
             ),
             Action::SetBufferFromSpec { buffer, .. } => {

@@ -25,6 +25,7 @@
 //!     }
 //!     fn event(&mut self, _k: &mut Kernel, _me: ModuleId, _code: u32, _arg: u64) { self.busy = false; }
 //!     fn busy(&self) -> bool { self.busy }
+//!     actr_engine::module_any!();
 //! }
 //! ```
 
@@ -187,6 +188,15 @@ pub trait Module: Any {
     /// `state error`.
     fn error(&self) -> bool {
         false
+    }
+    /// `state busy` asked through one of the module's buffers (modules with
+    /// several buffers, like vision, answer per buffer).
+    fn buffer_busy(&self, _buffer: BufferId) -> bool {
+        self.busy()
+    }
+    /// `state error` asked through one of the module's buffers.
+    fn buffer_error(&self, _buffer: BufferId) -> bool {
+        self.error()
     }
     /// A module-specific query (`?buf> item value`), other than `state` and
     /// `buffer`. `None`: not a query this module knows (an error at load).

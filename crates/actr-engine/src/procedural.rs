@@ -124,7 +124,7 @@ fn query_holds(
         }
         QueryItem::State => {
             let (busy, error) = module
-                .map(|m| (m.busy(), m.error()))
+                .map(|m| (m.buffer_busy(buffer), m.buffer_error(buffer)))
                 .unwrap_or((false, false));
             match value {
                 Some(Value::Symbol(s)) => match k.names.symbol_name(s) {
@@ -137,7 +137,7 @@ fn query_holds(
             }
         }
         QueryItem::Error => {
-            let error = module.map(|m| m.error()).unwrap_or(false);
+            let error = module.map(|m| m.buffer_error(buffer)).unwrap_or(false);
             error == value.is_some_and(|v| !is_symbol(k, v, "NIL"))
         }
         QueryItem::Other(name) => {

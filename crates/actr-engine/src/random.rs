@@ -152,13 +152,3 @@ mod tests {
         assert_eq!(a.state(), (12345, 3));
     }
 }
-#[cfg(test)]
-mod scratch {
-    #[test]
-    fn scratch_print() {
-        let mut r = super::ActrRandom::new(1, 0);
-        for _ in 0..6 {
-            eprintln!("noise {}", r.noise(0.5));
-        }
-    }
-}

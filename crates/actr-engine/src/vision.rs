@@ -1,10 +1,307 @@
-//! The vision module over a visicon (spec §5.6). Filled in with the
-//! subsymbolic issue; for now it owns its two buffers.
+//! The vision module over a visicon (spec §5.6): features added by
+//! `add-visicon-features` (or from Rust, e.g. a robot's colour sensor),
+//! `+visual-location>` find-location requests, buffer stuffing, `+visual>
+//! move-attention` with its latency, visual finsts and re-encoding.
+//!
+//! The visicon lives in the kernel ([`Visicon`]) so that any module can add
+//! features; the vision module notices at its `proc-display` event.
 
-use crate::module::{BufferDef, Module};
+use actr_reader::{Sexpr, SexprKind, Span};
 
+use crate::buffer::BufferId;
+use crate::chunk::{values_equal, ChunkId};
+use crate::error::EngineError;
+use crate::kernel::Kernel;
+use crate::model::Model;
+use crate::module::{BufferDef, Modifier, Module, ModuleId, Request};
+use crate::sched::{EventId, Priority};
+use crate::symbols::SlotId;
+use crate::time::{seconds_to_ms, Ms};
+use crate::trace::Level;
+use crate::value::Value;
+
+/// One visual feature: its location chunk and what an attended object has.
+#[derive(Clone, Debug)]
+pub struct Feature {
+    pub id: u64,
+    /// The visual-location chunk (`CHUNKn`), holding the location slots.
+    pub location: ChunkId,
+    /// Slots the visual object gets when the feature is attended.
+    pub object_slots: Vec<(SlotId, Value)>,
+    pub onset: Ms,
+}
+
+/// The features the model can see.
+#[derive(Clone, Debug, Default)]
+pub struct Visicon {
+    pub features: Vec<Feature>,
+    next_id: u64,
+    /// A proc-display is scheduled.
+    pending: bool,
+    /// Features changed since the last proc-display (ids).
+    changed: Vec<u64>,
+}
+
+const PROC_DISPLAY: u32 = 1;
+const VISICON_UPDATE: u32 = 2;
+const FIND_LOCATION: u32 = 3;
+const MOVE_ATTENTION: u32 = 4;
+const ENCODING_COMPLETE: u32 = 5;
+const REENCODE: u32 = 6;
+
+/// Slots that describe where a feature is, not what it is.
+const LOCATION_ONLY: &[&str] = &["SCREEN-X", "SCREEN-Y", "DISTANCE", "SIZE"];
+
+impl Kernel {
+    fn schedule_proc_display(&mut self) {
+        if !self.visicon.pending {
+            self.visicon.pending = true;
+            self.schedule_module_event(
+                ModuleId::VISION,
+                0,
+                Priority::num(0),
+                PROC_DISPLAY,
+                0,
+                Level::High,
+                || "proc-display".into(),
+            );
+        }
+    }
+
+    /// Add a feature to the visicon from slot/value pairs (location and
+    /// object slots together, as `add-visicon-features` takes them).
+    /// Returns the feature id and its location chunk.
+    pub fn add_visicon_feature(&mut self, slots: Vec<(SlotId, Value)>) -> (u64, ChunkId) {
+        let name = self.chunks.new_name(&mut self.names, "CHUNK");
+        let object_slots = self.object_slots(&slots);
+        let location = self.chunks.create(name, slots);
+        let id = self.visicon.next_id;
+        self.visicon.next_id += 1;
+        self.visicon.features.push(Feature {
+            id,
+            location,
+            object_slots,
+            onset: self.now,
+        });
+        self.visicon.changed.push(id);
+        self.schedule_proc_display();
+        (id, location)
+    }
+
+    fn object_slots(&mut self, slots: &[(SlotId, Value)]) -> Vec<(SlotId, Value)> {
+        slots
+            .iter()
+            .filter(|(s, _)| !LOCATION_ONLY.contains(&self.names.slot_name(*s)))
+            .copied()
+            .collect()
+    }
+
+    /// Change slots of a feature (`modify-visicon-features`).
+    pub fn modify_visicon_feature(&mut self, id: u64, slots: &[(SlotId, Option<Value>)]) -> bool {
+        let Some(i) = self.visicon.features.iter().position(|f| f.id == id) else {
+            return false;
+        };
+        let loc = self.visicon.features[i].location;
+        for &(s, v) in slots {
+            self.chunks.chunk_mut(loc).set(s, v);
+        }
+        let all = self.chunks.chunk(loc).slots.clone();
+        self.visicon.features[i].object_slots = self.object_slots(&all);
+        self.visicon.changed.push(id);
+        self.schedule_proc_display();
+        true
+    }
+
+    /// Remove a feature (`delete-visicon-features`).
+    pub fn delete_visicon_feature(&mut self, id: u64) -> bool {
+        let before = self.visicon.features.len();
+        self.visicon.features.retain(|f| f.id != id);
+        if self.visicon.features.len() != before {
+            self.visicon.changed.push(id);
+            self.schedule_proc_display();
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Remove every feature (`delete-all-visicon-features`).
+    pub fn clear_visicon(&mut self) {
+        for f in std::mem::take(&mut self.visicon.features) {
+            self.visicon.changed.push(f.id);
+        }
+        self.schedule_proc_display();
+    }
+
+    pub fn visicon_feature_of_location(&self, location: ChunkId) -> Option<u64> {
+        let id = self.chunks.resolve(location);
+        self.visicon
+            .features
+            .iter()
+            .find(|f| f.location == id)
+            .map(|f| f.id)
+    }
+}
+
+/// The vision module's state.
 #[derive(Default)]
-pub struct VisionModule {}
+pub struct VisionModule {
+    location_buffer: Option<BufferId>,
+    visual_buffer: Option<BufferId>,
+    busy: bool,
+    location_error: bool,
+    visual_error: bool,
+    /// Pending find-location request.
+    find: Option<Request>,
+    /// Pending attention shift: the location chunk.
+    target: Option<ChunkId>,
+    pending: Option<EventId>,
+    /// The feature attended now, and the location used to attend it.
+    attended: Option<(u64, ChunkId)>,
+    /// Visual finsts: (feature id, time set), most recent first.
+    finsts: Vec<(u64, Ms)>,
+}
+
+impl VisionModule {
+    fn finst_span(k: &Kernel) -> Ms {
+        seconds_to_ms(f64::from(k.params.visual_finst_span)).max(0) as Ms
+    }
+
+    fn is_attended(&self, k: &Kernel, id: u64) -> bool {
+        let span = Self::finst_span(k);
+        self.finsts
+            .iter()
+            .any(|&(f, t)| f == id && k.now.saturating_sub(t) <= span)
+    }
+
+    fn attended_status_ok(&self, k: &Kernel, f: &Feature, want: &str) -> bool {
+        let attended = self.is_attended(k, f.id);
+        match want {
+            "NIL" => !attended,
+            "NEW" => {
+                let span = seconds_to_ms(f64::from(k.params.visual_onset_span)).max(0) as Ms;
+                !attended && k.now.saturating_sub(f.onset) <= span
+            }
+            _ => attended,
+        }
+    }
+
+    /// The features matching a find-location request, after the ordering
+    /// constraints (lowest/highest) in the order written.
+    fn find_matches(&self, k: &Kernel, request: &Request) -> Vec<usize> {
+        let attended_param = k
+            .names
+            .find_symbol(":ATTENDED")
+            .and_then(|s| request.param(s))
+            .map(|v| match v {
+                Value::Symbol(s) => k.names.symbol_name(s).to_string(),
+                Value::Chunk(c) => k.chunk_name(c).to_string(),
+                _ => "T".to_string(),
+            });
+        let is_named = |v: Option<Value>, name: &str| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == name);
+        let mut matches: Vec<usize> = (0..k.visicon.features.len())
+            .filter(|&i| {
+                let f = &k.visicon.features[i];
+                let loc = k.chunks.chunk(f.location);
+                let slots_ok = request.slots.iter().all(|s| {
+                    if is_named(s.value, "LOWEST")
+                        || is_named(s.value, "HIGHEST")
+                        || is_named(s.value, "CURRENT")
+                    {
+                        return true;
+                    }
+                    let have = loc.get(s.slot);
+                    match (s.modifier, s.value, have) {
+                        (Modifier::Eq, None, h) => h.is_none(),
+                        (Modifier::Ne, None, h) => h.is_some(),
+                        (Modifier::Eq, Some(w), Some(h)) => values_equal(w, h, &k.chunks, &k.names),
+                        (Modifier::Ne, Some(w), Some(h)) => {
+                            !values_equal(w, h, &k.chunks, &k.names)
+                        }
+                        (Modifier::Ne, Some(_), None) => true,
+                        (m, Some(w), Some(h)) => match (h.as_number(), w.as_number()) {
+                            (Some(a), Some(b)) => match m {
+                                Modifier::Lt => a < b,
+                                Modifier::Gt => a > b,
+                                Modifier::Le => a <= b,
+                                Modifier::Ge => a >= b,
+                                _ => false,
+                            },
+                            _ => false,
+                        },
+                        _ => false,
+                    }
+                });
+                slots_ok
+                    && attended_param
+                        .as_deref()
+                        .is_none_or(|want| self.attended_status_ok(k, f, want))
+            })
+            .collect();
+        for s in &request.slots {
+            let lowest = is_named(s.value, "LOWEST");
+            if !lowest && !is_named(s.value, "HIGHEST") {
+                continue;
+            }
+            let value_of = |i: usize| {
+                k.chunks
+                    .chunk(k.visicon.features[i].location)
+                    .get(s.slot)
+                    .and_then(Value::as_number)
+            };
+            let best = matches.iter().filter_map(|&i| value_of(i)).reduce(|a, b| {
+                if lowest {
+                    a.min(b)
+                } else {
+                    a.max(b)
+                }
+            });
+            if let Some(b) = best {
+                matches.retain(|&i| value_of(i) == Some(b));
+            }
+        }
+        matches
+    }
+
+    /// Choose among matches: the newest onset, then at random.
+    fn choose(&self, k: &mut Kernel, mut matches: Vec<usize>) -> Option<usize> {
+        let newest = matches.iter().map(|&i| k.visicon.features[i].onset).max()?;
+        matches.retain(|&i| k.visicon.features[i].onset == newest);
+        if matches.len() > 1 {
+            let r = k.rng.random_int(matches.len() as u64) as usize;
+            Some(matches[r])
+        } else {
+            matches.first().copied()
+        }
+    }
+
+    fn stuff(&mut self, k: &mut Kernel, me: ModuleId) {
+        let Some(buffer) = self.location_buffer else {
+            return;
+        };
+        if k.buffer(buffer).chunk.is_some() || k.visicon.features.is_empty() {
+            return;
+        }
+        let x = k.names.slot("SCREEN-X");
+        let lowest = k.chunk_for_name("LOWEST");
+        let new = k.names.symbol("NEW");
+        let attended = k.names.symbol(":ATTENDED");
+        let spec = Request {
+            slots: vec![crate::module::SlotSpec {
+                modifier: Modifier::Eq,
+                slot: x,
+                value: Some(Value::Chunk(lowest)),
+            }],
+            params: vec![(attended, Value::Symbol(new))],
+            ..Request::default()
+        };
+        let matches = self.find_matches(k, &spec);
+        if let Some(i) = self.choose(k, matches) {
+            let loc = k.visicon.features[i].location;
+            k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, loc, false);
+        }
+    }
+}
 
 impl Module for VisionModule {
     fn name(&self) -> &str {
@@ -15,18 +312,404 @@ impl Module for VisionModule {
         loc.always_copy = true;
         vec![loc, BufferDef::new("visual")]
     }
+    fn reset(&mut self, k: &mut Kernel, _me: ModuleId) {
+        *self = VisionModule {
+            location_buffer: k.find_buffer("VISUAL-LOCATION"),
+            visual_buffer: k.find_buffer("VISUAL"),
+            ..VisionModule::default()
+        };
+    }
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        if Some(buffer) == self.location_buffer {
+            self.location_error = false;
+            self.find = Some(request.clone());
+            k.schedule_module_event(
+                me,
+                0,
+                Priority::num(0),
+                FIND_LOCATION,
+                0,
+                Level::Medium,
+                || "Find-location".into(),
+            );
+            return Ok(());
+        }
+        // The visual buffer: cmd move-attention / clear / start-tracking.
+        let cmd_slot = k.names.slot("CMD");
+        let cmd = request
+            .slot_value(cmd_slot)
+            .and_then(|s| s.value)
+            .and_then(Value::as_chunk)
+            .map(|c| k.chunk_name(c).to_string())
+            .or_else(|| {
+                request
+                    .chunk_type
+                    .map(|t| k.names.symbol_name(k.chunks.chunk_type(t).name).to_string())
+            })
+            .unwrap_or_default();
+        match cmd.as_str() {
+            "MOVE-ATTENTION" => {
+                if self.busy {
+                    k.warn("A visual attention shift was requested while the vision module was busy; the request is ignored.");
+                    return Ok(());
+                }
+                let pos_slot = k.names.slot("SCREEN-POS");
+                let Some(loc) = request
+                    .slot_value(pos_slot)
+                    .and_then(|s| s.value)
+                    .and_then(Value::as_chunk)
+                else {
+                    k.warn("move-attention needs a screen-pos with a visual-location chunk; the request is ignored.");
+                    return Ok(());
+                };
+                self.busy = true;
+                self.visual_error = false;
+                self.target = Some(loc);
+                let name = k.names.symbol_name(k.chunks.own_name(loc)).to_string();
+                k.schedule_module_event(
+                    me,
+                    0,
+                    Priority::num(0),
+                    MOVE_ATTENTION,
+                    0,
+                    Level::High,
+                    || format!("Move-attention {name} NIL"),
+                );
+            }
+            "CLEAR" => {
+                if let Some(ev) = self.pending.take() {
+                    k.cancel(ev);
+                }
+                self.busy = false;
+                self.attended = None;
+                self.visual_error = false;
+            }
+            "START-TRACKING" | "ASSIGN-FINST" | "CLEAR-SCENE-CHANGE" | "CLEAR-ALL-FINSTS" => {
+                if cmd == "CLEAR-ALL-FINSTS" {
+                    self.finsts.clear();
+                }
+            }
+            other => {
+                k.warn(&format!(
+                    "Invalid command {other} sent to the visual buffer"
+                ));
+            }
+        }
+        Ok(())
+    }
+    fn buffer_busy(&self, buffer: BufferId) -> bool {
+        Some(buffer) == self.visual_buffer && self.busy
+    }
+    fn buffer_error(&self, buffer: BufferId) -> bool {
+        if Some(buffer) == self.location_buffer {
+            self.location_error
+        } else {
+            self.visual_error
+        }
+    }
+    fn busy(&self) -> bool {
+        self.busy
+    }
+    fn query_items(&self) -> &[&str] {
+        &[
+            "ATTENDED",
+            "SCENE-CHANGE",
+            "PREPARATION",
+            "PROCESSOR",
+            "EXECUTION",
+            "MODALITY",
+            "LAST-COMMAND",
+        ]
+    }
+    fn query(
+        &self,
+        k: &Kernel,
+        buffer: BufferId,
+        item: &str,
+        value: Option<Value>,
+    ) -> Option<bool> {
+        let truthy = value
+            .is_some_and(|v| !matches!(v, Value::Symbol(s) if k.names.symbol_name(s) == "NIL"));
+        match item {
+            "ATTENDED" => {
+                let chunk = k.buffer_chunk(buffer)?;
+                let feature = self.feature_at(k, chunk);
+                let attended = feature.is_some_and(|id| self.is_attended(k, id));
+                Some(attended == truthy)
+            }
+            "SCENE-CHANGE" => Some(!truthy),
+            "PREPARATION" | "PROCESSOR" | "EXECUTION" | "MODALITY" => {
+                let want = match value {
+                    Some(Value::Symbol(s)) => k.names.symbol_name(s).to_string(),
+                    Some(Value::Chunk(c)) => k.chunk_name(c).to_string(),
+                    _ => String::new(),
+                };
+                Some(if self.busy {
+                    want == "BUSY"
+                } else {
+                    want == "FREE"
+                })
+            }
+            _ => Some(false),
+        }
+    }
+    fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, _arg: u64) {
+        match code {
+            PROC_DISPLAY => {
+                k.visicon.pending = false;
+                let changed = std::mem::take(&mut k.visicon.changed);
+                self.stuff(k, me);
+                k.schedule_module_event(
+                    me,
+                    0,
+                    Priority::num(0),
+                    VISICON_UPDATE,
+                    0,
+                    Level::Medium,
+                    || "visicon-update".into(),
+                );
+                // The attended feature changed or disappeared: re-encode.
+                if let Some((id, _)) = self.attended {
+                    if changed.contains(&id) && !self.busy {
+                        let latency = seconds_to_ms(f64::from(k.params.visual_attention_latency))
+                            .max(0) as Ms;
+                        self.busy = true;
+                        self.pending = Some(k.schedule_module_event(
+                            me,
+                            latency,
+                            Priority::num(0),
+                            REENCODE,
+                            0,
+                            Level::Medium,
+                            String::new,
+                        ));
+                    }
+                }
+            }
+            VISICON_UPDATE => {}
+            FIND_LOCATION => {
+                let Some(request) = self.find.take() else {
+                    return;
+                };
+                let Some(buffer) = self.location_buffer else {
+                    return;
+                };
+                let matches = self.find_matches(k, &request);
+                match self.choose(k, matches) {
+                    Some(i) => {
+                        let loc = k.visicon.features[i].location;
+                        k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, loc, true);
+                    }
+                    None => {
+                        self.location_error = true;
+                        k.set_buffer_failure(buffer, true);
+                        if k.would_trace(Level::Low) {
+                            k.trace_line(me, "find-loc-failure");
+                        }
+                    }
+                }
+            }
+            MOVE_ATTENTION => {
+                let Some(loc) = self.target else { return };
+                let mut latency =
+                    seconds_to_ms(f64::from(k.params.visual_attention_latency)).max(0);
+                if let Some(n) = k.params.randomize_time {
+                    latency = k.rng.randomize_time_ms(latency, i64::from(n)).max(0);
+                }
+                let name = k.names.symbol_name(k.chunks.own_name(loc)).to_string();
+                self.pending = Some(k.schedule_module_event(
+                    me,
+                    latency as Ms,
+                    Priority::num(0),
+                    ENCODING_COMPLETE,
+                    0,
+                    Level::Medium,
+                    || format!("Encoding-complete {name} NIL"),
+                ));
+            }
+            ENCODING_COMPLETE | REENCODE => {
+                self.pending = None;
+                self.busy = false;
+                let loc = match (code, self.target, self.attended) {
+                    (ENCODING_COMPLETE, Some(t), _) => t,
+                    (_, _, Some((_, l))) => l,
+                    _ => return,
+                };
+                self.encode(k, me, loc, code == REENCODE);
+            }
+            _ => {}
+        }
+    }
     crate::module_any!();
 }
 
+impl VisionModule {
+    /// The feature a location chunk stands for: the same chunk, or one at
+    /// the same screen position.
+    fn feature_at(&self, k: &Kernel, loc: ChunkId) -> Option<u64> {
+        if let Some(id) = k.visicon_feature_of_location(loc) {
+            return Some(id);
+        }
+        let x = k.names.find_slot("SCREEN-X")?;
+        let y = k.names.find_slot("SCREEN-Y")?;
+        let c = k.chunks.chunk(loc);
+        let (lx, ly) = (c.get(x)?, c.get(y)?);
+        k.visicon
+            .features
+            .iter()
+            .find(|f| {
+                let fc = k.chunks.chunk(f.location);
+                fc.get(x)
+                    .is_some_and(|v| values_equal(v, lx, &k.chunks, &k.names))
+                    && fc
+                        .get(y)
+                        .is_some_and(|v| values_equal(v, ly, &k.chunks, &k.names))
+            })
+            .map(|f| f.id)
+    }
+
+    fn encode(&mut self, k: &mut Kernel, me: ModuleId, loc: ChunkId, again: bool) {
+        let Some(buffer) = self.visual_buffer else {
+            return;
+        };
+        let found = self
+            .feature_at(k, loc)
+            .and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
+        match found {
+            Some(f) => {
+                let pos = k.names.slot("SCREEN-POS");
+                let mut slots = f.object_slots.clone();
+                slots.push((pos, Value::Chunk(loc)));
+                let name = k.chunks.new_name(&mut k.names, "CHUNK");
+                let object = k.chunks.create(name, slots);
+                self.attended = Some((f.id, loc));
+                self.finsts.retain(|&(id, _)| id != f.id);
+                self.finsts.insert(0, (f.id, k.now));
+                self.finsts.truncate(k.params.visual_num_finsts);
+                k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, object, !again);
+            }
+            None => {
+                self.attended = None;
+                self.visual_error = true;
+                if k.would_trace(Level::Medium) {
+                    k.trace_line(me, "No visual-object found");
+                }
+                k.set_buffer_failure(buffer, !again);
+            }
+        }
+    }
+}
+
+fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<Vec<(SlotId, Value)>, EngineError> {
+    // A feature is '(slot value ...) — quoted or not.
+    let list = match spec.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") => inner.as_list(),
+        other => other,
+    }
+    .ok_or_else(|| {
+        EngineError::load(
+            spec.span,
+            format!("{spec} is not a feature list (slot value ...)"),
+        )
+    })?;
+    let mut items = list;
+    if items.first().is_some_and(|x| x.is_symbol("ISA")) {
+        items = items.get(2..).unwrap_or(&[]);
+    }
+    if items.len() % 2 != 0 {
+        return Err(EngineError::load(
+            spec.span,
+            "feature slots and values must come in pairs",
+        ));
+    }
+    let mut out = Vec::new();
+    for pair in items.chunks(2) {
+        let slot = pair[0].as_symbol().ok_or_else(|| {
+            EngineError::load(pair[0].span, format!("{} is not a slot name", pair[0]))
+        })?;
+        let slot = m.k.names.slot(slot);
+        let value = match &pair[1].kind {
+            SexprKind::Symbol(s) if s == "NIL" => continue,
+            SexprKind::Symbol(s) => Value::Chunk(m.k.chunk_for_name(s)),
+            SexprKind::Number(n) => crate::production::number_value(n),
+            SexprKind::String(s) => Value::Str(m.k.names.string(s)),
+            _ => {
+                return Err(EngineError::load(
+                    pair[1].span,
+                    format!("{} is not a feature value", pair[1]),
+                ))
+            }
+        };
+        out.push((slot, value));
+    }
+    Ok(out)
+}
+
 /// The visicon commands (`add-visicon-features` and friends).
-pub fn command(
-    _m: &mut crate::model::Model,
-    head: &str,
-    _args: &[actr_reader::Sexpr],
-    span: actr_reader::Span,
-) -> Result<(), crate::error::EngineError> {
-    Err(crate::error::EngineError::load(
-        span,
-        format!("{} is not supported yet", head.to_lowercase()),
-    ))
+pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    match head {
+        "ADD-VISICON-FEATURES" => {
+            for spec in args {
+                let slots = feature_slots(m, spec)?;
+                m.k.add_visicon_feature(slots);
+            }
+            Ok(())
+        }
+        "DELETE-ALL-VISICON-FEATURES" => {
+            m.k.clear_visicon();
+            Ok(())
+        }
+        "DELETE-VISICON-FEATURES" => {
+            for a in args {
+                let name = a.as_symbol().ok_or_else(|| {
+                    EngineError::load(a.span, format!("{a} is not a feature name"))
+                })?;
+                let id =
+                    m.k.names
+                        .find_symbol(name)
+                        .and_then(|s| m.k.chunks.find(s))
+                        .and_then(|c| m.k.visicon_feature_of_location(c))
+                        .ok_or_else(|| {
+                            EngineError::load(a.span, format!("{name} is not a visicon feature"))
+                        })?;
+                m.k.delete_visicon_feature(id);
+            }
+            Ok(())
+        }
+        "MODIFY-VISICON-FEATURES" => {
+            for a in args {
+                let l = a.as_list().ok_or_else(|| {
+                    EngineError::load(a.span, format!("{a} is not (feature slot value ...)"))
+                })?;
+                let name = l
+                    .first()
+                    .and_then(Sexpr::as_symbol)
+                    .ok_or_else(|| EngineError::load(a.span, "a feature name is needed"))?;
+                let id =
+                    m.k.names
+                        .find_symbol(name)
+                        .and_then(|s| m.k.chunks.find(s))
+                        .and_then(|c| m.k.visicon_feature_of_location(c))
+                        .ok_or_else(|| {
+                            EngineError::load(a.span, format!("{name} is not a visicon feature"))
+                        })?;
+                let rest = Sexpr::list(l[1..].to_vec());
+                let slots = feature_slots(m, &rest)?;
+                let changes: Vec<(SlotId, Option<Value>)> =
+                    slots.into_iter().map(|(s, v)| (s, Some(v))).collect();
+                m.k.modify_visicon_feature(id, &changes);
+            }
+            Ok(())
+        }
+        _ => Err(EngineError::load(
+            span,
+            format!("{} is not a visicon command", head.to_lowercase()),
+        )),
+    }
 }
