@@ -168,6 +168,7 @@ struct Parser {
 
 impl Parser {
     fn parse(mut self, text: &str) -> Result<Maze, ParseError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let lines: Vec<&str> = text
             .split('\n')
             .map(|l| l.strip_suffix('\r').unwrap_or(l))

@@ -15,10 +15,14 @@
 //!   walked paths.
 //! * Pictures: [`draw::terminal`] and [`draw::svg`].
 //!
+//! * The paper's four environments, built in: [`ENVIRONMENTS`],
+//!   [`environment`]; any file: [`Maze::load`].
+//!
 //! This crate knows nothing of ACT-R.
 
 mod check;
 pub mod draw;
+mod envs;
 mod format;
 mod geom;
 mod maze;
@@ -26,6 +30,7 @@ mod path;
 mod sim;
 
 pub use check::{Clearances, Problem};
+pub use envs::{environment, environment_text, LoadError, ENVIRONMENTS};
 pub use format::{ErrorKind, ParseError};
 pub use geom::{heading_difference, heading_vector, normalize_heading, Cell, Dir};
 pub use maze::{pao, CellKind, Maze, MazeStats, FLOOR, GOAL, JUNCTION, SOLID, WALL_AHEAD};

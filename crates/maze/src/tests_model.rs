@@ -423,3 +423,9 @@ fn no_panic_on_junk() {
         assert!(Maze::parse(junk).is_err(), "{junk:?}");
     }
 }
+
+#[test]
+fn a_byte_order_mark_is_ignored() {
+    let with_bom = format!("\u{feff}{RING}");
+    assert_eq!(parse(&with_bom), parse(RING));
+}
