@@ -19,6 +19,25 @@
 //!   [`environment`]; any file: [`Maze::load`].
 //!
 //! This crate knows nothing of ACT-R.
+//!
+//! ```
+//! use std::sync::Arc;
+//! use maze::{environment, pao, Color, MotionCommand, Robot, SimRobot};
+//!
+//! let m = Arc::new(environment("maze1-edge").unwrap());
+//! let mut robot = SimRobot::new(m.clone());
+//! // The caller's clock: nothing moves until told.
+//! robot.command(MotionCommand::Forward)?;
+//! let t = robot.next_change_at().unwrap(); // the colour under the sensor changes
+//! robot.advance_to(t)?;
+//! assert_eq!(robot.color()?, Color::White); // left the start cell's red patch
+//! robot.advance_to(t + 1000)?;
+//! robot.command(MotionCommand::Stop)?;
+//! let walked = robot.path().unwrap().grid_length_cm(&m);
+//! let shortest = m.shortest_cm().unwrap();
+//! assert!(pao(walked, shortest) < 0.0); // not at the goal yet
+//! # Ok::<(), maze::RobotError>(())
+//! ```
 
 mod check;
 pub mod draw;
@@ -35,7 +54,9 @@ pub use format::{ErrorKind, ParseError};
 pub use geom::{heading_difference, heading_vector, normalize_heading, Cell, Dir};
 pub use maze::{pao, CellKind, Maze, MazeStats, FLOOR, GOAL, JUNCTION, SOLID, WALL_AHEAD};
 pub use path::{PathError, PathPoint, PathRecorder};
-pub use robot::{Color, Millis, MotionCommand, MotionState, Pose, Robot, Touch, NO_ECHO_CM};
+pub use robot::{
+    Color, Millis, MotionCommand, MotionState, Pose, Robot, RobotError, Touch, NO_ECHO_CM,
+};
 pub use sim::{Body, Noise, Rng, SimConfig, SimRobot};
 
 #[cfg(test)]
