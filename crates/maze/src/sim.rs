@@ -375,7 +375,9 @@ impl SimRobot {
             self.noise.drift_sd_deg_per_m / 100.0 * self.gauss_if(self.noise.drift_sd_deg_per_m);
         let mut m = Motion::Drive {
             sign,
-            speed: speed.max(1e-9),
+            // However wild the noise, the robot keeps moving (at least a tenth
+            // of its speed), so integration always gets on.
+            speed: speed.max(self.body.speed_cm_s / 1000.0 * 0.1),
             drift,
             from: self.pose,
             t0: self.now as f64,
