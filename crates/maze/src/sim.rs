@@ -342,8 +342,8 @@ impl SimRobot {
     }
 
     /// How far the robot can drive from `pose` along `sign` × heading before
-    /// its bumper (forward) or tail (backward) meets a wall, and for each
-    /// contact point whether it is the one that meets it.
+    /// its bumper (forward) or tail (backward) meets a wall, and how far each
+    /// contact point (left corner, middle, right corner) could go.
     fn free_run(&self, pose: &Pose, sign: f64) -> (f64, [f64; 3]) {
         let (hx, hy) = heading_vector(pose.heading_deg);
         let (dx, dy) = (hx * sign, hy * sign);
