@@ -1,10 +1,155 @@
-//! `cognav bench`: the engine's speed on the issue's workloads.
+//! `cognav bench`: the engine's speed on the issues' workloads, printed as
+//! figures (never asserted by a timed test).
+//!
+//! * W1 — counting: N chunks `count-order first i second i+1`, a goal that
+//!   counts from 0 to N with one retrieval per step (`:esc t :lf 0.05`),
+//!   trace off; at N = 1 000 and N = 10 000. The reference manages about
+//!   3 000 firings/s at N = 1 000 and 400 at N = 10 000.
+//! * W2 — W1 at N = 1 000 with `:bll 0.5 :ans 0.25 :rt -1 :ol nil`, each fact
+//!   given 20 past references (reference: about 3 000 firings/s).
+//! * R — one retrieval among 1 000 matching candidates with noise.
 
+use std::fmt::Write as _;
 use std::process::ExitCode;
+use std::time::Instant;
+
+use actr_engine::{Engine, Output};
 
 #[derive(clap::Args)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    /// Run each workload for about this many seconds of wall time.
+    #[arg(long, default_value_t = 1.0)]
+    pub seconds: f64,
+}
 
-pub fn run(_args: BenchArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("not yet implemented")
+/// The counting model of W1/W2 (counting wraps around at N so a run can be
+/// as long as wanted).
+pub fn counting_model(n: usize, extra_params: &str, past_refs: Option<usize>) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "(clear-all)\n(define-model count-bench");
+    let _ = writeln!(s, "  (sgp :esc t :lf 0.05 :v nil {extra_params})");
+    let _ = writeln!(s, "  (chunk-type count-order first second)");
+    let _ = writeln!(s, "  (chunk-type counting current limit state)");
+    let _ = writeln!(s, "  (define-chunks waiting)");
+    s.push_str("  (add-dm");
+    for i in 0..n {
+        let _ = write!(s, "\n    (c{i} isa count-order first {i} second {})", i + 1);
+    }
+    s.push_str(")\n");
+    if let Some(k) = past_refs {
+        let _ = writeln!(s, "  (set-all-base-levels {k} -1000)");
+    }
+    let _ = writeln!(s, "  (define-chunks (g isa counting current 0 limit {n}))");
+    s.push_str(
+        "  (p request =goal> current =n - limit =n state nil ==> =goal> state waiting +retrieval> first =n)\n\
+         \x20 (p advance =goal> current =n state waiting =retrieval> first =n second =m ==> =goal> current =m state nil)\n\
+         \x20 (p retry =goal> state waiting ?retrieval> buffer failure ==> =goal> state nil)\n\
+         \x20 (p wrap =goal> current =n limit =n ==> =goal> current 0)\n\
+         \x20 (goal-focus g))\n",
+    );
+    s
+}
+
+/// A model whose one retrieval request matches `n` chunks, with noise.
+pub fn candidates_model(n: usize) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "(clear-all)\n(define-model retrieval-bench");
+    let _ = writeln!(
+        s,
+        "  (sgp :esc t :ans 0.25 :rt -10 :lf 0.05 :v nil :seed (1 0))"
+    );
+    let _ = writeln!(
+        s,
+        "  (chunk-type item kind n)\n  (chunk-type task state)\n  (define-chunks a go)"
+    );
+    s.push_str("  (add-dm");
+    for i in 0..n {
+        let _ = write!(s, "\n    (i{i} isa item kind a n {i})");
+    }
+    s.push_str(")\n");
+    s.push_str(
+        "  (define-chunks (t1 isa task state go))\n\
+         \x20 (p ask =goal> state go ?retrieval> state free ==> +retrieval> kind a)\n\
+         \x20 (goal-focus t1))\n",
+    );
+    s
+}
+
+struct Measured {
+    firings: u64,
+    retrievals: u64,
+    wall: f64,
+}
+
+fn measure(source: &str, wall_target: f64) -> anyhow::Result<Measured> {
+    let mut engine = Engine::new(Output::sink());
+    engine.options.quiet = true;
+    engine
+        .load_str(source)
+        .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
+    let model = engine
+        .model
+        .as_mut()
+        .ok_or_else(|| anyhow::anyhow!("benchmark model defines no model"))?;
+    // Grow the slice of model time until it takes long enough to measure.
+    let mut slice = 10.0;
+    let mut total = Measured {
+        firings: 0,
+        retrievals: 0,
+        wall: 0.0,
+    };
+    while total.wall < wall_target {
+        let before_f = model.procedural.firings;
+        let before_e = model.events;
+        let t = Instant::now();
+        model.run(slice);
+        let wall = t.elapsed().as_secs_f64();
+        total.firings += model.procedural.firings - before_f;
+        total.retrievals += (model.events - before_e) / 3; // start, retrieved, set
+        total.wall += wall;
+        if wall < wall_target / 4.0 {
+            slice *= 2.0;
+        }
+    }
+    Ok(total)
+}
+
+pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    let target = args.seconds.max(0.05);
+    println!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    println!(
+        "{:<52} {:>16} {:>12} {:>10}",
+        "workload", "firings/s", "reference", "target"
+    );
+    for (n, reference) in [(1_000usize, 3_000.0), (10_000, 400.0)] {
+        let m = measure(&counting_model(n, "", None), target)?;
+        let rate = m.firings as f64 / m.wall;
+        println!(
+            "{:<52} {:>16.0} {:>12.0} {:>10}",
+            format!("W1 counting, N = {n}"),
+            rate,
+            reference,
+            "500000"
+        );
+    }
+    let m = measure(
+        &counting_model(1_000, ":bll 0.5 :ans 0.25 :rt -1 :ol nil", Some(20)),
+        target,
+    )?;
+    println!(
+        "{:<52} {:>16.0} {:>12.0} {:>10}",
+        "W2 counting, N = 1000, :bll :ans :ol nil, 20 refs",
+        m.firings as f64 / m.wall,
+        3_000.0,
+        "200000"
+    );
+    let m = measure(&candidates_model(1_000), target)?;
+    println!(
+        "{:<52} {:>16.0} {:>12} {:>10}",
+        "R retrieval among 1000 candidates (retrievals/s)",
+        m.firings as f64 / m.wall,
+        "-",
+        "-"
+    );
+    Ok(ExitCode::SUCCESS)
 }
