@@ -120,9 +120,11 @@ fn fake_brick(reply: fn(&[u8]) -> Vec<u8>) -> (std::path::PathBuf, Arc<AtomicBoo
     (path, stop)
 }
 
+/// One retry, no reconnect; a timeout generous enough for a loaded
+/// machine, since these fake bricks do answer.
 fn quick() -> LinkPolicy {
     LinkPolicy {
-        timeout: Duration::from_millis(200),
+        timeout: Duration::from_millis(2000),
         retries: 1,
         reconnects: 0,
     }
@@ -178,7 +180,11 @@ fn a_wrong_opcode_and_an_error_status_over_the_pty() {
 fn a_reply_that_never_comes_times_out() {
     // A pseudo-terminal nobody answers on.
     let pty = Pty::open().unwrap();
-    let mut b = Brick::with_policy(BtSerial::open(pty.path()).unwrap(), quick());
+    let policy = LinkPolicy {
+        timeout: Duration::from_millis(200),
+        ..quick()
+    };
+    let mut b = Brick::with_policy(BtSerial::open(pty.path()).unwrap(), policy);
     match b.firmware_version() {
         Err(NxtError::Timeout { opcode: 0x88, .. }) => {}
         other => panic!("{other:?}"),
