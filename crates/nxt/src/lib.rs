@@ -4,7 +4,7 @@
 //! colour sensor looking at the floor, an ultrasonic sensor at the front and
 //! a touch sensor on each side. This crate speaks the brick's direct-command
 //! protocol (see `shared/docs/nxt-protocol.md`) and drives such a robot
-//! through the [`robot::Robot`] interface.
+//! through the [`Robot`](::robot::Robot) interface.
 //!
 //! * [`protocol`]: the codec, pure functions from commands to bytes and from
 //!   bytes to validated replies (and the brick side of both).
