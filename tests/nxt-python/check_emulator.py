@@ -51,7 +51,7 @@ def main():
     args = p.parse_args()
 
     brick = nxt.locator.find(backends=["devfile"], filename=args.pty, config=None)
-    print(f"connected: {brick._sock}")
+    print(f"connected to {args.pty}")
 
     # The brick itself.
     check("firmware version", brick.get_firmware_version(), ((1, 124), (1, 29)))
