@@ -111,7 +111,8 @@ pub struct EmulateArgs {
     /// Serve on a new pseudo-terminal (the only way there is).
     #[arg(long)]
     pty: bool,
-    /// Carry the maze's simulated robot: motors move it, sensors read its maze.
+    /// Carry the maze's simulated robot: motors move it, sensors read its
+    /// maze (a maze file, or a built-in environment such as maze1-edge).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["floor", "distance", "pressed"])]
     maze: Option<PathBuf>,
     /// Without --maze: the floor colour the colour sensor sees.
@@ -318,10 +319,14 @@ fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
     let map = args.ports.port_map()?;
     let body: Box<dyn EmulatedBody> = match &args.maze {
         Some(file) => {
-            let text = std::fs::read_to_string(file)
-                .map_err(|e| bad_input(format!("{}: {e}", file.display())))?;
-            let maze = maze::Maze::parse(&text)
-                .map_err(|e| bad_input(format!("{}: {e}", file.display())))?;
+            // A maze file, or the name of a built-in environment.
+            let builtin = (!file.exists())
+                .then(|| file.to_str().and_then(maze::environment))
+                .flatten();
+            let maze = match builtin {
+                Some(m) => m,
+                None => maze::Maze::load(file).map_err(bad_input)?,
+            };
             let sim = maze::SimRobot::new(Arc::new(maze));
             let geometry = DriveGeometry {
                 wheel_diameter_cm: sim.body().wheel_diameter_cm,
