@@ -8,7 +8,6 @@
 use std::collections::HashMap;
 
 use crate::symbols::{Names, SlotId, SymbolId};
-use crate::time::Ms;
 use crate::value::Value;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

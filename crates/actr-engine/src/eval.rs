@@ -159,12 +159,15 @@ pub(crate) fn compile(
     })
 }
 
+/// Calls a host command by name.
+pub type HostDispatch<'a> =
+    dyn FnMut(&str, &mut Kernel, &[Option<Value>]) -> Result<Option<Value>, String> + 'a;
+
 /// What evaluation needs from the model.
 pub struct EvalContext<'a> {
     pub k: &'a mut Kernel,
     pub bindings: &'a [Option<Value>],
-    pub hosts:
-        &'a mut dyn FnMut(&str, &mut Kernel, &[Option<Value>]) -> Result<Option<Value>, String>,
+    pub hosts: &'a mut HostDispatch<'a>,
 }
 
 fn num(v: Option<Value>) -> Result<f64, String> {

@@ -71,10 +71,6 @@ impl Engine {
         self.offset_factories.push((name.to_ascii_uppercase(), f));
     }
 
-    fn has_command(&self, name: &str) -> bool {
-        self.host_factories.iter().any(|(n, _)| n == name)
-    }
-
     /// Read and execute every top-level form of a model file's text.
     pub fn load_str(&mut self, source: &str) -> Result<(), EngineError> {
         let forms = actr_reader::read_all(source)?;
@@ -173,6 +169,12 @@ impl Engine {
         let args = &items[1..];
         let has_cmd: Vec<String> = self.host_factories.iter().map(|(n, _)| n.clone()).collect();
         let span = form.span;
+        if !KNOWN_COMMANDS.contains(&head.as_str()) {
+            return Err(err(
+                span,
+                format!("{} is not a command cognav knows", head.to_lowercase()),
+            ));
+        }
         let m = match head.as_str() {
             "CLEAR-ALL" | "DEFINE-MODEL" => return self.eval_top(form),
             _ => self.model(span)?,
@@ -218,10 +220,12 @@ impl Engine {
                 Ok(())
             }
             "RUN" | "RUN-FULL-TIME" => {
-                let secs = args
+                let x = args
                     .first()
-                    .and_then(Sexpr::as_f64)
                     .ok_or_else(|| err(span, "run needs a time in seconds"))?;
+                let secs = x
+                    .as_f64()
+                    .ok_or_else(|| err(x.span, format!("run needs a time in seconds, not {x}")))?;
                 if secs < 0.0 {
                     return Err(err(args[0].span, "run needs a non-negative time"));
                 }
@@ -232,10 +236,18 @@ impl Engine {
                 Ok(())
             }
             "RUN-UNTIL-TIME" => {
-                let t = args
+                let x = args
                     .first()
-                    .and_then(Sexpr::as_f64)
                     .ok_or_else(|| err(span, "run-until-time needs a time in seconds"))?;
+                let t = x.as_f64().ok_or_else(|| {
+                    err(
+                        x.span,
+                        format!("run-until-time needs a time in seconds, not {x}"),
+                    )
+                })?;
+                if t < 0.0 {
+                    return Err(err(x.span, "run-until-time needs a non-negative time"));
+                }
                 let limit = crate::time::seconds_to_ms(t).max(0) as u64;
                 m.run_until(Some(limit));
                 Ok(())
@@ -284,6 +296,36 @@ impl Engine {
         }
     }
 }
+
+/// The commands a model file may use.
+const KNOWN_COMMANDS: &[&str] = &[
+    "CLEAR-ALL",
+    "DEFINE-MODEL",
+    "SGP",
+    "SPP",
+    "CHUNK-TYPE",
+    "ADD-DM",
+    "DEFINE-CHUNKS",
+    "P",
+    "P*",
+    "GOAL-FOCUS",
+    "MOD-FOCUS",
+    "RUN",
+    "RUN-FULL-TIME",
+    "RUN-UNTIL-TIME",
+    "TRIGGER-REWARD",
+    "PDISABLE",
+    "PENABLE",
+    "SET-SIMILARITIES",
+    "SET-BASE-LEVELS",
+    "SET-ALL-BASE-LEVELS",
+    "SDP",
+    "ADD-VISICON-FEATURES",
+    "MODIFY-VISICON-FEATURES",
+    "DELETE-VISICON-FEATURES",
+    "DELETE-ALL-VISICON-FEATURES",
+    "RESET",
+];
 
 fn production(
     m: &mut Model,
@@ -355,7 +397,7 @@ fn chunk_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> 
 }
 
 fn slot_pairs(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<Vec<SlotSpec>, EngineError> {
-    if args.len() % 2 != 0 {
+    if !args.len().is_multiple_of(2) {
         return Err(err(span, "slots and values must come in pairs"));
     }
     let mut out = Vec::new();
@@ -427,6 +469,16 @@ fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
             m.k.buffers[b].spread = x;
             continue;
         }
+        if name == "UTILITY-OFFSETS" {
+            for f in crate::params::name_list(v).map_err(bad)? {
+                if !m.offsets.contains_key(&f) {
+                    return Err(bad(format!(
+                        "{} is not a registered utility-offset function",
+                        f.to_lowercase()
+                    )));
+                }
+            }
+        }
         match m.k.params.set(&name, v).map_err(bad)? {
             SetOutcome::Set => {
                 if name == "UL" && m.k.params.ul && !m.k.params.esc {
@@ -494,7 +546,7 @@ fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
         targets.push(i);
     }
     let rest = &args[1..];
-    if rest.len() % 2 != 0 {
+    if !rest.len().is_multiple_of(2) {
         return Err(err(span, "spp parameters and values must come in pairs"));
     }
     for pair in rest.chunks(2) {
@@ -703,7 +755,7 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
                 .collect();
             items = &items[2..];
         }
-        if items.len() % 2 != 0 {
+        if !items.len().is_multiple_of(2) {
             return Err(err(span, "slots and values must come in pairs"));
         }
         let mut slots = defaults;
@@ -852,7 +904,7 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
         _ => vec![chunk_arg(k, Some(first), span)?],
     };
     let rest = &args[1..];
-    if rest.len() % 2 != 0 {
+    if !rest.len().is_multiple_of(2) {
         return Ok(()); // a read of parameters: nothing to set
     }
     for pair in rest.chunks(2) {

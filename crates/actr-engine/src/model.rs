@@ -163,6 +163,7 @@ impl Model {
             let sym = k.names.symbol(name);
             k.chunks.create(sym, Vec::new());
         }
+        define_builtin_types(&mut k);
         let mut model = Model {
             k,
             modules,
@@ -465,5 +466,82 @@ impl Model {
     /// The production named `name`.
     pub fn production_index(&self, name: SymbolId) -> Option<usize> {
         self.procedural.find(name).map(|i| i as usize)
+    }
+}
+
+/// The chunk types ACT-R defines in every model that models name with
+/// `isa` (the vision module's, and `chunk`). Slot defaults such as
+/// `(cmd move-attention)` make `+visual> isa move-attention …` work.
+fn define_builtin_types(k: &mut Kernel) {
+    use crate::chunk::ChunkType;
+    type SlotDefault<'a> = (&'a str, Option<&'a str>);
+    let types: &[(&str, &[SlotDefault])] = &[
+        ("CHUNK", &[]),
+        (
+            "VISUAL-LOCATION",
+            &[
+                ("SCREEN-X", None),
+                ("SCREEN-Y", None),
+                ("DISTANCE", None),
+                ("KIND", None),
+                ("COLOR", None),
+                ("VALUE", None),
+                ("HEIGHT", None),
+                ("WIDTH", None),
+                ("SIZE", None),
+            ],
+        ),
+        (
+            "VISUAL-OBJECT",
+            &[
+                ("SCREEN-POS", None),
+                ("VALUE", None),
+                ("STATUS", None),
+                ("COLOR", None),
+                ("HEIGHT", None),
+                ("WIDTH", None),
+            ],
+        ),
+        (
+            "TEXT",
+            &[
+                ("SCREEN-POS", None),
+                ("VALUE", None),
+                ("STATUS", None),
+                ("COLOR", None),
+                ("HEIGHT", None),
+                ("WIDTH", None),
+            ],
+        ),
+        (
+            "MOVE-ATTENTION",
+            &[
+                ("CMD", Some("MOVE-ATTENTION")),
+                ("SCREEN-POS", None),
+                ("SCALE", None),
+            ],
+        ),
+        ("CLEAR", &[("CMD", Some("CLEAR"))]),
+        ("START-TRACKING", &[("CMD", Some("START-TRACKING"))]),
+        ("VISION-COMMAND", &[("CMD", None)]),
+    ];
+    for (name, slots) in types {
+        let name = k.names.symbol(name);
+        let slots = slots
+            .iter()
+            .map(|(s, d)| {
+                let slot = k.names.slot(s);
+                let default = d.map(|d| {
+                    let sym = k.names.symbol(d);
+                    crate::value::Value::Chunk(
+                        k.chunks
+                            .find(sym)
+                            .unwrap_or_else(|| k.chunks.create(sym, Vec::new())),
+                    )
+                });
+                (slot, default)
+            })
+            .collect();
+        k.chunks.define_type(ChunkType { name, slots });
     }
 }

@@ -171,7 +171,7 @@ fn is_section_start(x: &Sexpr) -> bool {
 }
 
 /// Variables of one production being compiled.
-pub(crate) struct Vars {
+pub struct Vars {
     pub names: Vec<String>,
 }
 
@@ -295,7 +295,26 @@ impl Compiler<'_> {
             if slot_x.as_symbol().and_then(Modifier::from_symbol).is_some() {
                 return Err(err(slot_x.span, format!("bad slot modifier {x} {slot_x}")));
             }
+            if let Some(s) = slot_x.as_symbol() {
+                if !s.is_empty() && s.chars().all(|c| "<>=-!".contains(c)) {
+                    return Err(err(
+                        slot_x.span,
+                        format!("{s} is not a slot modifier (use =, -, <, >, <= or >=)"),
+                    ));
+                }
+            }
             let slot = self.slot_ref(slot_x, vars)?;
+            if let (Some(t), SlotRef::Fixed(s)) = (chunk_type, slot) {
+                let ct = self.k.chunks.chunk_type(t);
+                if !ct.slots.is_empty() && !ct.slots.iter().any(|x| x.0 == s) {
+                    let tname = self.k.names.symbol_name(ct.name).to_string();
+                    let sname = self.k.names.slot_name(s).to_string();
+                    return Err(err(
+                        slot_x.span,
+                        format!("slot {sname} is not a slot of chunk type {tname}"),
+                    ));
+                }
+            }
             let value_x = items
                 .get(i + 1)
                 .ok_or_else(|| err(slot_x.span, format!("slot {slot_x} has no value")))?;
@@ -658,8 +677,7 @@ impl Compiler<'_> {
         let mut harvest = Vec::new();
         for b in harvest_candidates {
             let buf = self.k.buffer(b);
-            let exempt =
-                !buf.harvest || self.k.params.do_not_harvest.iter().any(|n| *n == buf.name);
+            let exempt = !buf.harvest || self.k.params.do_not_harvest.contains(&buf.name);
             if !exempt && !touched.contains(&b) && !harvest.contains(&b) {
                 harvest.push(b);
             }
@@ -675,8 +693,7 @@ impl Compiler<'_> {
         let mut implicit = Vec::new();
         for &(b, _) in &requested {
             let buf = self.k.buffer(b);
-            let exempt =
-                !buf.implicit_query || self.k.params.do_not_query.iter().any(|n| *n == buf.name);
+            let exempt = !buf.implicit_query || self.k.params.do_not_query.contains(&buf.name);
             if !exempt && !queried.contains(&b) && !implicit.contains(&b) {
                 implicit.push(b);
             }

@@ -622,7 +622,7 @@ fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<Vec<(SlotId, Value)>, En
     if items.first().is_some_and(|x| x.is_symbol("ISA")) {
         items = items.get(2..).unwrap_or(&[]);
     }
-    if items.len() % 2 != 0 {
+    if !items.len().is_multiple_of(2) {
         return Err(EngineError::load(
             spec.span,
             "feature slots and values must come in pairs",

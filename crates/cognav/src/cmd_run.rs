@@ -23,8 +23,21 @@ pub struct RunArgs {
 }
 
 pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
-    let source = std::fs::read_to_string(&args.file)
+    let bytes = std::fs::read(&args.file)
         .with_context(|| format!("cannot read {}", args.file.display()))?;
+    let source = match String::from_utf8(bytes) {
+        Ok(s) => s,
+        Err(e) => {
+            let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+            let text = String::from_utf8_lossy(good);
+            let line = text.matches('\n').count() + 1;
+            let col = text.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            return Err(bad_input(format!(
+                "{}:{line}:{col}: the file is not UTF-8 text (invalid byte here)",
+                args.file.display()
+            )));
+        }
+    };
     let mut engine = Engine::new(Output::stdio());
     if let Some(d) = &args.trace_detail {
         let level = Level::from_name(&d.to_ascii_uppercase()).ok_or_else(|| {

@@ -14,31 +14,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Cases (by name) that the engine gets wrong today; see the comment on
 /// each for what happens and what should happen. Remove a name once the
 /// engine is fixed.
-const KNOWN_GAPS: &[&str] = &[
-    // `(frobnicate 1 2)` at top level before any define-model says "no
-    // model is defined yet (use define-model first)" at 2:1; it should say
-    // that frobnicate is not a command (the unknown name is the problem,
-    // not the missing model).
-    "unknown_command_before_any_model",
-    // `=goal> isa task >> n 1`: a warning line ("Creating chunk N with no
-    // slots") is printed first, then "6:12: 1 is not a slot name"; the one
-    // line should point at `>>` (6:7) and say it is not a slot modifier
-    // (or not a slot of chunk type task).
-    "bad_slot_modifier",
-    // `(run soon)` says "2:1: run needs a time in seconds", pointing at the
-    // form; it should point at `soon` (2:6), as `(run -1)` does.
-    "run_time_not_a_number",
-    // A file that is not UTF-8 exits 1 with "cannot read FILE: stream did
-    // not contain valid UTF-8" and no position; it is bad input: status 2
-    // and FILE:LINE:COL of the first bad byte.
-    "invalid_utf8",
-    // `(run-until-time -5)` loads and exits 0 without a word; like
-    // `(run -1)` it should be an error at -5 (2:17): a non-negative time.
-    "run_until_time_negative",
-    // `(run-until-time soon)` says "2:1: run-until-time needs a time in
-    // seconds", pointing at the form; it should point at `soon` (2:17).
-    "run_until_time_not_a_number",
-];
+const KNOWN_GAPS: &[&str] = &[];
 
 /// One malformed model and the error it must give.
 struct Case {
