@@ -113,6 +113,42 @@ impl Kernel {
         }));
     }
 
+    /// Change a slot of a chunk already in DM, keeping the indexes right.
+    /// (The reference's `mod-chunk` on a DM chunk; a host function such as
+    /// the navigation model's rating function needs it.)
+    pub fn dm_set_slot(&mut self, chunk: ChunkId, slot: SlotId, value: Option<Value>) {
+        let old_slots = self.chunks.chunk(chunk).slots.clone();
+        if self.chunks.chunk(chunk).in_dm() {
+            let old_hash = self.content_hash(&old_slots);
+            if let Some(list) = self.dm.by_content.get_mut(&old_hash) {
+                list.retain(|&c| c != chunk);
+            }
+            if let Some(old) = self.chunks.chunk(chunk).get(slot) {
+                let key = ValueKey::of(old, &self.chunks, &self.names);
+                if let Some(list) = self.dm.by_slot_value.get_mut(&(slot, key)) {
+                    list.retain(|&c| c != chunk);
+                }
+                if value.is_none() {
+                    if let Some(list) = self.dm.by_slot.get_mut(&slot) {
+                        list.retain(|&c| c != chunk);
+                    }
+                }
+            } else if value.is_some() {
+                self.dm.by_slot.entry(slot).or_default().push(chunk);
+            }
+        }
+        self.chunks.chunk_mut(chunk).set(slot, value);
+        if self.chunks.chunk(chunk).in_dm() {
+            if let Some(v) = value {
+                let key = ValueKey::of(v, &self.chunks, &self.names);
+                self.dm.by_slot_value.entry((slot, key)).or_default().push(chunk);
+            }
+            let new_slots = self.chunks.chunk(chunk).slots.clone();
+            let hash = self.content_hash(&new_slots);
+            self.dm.by_content.entry(hash).or_default().push(chunk);
+        }
+    }
+
     /// One more reference to a DM chunk, now.
     pub fn dm_add_reference(&mut self, chunk: ChunkId) {
         let now = self.now as i64;

@@ -388,6 +388,22 @@ impl Kernel {
         )
     }
 
+    /// Schedule one of a module's own events that never prints but is a
+    /// model event (it wakes a waiting conflict resolution).
+    pub fn schedule_silent(&mut self, module: ModuleId, delay: Ms, code: u32, arg: u64) -> EventId {
+        self.schedule(
+            delay,
+            Priority::num(0),
+            Event {
+                module,
+                level: Level::High,
+                maintenance: false,
+                action: Action::Module { code, arg },
+                detail: None,
+            },
+        )
+    }
+
     /// Schedule putting a chunk into a buffer (SET-BUFFER-CHUNK).
     pub fn schedule_set_buffer_chunk(
         &mut self,

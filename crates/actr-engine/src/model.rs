@@ -127,6 +127,9 @@ pub struct Model {
     pub offsets: HashMap<String, UtilityOffset>,
     /// Events executed (for benchmarks).
     pub events: u64,
+    /// Pace model time to the wall clock, as ACT-R's real-time mode does
+    /// (for a real robot); otherwise run as fast as possible.
+    pub real_time: bool,
 }
 
 impl Model {
@@ -171,6 +174,7 @@ impl Model {
             hosts: HashMap::new(),
             offsets: HashMap::new(),
             events: 0,
+            real_time: false,
         };
         for i in 0..model.modules.len() {
             if let Some(mut m) = model.modules[i].take() {
@@ -231,6 +235,15 @@ impl Model {
     /// Run until `limit_ms` (absolute model time), no events are left, or a
     /// break. Events exactly at the limit run.
     pub fn run_until(&mut self, limit_ms: Option<u64>) -> StopReason {
+        let wall_start = std::time::Instant::now();
+        let model_start = self.k.now;
+        let pace = |t: u64| {
+            let target = wall_start + std::time::Duration::from_millis(t.saturating_sub(model_start));
+            let now = std::time::Instant::now();
+            if target > now {
+                std::thread::sleep(target - now);
+            }
+        };
         loop {
             let Some(t) = self.k.queue.next_time() else {
                 self.stop_line("no events left to process");
@@ -238,10 +251,16 @@ impl Model {
             };
             if let Some(limit) = limit_ms {
                 if t > limit {
+                    if self.real_time {
+                        pace(limit);
+                    }
                     self.k.now = limit;
                     self.stop_line("time limit reached");
                     return StopReason::TimeLimit;
                 }
+            }
+            if self.real_time {
+                pace(t);
             }
             let Some((t, event)) = self.k.queue.pop() else {
                 continue;

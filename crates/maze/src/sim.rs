@@ -714,6 +714,15 @@ impl Robot for SimRobot {
         Ok(())
     }
 
+    fn next_change(&self) -> robot::ChangeHint {
+        if self.noise != Noise::none() {
+            return robot::ChangeHint::Unknown;
+        }
+        match self.next_change_at() {
+            Some(t) => robot::ChangeHint::At(t),
+            None => robot::ChangeHint::Never,
+        }
+    }
     fn now(&self) -> Millis {
         self.now
     }

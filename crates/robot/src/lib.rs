@@ -143,6 +143,17 @@ pub struct Pose {
 /// The ultrasonic sensor's reading when nothing echoes.
 pub const NO_ECHO_CM: u8 = 255;
 
+/// When a robot's readings can next change without a new command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChangeHint {
+    /// Not known: the caller must poll (a real brick, a noisy simulator).
+    Unknown,
+    /// Nothing will change until the next command.
+    Never,
+    /// The first millisecond at which a colour, touch or turn state changes.
+    At(Millis),
+}
+
 /// What can go wrong talking to a robot.
 #[derive(Debug, thiserror::Error)]
 pub enum RobotError {
@@ -185,6 +196,12 @@ pub trait Robot {
     fn emergency_stop(&mut self) -> Result<()> {
         self.command(MotionCommand::Stop)
     }
+    /// When the readings next change with no new command, if the backend
+    /// knows (the exact simulator does). Lets a poller skip readings that
+    /// cannot differ; polling at the same instants stays exact.
+    fn next_change(&self) -> ChangeHint {
+        ChangeHint::Unknown
+    }
 }
 
 impl<R: Robot + ?Sized> Robot for Box<R> {
@@ -214,6 +231,9 @@ impl<R: Robot + ?Sized> Robot for Box<R> {
     }
     fn emergency_stop(&mut self) -> Result<()> {
         (**self).emergency_stop()
+    }
+    fn next_change(&self) -> ChangeHint {
+        (**self).next_change()
     }
 }
 

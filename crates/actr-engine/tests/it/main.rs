@@ -1,0 +1,96 @@
+//! Integration tests of the engine, run from outside the crate as a host
+//! program would use it (issue 3):
+//!
+//! * [`vectors`]: the numbers of the spec (§3.3 base levels, §8 synthetic
+//!   vectors) reproduced through model files;
+//! * [`user_module`]: a module written in Rust, with its own buffer,
+//!   requests, queries, parameter and events, used by a model file — the
+//!   example to copy when writing a robot module;
+//! * [`host`]: host commands called from `!bind!` / `!eval!`, and
+//!   `:utility-offsets` functions;
+//! * [`determinism`]: a seed fixes the trace byte for byte;
+//! * [`utility`]: utility learning (spec §4.4).
+
+mod determinism;
+mod host;
+mod user_module;
+mod utility;
+mod vectors;
+
+use actr_engine::trace::Captured;
+use actr_engine::{ChunkId, Engine, Kernel, Model, Output};
+
+/// A loaded (and usually already run) model file with its captured output.
+pub struct Run {
+    pub engine: Engine,
+    pub trace: Captured,
+    pub warnings: Captured,
+}
+
+impl Run {
+    /// The model the file defined.
+    pub fn model(&self) -> &Model {
+        self.engine.model.as_ref().expect("the file defines a model")
+    }
+    pub fn model_mut(&mut self) -> &mut Model {
+        self.engine.model.as_mut().expect("the file defines a model")
+    }
+    /// The trace and model output so far.
+    pub fn text(&self) -> String {
+        self.trace.text()
+    }
+    /// The chunk named `name` (any case).
+    pub fn chunk(&self, name: &str) -> ChunkId {
+        chunk(&self.model().k, name)
+    }
+}
+
+/// A chunk by name.
+pub fn chunk(k: &Kernel, name: &str) -> ChunkId {
+    let upper = name.to_ascii_uppercase();
+    k.names
+        .find_symbol(&upper)
+        .and_then(|s| k.chunks.find(s))
+        .unwrap_or_else(|| panic!("no chunk named {upper}"))
+}
+
+/// A fresh engine writing into captured buffers.
+pub fn engine() -> (Engine, Captured, Captured) {
+    let (out, trace, warnings) = Output::capture();
+    (Engine::new(out), trace, warnings)
+}
+
+/// Load (and thereby run) a model file's text; panics on a load error.
+pub fn run(source: &str) -> Run {
+    let (engine, trace, warnings) = engine();
+    run_with(engine, trace, warnings, source)
+}
+
+/// Like [`run`], with an engine the caller has registered things on.
+pub fn run_with(mut engine: Engine, trace: Captured, warnings: Captured, source: &str) -> Run {
+    if let Err(e) = engine.load_str(source) {
+        panic!("the model does not load: {e}\n{source}");
+    }
+    Run {
+        engine,
+        trace,
+        warnings,
+    }
+}
+
+/// A trace line as the engine prints it: time, module column, details.
+pub fn line(ms: u64, module: &str, details: &str) -> String {
+    actr_engine::trace::line(ms, module, details)
+}
+
+/// Assert that `text` contains every line of `expected`, in that order
+/// (other lines may come between them).
+#[track_caller]
+pub fn assert_lines_in_order(text: &str, expected: &[String]) {
+    let mut lines = text.lines();
+    for want in expected {
+        if !lines.any(|l| l == want) {
+            panic!("line {want:?} missing (or out of order) in the trace:\n{text}");
+        }
+    }
+}

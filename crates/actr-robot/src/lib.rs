@@ -1,0 +1,602 @@
+//! ACT-R modules for the robot's body, as in the paper's "Extending ACT-R":
+//!
+//! | module | buffer | what it does |
+//! |---|---|---|
+//! | `NXT-MOTOR` | `nxt-motor` | `+nxt-motor> cmd forward\|backward\|turn-left\|turn-right\|turn-around\|stop` starts or stops the motors; busy while a turn is under way; with `direction` and `counter` slots it puts a `movement` chunk into its buffer when the motion is done |
+//! | `NXT-TOUCH` | `nxt-touched` | `?nxt-touched> touched true` is true while a bumper is pressed |
+//! | `NXT-VISION` | `nxt-visual` | `+nxt-visual> light on` polls the colour sensor every 50 ms (`off` stops); a change of colour, or blue, puts a letter of that colour into the visicon, which the standard vision module reports through `visual-location` |
+//! | `NXT-DISTANCE` | `nxt-distance` | `+nxt-distance> isa obstacle` reads the ultrasonic sensor and puts the chunk, with its `distance` in cm, into the buffer |
+//!
+//! They drive any [`robot::Robot`] — the maze simulator or the real brick —
+//! through one shared handle, and keep it in step with the engine's clock
+//! (`advance_to(now)` before every reading or command).
+//!
+//! *Architecture invariant:* the modules know the engine's module contract
+//! and the robot trait, nothing of mazes or of the NXT protocol.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use actr_engine::{BufferDef, BufferId, EngineError, Kernel, Level, Module, ModuleId, Priority, Request, Value};
+use robot::{ChangeHint, Color, MotionCommand, MotionState, Robot};
+
+/// The robot, shared by the four modules (and the host, e.g. to put the
+/// simulated robot back at the start).
+pub type SharedRobot = Arc<Mutex<dyn Robot + Send>>;
+
+/// Settings of the robot modules.
+#[derive(Clone, Debug)]
+pub struct RobotModulesConfig {
+    /// Colour sensor polling period (the paper: 50 ms).
+    pub color_poll_ms: u64,
+    /// Touch sensor polling period.
+    pub touch_poll_ms: u64,
+    /// Time of one ultrasonic reading (an I2C transaction and the ping).
+    pub distance_read_ms: u64,
+    /// Polling period while waiting for a turn's end on a robot that
+    /// cannot say in advance when it ends (the brick).
+    pub turn_poll_ms: u64,
+}
+
+impl Default for RobotModulesConfig {
+    fn default() -> Self {
+        RobotModulesConfig {
+            color_poll_ms: 50,
+            touch_poll_ms: 50,
+            distance_read_ms: 50,
+            turn_poll_ms: 50,
+        }
+    }
+}
+
+#[derive(Default, Debug)]
+struct Wiring {
+    touch: Option<ModuleId>,
+    vision: Option<ModuleId>,
+}
+
+/// What the four modules share.
+#[derive(Clone)]
+pub struct RobotLink {
+    robot: SharedRobot,
+    wiring: Arc<Mutex<Wiring>>,
+    config: RobotModulesConfig,
+}
+
+impl RobotLink {
+    pub fn new(robot: SharedRobot, config: RobotModulesConfig) -> RobotLink {
+        RobotLink {
+            robot,
+            wiring: Arc::new(Mutex::new(Wiring::default())),
+            config,
+        }
+    }
+
+    /// Make the four modules (register each with the engine).
+    pub fn modules(&self) -> Vec<Box<dyn Module + Send>> {
+        vec![
+            Box::new(MotorModule::new(self.clone())),
+            Box::new(TouchModule::new(self.clone())),
+            Box::new(VisionModule::new(self.clone())),
+            Box::new(DistanceModule::new(self.clone())),
+        ]
+    }
+
+    /// Register factories for the four modules with an engine.
+    pub fn register(&self, engine: &mut actr_engine::Engine) {
+        for i in 0..4 {
+            let link = self.clone();
+            engine.register_module(Box::new(move || link.modules().swap_remove(i)));
+        }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, dyn Robot + Send + 'static> {
+        self.robot.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The robot, brought to the engine's time.
+    fn at(&self, k: &mut Kernel) -> Result<MutexGuard<'_, dyn Robot + Send + 'static>, robot::RobotError> {
+        let mut r = self.lock();
+        if r.now() < k.now {
+            r.advance_to(k.now)?;
+        }
+        Ok(r)
+    }
+
+    fn wiring(&self) -> MutexGuard<'_, Wiring> {
+        self.wiring.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// A robot failure: stop the motors, warn, and end the run.
+fn robot_failed(k: &mut Kernel, link: &RobotLink, me: ModuleId, err: &robot::RobotError) {
+    let _ = link.lock().emergency_stop();
+    k.warn(&format!("{err}; the motors were stopped and the run ends"));
+    k.schedule_break(me, 0);
+}
+
+/// The next poll time on a grid of `period` ms from `origin`, skipping
+/// instants at which the robot says nothing can have changed.
+fn next_poll(now: u64, origin: u64, period: u64, hint: ChangeHint) -> Option<u64> {
+    let period = period.max(1);
+    let grid_after = |t: u64| origin + period * ((t.saturating_sub(origin)) / period + 1);
+    let next = grid_after(now);
+    match hint {
+        ChangeHint::Unknown => Some(next),
+        ChangeHint::Never => None,
+        ChangeHint::At(t) if t <= next => Some(next),
+        ChangeHint::At(t) => {
+            // The first grid instant at or after t.
+            let k = (t - origin).div_ceil(period);
+            Some(origin + period * k)
+        }
+    }
+}
+
+fn symbol_value(k: &Kernel, v: Option<Value>) -> Option<String> {
+    match v? {
+        Value::Chunk(c) => Some(k.chunk_name(c).to_string()),
+        Value::Symbol(s) => Some(k.names.symbol_name(s).to_string()),
+        Value::Str(s) => Some(k.names.string_text(s).to_ascii_uppercase()),
+        _ => None,
+    }
+}
+
+// ----- motor ---------------------------------------------------------------
+
+const MOTION_DONE: u32 = 1;
+const TURN_POLL: u32 = 2;
+const REPLAN: u32 = 100;
+
+/// `NXT-MOTOR`: the drive.
+pub struct MotorModule {
+    link: RobotLink,
+    buffer: Option<BufferId>,
+    busy: bool,
+    /// The movement chunk to report when the motion is done.
+    report: Option<Vec<(actr_engine::symbols::SlotId, Value)>>,
+    current: Option<MotionCommand>,
+    pending: Option<actr_engine::EventId>,
+}
+
+impl MotorModule {
+    pub fn new(link: RobotLink) -> MotorModule {
+        MotorModule {
+            link,
+            buffer: None,
+            busy: false,
+            report: None,
+            current: None,
+            pending: None,
+        }
+    }
+
+    fn done(&mut self, k: &mut Kernel) {
+        self.busy = false;
+        self.pending = None;
+        if let (Some(slots), Some(b)) = (self.report.take(), self.buffer) {
+            k.set_buffer_from_slots(b, slots);
+        }
+    }
+
+    fn wake_sensors(&self, k: &mut Kernel) {
+        let w = self.link.wiring();
+        for id in [w.touch, w.vision].into_iter().flatten() {
+            k.schedule_maintenance(id, 0, REPLAN, 0);
+        }
+    }
+}
+
+fn motion_of(name: &str) -> Option<MotionCommand> {
+    Some(match name {
+        "FORWARD" | "FORWARDS" => MotionCommand::Forward,
+        "BACKWARD" | "BACKWARDS" => MotionCommand::Backward,
+        "TURN-LEFT" | "LEFT" => MotionCommand::TurnLeft,
+        "TURN-RIGHT" | "RIGHT" => MotionCommand::TurnRight,
+        "TURN-AROUND" | "AROUND" => MotionCommand::TurnAround,
+        "STOP" => MotionCommand::Stop,
+        _ => return None,
+    })
+}
+
+impl Module for MotorModule {
+    fn name(&self) -> &str {
+        "NXT-MOTOR"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        vec![BufferDef::new("nxt-motor")]
+    }
+    fn reset(&mut self, k: &mut Kernel, _me: ModuleId) {
+        self.buffer = k.find_buffer("NXT-MOTOR");
+        self.busy = false;
+        self.report = None;
+        self.pending = None;
+    }
+    fn request(&mut self, k: &mut Kernel, me: ModuleId, _buffer: BufferId, request: &Request) -> Result<(), EngineError> {
+        let cmd_slot = k.names.slot("CMD");
+        let Some(name) = symbol_value(k, request.slot_value(cmd_slot).and_then(|s| s.value)) else {
+            k.warn("A request to nxt-motor needs a cmd (forward, backward, turn-left, turn-right, turn-around or stop)");
+            return Ok(());
+        };
+        let Some(motion) = motion_of(&name) else {
+            k.warn(&format!("{name} is not a motor command (forward, backward, turn-left, turn-right, turn-around or stop)"));
+            return Ok(());
+        };
+        if self.busy && motion != MotionCommand::Stop {
+            k.warn("A motor command was requested while a turn is under way; the request is ignored");
+            return Ok(());
+        }
+        if let Some(ev) = self.pending.take() {
+            k.cancel(ev);
+        }
+        // What to report as a movement chunk: the request's other slots.
+        let report: Vec<_> = request
+            .slots
+            .iter()
+            .filter(|s| s.slot != cmd_slot)
+            .filter_map(|s| s.value.map(|v| (s.slot, v)))
+            .collect();
+        self.report = (!report.is_empty()).then_some(report);
+        let state = {
+            let link = self.link.clone();
+            let r = link.at(k).and_then(|mut r| {
+                r.command(motion)?;
+                r.motion()
+            });
+            match r {
+                Ok(s) => s,
+                Err(e) => {
+                    robot_failed(k, &self.link, me, &e);
+                    return Ok(());
+                }
+            }
+        };
+        self.current = Some(motion);
+        match state {
+            MotionState::Turning { until } => {
+                self.busy = true;
+                let label = name.clone();
+                self.pending = Some(match until {
+                    Some(t) => k.schedule_module_event(me, t.saturating_sub(k.now), Priority::num(0), MOTION_DONE, 0, Level::Medium, || {
+                        format!("MOTION-COMPLETE {label}")
+                    }),
+                    None => k.schedule_maintenance(me, self.link.config.turn_poll_ms, TURN_POLL, 0),
+                });
+            }
+            _ => self.done(k),
+        }
+        self.wake_sensors(k);
+        Ok(())
+    }
+    fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, _arg: u64) {
+        match code {
+            MOTION_DONE => {
+                self.done(k);
+                self.wake_sensors(k);
+            }
+            TURN_POLL => {
+                let link = self.link.clone();
+                match link.at(k).and_then(|mut r| r.motion()) {
+                    Ok(MotionState::Turning { .. }) => {
+                        self.pending = Some(k.schedule_maintenance(me, self.link.config.turn_poll_ms, TURN_POLL, 0));
+                    }
+                    Ok(_) => {
+                        let label = self
+                            .current
+                            .map(|m| format!("{m:?}").to_ascii_uppercase())
+                            .unwrap_or_default();
+                        self.pending = Some(k.schedule_module_event(me, 0, Priority::num(0), MOTION_DONE, 0, Level::Medium, || {
+                            format!("MOTION-COMPLETE {label}")
+                        }));
+                    }
+                    Err(e) => robot_failed(k, &self.link, me, &e),
+                }
+            }
+            _ => {}
+        }
+    }
+    fn busy(&self) -> bool {
+        self.busy
+    }
+    actr_engine::module_any!();
+}
+
+// ----- touch ---------------------------------------------------------------
+
+const TOUCH_POLL: u32 = 1;
+const TOUCH_CHANGED: u32 = 2;
+
+/// `NXT-TOUCH`: the two bumper touch sensors.
+pub struct TouchModule {
+    link: RobotLink,
+    last: bool,
+    origin: u64,
+    pending: Option<actr_engine::EventId>,
+}
+
+impl TouchModule {
+    pub fn new(link: RobotLink) -> TouchModule {
+        TouchModule {
+            link,
+            last: false,
+            origin: 0,
+            pending: None,
+        }
+    }
+
+    fn plan(&mut self, k: &mut Kernel, me: ModuleId) {
+        if let Some(ev) = self.pending.take() {
+            k.cancel(ev);
+        }
+        let hint = self.link.lock().next_change();
+        if let Some(t) = next_poll(k.now, self.origin, self.link.config.touch_poll_ms, hint) {
+            self.pending = Some(k.schedule_maintenance(me, t - k.now, TOUCH_POLL, 0));
+        }
+    }
+}
+
+impl Module for TouchModule {
+    fn name(&self) -> &str {
+        "NXT-TOUCH"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        let mut b = BufferDef::new("nxt-touched");
+        b.implicit_query = false;
+        vec![b]
+    }
+    fn reset(&mut self, k: &mut Kernel, me: ModuleId) {
+        self.link.wiring().touch = Some(me);
+        self.last = false;
+        self.origin = k.now;
+        self.pending = None;
+        self.plan(k, me);
+    }
+    fn query_items(&self) -> &[&str] {
+        &["TOUCHED"]
+    }
+    fn query(&self, k: &Kernel, _buffer: BufferId, item: &str, value: Option<Value>) -> Option<bool> {
+        if item != "TOUCHED" {
+            return None;
+        }
+        let want = !matches!(symbol_value(k, value).as_deref(), Some("NIL" | "FALSE") | None);
+        let mut r = self.link.lock();
+        if r.now() < k.now && r.advance_to(k.now).is_err() {
+            return Some(false);
+        }
+        let touched = r.touch().map(|t| t.any()).unwrap_or(false);
+        Some(touched == want)
+    }
+    fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, _arg: u64) {
+        match code {
+            TOUCH_POLL => {
+                self.pending = None;
+                let link = self.link.clone();
+                match link.at(k).and_then(|mut r| r.touch()) {
+                    Ok(t) => {
+                        if t.any() != self.last {
+                            self.last = t.any();
+                            let text = if self.last { "TOUCHED" } else { "RELEASED" };
+                            k.schedule_module_event(me, 0, Priority::num(0), TOUCH_CHANGED, 0, Level::Medium, || text.into());
+                        }
+                        self.plan(k, me);
+                    }
+                    Err(e) => robot_failed(k, &self.link, me, &e),
+                }
+            }
+            REPLAN => self.plan(k, me),
+            _ => {}
+        }
+    }
+    actr_engine::module_any!();
+}
+
+// ----- vision --------------------------------------------------------------
+
+const COLOR_POLL: u32 = 1;
+
+/// `NXT-VISION`: the colour sensor, reporting through the visicon.
+pub struct VisionModule {
+    link: RobotLink,
+    on: bool,
+    origin: u64,
+    last: Option<Color>,
+    pending: Option<actr_engine::EventId>,
+}
+
+impl VisionModule {
+    pub fn new(link: RobotLink) -> VisionModule {
+        VisionModule {
+            link,
+            on: false,
+            origin: 0,
+            last: None,
+            pending: None,
+        }
+    }
+
+    fn plan(&mut self, k: &mut Kernel, me: ModuleId) {
+        if let Some(ev) = self.pending.take() {
+            k.cancel(ev);
+        }
+        if !self.on {
+            return;
+        }
+        // On blue every poll reports again, so no skipping there.
+        let hint = if self.last == Some(Color::Blue) {
+            ChangeHint::Unknown
+        } else {
+            self.link.lock().next_change()
+        };
+        if let Some(t) = next_poll(k.now, self.origin, self.link.config.color_poll_ms, hint) {
+            self.pending = Some(k.schedule_maintenance(me, t - k.now, COLOR_POLL, 0));
+        }
+    }
+
+    /// Show the floor colour as a letter in the visicon.
+    fn show(k: &mut Kernel, color: Color) {
+        k.clear_visicon();
+        let slots = vec![
+            (k.names.slot("SCREEN-X"), Value::Int(0)),
+            (k.names.slot("SCREEN-Y"), Value::Int(0)),
+            (k.names.slot("KIND"), Value::Chunk(k.chunk_for_name("TEXT"))),
+            (k.names.slot("VALUE"), Value::Str(k.names.string(&color.name()[..1]))),
+            (k.names.slot("COLOR"), Value::Chunk(k.chunk_for_name(&color.name().to_ascii_uppercase()))),
+        ];
+        k.add_visicon_feature(slots);
+    }
+}
+
+impl Module for VisionModule {
+    fn name(&self) -> &str {
+        "NXT-VISION"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        vec![BufferDef::new("nxt-visual")]
+    }
+    fn reset(&mut self, _k: &mut Kernel, me: ModuleId) {
+        self.link.wiring().vision = Some(me);
+        self.on = false;
+        self.last = None;
+        self.pending = None;
+    }
+    fn request(&mut self, k: &mut Kernel, me: ModuleId, _buffer: BufferId, request: &Request) -> Result<(), EngineError> {
+        let light = k.names.slot("LIGHT");
+        let value = symbol_value(k, request.slot_value(light).and_then(|s| s.value));
+        match value.as_deref() {
+            Some("ON") => {
+                self.on = true;
+                self.origin = k.now;
+                let link = self.link.clone();
+                match link.at(k).and_then(|mut r| r.color()) {
+                    Ok(c) => self.last = Some(c),
+                    Err(e) => {
+                        robot_failed(k, &self.link, me, &e);
+                        return Ok(());
+                    }
+                }
+                self.plan(k, me);
+            }
+            Some("OFF") => {
+                self.on = false;
+                self.plan(k, me);
+            }
+            _ => k.warn("A request to nxt-visual needs light on or light off"),
+        }
+        Ok(())
+    }
+    fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, _arg: u64) {
+        match code {
+            COLOR_POLL => {
+                self.pending = None;
+                let link = self.link.clone();
+                match link.at(k).and_then(|mut r| r.color()) {
+                    Ok(c) => {
+                        if Some(c) != self.last || c == Color::Blue {
+                            Self::show(k, c);
+                        }
+                        self.last = Some(c);
+                        self.plan(k, me);
+                    }
+                    Err(e) => robot_failed(k, &self.link, me, &e),
+                }
+            }
+            REPLAN => self.plan(k, me),
+            _ => {}
+        }
+    }
+    actr_engine::module_any!();
+}
+
+// ----- distance ------------------------------------------------------------
+
+const READ: u32 = 1;
+
+/// `NXT-DISTANCE`: the ultrasonic sensor.
+pub struct DistanceModule {
+    link: RobotLink,
+    buffer: Option<BufferId>,
+    busy: bool,
+    request: Option<Request>,
+}
+
+impl DistanceModule {
+    pub fn new(link: RobotLink) -> DistanceModule {
+        DistanceModule {
+            link,
+            buffer: None,
+            busy: false,
+            request: None,
+        }
+    }
+}
+
+impl Module for DistanceModule {
+    fn name(&self) -> &str {
+        "NXT-DISTANCE"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        vec![BufferDef::new("nxt-distance")]
+    }
+    fn reset(&mut self, k: &mut Kernel, _me: ModuleId) {
+        self.buffer = k.find_buffer("NXT-DISTANCE");
+        self.busy = false;
+        self.request = None;
+    }
+    fn request(&mut self, k: &mut Kernel, me: ModuleId, _buffer: BufferId, request: &Request) -> Result<(), EngineError> {
+        if self.busy {
+            k.warn("A distance reading was requested while the ultrasonic sensor was busy; the request is ignored");
+            return Ok(());
+        }
+        self.busy = true;
+        self.request = Some(request.clone());
+        k.schedule_silent(me, self.link.config.distance_read_ms, READ, 0);
+        Ok(())
+    }
+    fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, _arg: u64) {
+        if code != READ {
+            return;
+        }
+        self.busy = false;
+        let link = self.link.clone();
+        let d = match link.at(k).and_then(|mut r| r.distance_cm()) {
+            Ok(d) => d,
+            Err(e) => {
+                robot_failed(k, &self.link, me, &e);
+                return;
+            }
+        };
+        let distance = k.names.slot("DISTANCE");
+        let mut slots: Vec<_> = self
+            .request
+            .take()
+            .map(|r| r.slots.iter().filter_map(|s| s.value.map(|v| (s.slot, v))).collect())
+            .unwrap_or_default();
+        slots.retain(|(s, _)| *s != distance);
+        slots.push((distance, Value::Int(i64::from(d))));
+        if k.would_trace(Level::Medium) {
+            k.trace_line(me, &format!("DISTANCE {d}"));
+        }
+        if let Some(b) = self.buffer {
+            k.set_buffer_from_slots(b, slots);
+        }
+    }
+    fn busy(&self) -> bool {
+        self.busy
+    }
+    actr_engine::module_any!();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polls_stay_on_the_grid_and_skip_what_cannot_change() {
+        assert_eq!(next_poll(0, 0, 50, ChangeHint::Unknown), Some(50));
+        assert_eq!(next_poll(70, 0, 50, ChangeHint::Unknown), Some(100));
+        assert_eq!(next_poll(70, 0, 50, ChangeHint::Never), None);
+        assert_eq!(next_poll(70, 0, 50, ChangeHint::At(90)), Some(100));
+        assert_eq!(next_poll(70, 0, 50, ChangeHint::At(431)), Some(450));
+        assert_eq!(next_poll(70, 0, 50, ChangeHint::At(450)), Some(450));
+        assert_eq!(next_poll(70, 20, 50, ChangeHint::At(431)), Some(470));
+    }
+}
