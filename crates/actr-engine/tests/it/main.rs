@@ -30,10 +30,16 @@ pub struct Run {
 impl Run {
     /// The model the file defined.
     pub fn model(&self) -> &Model {
-        self.engine.model.as_ref().expect("the file defines a model")
+        self.engine
+            .model
+            .as_ref()
+            .expect("the file defines a model")
     }
     pub fn model_mut(&mut self) -> &mut Model {
-        self.engine.model.as_mut().expect("the file defines a model")
+        self.engine
+            .model
+            .as_mut()
+            .expect("the file defines a model")
     }
     /// The trace and model output so far.
     pub fn text(&self) -> String {
@@ -93,4 +99,13 @@ pub fn assert_lines_in_order(text: &str, expected: &[String]) {
             panic!("line {want:?} missing (or out of order) in the trace:\n{text}");
         }
     }
+}
+
+/// The `line:col` (1-based) of the first occurrence of `needle` in `source`.
+pub fn position_of(source: &str, needle: &str) -> String {
+    let offset = source.find(needle).expect("needle in source");
+    let before = &source[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = offset - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    format!("{line}:{col}")
 }
