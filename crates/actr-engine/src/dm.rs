@@ -141,7 +141,11 @@ impl Kernel {
         if self.chunks.chunk(chunk).in_dm() {
             if let Some(v) = value {
                 let key = ValueKey::of(v, &self.chunks, &self.names);
-                self.dm.by_slot_value.entry((slot, key)).or_default().push(chunk);
+                self.dm
+                    .by_slot_value
+                    .entry((slot, key))
+                    .or_default()
+                    .push(chunk);
             }
             let new_slots = self.chunks.chunk(chunk).slots.clone();
             let hash = self.content_hash(&new_slots);
@@ -290,25 +294,29 @@ impl Kernel {
                 OptimizedLearning::Hybrid(k) => k.to_string(),
             }
         ));
+        // The reference's arithmetic (matched against its traces): single
+        // floats, correctly rounded powers; `:ol t` in seconds, the other
+        // forms in ms with the logarithm corrected by d·ln 1000.
         let minus_d = -d;
-        let act_scale = d * 1000.0f32.ln();
+        let pow = |x: f32, e: f32| (f64::from(x).powf(f64::from(e))) as f32;
         let value = match ol {
             OptimizedLearning::On => {
-                let life = ((now - info.creation) as f32 / 1000.0).max(0.05);
-                ((n * life.powf(minus_d)) / (1.0 + minus_d)).ln()
+                let life = (((now - info.creation) as f32) / 1000.0).max(0.05);
+                ((n * pow(life, minus_d)) / (1.0 + minus_d)).ln()
             }
             _ => {
+                let act_scale = d * 1000f32.ln();
                 let mut sum = 0.0f32;
                 let mut last = 0i64;
                 for &r in refs {
-                    sum += ((now - r).max(50) as f32).powf(minus_d);
+                    sum += pow((now - r).max(50) as f32, minus_d);
                     last = r;
                 }
                 if let OptimizedLearning::Hybrid(k) = ol {
                     if n > k as f32 {
                         let denom = 1.0 + minus_d;
-                        let tn = ((now - info.creation).max(0) as f32).powf(denom);
-                        let tk = ((now - last).max(0) as f32).powf(denom);
+                        let tn = pow((now - info.creation).max(0) as f32, denom);
+                        let tk = pow((now - last).max(0) as f32, denom);
                         sum += ((n - k as f32) * (tn - tk))
                             / (((last - info.creation).max(50) as f32) * denom);
                     }

@@ -238,7 +238,8 @@ impl Model {
         let wall_start = std::time::Instant::now();
         let model_start = self.k.now;
         let pace = |t: u64| {
-            let target = wall_start + std::time::Duration::from_millis(t.saturating_sub(model_start));
+            let target =
+                wall_start + std::time::Duration::from_millis(t.saturating_sub(model_start));
             let now = std::time::Instant::now();
             if target > now {
                 std::thread::sleep(target - now);

@@ -69,7 +69,6 @@ fn base_level_full_history() {
 }
 
 #[test]
-#[ignore = "engine gap: f32::powf (glibc) rounds 5000^-0.5 up to 0.014142136; the reference's single-float expt (double, then rounded) gives 0.014142135, so B prints 0.45721555 instead of 0.4572153"]
 fn base_level_full_history_digit_for_digit() {
     assert_eq!(format_f32(variant("nil", "(2.5 1.0 0.0)")), "0.4572153");
 }
@@ -81,7 +80,7 @@ fn base_level_optimized() {
 }
 
 #[test]
-#[ignore = "engine gap: :ol t is computed in seconds; the reference computes ln(n·L_ms^-d/(1-d)) + d·ln 1000 in ms, which prints 0.9870405 (the engine prints 0.98704046)"]
+#[ignore = "spec conflict: spec §8 says 0.9870405 (the ms formula), but the conformance kit's act-probe trace (0.6379731, 0.3342273, 0.9857921) and the manual's set-base-levels example (0.2350018) need the seconds formula, which gives 0.98704046 here; the kit wins"]
 fn base_level_optimized_digit_for_digit() {
     assert_eq!(format_f32(variant("t", "(2.5 1.0 0.0)")), "0.9870405");
 }
