@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 
 mod cmd_bench;
 mod cmd_maze;
+mod cmd_navigate;
 mod cmd_nxt;
 mod cmd_run;
 mod exit;
@@ -35,6 +36,8 @@ enum Command {
     /// Maze files: draw, render and check them.
     #[command(subcommand)]
     Maze(cmd_maze::MazeCmd),
+    /// One simulated subject of the paper's experiment (or the model on a brick).
+    Navigate(cmd_navigate::NavigateArgs),
     /// The LEGO NXT brick: probe a real one, or emulate one.
     #[command(subcommand)]
     Nxt(cmd_nxt::NxtCmd),
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd_run::run(args),
         Command::Bench(args) => cmd_bench::run(args),
         Command::Maze(cmd) => cmd_maze::run(cmd),
+        Command::Navigate(args) => cmd_navigate::run(args),
         Command::Nxt(cmd) => cmd_nxt::run(cmd),
     };
     exit::report(result)

@@ -1,0 +1,119 @@
+//! `cognav navigate`: one simulated subject of the paper's experiment, or
+//! the same model on a real brick.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::{Arc, Mutex};
+
+use actr_engine::Output;
+use anyhow::Context;
+use navigation::{Strategy, SubjectConfig};
+
+use crate::exit::bad_input;
+
+#[derive(clap::Args)]
+pub struct NavigateArgs {
+    /// A maze file, or a built-in environment (maze1-edge, maze1-center,
+    /// maze2-edge, maze2-center).
+    #[arg(long)]
+    pub maze: String,
+    /// deterministic, random or gaussian.
+    #[arg(long, default_value = "gaussian")]
+    pub strategy: String,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// ACT-R time in seconds.
+    #[arg(long, default_value_t = 4000.0)]
+    pub time: f64,
+    /// Print the ACT-R trace.
+    #[arg(long)]
+    pub trace: bool,
+    /// Draw the maze with the first and the last completed run's path.
+    #[arg(long, value_name = "OUT")]
+    pub svg: Option<PathBuf>,
+    /// Run on a real brick (or the emulator's pseudo-terminal) at this
+    /// serial device instead of the simulator; model time is paced to the
+    /// wall clock and the run ends at the goal.
+    #[arg(long, value_name = "DEVICE")]
+    pub nxt: Option<PathBuf>,
+}
+
+pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
+    if let Some(m) = maze::environment(spec) {
+        return Ok(m);
+    }
+    maze::Maze::load(spec).map_err(bad_input)
+}
+
+pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
+    let strategy = Strategy::from_name(&args.strategy).ok_or_else(|| {
+        bad_input(format!(
+            "unknown strategy {} (deterministic, random or gaussian)",
+            args.strategy
+        ))
+    })?;
+    if !(args.time > 0.0 && args.time.is_finite()) {
+        return Err(bad_input(format!(
+            "--time must be a positive number of seconds, not {}",
+            args.time
+        )));
+    }
+    let maze = Arc::new(load_maze(&args.maze)?);
+    let mut config = SubjectConfig::new(strategy, args.seed);
+    config.time_s = args.time;
+    config.trace = args.trace;
+    let result = match &args.nxt {
+        None => navigation::run_subject(maze.clone(), &config, Output::stdio())?,
+        Some(device) => {
+            config.real_time = true;
+            let link = nxt::BtSerial::open(device)
+                .with_context(|| format!("cannot open {}", device.display()))?;
+            let robot = nxt::NxtRobot::connect(link, nxt::NxtConfig::default())
+                .context("cannot connect to the brick")?;
+            nxt::safety::stop_on_interrupt(robot.stop_handle())
+                .context("cannot install the Ctrl-C handler")?;
+            let shared: actr_robot::SharedRobot = Arc::new(Mutex::new(robot));
+            navigation::run_with_robot(maze.clone(), shared, None, &config, Output::stdio())?
+        }
+    };
+    println!(
+        "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
+        maze.name(),
+        strategy,
+        args.seed,
+        args.time
+    );
+    println!(
+        "{:>4} {:>12} {:>12} {:>10} {:>8}",
+        "run", "start (s)", "goal (s)", "walked cm", "PAO"
+    );
+    for r in &result.runs {
+        println!(
+            "{:>4} {:>12.3} {:>12.3} {:>10.0} {:>8.1}",
+            r.index, r.start_s, r.goal_s, r.walked_cm, r.pao
+        );
+    }
+    if result.runs.is_empty() {
+        println!("(no run reached the goal in the time given)");
+    }
+    if let Some(out) = &args.svg {
+        let mut path = maze::PathRecorder::new();
+        if let Some(first) = result.paths.first() {
+            path = first.clone();
+        }
+        if result.paths.len() > 1 {
+            if let Some(last) = result.paths.last() {
+                for (i, p) in last.points().iter().enumerate() {
+                    if i == 0 || p.jump {
+                        path.jump(p.t, p.pose);
+                    } else {
+                        path.record(p.t, p.pose);
+                    }
+                }
+            }
+        }
+        std::fs::write(out, maze::draw::svg(&maze, Some(&path)))
+            .with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,524 @@
+//! The navigation model's Lisp functions, provided by the host as ACT-R
+//! host commands (as the paper's model had them as Lisp defuns): compass
+//! arithmetic, the weighing of a junction's ways, and the bookkeeping of a
+//! run with the rating function (policy iteration: each junction way used
+//! in a run is rated by the time from its last use to the goal, keeping the
+//! better value).
+
+use std::sync::{Arc, Mutex};
+
+use actr_engine::module::{Modifier, Request, SlotSpec};
+use actr_engine::{ChunkId, Engine, Kernel, Value};
+use maze::{Maze, PathRecorder};
+
+use crate::Strategy;
+
+/// The performance value of a way that leads to a dead end.
+pub const DEAD_END: f64 = 10_000.0;
+
+/// The model's free parameters (docs/navigation.md gives the reasons).
+#[derive(Clone, Debug)]
+pub struct NavParams {
+    /// Seconds: the best known way is taken with probability
+    /// `1 / (1 + performance / exploit_scale_s)` when there are also new ways.
+    pub exploit_scale_s: f64,
+    /// Random-walk strategy: utility noise `:egs`.
+    pub random_egs: f64,
+    /// Random-walk strategy: reward at the goal and at a dead end.
+    pub goal_reward: f64,
+    pub dead_end_reward: f64,
+    /// Gaussian strategy: centres of the offsets for right, straight, left.
+    pub gaussian_centres: [f32; 3],
+    /// Gaussian strategy: the act-r-noise s around the centres.
+    pub gaussian_s: f32,
+}
+
+impl Default for NavParams {
+    fn default() -> Self {
+        NavParams {
+            exploit_scale_s: 60.0,
+            random_egs: 1.0,
+            goal_reward: 100.0,
+            dead_end_reward: -20.0,
+            gaussian_centres: [4.0, 2.0, 0.0],
+            gaussian_s: 0.5,
+        }
+    }
+}
+
+/// One completed run, from the start to the goal.
+#[derive(Clone, Debug)]
+pub struct RunRecord {
+    /// 1-based.
+    pub index: usize,
+    /// Model time when the run started and when the goal was reached (s).
+    pub start_s: f64,
+    pub goal_s: f64,
+    /// Distance walked, in cells × cell size (as the shortest path).
+    pub walked_cm: f64,
+    pub shortest_cm: f64,
+    pub pao: f64,
+}
+
+/// One decision at a junction.
+#[derive(Clone, Debug)]
+pub struct Decision {
+    /// The run it belongs to (1-based).
+    pub run: usize,
+    pub time_s: f64,
+    /// The junction's signature: distance classes north, east, south, west.
+    pub signature: [i64; 4],
+    /// The compass direction taken.
+    pub turn: String,
+    /// Whether the way taken is the one a right-hand perimeter strategy
+    /// takes (the first open of right, straight, left).
+    pub perimeter: bool,
+    /// What the weighing said: explore, exploit, purge or loop.
+    pub choice: String,
+}
+
+/// Puts the simulated robot back at the start; returns the start heading
+/// (north, east, …) and the path walked since the last call.
+pub type Restart = Box<dyn FnMut() -> (String, Option<PathRecorder>) + Send>;
+
+/// What the host functions share.
+pub struct NavState {
+    maze: Arc<Maze>,
+    strategy: Strategy,
+    params: NavParams,
+    restart: Option<Restart>,
+    run: usize,
+    run_start_ms: u64,
+    /// This run's decisions: (signature, turn, time ms).
+    taken: Vec<([i64; 4], String, u64)>,
+    last_choice: String,
+    pub runs: Vec<RunRecord>,
+    pub all_decisions: Vec<Decision>,
+    pub paths: Vec<PathRecorder>,
+}
+
+impl NavState {
+    pub fn new(
+        maze: Arc<Maze>,
+        strategy: Strategy,
+        params: NavParams,
+        restart: Option<Restart>,
+    ) -> NavState {
+        NavState {
+            maze,
+            strategy,
+            params,
+            restart,
+            run: 0,
+            run_start_ms: 0,
+            taken: Vec::new(),
+            last_choice: String::new(),
+            runs: Vec::new(),
+            all_decisions: Vec::new(),
+            paths: Vec::new(),
+        }
+    }
+}
+
+type Args<'a> = &'a [Option<Value>];
+type HostResult = Result<Option<Value>, String>;
+
+const DIRS: [&str; 4] = ["NORTH", "EAST", "SOUTH", "WEST"];
+
+fn name_of(k: &Kernel, v: Option<Value>) -> Result<String, String> {
+    match v {
+        Some(Value::Chunk(c)) => Ok(k.chunk_name(c).to_string()),
+        Some(Value::Symbol(s)) => Ok(k.names.symbol_name(s).to_string()),
+        other => Err(format!("a name was expected, not {other:?}")),
+    }
+}
+
+fn number_of(v: Option<Value>) -> Option<f64> {
+    v.and_then(Value::as_number)
+}
+
+fn int_of(v: Option<Value>) -> Result<i64, String> {
+    number_of(v)
+        .map(|x| x as i64)
+        .ok_or_else(|| "a number was expected".to_string())
+}
+
+fn chunk(k: &mut Kernel, name: &str) -> Option<Value> {
+    Some(Value::Chunk(k.chunk_for_name(name)))
+}
+
+fn rotate(dir: &str, quarter_turns: usize) -> Result<&'static str, String> {
+    let i = DIRS
+        .iter()
+        .position(|d| *d == dir)
+        .ok_or_else(|| format!("{dir} is not a compass direction"))?;
+    Ok(DIRS[(i + quarter_turns) % 4])
+}
+
+fn signature(args: Args<'_>) -> Result<[i64; 4], String> {
+    Ok([
+        int_of(args[0])?,
+        int_of(args[1])?,
+        int_of(args[2])?,
+        int_of(args[3])?,
+    ])
+}
+
+/// The junction chunk for a signature and a turn: the one being built in
+/// the imaginal buffer, or the one in declarative memory.
+fn junction_chunk(k: &mut Kernel, sig: [i64; 4], turn: &str) -> Option<ChunkId> {
+    let slots: Vec<_> = DIRS
+        .iter()
+        .zip(sig)
+        .map(|(d, v)| (k.names.slot(d), Value::Int(v)))
+        .collect();
+    let turn_slot = k.names.slot("TURN");
+    let turn_value = Value::Chunk(k.chunk_for_name(turn));
+    let matches = |k: &Kernel, c: ChunkId| {
+        let ch = k.chunks.chunk(c);
+        slots.iter().all(|&(s, v)| {
+            ch.get(s)
+                .is_some_and(|h| actr_engine::chunk::values_equal(h, v, &k.chunks, &k.names))
+        }) && ch
+            .get(turn_slot)
+            .is_some_and(|h| actr_engine::chunk::values_equal(h, turn_value, &k.chunks, &k.names))
+    };
+    if let Some(b) = k.find_buffer("IMAGINAL") {
+        if let Some(c) = k.buffer_chunk(b) {
+            if matches(k, c) {
+                return Some(c);
+            }
+        }
+    }
+    let mut request = Request::default();
+    for &(slot, value) in &slots {
+        request.slots.push(SlotSpec {
+            modifier: Modifier::Eq,
+            slot,
+            value: Some(value),
+        });
+    }
+    request.slots.push(SlotSpec {
+        modifier: Modifier::Eq,
+        slot: turn_slot,
+        value: Some(turn_value),
+    });
+    k.exact_matches(&request).into_iter().next()
+}
+
+fn performance_of(k: &Kernel, c: ChunkId) -> Option<f64> {
+    let slot = k.names.find_slot("PERFORMANCE")?;
+    number_of(k.chunks.chunk(c).get(slot))
+}
+
+fn set_performance(k: &mut Kernel, c: ChunkId, perf: f64) {
+    let slot = k.names.slot("PERFORMANCE");
+    let value = Some(Value::Float(f64::from(perf as f32)));
+    if k.chunks.chunk(c).in_dm() {
+        k.dm_set_slot(c, slot, value);
+    } else {
+        k.chunks.chunk_mut(c).set(slot, value);
+    }
+}
+
+/// Register the host functions with an engine.
+pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
+    // Compass arithmetic.
+    for (name, turns) in [("RIGHT-OF", 1usize), ("BACK-OF", 2), ("LEFT-OF", 3)] {
+        engine.register_command(
+            name,
+            Box::new(move || {
+                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                    let d = name_of(k, a.first().copied().flatten())?;
+                    let r = rotate(&d, turns)?;
+                    Ok(chunk(k, r))
+                })
+            }),
+        );
+    }
+    engine.register_command(
+        "DIRECTION-OF",
+        Box::new(|| {
+            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
+                let rel = name_of(k, a.first().copied().flatten())?;
+                let i = ["RIGHT", "STRAIGHT", "LEFT", "BACK"]
+                    .iter()
+                    .position(|r| *r == rel)
+                    .ok_or_else(|| format!("{rel} is not right, straight, left or back"))?;
+                Ok(a.get(i + 1).copied().flatten())
+            })
+        }),
+    );
+    // Weighing a junction's ways.
+    {
+        let state = state.clone();
+        engine.register_command(
+            "WEIGH-WAYS",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let dists: Vec<i64> = (0..3)
+                        .map(|i| int_of(a.get(i).copied().flatten()))
+                        .collect::<Result<_, _>>()?;
+                    let perfs: Vec<Option<f64>> = (3..6)
+                        .map(|i| number_of(a.get(i).copied().flatten()))
+                        .collect();
+                    let new = (0..3).any(|i| dists[i] > 0 && perfs[i].is_none());
+                    let rated: Vec<f64> = perfs
+                        .iter()
+                        .flatten()
+                        .copied()
+                        .filter(|&p| (0.0..DEAD_END).contains(&p))
+                        .collect();
+                    let unrated_taken = perfs.iter().flatten().any(|&p| p < 0.0);
+                    let best = rated.iter().copied().fold(f64::INFINITY, f64::min);
+                    let choice = match (new, !rated.is_empty()) {
+                        (true, true) => {
+                            if st.strategy == Strategy::Deterministic {
+                                "EXPLOIT"
+                            } else {
+                                let p_exploit = 1.0 / (1.0 + best / st.params.exploit_scale_s);
+                                if f64::from(k.rng.random_float(1.0)) < p_exploit {
+                                    "EXPLOIT"
+                                } else {
+                                    "EXPLORE"
+                                }
+                            }
+                        }
+                        (true, false) => "EXPLORE",
+                        (false, true) => "EXPLOIT",
+                        (false, false) if unrated_taken => "LOOP",
+                        (false, false) => "PURGE",
+                    };
+                    st.last_choice = choice.to_string();
+                    Ok(chunk(k, choice))
+                })
+            }),
+        );
+    }
+    engine.register_command(
+        "BEST-KNOWN",
+        Box::new(|| {
+            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
+                let mut best: Option<(f64, &str)> = None;
+                for (i, rel) in ["RIGHT", "STRAIGHT", "LEFT"].iter().enumerate() {
+                    if let Some(p) = number_of(a.get(i).copied().flatten()) {
+                        if (0.0..DEAD_END).contains(&p) && best.is_none_or(|(b, _)| p < b) {
+                            best = Some((p, rel));
+                        }
+                    }
+                }
+                let rel = best.map(|(_, r)| r).ok_or("no rated way to take")?;
+                Ok(chunk(k, rel))
+            })
+        }),
+    );
+    engine.register_command(
+        "NEW-WAY-P",
+        Box::new(|| {
+            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
+                let sig = signature(a)?;
+                let turn = name_of(k, a.get(4).copied().flatten())?;
+                let t = k.sym_t;
+                Ok(junction_chunk(k, sig, &turn)
+                    .is_none()
+                    .then_some(Value::Symbol(t)))
+            })
+        }),
+    );
+    // Bookkeeping of the run.
+    {
+        let state = state.clone();
+        engine.register_command(
+            "USE-JUNCTION",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let sig = signature(a)?;
+                    let turn = name_of(k, a.get(4).copied().flatten())?;
+                    let back = a
+                        .get(5)
+                        .copied()
+                        .flatten()
+                        .map(|v| name_of(k, Some(v)))
+                        .transpose()?;
+                    // The right-hand perimeter choice, from the arrival heading.
+                    let perimeter = match back {
+                        Some(b) => {
+                            let heading = rotate(&b, 2)?;
+                            let open = |d: &str| {
+                                DIRS.iter()
+                                    .position(|x| *x == d)
+                                    .is_some_and(|i| sig[i] > 0)
+                            };
+                            let order = [rotate(heading, 1)?, heading, rotate(heading, 3)?];
+                            order.into_iter().find(|d| open(d)) == Some(turn.as_str())
+                        }
+                        None => false,
+                    };
+                    let decision = Decision {
+                        run: st.run,
+                        time_s: k.now as f64 / 1000.0,
+                        signature: sig,
+                        turn: turn.clone(),
+                        perimeter,
+                        choice: st.last_choice.clone(),
+                    };
+                    st.all_decisions.push(decision);
+                    st.taken.push((sig, turn, k.now));
+                    Ok(Some(Value::Symbol(k.sym_t)))
+                })
+            }),
+        );
+    }
+    {
+        let state = state.clone();
+        engine.register_command(
+            "MARK-DEAD-END",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
+                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    if let Some((sig, turn, _)) = st.taken.last().cloned() {
+                        if let Some(c) = junction_chunk(k, sig, &turn) {
+                            set_performance(k, c, DEAD_END);
+                        }
+                    }
+                    Ok(Some(Value::Symbol(k.sym_t)))
+                })
+            }),
+        );
+    }
+    {
+        let state = state.clone();
+        engine.register_command(
+            "MARK-LOOP",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
+                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    // The last way taken that is not rated yet.
+                    for (sig, turn, _) in st.taken.iter().rev() {
+                        if let Some(c) = junction_chunk(k, *sig, turn) {
+                            if performance_of(k, c).is_some_and(|p| p < 0.0) {
+                                set_performance(k, c, DEAD_END);
+                                break;
+                            }
+                        }
+                    }
+                    Ok(Some(Value::Symbol(k.sym_t)))
+                })
+            }),
+        );
+    }
+    {
+        let state = state.clone();
+        engine.register_command(
+            "RATE-RUN",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
+                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let now = k.now;
+                    // Policy iteration: each way's value is the time from its
+                    // last use in this run to the goal; keep the better one.
+                    let mut last_use: Vec<([i64; 4], String, u64)> = Vec::new();
+                    for (sig, turn, t) in &st.taken {
+                        match last_use
+                            .iter_mut()
+                            .find(|(s, tr, _)| s == sig && tr == turn)
+                        {
+                            Some(e) => e.2 = *t,
+                            None => last_use.push((*sig, turn.clone(), *t)),
+                        }
+                    }
+                    for (sig, turn, t) in last_use {
+                        if let Some(c) = junction_chunk(k, sig, &turn) {
+                            let new = (now - t) as f64 / 1000.0;
+                            match performance_of(k, c) {
+                                Some(old) if old >= DEAD_END => {}
+                                Some(old) if old >= 0.0 && old <= new => {}
+                                _ => set_performance(k, c, new),
+                            }
+                        }
+                    }
+                    Ok(Some(Value::Symbol(k.sym_t)))
+                })
+            }),
+        );
+    }
+    {
+        let state = state.clone();
+        engine.register_command(
+            "RESTART",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let heading = st.maze.start_heading().name().to_ascii_uppercase();
+                    let (heading, path) = match st.restart.as_mut() {
+                        Some(f) => {
+                            let (h, p) = f();
+                            (h.to_ascii_uppercase(), p)
+                        }
+                        None => (heading, None),
+                    };
+                    if st.run > 0 {
+                        // The run that just ended at the goal.
+                        let shortest = st.maze.shortest_cm().unwrap_or(0.0);
+                        let walked = path
+                            .as_ref()
+                            .map(|p| p.grid_length_cm(&st.maze))
+                            .unwrap_or(0.0);
+                        let record = RunRecord {
+                            index: st.run,
+                            start_s: st.run_start_ms as f64 / 1000.0,
+                            goal_s: k.now as f64 / 1000.0,
+                            walked_cm: walked,
+                            shortest_cm: shortest,
+                            pao: if shortest > 0.0 {
+                                maze::pao(walked, shortest)
+                            } else {
+                                0.0
+                            },
+                        };
+                        st.runs.push(record);
+                        if let Some(p) = path {
+                            st.paths.push(p);
+                        }
+                    }
+                    // The robot sees a new scene at the start.
+                    k.clear_visicon();
+                    st.run += 1;
+                    st.run_start_ms = k.now;
+                    st.taken.clear();
+                    Ok(chunk(k, &heading))
+                })
+            }),
+        );
+    }
+    // The gaussian perimeter strategy's utility offsets.
+    {
+        let state = state.clone();
+        engine.register_utility_offset(
+            "GAUSSIAN-PERIMETER",
+            Box::new(move || {
+                let (centres, s) = {
+                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    (st.params.gaussian_centres, st.params.gaussian_s)
+                };
+                Box::new(move |k: &mut Kernel, production| {
+                    let i = match k.names.symbol_name(production) {
+                        "EXPLORE-RIGHT" => 0,
+                        "EXPLORE-STRAIGHT" => 1,
+                        "EXPLORE-LEFT" => 2,
+                        _ => return None,
+                    };
+                    Some(centres[i] + k.rng.noise(s))
+                })
+            }),
+        );
+    }
+}
