@@ -219,8 +219,17 @@
   ;; distances again and again (each only once) until retrieval fails; each
   ;; one tells a way already taken and its performance.
 
+  (p file-junction
+     "The junction chunk built when a new way was taken goes to memory
+      before recognising, so that the way is known when the robot is back."
+     =goal> state recognise
+     =imaginal>
+     ==>
+     -imaginal>)
+
   (p recall-junction
      =goal> state recognise north =n east =e south =s west =w
+     ?imaginal> state free buffer empty
      ==>
      +retrieval> isa junction north =n east =e south =s west =w
                  - turn nil :recently-retrieved nil
@@ -292,11 +301,15 @@
      =goal> target =rel way =d state go)
 
   (p purge-branch
-     "No selectable way: the last junction led into a dead branch."
-     =goal> state decide choice purge back-dir =d
+     "No selectable way: this branch is dead. The way taken at the junction
+      before, which led here, is marked as a dead end, and the robot goes
+      back the way it first came into this junction."
+     =goal> state decide choice purge north =n east =e south =s west =w
+            right-dir =r straight-dir =t left-dir =l back-dir =b
      ==>
-     !eval! (mark-dead-end)
-     =goal> target back way =d state go)
+     !bind! =d (purge-branch =n =e =s =w =b)
+     !bind! =rel (relative-of =d =r =t =l =b)
+     =goal> target =rel way =d state go)
 
   (p detect-loop
      "The only way left was taken in this run: a loop."
@@ -438,6 +451,14 @@
      -visual-location>
      -visual>
      +goal> isa nav state begin heading =h counter 0)
+
+  ;; Stopping on a patch: the colour sensor is 4 cm ahead of the axle and
+  ;; sees a 24 cm patch 16 cm before the axle reaches its middle (0.64 s at
+  ;; 25 cm/s). Seeing and deciding take about 0.2 s; the stopping
+  ;; productions take 0.4 s more, so the robot comes to rest near the middle
+  ;; of the patch, where turning on the spot keeps it on the corridors'
+  ;; centre lines.
+  (spp (see-junction see-wall-ahead see-goal) :at 0.4)
 
   (define-chunks (first-goal isa nav state restart))
   (goal-focus first-goal))

@@ -13,8 +13,14 @@ use maze::{Maze, PathRecorder};
 
 use crate::Strategy;
 
-/// The performance value of a way that leads to a dead end.
+/// The performance value of a way that leads to a dead end: never taken
+/// again.
 pub const DEAD_END: f64 = 10_000.0;
+
+/// The "very poor" value of a purged branch or a way that closed a loop:
+/// taken again only when nothing better is left (junctions with the same
+/// distances are confused, so such a mark can be wrong).
+pub const VERY_POOR: f64 = 5_000.0;
 
 /// The model's free parameters (docs/navigation.md gives the reasons).
 #[derive(Clone, Debug)]
@@ -91,6 +97,10 @@ pub struct NavState {
     run_start_ms: u64,
     /// This run's decisions: (signature, turn, time ms).
     taken: Vec<([i64; 4], String, u64)>,
+    /// Each junction entered in this run: its signature, the way it was
+    /// first entered by, and the decision at another junction that led
+    /// into it (its parent in the search).
+    entries: Vec<Entry>,
     last_choice: String,
     pub runs: Vec<RunRecord>,
     pub all_decisions: Vec<Decision>,
@@ -112,12 +122,20 @@ impl NavState {
             run: 0,
             run_start_ms: 0,
             taken: Vec::new(),
+            entries: Vec::new(),
             last_choice: String::new(),
             runs: Vec::new(),
             all_decisions: Vec::new(),
             paths: Vec::new(),
         }
     }
+}
+
+#[derive(Clone, Debug)]
+struct Entry {
+    signature: [i64; 4],
+    back: String,
+    parent: Option<([i64; 4], String)>,
 }
 
 type Args<'a> = &'a [Option<Value>];
@@ -265,34 +283,99 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                         .map(|i| number_of(a.get(i).copied().flatten()))
                         .collect();
                     let new = (0..3).any(|i| dists[i] > 0 && perfs[i].is_none());
-                    let rated: Vec<f64> = perfs
-                        .iter()
-                        .flatten()
-                        .copied()
-                        .filter(|&p| (0.0..DEAD_END).contains(&p))
-                        .collect();
+                    let rated = |lo: f64, hi: f64| -> Vec<f64> {
+                        perfs.iter().flatten().copied().filter(|&p| p >= lo && p < hi).collect()
+                    };
+                    let good = rated(0.0, VERY_POOR);
+                    let poor = rated(VERY_POOR, DEAD_END);
                     let unrated_taken = perfs.iter().flatten().any(|&p| p < 0.0);
-                    let best = rated.iter().copied().fold(f64::INFINITY, f64::min);
-                    let choice = match (new, !rated.is_empty()) {
-                        (true, true) => {
-                            if st.strategy == Strategy::Deterministic {
+                    let best = good.iter().copied().fold(f64::INFINITY, f64::min);
+                    let choice = if new && !good.is_empty() {
+                        if st.strategy == Strategy::Deterministic {
+                            "EXPLOIT"
+                        } else {
+                            let p_exploit = 1.0 / (1.0 + best / st.params.exploit_scale_s);
+                            if f64::from(k.rng.random_float(1.0)) < p_exploit {
                                 "EXPLOIT"
                             } else {
-                                let p_exploit = 1.0 / (1.0 + best / st.params.exploit_scale_s);
-                                if f64::from(k.rng.random_float(1.0)) < p_exploit {
-                                    "EXPLOIT"
-                                } else {
-                                    "EXPLORE"
-                                }
+                                "EXPLORE"
                             }
                         }
-                        (true, false) => "EXPLORE",
-                        (false, true) => "EXPLOIT",
-                        (false, false) if unrated_taken => "LOOP",
-                        (false, false) => "PURGE",
+                    } else if new {
+                        "EXPLORE"
+                    } else if !good.is_empty() {
+                        "EXPLOIT"
+                    } else if unrated_taken {
+                        "LOOP"
+                    } else if !poor.is_empty() {
+                        // Nothing better left: the least bad way.
+                        "EXPLOIT"
+                    } else {
+                        "PURGE"
                     };
                     st.last_choice = choice.to_string();
                     Ok(chunk(k, choice))
+                })
+            }),
+        );
+    }
+    engine.register_command(
+        "RELATIVE-OF",
+        Box::new(|| {
+            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
+                let way = name_of(k, a.first().copied().flatten())?;
+                for (i, rel) in ["RIGHT", "STRAIGHT", "LEFT", "BACK"].iter().enumerate() {
+                    if name_of(k, a.get(i + 1).copied().flatten())? == way {
+                        return Ok(chunk(k, rel));
+                    }
+                }
+                Err(format!("{way} is none of the four ways"))
+            })
+        }),
+    );
+    {
+        let state = state.clone();
+        engine.register_command(
+            "PURGE-BRANCH",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let sig = signature(a)?;
+                    let back = name_of(k, a.get(4).copied().flatten())?;
+                    // The way taken at the junction before, which led into
+                    // this dead branch, is a dead end too.
+                    let entry = st.entries.iter().find(|e| e.signature == sig).cloned();
+                    if let Some((s, turn)) = entry.as_ref().and_then(|e| e.parent.clone()) {
+                        if let Some(c) = junction_chunk(k, s, &turn) {
+                            set_performance(k, c, VERY_POOR);
+                        }
+                    }
+                    // Leave by the way this junction was first entered in
+                    // this run. If that is the way just come (junctions with
+                    // the same distances are confused), take another open
+                    // way at random so that the robot cannot be caught
+                    // between a junction and a dead end.
+                    let entry = match entry.map(|e| e.back) {
+                        Some(e) if e != back => e,
+                        _ => {
+                            let others: Vec<&str> = DIRS
+                                .iter()
+                                .enumerate()
+                                .filter(|&(i, d)| sig[i] > 0 && *d != back)
+                                .map(|(_, d)| *d)
+                                .collect();
+                            if others.is_empty() {
+                                back
+                            } else if st.strategy == Strategy::Deterministic {
+                                others[0].to_string()
+                            } else {
+                                let i = k.rng.random_int(others.len() as u64) as usize;
+                                others[i].to_string()
+                            }
+                        }
+                    };
+                    Ok(chunk(k, &entry))
                 })
             }),
         );
@@ -345,9 +428,9 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                         .map(|v| name_of(k, Some(v)))
                         .transpose()?;
                     // The right-hand perimeter choice, from the arrival heading.
-                    let perimeter = match back {
+                    let perimeter = match &back {
                         Some(b) => {
-                            let heading = rotate(&b, 2)?;
+                            let heading = rotate(b, 2)?;
                             let open = |d: &str| {
                                 DIRS.iter()
                                     .position(|x| *x == d)
@@ -367,6 +450,12 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                         choice: st.last_choice.clone(),
                     };
                     st.all_decisions.push(decision);
+                    if let Some(b) = back {
+                        if !st.entries.iter().any(|e| e.signature == sig) {
+                            let parent = st.taken.iter().rev().find(|(s, _, _)| *s != sig).map(|(s, t, _)| (*s, t.clone()));
+                            st.entries.push(Entry { signature: sig, back: b, parent });
+                        }
+                    }
                     st.taken.push((sig, turn, k.now));
                     Ok(Some(Value::Symbol(k.sym_t)))
                 })
@@ -403,7 +492,7 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                     for (sig, turn, _) in st.taken.iter().rev() {
                         if let Some(c) = junction_chunk(k, *sig, turn) {
                             if performance_of(k, c).is_some_and(|p| p < 0.0) {
-                                set_performance(k, c, DEAD_END);
+                                set_performance(k, c, VERY_POOR);
                                 break;
                             }
                         }
@@ -463,7 +552,14 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                             let (h, p) = f();
                             (h.to_ascii_uppercase(), p)
                         }
-                        None => (heading, None),
+                        None => {
+                            // A real robot cannot be put back: the subject
+                            // ends at the goal.
+                            if st.run > 0 {
+                                k.schedule_break(actr_engine::ModuleId::PROCEDURAL, 0);
+                            }
+                            (heading, None)
+                        }
                     };
                     if st.run > 0 {
                         // The run that just ended at the goal.
@@ -494,6 +590,7 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                     st.run += 1;
                     st.run_start_ms = k.now;
                     st.taken.clear();
+                    st.entries.clear();
                     Ok(chunk(k, &heading))
                 })
             }),
