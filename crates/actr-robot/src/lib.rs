@@ -16,7 +16,9 @@
 
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use actr_engine::{BufferDef, BufferId, EngineError, Kernel, Level, Module, ModuleId, Priority, Request, Value};
+use actr_engine::{
+    BufferDef, BufferId, EngineError, Kernel, Level, Module, ModuleId, Priority, Request, Value,
+};
 use robot::{ChangeHint, Color, MotionCommand, MotionState, Robot};
 
 /// The robot, shared by the four modules (and the host, e.g. to put the
@@ -94,7 +96,10 @@ impl RobotLink {
     }
 
     /// The robot, brought to the engine's time.
-    fn at(&self, k: &mut Kernel) -> Result<MutexGuard<'_, dyn Robot + Send + 'static>, robot::RobotError> {
+    fn at(
+        &self,
+        k: &mut Kernel,
+    ) -> Result<MutexGuard<'_, dyn Robot + Send + 'static>, robot::RobotError> {
         let mut r = self.lock();
         if r.now() < k.now {
             r.advance_to(k.now)?;
@@ -211,7 +216,13 @@ impl Module for MotorModule {
         self.report = None;
         self.pending = None;
     }
-    fn request(&mut self, k: &mut Kernel, me: ModuleId, _buffer: BufferId, request: &Request) -> Result<(), EngineError> {
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        _buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
         let cmd_slot = k.names.slot("CMD");
         let Some(name) = symbol_value(k, request.slot_value(cmd_slot).and_then(|s| s.value)) else {
             k.warn("A request to nxt-motor needs a cmd (forward, backward, turn-left, turn-right, turn-around or stop)");
@@ -222,7 +233,9 @@ impl Module for MotorModule {
             return Ok(());
         };
         if self.busy && motion != MotionCommand::Stop {
-            k.warn("A motor command was requested while a turn is under way; the request is ignored");
+            k.warn(
+                "A motor command was requested while a turn is under way; the request is ignored",
+            );
             return Ok(());
         }
         if let Some(ev) = self.pending.take() {
@@ -256,9 +269,15 @@ impl Module for MotorModule {
                 self.busy = true;
                 let label = name.clone();
                 self.pending = Some(match until {
-                    Some(t) => k.schedule_module_event(me, t.saturating_sub(k.now), Priority::num(0), MOTION_DONE, 0, Level::Medium, || {
-                        format!("MOTION-COMPLETE {label}")
-                    }),
+                    Some(t) => k.schedule_module_event(
+                        me,
+                        t.saturating_sub(k.now),
+                        Priority::num(0),
+                        MOTION_DONE,
+                        0,
+                        Level::Medium,
+                        || format!("MOTION-COMPLETE {label}"),
+                    ),
                     None => k.schedule_maintenance(me, self.link.config.turn_poll_ms, TURN_POLL, 0),
                 });
             }
@@ -277,16 +296,27 @@ impl Module for MotorModule {
                 let link = self.link.clone();
                 match link.at(k).and_then(|mut r| r.motion()) {
                     Ok(MotionState::Turning { .. }) => {
-                        self.pending = Some(k.schedule_maintenance(me, self.link.config.turn_poll_ms, TURN_POLL, 0));
+                        self.pending = Some(k.schedule_maintenance(
+                            me,
+                            self.link.config.turn_poll_ms,
+                            TURN_POLL,
+                            0,
+                        ));
                     }
                     Ok(_) => {
                         let label = self
                             .current
                             .map(|m| format!("{m:?}").to_ascii_uppercase())
                             .unwrap_or_default();
-                        self.pending = Some(k.schedule_module_event(me, 0, Priority::num(0), MOTION_DONE, 0, Level::Medium, || {
-                            format!("MOTION-COMPLETE {label}")
-                        }));
+                        self.pending = Some(k.schedule_module_event(
+                            me,
+                            0,
+                            Priority::num(0),
+                            MOTION_DONE,
+                            0,
+                            Level::Medium,
+                            || format!("MOTION-COMPLETE {label}"),
+                        ));
                     }
                     Err(e) => robot_failed(k, &self.link, me, &e),
                 }
@@ -353,11 +383,20 @@ impl Module for TouchModule {
     fn query_items(&self) -> &[&str] {
         &["TOUCHED"]
     }
-    fn query(&self, k: &Kernel, _buffer: BufferId, item: &str, value: Option<Value>) -> Option<bool> {
+    fn query(
+        &self,
+        k: &Kernel,
+        _buffer: BufferId,
+        item: &str,
+        value: Option<Value>,
+    ) -> Option<bool> {
         if item != "TOUCHED" {
             return None;
         }
-        let want = !matches!(symbol_value(k, value).as_deref(), Some("NIL" | "FALSE") | None);
+        let want = !matches!(
+            symbol_value(k, value).as_deref(),
+            Some("NIL" | "FALSE") | None
+        );
         let mut r = self.link.lock();
         if r.now() < k.now && r.advance_to(k.now).is_err() {
             return Some(false);
@@ -375,7 +414,15 @@ impl Module for TouchModule {
                         if t.any() != self.last {
                             self.last = t.any();
                             let text = if self.last { "TOUCHED" } else { "RELEASED" };
-                            k.schedule_module_event(me, 0, Priority::num(0), TOUCH_CHANGED, 0, Level::Medium, || text.into());
+                            k.schedule_module_event(
+                                me,
+                                0,
+                                Priority::num(0),
+                                TOUCH_CHANGED,
+                                0,
+                                Level::Medium,
+                                || text.into(),
+                            );
                         }
                         self.plan(k, me);
                     }
@@ -438,8 +485,14 @@ impl VisionModule {
             (k.names.slot("SCREEN-X"), Value::Int(0)),
             (k.names.slot("SCREEN-Y"), Value::Int(0)),
             (k.names.slot("KIND"), Value::Chunk(k.chunk_for_name("TEXT"))),
-            (k.names.slot("VALUE"), Value::Str(k.names.string(&color.name()[..1]))),
-            (k.names.slot("COLOR"), Value::Chunk(k.chunk_for_name(&color.name().to_ascii_uppercase()))),
+            (
+                k.names.slot("VALUE"),
+                Value::Str(k.names.string(&color.name()[..1])),
+            ),
+            (
+                k.names.slot("COLOR"),
+                Value::Chunk(k.chunk_for_name(&color.name().to_ascii_uppercase())),
+            ),
         ];
         k.add_visicon_feature(slots);
     }
@@ -458,7 +511,13 @@ impl Module for VisionModule {
         self.last = None;
         self.pending = None;
     }
-    fn request(&mut self, k: &mut Kernel, me: ModuleId, _buffer: BufferId, request: &Request) -> Result<(), EngineError> {
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        _buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
         let light = k.names.slot("LIGHT");
         let value = symbol_value(k, request.slot_value(light).and_then(|s| s.value));
         match value.as_deref() {
@@ -541,7 +600,13 @@ impl Module for DistanceModule {
         self.busy = false;
         self.request = None;
     }
-    fn request(&mut self, k: &mut Kernel, me: ModuleId, _buffer: BufferId, request: &Request) -> Result<(), EngineError> {
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        _buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
         if self.busy {
             k.warn("A distance reading was requested while the ultrasonic sensor was busy; the request is ignored");
             return Ok(());
@@ -568,7 +633,12 @@ impl Module for DistanceModule {
         let mut slots: Vec<_> = self
             .request
             .take()
-            .map(|r| r.slots.iter().filter_map(|s| s.value.map(|v| (s.slot, v))).collect())
+            .map(|r| {
+                r.slots
+                    .iter()
+                    .filter_map(|s| s.value.map(|v| (s.slot, v)))
+                    .collect()
+            })
             .unwrap_or_default();
         slots.retain(|(s, _)| *s != distance);
         slots.push((distance, Value::Int(i64::from(d))));

@@ -284,7 +284,12 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                         .collect();
                     let new = (0..3).any(|i| dists[i] > 0 && perfs[i].is_none());
                     let rated = |lo: f64, hi: f64| -> Vec<f64> {
-                        perfs.iter().flatten().copied().filter(|&p| p >= lo && p < hi).collect()
+                        perfs
+                            .iter()
+                            .flatten()
+                            .copied()
+                            .filter(|&p| p >= lo && p < hi)
+                            .collect()
                     };
                     let good = rated(0.0, VERY_POOR);
                     let poor = rated(VERY_POOR, DEAD_END);
@@ -380,23 +385,51 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             }),
         );
     }
-    engine.register_command(
-        "BEST-KNOWN",
-        Box::new(|| {
-            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
-                let mut best: Option<(f64, &str)> = None;
-                for (i, rel) in ["RIGHT", "STRAIGHT", "LEFT"].iter().enumerate() {
-                    if let Some(p) = number_of(a.get(i).copied().flatten()) {
-                        if (0.0..DEAD_END).contains(&p) && best.is_none_or(|(b, _)| p < b) {
-                            best = Some((p, rel));
+    {
+        let state = state.clone();
+        engine.register_command(
+            "BEST-KNOWN",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let rels = ["RIGHT", "STRAIGHT", "LEFT"];
+                    let perfs: Vec<Option<f64>> = (0..3)
+                        .map(|i| number_of(a.get(i).copied().flatten()))
+                        .collect();
+                    let mut best: Option<(f64, &str)> = None;
+                    for (i, rel) in rels.iter().enumerate() {
+                        if let Some(p) = perfs[i] {
+                            if (0.0..VERY_POOR).contains(&p) && best.is_none_or(|(b, _)| p < b) {
+                                best = Some((p, rel));
+                            }
                         }
                     }
-                }
-                let rel = best.map(|(_, r)| r).ok_or("no rated way to take")?;
-                Ok(chunk(k, rel))
-            })
-        }),
-    );
+                    if let Some((_, rel)) = best {
+                        return Ok(chunk(k, rel));
+                    }
+                    // Only very poor ways are left: the deterministic strategy
+                    // takes the first (right before straight before left), the
+                    // others one at random, so as not to circle for ever.
+                    let poor: Vec<&str> = rels
+                        .iter()
+                        .enumerate()
+                        .filter(|&(i, _)| {
+                            perfs[i].is_some_and(|p| (VERY_POOR..DEAD_END).contains(&p))
+                        })
+                        .map(|(_, r)| *r)
+                        .collect();
+                    let rel = match poor.len() {
+                        0 => return Err("no rated way to take".into()),
+                        1 => poor[0],
+                        _ if st.strategy == Strategy::Deterministic => poor[0],
+                        n => poor[k.rng.random_int(n as u64) as usize],
+                    };
+                    Ok(chunk(k, rel))
+                })
+            }),
+        );
+    }
     engine.register_command(
         "NEW-WAY-P",
         Box::new(|| {
@@ -452,8 +485,17 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                     st.all_decisions.push(decision);
                     if let Some(b) = back {
                         if !st.entries.iter().any(|e| e.signature == sig) {
-                            let parent = st.taken.iter().rev().find(|(s, _, _)| *s != sig).map(|(s, t, _)| (*s, t.clone()));
-                            st.entries.push(Entry { signature: sig, back: b, parent });
+                            let parent = st
+                                .taken
+                                .iter()
+                                .rev()
+                                .find(|(s, _, _)| *s != sig)
+                                .map(|(s, t, _)| (*s, t.clone()));
+                            st.entries.push(Entry {
+                                signature: sig,
+                                back: b,
+                                parent,
+                            });
                         }
                     }
                     st.taken.push((sig, turn, k.now));

@@ -16,9 +16,14 @@ fn every_strategy_finds_the_goal_in_every_environment_within_4000_s() {
         for strategy in Strategy::ALL {
             let config = SubjectConfig::new(strategy, 7);
             let r = run_subject(env(name), &config, Output::sink()).expect("the model runs");
-            let first = r.runs.first().unwrap_or_else(|| panic!("{strategy} in {name}: no run reached the goal in 4000 s"));
+            let first = r.runs.first().unwrap_or_else(|| {
+                panic!("{strategy} in {name}: no run reached the goal in 4000 s")
+            });
             assert!(first.goal_s <= 4000.0);
-            assert!(first.walked_cm >= first.shortest_cm, "{strategy} in {name}: walked less than the shortest path");
+            assert!(
+                first.walked_cm >= first.shortest_cm,
+                "{strategy} in {name}: walked less than the shortest path"
+            );
         }
     }
 }
@@ -27,13 +32,27 @@ fn every_strategy_finds_the_goal_in_every_environment_within_4000_s() {
 fn the_deterministic_strategy_walks_the_identical_path_in_every_run() {
     for name in ["maze1-edge", "maze2-edge"] {
         let runs: Vec<_> = (1..=3)
-            .map(|seed| run_subject(env(name), &SubjectConfig::new(Strategy::Deterministic, seed), Output::sink()).expect("runs"))
+            .map(|seed| {
+                run_subject(
+                    env(name),
+                    &SubjectConfig::new(Strategy::Deterministic, seed),
+                    Output::sink(),
+                )
+                .expect("runs")
+            })
             .collect();
         // Every subject (seed) walks the same runs.
         for r in &runs[1..] {
-            let a: Vec<_> = runs[0].runs.iter().map(|x| (x.goal_s, x.walked_cm)).collect();
+            let a: Vec<_> = runs[0]
+                .runs
+                .iter()
+                .map(|x| (x.goal_s, x.walked_cm))
+                .collect();
             let b: Vec<_> = r.runs.iter().map(|x| (x.goal_s, x.walked_cm)).collect();
-            assert_eq!(a, b, "{name}: the deterministic strategy depends on the seed");
+            assert_eq!(
+                a, b,
+                "{name}: the deterministic strategy depends on the seed"
+            );
         }
         // After the first run it settles on one solution: every later run
         // walks the same distance in the same time.
@@ -54,7 +73,12 @@ fn with_learning_later_runs_are_shorter_than_the_first() {
         let mut n = 0.0;
         for name in ENVIRONMENTS {
             for seed in 1..=3 {
-                let r = run_subject(env(name), &SubjectConfig::new(strategy, seed), Output::sink()).expect("runs");
+                let r = run_subject(
+                    env(name),
+                    &SubjectConfig::new(strategy, seed),
+                    Output::sink(),
+                )
+                .expect("runs");
                 if r.runs.len() < 3 {
                     continue;
                 }
@@ -64,7 +88,10 @@ fn with_learning_later_runs_are_shorter_than_the_first() {
                 n += 1.0;
             }
         }
-        assert!(n >= 6.0, "{strategy}: too few subjects with several runs ({n})");
+        assert!(
+            n >= 6.0,
+            "{strategy}: too few subjects with several runs ({n})"
+        );
         let (first, later) = (first / n, later / n);
         assert!(later < first, "{strategy}: mean PAO of the last runs {later:.1} is not below the first run's {first:.1}");
     }
@@ -88,7 +115,10 @@ fn the_same_seed_gives_a_byte_identical_trace() {
 
 #[test]
 fn the_model_runs_over_the_nxt_protocol_and_finds_the_goal() {
-    use nxt::{BrickConfig, DriveGeometry, EmulatedBrick, EmulatorLink, NxtConfig, NxtRobot, PortMap, RobotBody};
+    use nxt::{
+        BrickConfig, DriveGeometry, EmulatedBrick, EmulatorLink, NxtConfig, NxtRobot, PortMap,
+        RobotBody,
+    };
     let maze = env("maze2-edge");
     let carried = SimRobot::new(maze.clone());
     let g = DriveGeometry {
@@ -97,10 +127,18 @@ fn the_model_runs_over_the_nxt_protocol_and_finds_the_goal() {
     };
     let body = RobotBody::new(carried, PortMap::default(), g);
     let link = EmulatorLink::new(EmulatedBrick::with_config(body, BrickConfig::default()));
-    let robot = NxtRobot::connect(link, NxtConfig { geometry: g, ..NxtConfig::default() }).expect("the emulated brick answers");
+    let robot = NxtRobot::connect(
+        link,
+        NxtConfig {
+            geometry: g,
+            ..NxtConfig::default()
+        },
+    )
+    .expect("the emulated brick answers");
     let shared: actr_robot::SharedRobot = Arc::new(Mutex::new(robot));
     let config = SubjectConfig::new(Strategy::Deterministic, 1);
-    let r = run_with_robot(maze, shared, None, &config, Output::sink()).expect("runs over the protocol");
+    let r = run_with_robot(maze, shared, None, &config, Output::sink())
+        .expect("runs over the protocol");
     assert_eq!(r.runs.len(), 1, "one run, ended at the goal: {:?}", r.runs);
     assert!(r.runs[0].goal_s < 4000.0);
 }
