@@ -5,7 +5,7 @@
 //! declarative chunk becomes an alias of it ([`Chunk::alias`]) and every
 //! comparison resolves aliases first.
 
-use std::collections::HashMap;
+use crate::symbols::FxHashMap as HashMap;
 
 use crate::symbols::{Names, SlotId, SymbolId};
 use crate::value::Value;

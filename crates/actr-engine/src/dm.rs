@@ -6,8 +6,7 @@
 //! updating except on insertion. A retrieval looks only at the chunks of the
 //! smallest matching posting list, so its cost does not grow with DM size.
 
-use std::collections::hash_map::DefaultHasher;
-use std::collections::HashMap;
+use crate::symbols::{FxHashMap as HashMap, FxHasher};
 use std::hash::{Hash, Hasher};
 
 use crate::chunk::{values_equal, ChunkId, DmInfo, ValueKey};
@@ -52,7 +51,7 @@ impl Dm {
 
 impl Kernel {
     fn content_hash(&self, slots: &[(SlotId, Value)]) -> u64 {
-        let mut h = DefaultHasher::new();
+        let mut h = FxHasher::default();
         for &(s, v) in slots {
             s.hash(&mut h);
             ValueKey::of(v, &self.chunks, &self.names).hash(&mut h);

@@ -3,7 +3,7 @@
 //! output. The model owns one kernel and its modules side by side, so a
 //! module call can borrow both.
 
-use std::collections::HashMap;
+use crate::symbols::FxHashMap as HashMap;
 use std::io::Write;
 
 use crate::buffer::{Buffer, BufferId};
@@ -126,7 +126,7 @@ impl Kernel {
             dm: Dm::default(),
             visicon: Default::default(),
             buffers: Vec::new(),
-            buffer_by_name: HashMap::new(),
+            buffer_by_name: HashMap::default(),
             queue: Queue::default(),
             now: 0,
             params: Params::default(),

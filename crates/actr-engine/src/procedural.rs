@@ -39,6 +39,67 @@ pub struct Procedural {
     scratch: Vec<Option<Value>>,
     best: Vec<Option<Value>>,
     pub firings: u64,
+    /// Productions grouped by the value their first constant test needs,
+    /// so conflict resolution tests only those that can match.
+    index: Option<ProductionIndex>,
+    candidates: Vec<u32>,
+}
+
+/// An index of productions by their key test (see [`Production::key`]).
+#[derive(Default)]
+struct ProductionIndex {
+    groups: Vec<(
+        BufferId,
+        crate::symbols::SlotId,
+        crate::symbols::FxHashMap<crate::chunk::ValueKey, Vec<u32>>,
+    )>,
+    unkeyed: Vec<u32>,
+}
+
+impl ProductionIndex {
+    fn build(productions: &[Production], k: &Kernel) -> ProductionIndex {
+        let mut ix = ProductionIndex::default();
+        for (i, p) in productions.iter().enumerate() {
+            match p.key {
+                Some((b, s, v)) => {
+                    let key = crate::chunk::ValueKey::of(v, &k.chunks, &k.names);
+                    let g = match ix
+                        .groups
+                        .iter()
+                        .position(|(gb, gs, _)| *gb == b && *gs == s)
+                    {
+                        Some(g) => g,
+                        None => {
+                            ix.groups.push((b, s, Default::default()));
+                            ix.groups.len() - 1
+                        }
+                    };
+                    ix.groups[g].2.entry(key).or_default().push(i as u32);
+                }
+                None => ix.unkeyed.push(i as u32),
+            }
+        }
+        ix
+    }
+
+    /// The productions that can match the buffers now, in definition order.
+    fn candidates(&self, k: &Kernel, out: &mut Vec<u32>) {
+        out.clear();
+        out.extend_from_slice(&self.unkeyed);
+        for (b, s, map) in &self.groups {
+            let Some(c) = k.buffer(*b).chunk else {
+                continue;
+            };
+            let Some(v) = k.chunks.chunk(c).get(*s) else {
+                continue;
+            };
+            let key = crate::chunk::ValueKey::of(v, &k.chunks, &k.names);
+            if let Some(list) = map.get(&key) {
+                out.extend_from_slice(list);
+            }
+        }
+        out.sort_unstable();
+    }
 }
 
 fn is_symbol(k: &Kernel, v: Value, name: &str) -> bool {
@@ -162,10 +223,12 @@ impl Procedural {
                 "Production {pname} already exists and it is being redefined."
             ));
             self.productions[i as usize] = p;
+            self.index = None;
             true
         } else {
             self.by_name.insert(name, self.productions.len() as u32);
             self.productions.push(p);
+            self.index = None;
             false
         }
     }
@@ -324,7 +387,15 @@ impl Procedural {
         let mut best: Option<(usize, f32)> = None;
         let mut ties: Vec<usize> = Vec::new();
         let noise = k.params.esc && k.params.egs != 0.0;
-        for pi in 0..self.productions.len() {
+        if self.index.is_none() {
+            self.index = Some(ProductionIndex::build(&self.productions, k));
+        }
+        let mut candidates = std::mem::take(&mut self.candidates);
+        if let Some(ix) = &self.index {
+            ix.candidates(k, &mut candidates);
+        }
+        for &pi in &candidates {
+            let pi = pi as usize;
             if !self.productions[pi].enabled || !self.matches(pi, k, modules, hosts) {
                 continue;
             }
@@ -364,6 +435,7 @@ impl Procedural {
                 }
             }
         }
+        self.candidates = candidates;
         let Some((mut chosen, _)) = best else {
             self.waiting = true;
             return;

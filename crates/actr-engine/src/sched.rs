@@ -2,7 +2,9 @@
 //! among equals (spec §5.1).
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashSet};
+use std::collections::BinaryHeap;
+
+use crate::symbols::FxHashSet as HashSet;
 
 use crate::time::Ms;
 
@@ -63,7 +65,7 @@ impl<A> Default for Queue<A> {
         Queue {
             heap: BinaryHeap::new(),
             next_seq: 0,
-            cancelled: HashSet::new(),
+            cancelled: HashSet::default(),
         }
     }
 }

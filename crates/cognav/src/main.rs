@@ -11,6 +11,7 @@ mod cmd_bench;
 mod cmd_maze;
 mod cmd_navigate;
 mod cmd_nxt;
+// mod cmd_replicate; (wired once the report module is in)
 mod cmd_run;
 mod exit;
 
