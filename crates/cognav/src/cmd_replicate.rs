@@ -231,7 +231,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
         records.extend(runner::read_subjects(&runner::subjects_file(dir))?);
     }
     let config = base.ok_or_else(|| bad_input("no folders given"))?;
-    records.sort_by(|a, b| a.key().cmp(&b.key()));
+    records.sort_by_key(|r| r.key());
     records.dedup_by(|a, b| a.key() == b.key());
     let expected = config.jobs()?.len();
     if records.len() < expected {

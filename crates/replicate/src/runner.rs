@@ -339,6 +339,6 @@ pub fn run_all(
     if let Some(e) = first_error {
         return Err(e);
     }
-    records.sort_by(|a, b| a.key().cmp(&b.key()));
+    records.sort_by_key(|r| r.key());
     Ok(records)
 }
