@@ -97,22 +97,18 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
         println!("(no run reached the goal in the time given)");
     }
     if let Some(out) = &args.svg {
-        let mut path = maze::PathRecorder::new();
-        if let Some(first) = result.paths.first() {
-            path = first.clone();
+        let first = "run 1".to_string();
+        let last = format!("run {}", result.runs.len());
+        let mut paths: Vec<(&maze::PathRecorder, &str, &str)> = Vec::new();
+        if let Some(p) = result.paths.first() {
+            paths.push((p, "#e15759", &first));
         }
         if result.paths.len() > 1 {
-            if let Some(last) = result.paths.last() {
-                for (i, p) in last.points().iter().enumerate() {
-                    if i == 0 || p.jump {
-                        path.jump(p.t, p.pose);
-                    } else {
-                        path.record(p.t, p.pose);
-                    }
-                }
+            if let Some(p) = result.paths.last() {
+                paths.push((p, "#4e79a7", &last));
             }
         }
-        std::fs::write(out, maze::draw::svg(&maze, Some(&path)))
+        std::fs::write(out, maze::draw::svg_paths(&maze, &paths))
             .with_context(|| format!("cannot write {}", out.display()))?;
     }
     Ok(ExitCode::SUCCESS)

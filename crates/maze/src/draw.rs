@@ -174,6 +174,15 @@ fn esc(s: &str) -> String {
 /// The maze as an SVG picture (1 px per cm plus a margin), with a walked
 /// path drawn over it if given.
 pub fn svg(maze: &Maze, path: Option<&PathRecorder>) -> String {
+    match path {
+        Some(p) => svg_paths(maze, &[(p, "#9467bd", "")]),
+        None => svg_paths(maze, &[]),
+    }
+}
+
+/// The maze with several walked paths, each in its colour; a non-empty
+/// label puts the path in the legend.
+pub fn svg_paths(maze: &Maze, paths: &[(&PathRecorder, &str, &str)]) -> String {
     let c = f64::from(maze.cell_cm());
     let (mw, mh) = maze.size_cm();
     let margin = 20.0;
@@ -325,7 +334,7 @@ pub fn svg(maze: &Maze, path: Option<&PathRecorder>) -> String {
         half * 1.4
     );
     // Path.
-    if let Some(p) = path {
+    for &(p, colour, _) in paths {
         let mut d = String::new();
         for pt in p.points() {
             let _ = write!(
@@ -338,7 +347,7 @@ pub fn svg(maze: &Maze, path: Option<&PathRecorder>) -> String {
         }
         let _ = writeln!(
             s,
-            r##"<path stroke="#9467bd" stroke-width="2" stroke-opacity="0.75" stroke-linejoin="round" fill="none" d="{d}"/>"##
+            r##"<path stroke="{colour}" stroke-width="2" stroke-opacity="0.75" stroke-linejoin="round" fill="none" d="{d}"/>"##
         );
     }
     s.push_str("</g>\n");
@@ -360,6 +369,19 @@ pub fn svg(maze: &Maze, path: Option<&PathRecorder>) -> String {
             ly
         );
         x += 20.0 + label.len() as f64 * 6.5;
+    }
+    for &(_, colour, label) in paths {
+        if label.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            r##"<rect x="{x}" y="{}" width="14" height="4" fill="{colour}"/><text x="{}" y="{}" font-size="11" fill="#333">{label}</text>"##,
+            ly - 6.0,
+            x + 18.0,
+            ly
+        );
+        x += 24.0 + label.len() as f64 * 6.5;
     }
     s.push_str("</svg>\n");
     s
