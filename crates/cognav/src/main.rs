@@ -11,7 +11,7 @@ mod cmd_bench;
 mod cmd_maze;
 mod cmd_navigate;
 mod cmd_nxt;
-// mod cmd_replicate; (wired once the report module is in)
+mod cmd_replicate;
 mod cmd_run;
 mod exit;
 
@@ -30,6 +30,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Replicate the paper's evaluation and write a report with plots.
+    Replicate(cmd_replicate::ReplicateArgs),
+    /// Merge the folders of sharded replications into one report.
+    Merge(cmd_replicate::MergeArgs),
     /// Load an ACT-R model file and execute its forms, printing ACT-R's trace.
     Run(cmd_run::RunArgs),
     /// Print the engine's speed on the standard workloads.
@@ -47,6 +51,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Replicate(args) => cmd_replicate::run(args),
+        Command::Merge(args) => cmd_replicate::merge(args),
         Command::Run(args) => cmd_run::run(args),
         Command::Bench(args) => cmd_bench::run(args),
         Command::Maze(cmd) => cmd_maze::run(cmd),
