@@ -20,6 +20,9 @@ pub struct BenchArgs {
     /// Run each workload for about this many seconds of wall time.
     #[arg(long, default_value_t = 1.0)]
     pub seconds: f64,
+    /// Skip timing the default replication (1 200 subjects × 4000 s).
+    #[arg(long)]
+    pub skip_replicate: bool,
 }
 
 /// The counting model of W1/W2 (counting wraps around at N so a run can be
@@ -151,5 +154,33 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         "-",
         "-"
     );
+    if !args.skip_replicate {
+        let out =
+            std::env::temp_dir().join(format!("cognav-bench-replicate-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let threads = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1);
+        let config = replicate::ReplicateConfig::default();
+        let t = Instant::now();
+        let records = replicate::runner::run_all(&config, &out, threads, |_, _| {})?;
+        let wall = t.elapsed().as_secs_f64();
+        let _ = std::fs::remove_dir_all(&out);
+        let firings: u64 = records.iter().map(|r| r.firings).sum();
+        println!(
+            "{:<52} {:>16.1} {:>12} {:>10}",
+            format!(
+                "default replicate: {} subjects × 4000 s, {threads} threads (s)",
+                records.len()
+            ),
+            wall,
+            "-",
+            "10"
+        );
+        println!(
+            "  ({:.0} production firings per second of wall time)",
+            firings as f64 / wall
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
