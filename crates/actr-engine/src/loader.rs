@@ -74,7 +74,13 @@ impl Engine {
     /// Read and execute every top-level form of a model file's text.
     pub fn load_str(&mut self, source: &str) -> Result<(), EngineError> {
         let forms = actr_reader::read_all(source)?;
-        for f in &forms {
+        self.load_forms(&forms)
+    }
+
+    /// Execute forms already read (a model file read once and run many
+    /// times, as the replication does).
+    pub fn load_forms(&mut self, forms: &[Sexpr]) -> Result<(), EngineError> {
+        for f in forms {
             self.eval_top(f)?;
         }
         Ok(())

@@ -43,6 +43,7 @@ pub struct Procedural {
     /// so conflict resolution tests only those that can match.
     index: Option<ProductionIndex>,
     candidates: Vec<u32>,
+    ties: Vec<usize>,
 }
 
 /// An index of productions by their key test (see [`Production::key`]).
@@ -385,7 +386,8 @@ impl Procedural {
         offsets: &mut HashMap<String, UtilityOffset>,
     ) {
         let mut best: Option<(usize, f32)> = None;
-        let mut ties: Vec<usize> = Vec::new();
+        let mut ties = std::mem::take(&mut self.ties);
+        ties.clear();
         let noise = k.params.esc && k.params.egs != 0.0;
         if self.index.is_none() {
             self.index = Some(ProductionIndex::build(&self.productions, k));
@@ -406,13 +408,15 @@ impl Procedural {
             }
             if !k.params.utility_offsets.is_empty() {
                 let name = p.name;
-                for off in k.params.utility_offsets.clone() {
-                    if let Some(f) = offsets.get_mut(&off) {
+                let names = std::mem::take(&mut k.params.utility_offsets);
+                for off in &names {
+                    if let Some(f) = offsets.get_mut(off) {
                         if let Some(x) = f(k, name) {
                             u += x;
                         }
                     }
                 }
+                k.params.utility_offsets = names;
             }
             self.productions[pi].utility = Some(u);
             if let Some(ut) = k.params.ut {
@@ -437,6 +441,7 @@ impl Procedural {
         }
         self.candidates = candidates;
         let Some((mut chosen, _)) = best else {
+            self.ties = ties;
             self.waiting = true;
             return;
         };
@@ -446,7 +451,8 @@ impl Procedural {
             self.matches(chosen, k, modules, hosts);
             std::mem::swap(&mut self.scratch, &mut self.best);
         }
-        let bindings = self.best.clone();
+        self.ties = ties;
+        let bindings = std::mem::take(&mut self.best);
         self.select(chosen, bindings, k);
     }
 
@@ -711,6 +717,10 @@ impl Procedural {
             Priority::MIN,
             ev(me, Level::Medium, Action::ConflictResolution),
         );
+        // Keep the bindings' allocation for the next selection.
+        if self.best.capacity() == 0 {
+            self.best = b;
+        }
     }
 
     /// The PROPAGATE-REWARD event: utility learning (spec §4.4).

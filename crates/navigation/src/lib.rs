@@ -91,6 +91,15 @@ pub enum NavError {
     Setup(String),
 }
 
+/// The model file, read once per process.
+fn model_forms() -> Result<&'static [actr_reader::Sexpr], NavError> {
+    static FORMS: std::sync::OnceLock<Result<Vec<actr_reader::Sexpr>, String>> = std::sync::OnceLock::new();
+    FORMS
+        .get_or_init(|| actr_reader::read_all(MODEL).map_err(|e| format!("models/navigation.lisp:{e}")))
+        .as_deref()
+        .map_err(|e| NavError::Setup(e.clone()))
+}
+
 /// One simulated subject.
 #[derive(Clone, Debug)]
 pub struct SubjectConfig {
@@ -177,7 +186,7 @@ pub fn run_with_robot(
         restart,
     )));
     host::register(&mut engine, &state);
-    engine.load_str(MODEL)?;
+    engine.load_forms(model_forms()?)?;
     let setup = format!(
         "(sgp :seed ({} 0)) {}",
         config.seed,
