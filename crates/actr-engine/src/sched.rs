@@ -24,26 +24,28 @@ impl Priority {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct EventId(pub u64);
 
-struct Entry<A> {
+/// The ordering key of a scheduled event; the action itself waits in a
+/// slab, so heap operations move 32 bytes, not whole events.
+struct Key {
     time: Ms,
     priority: Priority,
     seq: u64,
-    action: A,
+    slot: u32,
 }
 
-impl<A> PartialEq for Entry<A> {
+impl PartialEq for Key {
     fn eq(&self, other: &Self) -> bool {
         self.seq == other.seq
     }
 }
-impl<A> Eq for Entry<A> {}
-impl<A> PartialOrd for Entry<A> {
+impl Eq for Key {}
+impl PartialOrd for Key {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
-impl<A> Ord for Entry<A> {
-    // BinaryHeap is a max-heap: the "greatest" entry is the next to run.
+impl Ord for Key {
+    // BinaryHeap is a max-heap: the "greatest" key is the next to run.
     fn cmp(&self, other: &Self) -> Ordering {
         other
             .time
@@ -55,7 +57,9 @@ impl<A> Ord for Entry<A> {
 
 /// A priority queue of actions of type `A`.
 pub struct Queue<A> {
-    heap: BinaryHeap<Entry<A>>,
+    heap: BinaryHeap<Key>,
+    slots: Vec<Option<A>>,
+    free: Vec<u32>,
     next_seq: u64,
     cancelled: HashSet<u64>,
 }
@@ -64,6 +68,8 @@ impl<A> Default for Queue<A> {
     fn default() -> Self {
         Queue {
             heap: BinaryHeap::new(),
+            slots: Vec::new(),
+            free: Vec::new(),
             next_seq: 0,
             cancelled: HashSet::default(),
         }
@@ -74,28 +80,46 @@ impl<A> Queue<A> {
     pub fn schedule(&mut self, time: Ms, priority: Priority, action: A) -> EventId {
         let seq = self.next_seq;
         self.next_seq += 1;
-        self.heap.push(Entry {
+        let slot = match self.free.pop() {
+            Some(i) => {
+                self.slots[i as usize] = Some(action);
+                i
+            }
+            None => {
+                self.slots.push(Some(action));
+                self.slots.len() as u32 - 1
+            }
+        };
+        self.heap.push(Key {
             time,
             priority,
             seq,
-            action,
+            slot,
         });
         EventId(seq)
     }
 
     /// Remove a scheduled event; it will not run.
     pub fn cancel(&mut self, id: EventId) {
-        self.cancelled.insert(id.0);
+        if id.0 < self.next_seq {
+            self.cancelled.insert(id.0);
+        }
+    }
+
+    fn take(&mut self, slot: u32) -> Option<A> {
+        self.free.push(slot);
+        self.slots[slot as usize].take()
     }
 
     fn drop_cancelled(&mut self) {
-        while let Some(top) = self.heap.peek() {
-            if self.cancelled.is_empty() || !self.cancelled.contains(&top.seq) {
+        while !self.cancelled.is_empty() {
+            let Some(top) = self.heap.peek() else { break };
+            if !self.cancelled.remove(&top.seq) {
                 break;
             }
-            let seq = top.seq;
+            let slot = top.slot;
             self.heap.pop();
-            self.cancelled.remove(&seq);
+            self.take(slot);
         }
     }
 
@@ -107,11 +131,15 @@ impl<A> Queue<A> {
 
     pub fn pop(&mut self) -> Option<(Ms, A)> {
         self.drop_cancelled();
-        self.heap.pop().map(|e| (e.time, e.action))
+        let key = self.heap.pop()?;
+        let action = self.take(key.slot)?;
+        Some((key.time, action))
     }
 
     pub fn clear(&mut self) {
         self.heap.clear();
+        self.slots.clear();
+        self.free.clear();
         self.cancelled.clear();
     }
 
