@@ -63,10 +63,18 @@ fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
     let (i, n) = s
         .split_once('/')
         .ok_or_else(|| bad_input(format!("--shard must be I/N, e.g. 0/4, not {s}")))?;
-    let i: usize = i.trim().parse().map_err(|_| bad_input(format!("--shard: {i} is not a number")))?;
-    let n: usize = n.trim().parse().map_err(|_| bad_input(format!("--shard: {n} is not a number")))?;
+    let i: usize = i
+        .trim()
+        .parse()
+        .map_err(|_| bad_input(format!("--shard: {i} is not a number")))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| bad_input(format!("--shard: {n} is not a number")))?;
     if n == 0 || i >= n {
-        return Err(bad_input(format!("--shard {s}: I must be below N (shards are 0/N … N-1/N)")));
+        return Err(bad_input(format!(
+            "--shard {s}: I must be below N (shards are 0/N … N-1/N)"
+        )));
     }
     Ok((i, n))
 }
@@ -97,7 +105,7 @@ impl Progress {
             }
             self.last = Some(Instant::now());
             let width = 30;
-            let filled = if total == 0 { width } else { done * width / total };
+            let filled = (done * width).checked_div(total).unwrap_or(width).min(width);
             eprint!(
                 "\r[{}{}] {done}/{total} subjects, {elapsed:.1} s",
                 "#".repeat(filled),
@@ -107,7 +115,7 @@ impl Progress {
                 eprintln!();
             }
         } else {
-            let decile = if total == 0 { 10 } else { done * 10 / total };
+            let decile = (done * 10).checked_div(total).unwrap_or(10);
             if decile != self.last_decile {
                 self.last_decile = decile;
                 eprintln!("{done}/{total} subjects, {elapsed:.1} s");
@@ -117,7 +125,8 @@ impl Progress {
 }
 
 fn load_human(path: Option<&Path>) -> anyhow::Result<Option<HumanData>> {
-    path.map(|p| human::load_human(p).map_err(bad_input)).transpose()
+    path.map(|p| human::load_human(p).map_err(bad_input))
+        .transpose()
 }
 
 fn finish(
@@ -128,9 +137,14 @@ fn finish(
 ) -> anyhow::Result<()> {
     let summary = summarize(records);
     println!("{}", report::claims_table(&summary));
-    let fits: Vec<HumanFit> = human.map(|h| human::compare(&summary, h)).unwrap_or_default();
+    let fits: Vec<HumanFit> = human
+        .map(|h| human::compare(&summary, h))
+        .unwrap_or_default();
     if let Some(_h) = human {
-        println!("{:<16} {:<14} {:>4} {:>12} {:>15}", "environment", "strategy", "runs", "correlation", "mean deviation");
+        println!(
+            "{:<16} {:<14} {:>4} {:>12} {:>15}",
+            "environment", "strategy", "runs", "correlation", "mean deviation"
+        );
         for f in &fits {
             println!(
                 "{:<16} {:<14} {:>4} {:>12.3} {:>15.3}",
@@ -146,7 +160,14 @@ fn finish(
         .into_iter()
         .filter_map(|e| maze::environment(&e).map(|m| (e, m)))
         .collect();
-    report::write_report(out, records, &summary, &mazes, human.map(|h| (h, fits.as_slice())), meta)?;
+    report::write_report(
+        out,
+        records,
+        &summary,
+        &mazes,
+        human.map(|h| (h, fits.as_slice())),
+        meta,
+    )?;
     println!("report: {}", out.join("index.html").display());
     Ok(())
 }
@@ -156,7 +177,10 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
         return Err(bad_input("--subjects must be at least 1"));
     }
     if !(args.time > 0.0 && args.time.is_finite()) {
-        return Err(bad_input(format!("--time must be a positive number of seconds, not {}", args.time)));
+        return Err(bad_input(format!(
+            "--time must be a positive number of seconds, not {}",
+            args.time
+        )));
     }
     let human = load_human(args.human.as_deref())?;
     let mut config = ReplicateConfig {
@@ -169,7 +193,9 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
     if !args.envs.is_empty() {
         for e in &args.envs {
             if maze::environment(e).is_none() {
-                return Err(bad_input(format!("unknown environment {e} (maze1-edge, maze1-center, maze2-edge, maze2-center)")));
+                return Err(bad_input(format!(
+                    "unknown environment {e} (maze1-edge, maze1-center, maze2-edge, maze2-center)"
+                )));
             }
         }
         config.envs = args.envs.clone();
@@ -177,14 +203,20 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
     if !args.strategies.is_empty() {
         for s in &args.strategies {
             if navigation::Strategy::from_name(s).is_none() {
-                return Err(bad_input(format!("unknown strategy {s} (deterministic, random or gaussian)")));
+                return Err(bad_input(format!(
+                    "unknown strategy {s} (deterministic, random or gaussian)"
+                )));
             }
         }
         config.strategies = args.strategies.clone();
     }
     let threads = args
         .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
         .max(1);
     let start = Instant::now();
     let mut progress = Progress::new();
@@ -206,7 +238,10 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
         threads,
     };
     finish(&records, &args.out, human.as_ref(), &meta)?;
-    eprintln!("{} subjects in {elapsed:.1} s on {threads} threads", records.len());
+    eprintln!(
+        "{} subjects in {elapsed:.1} s on {threads} threads",
+        records.len()
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -218,13 +253,17 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
         let cfg_path = dir.join("replication.json");
         let text = std::fs::read_to_string(&cfg_path)
             .map_err(|e| bad_input(format!("{}: not a replication folder ({e})", dir.display())))?;
-        let mut cfg: ReplicateConfig =
-            serde_json::from_str(&text).map_err(|e| bad_input(format!("{}: {e}", cfg_path.display())))?;
+        let mut cfg: ReplicateConfig = serde_json::from_str(&text)
+            .map_err(|e| bad_input(format!("{}: {e}", cfg_path.display())))?;
         cfg.shard = None;
         match &base {
             None => base = Some(cfg),
             Some(b) if *b != cfg => {
-                return Err(bad_input(format!("{}: a replication with other settings than {}", dir.display(), args.dirs[0].display())))
+                return Err(bad_input(format!(
+                    "{}: a replication with other settings than {}",
+                    dir.display(),
+                    args.dirs[0].display()
+                )))
             }
             Some(_) => {}
         }
