@@ -222,6 +222,37 @@ fn normal_bits(x: f64) -> u64 {
     }
 }
 
+/// One slot test of a condition or a request: `have` is the chunk's value
+/// (None = the slot is empty), `want` the test's value (None = nil).
+/// `-` of a missing slot holds; inequalities need two numbers.
+pub fn slot_test(
+    modifier: crate::module::Modifier,
+    have: Option<Value>,
+    want: Option<Value>,
+    chunks: &ChunkStore,
+    names: &Names,
+) -> bool {
+    use crate::module::Modifier;
+    match (modifier, want, have) {
+        (Modifier::Eq, None, h) => h.is_none(),
+        (Modifier::Ne, None, h) => h.is_some(),
+        (Modifier::Eq, Some(w), Some(h)) => values_equal(w, h, chunks, names),
+        (Modifier::Eq, Some(_), None) => false,
+        (Modifier::Ne, Some(w), Some(h)) => !values_equal(w, h, chunks, names),
+        (Modifier::Ne, Some(_), None) => true,
+        (m, Some(w), Some(h)) => match (h.as_number(), w.as_number()) {
+            (Some(a), Some(b)) => match m {
+                Modifier::Lt => a < b,
+                Modifier::Gt => a > b,
+                Modifier::Le => a <= b,
+                _ => a >= b,
+            },
+            _ => false,
+        },
+        _ => false,
+    }
+}
+
 /// ACT-R's `chunk-slot-equal`.
 pub fn values_equal(a: Value, b: Value, chunks: &ChunkStore, names: &Names) -> bool {
     match (a, b) {

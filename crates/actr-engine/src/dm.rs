@@ -193,27 +193,7 @@ impl Kernel {
     /// Does a chunk satisfy one slot constraint of a request (exactly)?
     pub fn slot_matches(&self, chunk: ChunkId, spec: &SlotSpec) -> bool {
         let have = self.chunks.chunk(chunk).get(spec.slot);
-        match (spec.modifier, spec.value, have) {
-            (Modifier::Eq, None, h) => h.is_none(),
-            (Modifier::Ne, None, h) => h.is_some(),
-            (Modifier::Eq, Some(want), Some(h)) => values_equal(want, h, &self.chunks, &self.names),
-            (Modifier::Eq, Some(_), None) => false,
-            (Modifier::Ne, Some(want), Some(h)) => {
-                !values_equal(want, h, &self.chunks, &self.names)
-            }
-            (Modifier::Ne, Some(_), None) => true,
-            (m, Some(want), Some(h)) => match (h.as_number(), want.as_number()) {
-                (Some(a), Some(b)) => match m {
-                    Modifier::Lt => a < b,
-                    Modifier::Gt => a > b,
-                    Modifier::Le => a <= b,
-                    Modifier::Ge => a >= b,
-                    _ => false,
-                },
-                _ => false,
-            },
-            (_, _, _) => false,
-        }
+        crate::chunk::slot_test(spec.modifier, have, spec.value, &self.chunks, &self.names)
     }
 
     /// DM chunks that could match a request: those of the smallest posting

@@ -130,24 +130,7 @@ fn find_slot(k: &Kernel, slot: SlotRef, b: &[Option<Value>]) -> Option<crate::sy
 }
 
 fn test_value(k: &Kernel, modifier: Modifier, have: Option<Value>, want: Option<Value>) -> bool {
-    match (modifier, want, have) {
-        (Modifier::Eq, None, h) => h.is_none(),
-        (Modifier::Ne, None, h) => h.is_some(),
-        (Modifier::Eq, Some(w), Some(h)) => values_equal(w, h, &k.chunks, &k.names),
-        (Modifier::Eq, Some(_), None) => false,
-        (Modifier::Ne, Some(w), Some(h)) => !values_equal(w, h, &k.chunks, &k.names),
-        (Modifier::Ne, Some(_), None) => true,
-        (m, Some(w), Some(h)) => match (h.as_number(), w.as_number()) {
-            (Some(a), Some(b)) => match m {
-                Modifier::Lt => a < b,
-                Modifier::Gt => a > b,
-                Modifier::Le => a <= b,
-                _ => a >= b,
-            },
-            _ => false,
-        },
-        _ => false,
-    }
+    crate::chunk::slot_test(modifier, have, want, &k.chunks, &k.names)
 }
 
 fn pattern_value(p: Pattern, b: &[Option<Value>]) -> Option<Value> {

@@ -210,27 +210,13 @@ impl VisionModule {
                     {
                         return true;
                     }
-                    let have = loc.get(s.slot);
-                    match (s.modifier, s.value, have) {
-                        (Modifier::Eq, None, h) => h.is_none(),
-                        (Modifier::Ne, None, h) => h.is_some(),
-                        (Modifier::Eq, Some(w), Some(h)) => values_equal(w, h, &k.chunks, &k.names),
-                        (Modifier::Ne, Some(w), Some(h)) => {
-                            !values_equal(w, h, &k.chunks, &k.names)
-                        }
-                        (Modifier::Ne, Some(_), None) => true,
-                        (m, Some(w), Some(h)) => match (h.as_number(), w.as_number()) {
-                            (Some(a), Some(b)) => match m {
-                                Modifier::Lt => a < b,
-                                Modifier::Gt => a > b,
-                                Modifier::Le => a <= b,
-                                Modifier::Ge => a >= b,
-                                _ => false,
-                            },
-                            _ => false,
-                        },
-                        _ => false,
-                    }
+                    crate::chunk::slot_test(
+                        s.modifier,
+                        loc.get(s.slot),
+                        s.value,
+                        &k.chunks,
+                        &k.names,
+                    )
                 });
                 slots_ok
                     && attended_param
