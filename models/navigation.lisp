@@ -43,9 +43,14 @@
 (define-model navigation
 
   (sgp :esc t :lf 0.05 :trace-detail medium
-       :declarative-finst-span 2.0 :declarative-num-finsts 4)
+       :declarative-finst-span 2.0 :declarative-num-finsts 4
+       ;; counting (distance computation) retrieves number facts with partial
+       ;; matching and a little noise; junctions are recognised exactly
+       ;; (:mp-value nil in their requests), and no retrieval fails on noise
+       :mp 1.0 :ans 0.1 :rt -1.5)
 
-  (chunk-type nav state heading counter choice target way
+  (chunk-type nav state heading counter choice target way counting steps
+              from-north from-east from-south from-west
               north east south west
               right-dir straight-dir left-dir back-dir
               right-dist straight-dist left-dist back-dist
@@ -53,6 +58,27 @@
   (chunk-type junction north east south west turn performance)
   (chunk-type movement direction counter)
   (chunk-type obstacle distance)
+  ;; Distance computation (after Act-Rientierung): numbers are chunks, a
+  ;; number fact says which number follows which, adjacent numbers are
+  ;; similar, so counting by retrieval sometimes skips or repeats a number.
+  (chunk-type number-fact number next)
+  (chunk-type waypoint from-north from-east from-south from-west
+              north east south west steps)
+  (chunk-type goal-distance north east south west steps)
+  (define-chunks n0 n1 n2 n3 n4 n5 n6 n7 n8 n9 n10 n11 n12 n13 n14 n15 n16
+    yes wait waypoint distances)
+  (add-dm (f0 isa number-fact number n0 next n1) (f1 isa number-fact number n1 next n2)
+          (f2 isa number-fact number n2 next n3) (f3 isa number-fact number n3 next n4)
+          (f4 isa number-fact number n4 next n5) (f5 isa number-fact number n5 next n6)
+          (f6 isa number-fact number n6 next n7) (f7 isa number-fact number n7 next n8)
+          (f8 isa number-fact number n8 next n9) (f9 isa number-fact number n9 next n10)
+          (f10 isa number-fact number n10 next n11) (f11 isa number-fact number n11 next n12)
+          (f12 isa number-fact number n12 next n13) (f13 isa number-fact number n13 next n14)
+          (f14 isa number-fact number n14 next n15) (f15 isa number-fact number n15 next n16))
+  (set-similarities (n0 n1 -0.5) (n1 n2 -0.5) (n2 n3 -0.5) (n3 n4 -0.5) (n4 n5 -0.5)
+                    (n5 n6 -0.5) (n6 n7 -0.5) (n7 n8 -0.5) (n8 n9 -0.5) (n9 n10 -0.5)
+                    (n10 n11 -0.5) (n11 n12 -0.5) (n12 n13 -0.5) (n13 n14 -0.5)
+                    (n14 n15 -0.5) (n15 n16 -0.5))
 
   (define-chunks north east south west forwards
     forward stop turn-right turn-left turn-around on off
@@ -72,7 +98,28 @@
      !bind! =n (+ =c 1)
      +nxt-visual> light on
      +nxt-motor> cmd forward direction forwards counter =n
-     =goal> state driving counter =n)
+     =goal> state driving counter =n counting yes)
+
+  ;; Counting the steps (forward movements) since the last junction.
+
+  (p count-step
+     =goal> state driving counting yes steps =s
+     ?retrieval> state free buffer empty
+     ==>
+     +retrieval> isa number-fact number =s
+     =goal> counting wait)
+
+  (p counted
+     =goal> counting wait
+     =retrieval> isa number-fact next =n
+     ==>
+     =goal> steps =n counting nil)
+
+  (p count-lost
+     =goal> counting wait
+     ?retrieval> buffer failure
+     ==>
+     =goal> counting nil)
 
   (p false-alarm
      "Back on white floor: keep going."
@@ -232,7 +279,7 @@
      ?imaginal> state free buffer empty
      ==>
      +retrieval> isa junction north =n east =e south =s west =w
-                 - turn nil :recently-retrieved nil
+                 - turn nil :recently-retrieved nil :mp-value nil
      =goal> state recalling)
 
   (p known-right
@@ -263,7 +310,23 @@
      =goal> state recalling
      ?retrieval> buffer failure
      ==>
-     =goal> state weigh)
+     =goal> state waypoint)
+
+  ;; A waypoint: the steps counted from the last junction to this one.
+
+  (p note-waypoint
+     =goal> state waypoint from-north =fn from-east =fe from-south =fs from-west =fw
+            north =n east =e south =s west =w steps =st
+     ?imaginal> state free
+     ==>
+     +imaginal> isa waypoint from-north =fn from-east =fe from-south =fs from-west =fw
+                north =n east =e south =s west =w steps =st
+     =goal> state weigh from-north =n from-east =e from-south =s from-west =w steps n0)
+
+  (p first-junction
+     =goal> state waypoint from-north nil north =n east =e south =s west =w
+     ==>
+     =goal> state weigh from-north =n from-east =e from-south =s from-west =w steps n0)
 
   ;; ------------------------------------------------------------------
   ;; Deciding: a new branch (perimeter strategy) or the best known way.
@@ -440,6 +503,20 @@
      ?imaginal> state free buffer empty
      ==>
      !eval! (rate-run)
+     =goal> state distances)
+
+  (p compute-distances
+     "With the goal found, the distance of every known junction to the goal,
+      from the waypoints' counted steps."
+     =goal> state distances steps =st from-north =n from-east =e from-south =s from-west =w
+     ==>
+     !eval! (goal-distances =n =e =s =w =st)
+     =goal> state restart)
+
+  (p no-distances
+     "The goal found before any junction: nothing to compute."
+     =goal> state distances from-north nil
+     ==>
      =goal> state restart)
 
   (p start-again
@@ -450,7 +527,7 @@
      !bind! =h (restart)
      -visual-location>
      -visual>
-     +goal> isa nav state begin heading =h counter 0)
+     +goal> isa nav state begin heading =h counter 0 steps n0)
 
   ;; Stopping on a patch: the colour sensor is 4 cm ahead of the axle and
   ;; sees a 24 cm patch 16 cm before the axle reaches its middle (0.64 s at

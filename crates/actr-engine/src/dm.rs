@@ -220,12 +220,13 @@ impl Kernel {
     /// reference's single-float arithmetic; `trace` collects the `:act` lines.
     pub fn base_level_traced(&self, chunk: ChunkId, trace: Option<&mut Vec<String>>) -> f32 {
         let mut lines = trace;
-        let mut say = |s: String| {
+        // Trace lines are only formatted when the trace is on.
+        let mut say = |f: &dyn Fn() -> String| {
             if let Some(l) = lines.as_deref_mut() {
-                l.push(s);
+                l.push(f());
             }
         };
-        say("Computing base-level".into());
+        say(&|| "Computing base-level".into());
         let Some(info) = self.chunks.chunk(chunk).dm.as_deref() else {
             return 0.0;
         };
@@ -233,20 +234,20 @@ impl Kernel {
         let Some(d) = self.params.bll else {
             let b = match info.base_level {
                 Some(b) => {
-                    say(format!("User provided chunk base-level: {}", format_f32(b)));
+                    say(&|| format!("User provided chunk base-level: {}", format_f32(b)));
                     b
                 }
                 None => {
-                    say(format!("Starting with blc: {}", format_f32(blc)));
+                    say(&|| format!("Starting with blc: {}", format_f32(blc)));
                     blc
                 }
             };
-            say(format!("Total base-level: {}", format_f32(b)));
+            say(&|| format!("Total base-level: {}", format_f32(b)));
             return b;
         };
-        say(format!("Starting with blc: {}", format_f32(blc)));
+        say(&|| format!("Starting with blc: {}", format_f32(blc)));
         if info.ref_count == 0.0 {
-            say("Cannot compute base-level for a chunk with no references.".into());
+            say(&|| "Cannot compute base-level for a chunk with no references.".into());
             return blc + -999_999.0;
         }
         let now = self.now as i64;
@@ -258,21 +259,25 @@ impl Kernel {
             &info.refs
         };
         let refs_text: Vec<String> = refs.iter().map(|&t| format_seconds(t)).collect();
-        say(format!(
-            "Computing base-level from {} references ({})",
-            format_count(info.ref_count),
-            refs_text.join(" ")
-        ));
-        say(format!(
-            "  creation time: {} decay: {}  Optimized-learning: {}",
-            format_seconds(info.creation),
-            format_f32(d),
-            match ol {
-                OptimizedLearning::On => "T".to_string(),
-                OptimizedLearning::Off => "NIL".to_string(),
-                OptimizedLearning::Hybrid(k) => k.to_string(),
-            }
-        ));
+        say(&|| {
+            format!(
+                "Computing base-level from {} references ({})",
+                format_count(info.ref_count),
+                refs_text.join(" ")
+            )
+        });
+        say(&|| {
+            format!(
+                "  creation time: {} decay: {}  Optimized-learning: {}",
+                format_seconds(info.creation),
+                format_f32(d),
+                match ol {
+                    OptimizedLearning::On => "T".to_string(),
+                    OptimizedLearning::Off => "NIL".to_string(),
+                    OptimizedLearning::Hybrid(k) => k.to_string(),
+                }
+            )
+        });
         // The reference's arithmetic (matched against its traces): single
         // floats, correctly rounded powers; `:ol t` in seconds, the other
         // forms in ms with the logarithm corrected by d·ln 1000.
@@ -303,9 +308,9 @@ impl Kernel {
                 sum.ln() + act_scale
             }
         };
-        say(format!("base-level value: {}", format_f32(value)));
+        say(&|| format!("base-level value: {}", format_f32(value)));
         let total = blc + value;
-        say(format!("Total base-level: {}", format_f32(total)));
+        say(&|| format!("Total base-level: {}", format_f32(total)));
         total
     }
 

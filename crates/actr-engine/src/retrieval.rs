@@ -145,12 +145,15 @@ impl Kernel {
         let Some(mas) = self.params.mas else {
             return 0.0;
         };
-        let say = |t: &mut Option<Vec<String>>, s: String| {
+        // Trace lines are only formatted when the trace is on.
+        let say = |t: &mut Option<Vec<String>>, f: &dyn Fn() -> String| {
             if let Some(l) = t.as_mut() {
-                l.push(s);
+                l.push(f());
             }
         };
-        say(trace, "Computing activation spreading from buffers".into());
+        say(trace, &|| {
+            "Computing activation spreading from buffers".into()
+        });
         let mut total = 0.0f32;
         for b in 0..self.buffers.len() {
             let buf = &self.buffers[b];
@@ -170,25 +173,23 @@ impl Kernel {
                 .collect();
             if trace.is_some() {
                 let cname = self.names.symbol_name(self.chunks.own_name(c)).to_string();
-                say(
-                    trace,
+                say(trace, &|| {
                     format!(
                         "  Spreading {} from buffer {bname} chunk {cname}",
                         format_f32(spread)
-                    ),
-                );
+                    )
+                });
                 let names: Vec<String> = sources
                     .iter()
                     .map(|&j| self.chunk_name(j).to_string())
                     .collect();
-                say(
-                    trace,
+                say(trace, &|| {
                     if names.is_empty() {
                         "    sources of activation are: NIL".to_string()
                     } else {
                         format!("    sources of activation are: ({})", names.join(" "))
-                    },
-                );
+                    }
+                });
             }
             let n = sources.len() as f32;
             for j in sources {
@@ -197,23 +198,21 @@ impl Kernel {
                 let part = level * sji;
                 if trace.is_some() {
                     let jn = self.chunk_name(j).to_string();
-                    say(
-                        trace,
+                    say(trace, &|| {
                         format!(
                             "    Spreading activation  {} from source {jn} level  {} times Sji {}",
                             format_f32(part),
                             format_f32(level),
                             format_f32(sji)
-                        ),
-                    );
+                        )
+                    });
                 }
                 total += part;
             }
         }
-        say(
-            trace,
-            format!("Total spreading activation: {}", format_f32(total)),
-        );
+        say(trace, &|| {
+            format!("Total spreading activation: {}", format_f32(total))
+        });
         total
     }
 
@@ -225,12 +224,13 @@ impl Kernel {
         mp: f32,
         trace: &mut Option<Vec<String>>,
     ) -> f32 {
-        let say = |t: &mut Option<Vec<String>>, s: String| {
+        // Trace lines are only formatted when the trace is on.
+        let say = |t: &mut Option<Vec<String>>, f: &dyn Fn() -> String| {
             if let Some(l) = t.as_mut() {
-                l.push(s);
+                l.push(f());
             }
         };
-        say(trace, "Computing partial matching component".into());
+        say(trace, &|| "Computing partial matching component".into());
         let chunk = self.chunks.chunk(i);
         let mut p = 0.0f32;
         for spec in &request.slots {
@@ -247,46 +247,44 @@ impl Kernel {
                 } else {
                     "-"
                 };
-                say(
-                    trace,
-                    format!("  comparing slot {}", self.names.slot_name(spec.slot)),
-                );
-                say(
-                    trace,
+                say(trace, &|| {
+                    format!("  comparing slot {}", self.names.slot_name(spec.slot))
+                });
+                say(trace, &|| {
                     format!(
                         "  Requested: {m} {}  Chunk's slot value: {}",
                         show(want),
                         show(have)
-                    ),
-                );
+                    )
+                });
             }
             let sim = match (want, have) {
                 (Some(w), Some(h)) => self.similarity(w, h),
                 (None, None) => self.params.ms,
                 _ => self.params.md,
             };
-            say(trace, format!("  similarity: {}", format_f32(sim)));
+            say(trace, &|| format!("  similarity: {}", format_f32(sim)));
             let effect = match spec.modifier {
                 Modifier::Eq => mp * sim,
                 _ => {
                     if sim == self.params.ms {
                         mp * self.params.md
                     } else {
-                        say(
-                            trace,
-                            "  negation test with similarity not ms has no effect".into(),
-                        );
+                        say(trace, &|| {
+                            "  negation test with similarity not ms has no effect".into()
+                        });
                         0.0
                     }
                 }
             };
-            say(
-                trace,
-                format!("  effective similarity value is {}", format_f32(effect)),
-            );
+            say(trace, &|| {
+                format!("  effective similarity value is {}", format_f32(effect))
+            });
             p += effect;
         }
-        say(trace, format!("Total similarity score {}", format_f32(p)));
+        say(trace, &|| {
+            format!("Total similarity score {}", format_f32(p))
+        });
         p
     }
 
@@ -374,13 +372,16 @@ impl Kernel {
     /// is a retrieval failure. Prints the `:act` trace when it is on.
     pub fn retrieve(&mut self, request: &Request) -> Option<(ChunkId, f32)> {
         let esc = self.params.esc;
-        let mp = if esc {
-            self.param_value(request, ":MP-VALUE")
-                .and_then(Value::as_number)
-                .map(|x| x as f32)
-                .or(self.params.mp)
-        } else {
+        // `:mp-value v` overrides `:mp` for this request; `:mp-value nil`
+        // turns partial matching off for it.
+        let mp = if !esc {
             None
+        } else {
+            match self.param_value(request, ":MP-VALUE") {
+                Some(Value::Symbol(s)) if self.names.symbol_name(s) == "NIL" => None,
+                Some(v) => v.as_number().map(|x| x as f32).or(self.params.mp),
+                None => self.params.mp,
+            }
         };
         let act = if esc { self.params.act } else { None };
         let mut lines: Vec<String> = Vec::new();

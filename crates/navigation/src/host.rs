@@ -104,6 +104,9 @@ pub struct NavState {
     last_choice: String,
     pub runs: Vec<RunRecord>,
     pub all_decisions: Vec<Decision>,
+    /// The distance computation at each goal: (run, junction signature,
+    /// counted steps to the goal).
+    pub goal_distances: Vec<(usize, [i64; 4], i64)>,
     pub paths: Vec<PathRecorder>,
 }
 
@@ -126,6 +129,7 @@ impl NavState {
             last_choice: String::new(),
             runs: Vec::new(),
             all_decisions: Vec::new(),
+            goal_distances: Vec::new(),
             paths: Vec::new(),
         }
     }
@@ -638,6 +642,30 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             }),
         );
     }
+    // Distance computation: from the waypoints in memory, the counted
+    // distance (in steps) of every known junction to the goal.
+    {
+        let state = state.clone();
+        engine.register_command(
+            "GOAL-DISTANCES",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let last = signature(a)?;
+                    let to_goal = steps_of(k, a.get(4).copied().flatten())
+                        .ok_or("steps must be a number chunk")?;
+                    let distances = goal_distances(k, last, to_goal);
+                    let run = st.run;
+                    for (sig, d) in &distances {
+                        st.goal_distances.push((run, *sig, *d));
+                        store_goal_distance(k, *sig, *d);
+                    }
+                    Ok(Some(Value::Symbol(k.sym_t)))
+                })
+            }),
+        );
+    }
     // The gaussian perimeter strategy's utility offsets.
     {
         let state = state.clone();
@@ -659,5 +687,99 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                 })
             }),
         );
+    }
+}
+
+/// The number a number chunk (`N12`) stands for.
+fn steps_of(k: &Kernel, v: Option<Value>) -> Option<i64> {
+    match v? {
+        Value::Chunk(c) => k.chunk_name(c).strip_prefix('N')?.parse().ok(),
+        Value::Int(i) => Some(i),
+        _ => None,
+    }
+}
+
+/// Dijkstra over the waypoints in declarative memory (the newest waypoint
+/// of each pair of junctions counts), from the goal.
+fn goal_distances(k: &Kernel, last: [i64; 4], to_goal: i64) -> Vec<([i64; 4], i64)> {
+    let slot = |n: &str| k.names.find_slot(n);
+    let (Some(steps), Some(fnorth)) = (slot("STEPS"), slot("FROM-NORTH")) else {
+        return Vec::new();
+    };
+    let from_slots: Vec<_> = ["FROM-NORTH", "FROM-EAST", "FROM-SOUTH", "FROM-WEST"]
+        .iter()
+        .filter_map(|n| slot(n))
+        .collect();
+    let to_slots: Vec<_> = DIRS.iter().filter_map(|n| slot(n)).collect();
+    if from_slots.len() < 4 || to_slots.len() < 4 {
+        return Vec::new();
+    }
+    let sig_of = |c: ChunkId, slots: &[actr_engine::symbols::SlotId]| -> Option<[i64; 4]> {
+        let ch = k.chunks.chunk(c);
+        let mut out = [0i64; 4];
+        for (i, s) in slots.iter().enumerate() {
+            out[i] = number_of(ch.get(*s))? as i64;
+        }
+        Some(out)
+    };
+    let mut edges: Vec<([i64; 4], [i64; 4], i64)> = Vec::new();
+    for &c in k.dm.with_slot(fnorth) {
+        let (Some(a), Some(b), Some(w)) = (
+            sig_of(c, &from_slots),
+            sig_of(c, &to_slots),
+            steps_of(k, k.chunks.chunk(c).get(steps)),
+        ) else {
+            continue;
+        };
+        match edges
+            .iter_mut()
+            .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a))
+        {
+            Some(e) => e.2 = w,
+            None => edges.push((a, b, w)),
+        }
+    }
+    let mut dist: Vec<([i64; 4], i64)> = vec![(last, to_goal)];
+    let mut done: Vec<[i64; 4]> = Vec::new();
+    while let Some((i, &(node, d))) = dist
+        .iter()
+        .enumerate()
+        .filter(|(_, (n, _))| !done.contains(n))
+        .min_by_key(|(_, (_, d))| *d)
+    {
+        let _ = i;
+        done.push(node);
+        for &(a, b, w) in &edges {
+            let other = if a == node {
+                b
+            } else if b == node {
+                a
+            } else {
+                continue;
+            };
+            let nd = d + w;
+            match dist.iter_mut().find(|(n, _)| *n == other) {
+                Some(e) if e.1 <= nd => {}
+                Some(e) => e.1 = nd,
+                None => dist.push((other, nd)),
+            }
+        }
+    }
+    dist
+}
+
+/// Remember a junction's distance to the goal as a `goal-distance` chunk.
+fn store_goal_distance(k: &mut Kernel, sig: [i64; 4], d: i64) {
+    let mut slots: Vec<_> = DIRS
+        .iter()
+        .zip(sig)
+        .map(|(n, v)| (k.names.slot(n), Value::Int(v)))
+        .collect();
+    slots.push((k.names.slot("STEPS"), Value::Int(d)));
+    let name = k.chunks.new_name(&mut k.names, "GOAL-DISTANCE");
+    let c = k.chunks.create(name, slots);
+    match k.dm_find_equal(c) {
+        Some(existing) => k.dm_add_reference(existing),
+        None => k.dm_add(c),
     }
 }

@@ -64,10 +64,9 @@ impl Strategy {
     /// is loaded (see docs/navigation.md for the reasons of each value).
     pub fn commands(self, p: &NavParams) -> String {
         match self {
-            Strategy::Deterministic => {
-                "(spp explore-right :u 2) (spp explore-straight :u 1) (spp explore-left :u 0)"
-                    .into()
-            }
+            // No activation noise either: the strategy is deterministic, so
+            // its counting makes no errors.
+            Strategy::Deterministic => "(sgp :ans nil) (spp explore-right :u 2) (spp explore-straight :u 1) (spp explore-left :u 0)".into(),
             Strategy::RandomWalk => format!(
                 "(sgp :egs {} :ul t) (spp rate-junctions :reward {}) (spp dead-end :reward {})",
                 p.random_egs, p.goal_reward, p.dead_end_reward
@@ -93,9 +92,12 @@ pub enum NavError {
 
 /// The model file, read once per process.
 fn model_forms() -> Result<&'static [actr_reader::Sexpr], NavError> {
-    static FORMS: std::sync::OnceLock<Result<Vec<actr_reader::Sexpr>, String>> = std::sync::OnceLock::new();
+    static FORMS: std::sync::OnceLock<Result<Vec<actr_reader::Sexpr>, String>> =
+        std::sync::OnceLock::new();
     FORMS
-        .get_or_init(|| actr_reader::read_all(MODEL).map_err(|e| format!("models/navigation.lisp:{e}")))
+        .get_or_init(|| {
+            actr_reader::read_all(MODEL).map_err(|e| format!("models/navigation.lisp:{e}"))
+        })
         .as_deref()
         .map_err(|e| NavError::Setup(e.clone()))
 }
@@ -140,6 +142,9 @@ pub struct SubjectResult {
     pub firings: u64,
     /// The walked path of each completed run (when recorded).
     pub paths: Vec<PathRecorder>,
+    /// The distance computation at each goal: (run, junction signature,
+    /// counted steps to the goal).
+    pub goal_distances: Vec<(usize, [i64; 4], i64)>,
 }
 
 /// Run one simulated subject in a maze with the exact simulator.
@@ -208,5 +213,6 @@ pub fn run_with_robot(
         decisions: std::mem::take(&mut st.all_decisions),
         firings,
         paths: std::mem::take(&mut st.paths),
+        goal_distances: std::mem::take(&mut st.goal_distances),
     })
 }

@@ -142,3 +142,47 @@ fn the_model_runs_over_the_nxt_protocol_and_finds_the_goal() {
     assert_eq!(r.runs.len(), 1, "one run, ended at the goal: {:?}", r.runs);
     assert!(r.runs[0].goal_s < 4000.0);
 }
+
+#[test]
+fn the_distance_computation_counts_with_human_like_errors() {
+    // Every goal yields a distance for each known junction, in counted steps.
+    let r = run_subject(
+        env("maze1-edge"),
+        &SubjectConfig::new(Strategy::Deterministic, 1),
+        Output::sink(),
+    )
+    .expect("runs");
+    assert!(r.runs.len() > 3);
+    assert!(!r.goal_distances.is_empty(), "no distances computed");
+    assert!(r.goal_distances.iter().all(|&(_, _, d)| d >= 0));
+    // Without noise (the deterministic strategy) the counts never change
+    // from one goal to the next …
+    let changes = |r: &navigation::SubjectResult| {
+        let mut n = 0;
+        for a in &r.goal_distances {
+            if r.goal_distances
+                .iter()
+                .any(|b| b.0 == a.0 + 1 && b.1 == a.1 && b.2 != a.2)
+            {
+                n += 1;
+            }
+        }
+        n
+    };
+    assert_eq!(changes(&r), 0, "exact counting changed a distance");
+    // … with activation noise, counting by retrieval errs now and then, so
+    // the distances of the same junctions change between runs.
+    let noisy: usize = (1..=4)
+        .map(|seed| {
+            changes(
+                &run_subject(
+                    env("maze1-edge"),
+                    &SubjectConfig::new(Strategy::Gaussian, seed),
+                    Output::sink(),
+                )
+                .expect("runs"),
+            )
+        })
+        .sum();
+    assert!(noisy > 0, "noisy counting never erred");
+}
