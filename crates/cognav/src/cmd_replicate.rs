@@ -105,7 +105,10 @@ impl Progress {
             }
             self.last = Some(Instant::now());
             let width = 30;
-            let filled = (done * width).checked_div(total).unwrap_or(width).min(width);
+            let filled = (done * width)
+                .checked_div(total)
+                .unwrap_or(width)
+                .min(width);
             eprint!(
                 "\r[{}{}] {done}/{total} subjects, {elapsed:.1} s",
                 "#".repeat(filled),
