@@ -159,7 +159,8 @@ pub struct MotorModule {
     busy: bool,
     /// The movement chunk to report when the motion is done.
     report: Option<Vec<(actr_engine::symbols::SlotId, Value)>>,
-    current: Option<MotionCommand>,
+    /// The command under way, as the model named it (`TURN-LEFT`).
+    current: String,
     pending: Option<actr_engine::EventId>,
 }
 
@@ -170,7 +171,7 @@ impl MotorModule {
             buffer: None,
             busy: false,
             report: None,
-            current: None,
+            current: String::new(),
             pending: None,
         }
     }
@@ -263,7 +264,7 @@ impl Module for MotorModule {
                 }
             }
         };
-        self.current = Some(motion);
+        self.current = name.clone();
         match state {
             MotionState::Turning { until } => {
                 self.busy = true;
@@ -304,10 +305,7 @@ impl Module for MotorModule {
                         ));
                     }
                     Ok(_) => {
-                        let label = self
-                            .current
-                            .map(|m| format!("{m:?}").to_ascii_uppercase())
-                            .unwrap_or_default();
+                        let label = self.current.clone();
                         self.pending = Some(k.schedule_module_event(
                             me,
                             0,
