@@ -4,8 +4,6 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use crate::symbols::FxHashSet as HashSet;
-
 use crate::time::Ms;
 
 /// An event priority. `MAX` runs before every number, `MIN` after.
@@ -22,7 +20,10 @@ impl Priority {
 
 /// A handle to a scheduled event, to cancel it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct EventId(pub u64);
+pub struct EventId {
+    seq: u64,
+    slot: u32,
+}
 
 /// The ordering key of a scheduled event; the action itself waits in a
 /// slab, so heap operations move 32 bytes, not whole events.
@@ -55,13 +56,20 @@ impl Ord for Key {
     }
 }
 
+/// An action waiting in the slab, with the sequence number of its event.
+struct Slot<A> {
+    seq: u64,
+    action: Option<A>,
+}
+
 /// A priority queue of actions of type `A`.
 pub struct Queue<A> {
     heap: BinaryHeap<Key>,
-    slots: Vec<Option<A>>,
+    slots: Vec<Slot<A>>,
     free: Vec<u32>,
     next_seq: u64,
-    cancelled: HashSet<u64>,
+    /// Keys of cancelled events still in the heap.
+    cancelled: usize,
 }
 
 impl<A> Default for Queue<A> {
@@ -71,7 +79,7 @@ impl<A> Default for Queue<A> {
             slots: Vec::new(),
             free: Vec::new(),
             next_seq: 0,
-            cancelled: HashSet::default(),
+            cancelled: 0,
         }
     }
 }
@@ -82,11 +90,17 @@ impl<A> Queue<A> {
         self.next_seq += 1;
         let slot = match self.free.pop() {
             Some(i) => {
-                self.slots[i as usize] = Some(action);
+                self.slots[i as usize] = Slot {
+                    seq,
+                    action: Some(action),
+                };
                 i
             }
             None => {
-                self.slots.push(Some(action));
+                self.slots.push(Slot {
+                    seq,
+                    action: Some(action),
+                });
                 self.slots.len() as u32 - 1
             }
         };
@@ -96,30 +110,35 @@ impl<A> Queue<A> {
             seq,
             slot,
         });
-        EventId(seq)
+        EventId { seq, slot }
     }
 
     /// Remove a scheduled event; it will not run.
     pub fn cancel(&mut self, id: EventId) {
-        if id.0 < self.next_seq {
-            self.cancelled.insert(id.0);
+        // Only an event still waiting can be cancelled: its slot still holds
+        // its action (a slot is reused only after its event left the heap).
+        if let Some(s) = self.slots.get_mut(id.slot as usize) {
+            if s.seq == id.seq && s.action.take().is_some() {
+                self.cancelled += 1;
+            }
         }
     }
 
     fn take(&mut self, slot: u32) -> Option<A> {
         self.free.push(slot);
-        self.slots[slot as usize].take()
+        self.slots[slot as usize].action.take()
     }
 
     fn drop_cancelled(&mut self) {
-        while !self.cancelled.is_empty() {
+        while self.cancelled > 0 {
             let Some(top) = self.heap.peek() else { break };
-            if !self.cancelled.remove(&top.seq) {
+            if self.slots[top.slot as usize].action.is_some() {
                 break;
             }
             let slot = top.slot;
             self.heap.pop();
-            self.take(slot);
+            self.free.push(slot);
+            self.cancelled -= 1;
         }
     }
 
@@ -140,11 +159,11 @@ impl<A> Queue<A> {
         self.heap.clear();
         self.slots.clear();
         self.free.clear();
-        self.cancelled.clear();
+        self.cancelled = 0;
     }
 
     pub fn len(&self) -> usize {
-        self.heap.len() - self.cancelled.len().min(self.heap.len())
+        self.heap.len() - self.cancelled.min(self.heap.len())
     }
 
     pub fn is_empty(&self) -> bool {

@@ -355,7 +355,18 @@ impl TouchModule {
         if let Some(ev) = self.pending.take() {
             k.cancel(ev);
         }
-        let hint = self.link.lock().next_change();
+        // The bumper can only start or stop touching while the robot drives
+        // (the motor module asks for a new plan after every command).
+        let (hint, driving) = {
+            let mut r = self.link.lock();
+            (
+                r.next_change(),
+                matches!(r.motion(), Ok(MotionState::Driving)),
+            )
+        };
+        if !driving && hint != ChangeHint::Unknown {
+            return;
+        }
         if let Some(t) = next_poll(k.now, self.origin, self.link.config.touch_poll_ms, hint) {
             self.pending = Some(k.schedule_maintenance(me, t - k.now, TOUCH_POLL, 0));
         }
