@@ -402,10 +402,13 @@ impl Module for TouchModule {
         if item != "TOUCHED" {
             return None;
         }
-        let want = !matches!(
-            symbol_value(k, value).as_deref(),
-            Some("NIL" | "FALSE") | None
-        );
+        let name = match value {
+            Some(Value::Chunk(c)) => k.chunk_name(c),
+            Some(Value::Symbol(s)) => k.names.symbol_name(s),
+            Some(_) => "T",
+            None => "NIL",
+        };
+        let want = !matches!(name, "NIL" | "FALSE");
         let mut r = self.link.lock();
         if r.now() < k.now && r.advance_to(k.now).is_err() {
             return Some(false);
