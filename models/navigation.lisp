@@ -93,10 +93,12 @@
   ;; Driving: forward until the floor colour changes.
 
   (p start-run
+     "Drive on; a colour seen while standing and turning is old news."
      =goal> state begin counter =c
      ==>
      !bind! =n (+ =c 1)
      +nxt-visual> light on
+     -visual-location>
      +nxt-motor> cmd forward direction forwards counter =n
      =goal> state driving counter =n counting yes)
 
