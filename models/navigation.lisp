@@ -20,15 +20,17 @@
 ;;;             (in whole cells, 0 = wall), and one way taken from it with
 ;;;             its performance: seconds from its last use to the goal,
 ;;;             smaller is better, -1 = taken but not yet rated, 10000 = a
-;;;             dead end.
+;;;             dead end, 5000 = very poor (a purged branch or a loop).
+;;;   waypoint, goal-distance: the distance computation (steps counted
+;;;             between junctions, each junction's distance to the goal).
 ;;;
 ;;; The host (crate navigation) provides the model's Lisp functions: compass
 ;;; arithmetic (right-of, left-of, back-of), the weighing of a junction's ways
 ;;; (weigh-ways: explore a new branch or take the best known way, chosen at
 ;;; random, the conservative choice the likelier the better the best known
 ;;; way), best-known, and the bookkeeping of the run (use-junction,
-;;; mark-dead-end, mark-loop, rate-run: the rating function, policy
-;;; iteration as in the paper; restart).
+;;; mark-dead-end, mark-loop, purge-branch, rate-run: the rating function,
+;;; policy iteration as in the paper; goal-distances; restart).
 ;;;
 ;;; The three strategies of the paper differ only in the utilities of
 ;;; EXPLORE-RIGHT, EXPLORE-STRAIGHT and EXPLORE-LEFT, which the host sets
