@@ -28,6 +28,7 @@ pub mod production;
 pub mod random;
 pub mod retrieval;
 pub mod sched;
+pub mod stubs;
 pub mod symbols;
 pub mod time;
 pub mod trace;

@@ -151,6 +151,23 @@ impl Model {
             k.module_names.push(name.to_string());
             modules.push(m);
         }
+        // Buffers of the standard build that cognav does not model, unless a
+        // user module provides them.
+        let user_buffers: Vec<String> = user_modules
+            .iter()
+            .flat_map(|m| m.buffers().into_iter().map(|b| b.name))
+            .collect();
+        for stub in crate::stubs::UnmodelledModule::standard() {
+            if stub
+                .buffers()
+                .iter()
+                .any(|b| user_buffers.contains(&b.name))
+            {
+                continue;
+            }
+            k.module_names.push(stub.name().to_string());
+            modules.push(Some(Box::new(stub)));
+        }
         for m in user_modules {
             k.module_names.push(m.name().to_ascii_uppercase());
             modules.push(Some(m));
