@@ -130,6 +130,8 @@ pub struct Model {
     /// Pace model time to the wall clock, as ACT-R's real-time mode does
     /// (for a real robot); otherwise run as fast as possible.
     pub real_time: bool,
+    /// Modules that want to hear of every buffer clear.
+    clear_listeners: Vec<ModuleId>,
 }
 
 impl Model {
@@ -192,7 +194,15 @@ impl Model {
             offsets: HashMap::new(),
             events: 0,
             real_time: false,
+            clear_listeners: Vec::new(),
         };
+        model.clear_listeners = model
+            .modules
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.as_ref().is_some_and(|m| m.wants_buffer_clears()))
+            .map(|(i, _)| ModuleId(i as u32))
+            .collect();
         for i in 0..model.modules.len() {
             if let Some(mut m) = model.modules[i].take() {
                 m.reset(&mut model.k, ModuleId(i as u32));
@@ -453,13 +463,16 @@ impl Model {
             Action::Break => self.k.break_requested = true,
         }
         if !self.k.cleared.is_empty() {
-            let cleared = std::mem::take(&mut self.k.cleared);
-            for (buffer, chunk) in cleared {
-                for i in 0..self.modules.len() {
-                    self.with_module(ModuleId(i as u32), |m, k| {
-                        m.buffer_cleared(k, buffer, chunk)
-                    });
+            let mut cleared = std::mem::take(&mut self.k.cleared);
+            for &(buffer, chunk) in &cleared {
+                for i in 0..self.clear_listeners.len() {
+                    let id = self.clear_listeners[i];
+                    self.with_module(id, |m, k| m.buffer_cleared(k, buffer, chunk));
                 }
+            }
+            cleared.clear();
+            if self.k.cleared.is_empty() {
+                self.k.cleared = cleared;
             }
         }
         if was_waiting && !event.maintenance && self.procedural.waiting {

@@ -219,7 +219,13 @@ pub trait Module: Any {
     /// A buffer change this module scheduled as a core action
     /// (SET-BUFFER-CHUNK-FROM-SPEC, MOD-BUFFER-CHUNK) has just been made.
     fn scheduled_action_done(&mut self, _k: &mut Kernel, _me: ModuleId, _buffer: BufferId) {}
-    /// A chunk has left one of the model's buffers (any module's).
+    /// Whether [`Module::buffer_cleared`] should be called (asked once,
+    /// when the model is made).
+    fn wants_buffer_clears(&self) -> bool {
+        false
+    }
+    /// A chunk has left one of the model's buffers (any module's); called
+    /// only for modules whose [`Module::wants_buffer_clears`] is true.
     fn buffer_cleared(&mut self, _k: &mut Kernel, _buffer: BufferId, _chunk: ChunkId) {}
     /// Set a parameter this module owns. `None`: not this module's.
     fn set_param(
