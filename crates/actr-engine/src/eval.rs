@@ -187,17 +187,38 @@ fn make_num(x: f64, int: bool) -> Option<Value> {
     }
 }
 
+/// Arguments of up to this many values are evaluated without allocating.
+const ARGS_ON_STACK: usize = 8;
+
+fn eval_args<'s>(
+    args: &[Expr],
+    cx: &mut EvalContext<'_>,
+    stack: &'s mut [Option<Value>; ARGS_ON_STACK],
+    heap: &'s mut Vec<Option<Value>>,
+) -> Result<&'s [Option<Value>], String> {
+    if args.len() <= ARGS_ON_STACK {
+        for (slot, a) in stack.iter_mut().zip(args) {
+            *slot = eval(a, cx)?;
+        }
+        Ok(&stack[..args.len()])
+    } else {
+        for a in args {
+            heap.push(eval(a, cx)?);
+        }
+        Ok(heap)
+    }
+}
+
 pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String> {
     use Builtin::*;
     match e {
         Expr::Const(v) => Ok(*v),
         Expr::Var(v) => Ok(cx.bindings.get(v.0 as usize).copied().flatten()),
         Expr::Host(name, args) => {
-            let vals = args
-                .iter()
-                .map(|a| eval(a, cx))
-                .collect::<Result<Vec<_>, _>>()?;
-            (cx.hosts)(name, cx.k, &vals)
+            let mut stack = [None; ARGS_ON_STACK];
+            let mut heap = Vec::new();
+            let vals = eval_args(args, cx, &mut stack, &mut heap)?;
+            (cx.hosts)(name, cx.k, vals)
         }
         Expr::Builtin(b, args) => {
             if *b == And {
@@ -219,10 +240,9 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                 }
                 return Ok(None);
             }
-            let vals = args
-                .iter()
-                .map(|a| eval(a, cx))
-                .collect::<Result<Vec<_>, _>>()?;
+            let mut stack = [None; ARGS_ON_STACK];
+            let mut heap = Vec::new();
+            let vals = eval_args(args, cx, &mut stack, &mut heap)?;
             let t = Some(Value::Symbol(cx.k.sym_t));
             let truth = |b: bool| if b { t } else { None };
             let all_int = vals.iter().all(|v| is_int(*v));
@@ -230,13 +250,13 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
             Ok(match b {
                 Add | Mul => {
                     let mut acc = if *b == Add { 0.0 } else { 1.0 };
-                    for v in &vals {
+                    for v in vals {
                         let x = num(*v)?;
                         acc = if *b == Add { acc + x } else { acc * x };
                     }
                     make_num(acc, all_int)
                 }
-                Sub => match vals.as_slice() {
+                Sub => match vals {
                     [] => return Err("- needs an argument".into()),
                     [x] => make_num(-num(*x)?, all_int),
                     [x, rest @ ..] => {
@@ -247,7 +267,7 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                         make_num(acc, all_int)
                     }
                 },
-                Div => match vals.as_slice() {
+                Div => match vals {
                     [x, y] => {
                         let d = num(*y)?;
                         if d == 0.0 {
@@ -276,7 +296,7 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                     truth(ok)
                 }
                 Not => truth(first.is_none()),
-                Equal => match vals.as_slice() {
+                Equal => match vals {
                     [Some(a), Some(b)] => truth(values_equal(*a, *b, &cx.k.chunks, &cx.k.names)),
                     [None, None] => t,
                     _ => None,
@@ -298,7 +318,7 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                 Floor => make_num(num(first)?.floor(), true),
                 Ceiling => make_num(num(first)?.ceil(), true),
                 Truncate => make_num(num(first)?.trunc(), true),
-                Mod => match vals.as_slice() {
+                Mod => match vals {
                     [x, y] => {
                         let (a, m) = (num(*x)?, num(*y)?);
                         if m == 0.0 {
