@@ -198,7 +198,7 @@ impl Kernel {
 
     /// DM chunks that could match a request: those of the smallest posting
     /// list the request's slots select, in DM insertion order.
-    pub fn dm_candidates(&self, request: &Request) -> Vec<ChunkId> {
+    pub fn dm_candidates(&self, request: &Request) -> &[ChunkId] {
         let mut best: Option<&[ChunkId]> = None;
         for spec in &request.slots {
             let list = match (spec.modifier, spec.value) {
@@ -212,8 +212,7 @@ impl Kernel {
                 best = Some(list);
             }
         }
-        best.map(<[ChunkId]>::to_vec)
-            .unwrap_or_else(|| self.dm.members.clone())
+        best.unwrap_or(&self.dm.members)
     }
 
     /// The base-level activation B_i now (spec §3.3), computed with the

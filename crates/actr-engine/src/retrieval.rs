@@ -61,7 +61,8 @@ impl Kernel {
     /// Chunks that match a request exactly.
     pub fn exact_matches(&self, request: &Request) -> Vec<ChunkId> {
         self.dm_candidates(request)
-            .into_iter()
+            .iter()
+            .copied()
             .filter(|&c| request.slots.iter().all(|s| self.slot_matches(c, s)))
             .filter(|&c| self.passes_finst_filter(c, request))
             .collect()
@@ -72,7 +73,8 @@ impl Kernel {
     pub fn partial_candidates(&self, request: &Request) -> Vec<ChunkId> {
         let structural = |s: &SlotSpec| -> bool { s.value.is_none() || s.modifier.is_inequality() };
         self.dm_candidates_by_signature(request)
-            .into_iter()
+            .iter()
+            .copied()
             .filter(|&c| {
                 request.slots.iter().all(|s| {
                     if structural(s) {
@@ -88,7 +90,7 @@ impl Kernel {
 
     /// DM chunks having the slots a request fills (a superset of the
     /// signature matches), from the smallest slot posting list.
-    fn dm_candidates_by_signature(&self, request: &Request) -> Vec<ChunkId> {
+    fn dm_candidates_by_signature(&self, request: &Request) -> &[ChunkId] {
         let mut best: Option<&[ChunkId]> = None;
         for s in &request.slots {
             if s.value.is_none() && s.modifier == Modifier::Eq {
@@ -99,8 +101,7 @@ impl Kernel {
                 best = Some(list);
             }
         }
-        best.map(<[ChunkId]>::to_vec)
-            .unwrap_or_else(|| self.dm.members.clone())
+        best.unwrap_or(&self.dm.members)
     }
 
     /// The fan-based associative strength S_ji from source j to chunk i.
@@ -394,7 +395,8 @@ impl Kernel {
             if high {
                 let mut pool: Vec<ChunkId> = self
                     .dm_candidates_by_signature(request)
-                    .into_iter()
+                    .iter()
+                    .copied()
                     .filter(|&x| self.has_signature(x, request) && !c.contains(&x))
                     .collect();
                 pool.sort_by_key(|&x| std::cmp::Reverse(self.visit_key(x)));
@@ -407,7 +409,8 @@ impl Kernel {
             // Visit every chunk of the right signature, saying which match.
             let mut pool: Vec<ChunkId> = self
                 .dm_candidates_by_signature(request)
-                .into_iter()
+                .iter()
+                .copied()
                 .filter(|&x| self.has_signature(x, request))
                 .collect();
             pool.sort_by_key(|&x| self.visit_key(x));
