@@ -79,6 +79,9 @@ pub struct Decision {
     /// Whether the way taken is the one a right-hand perimeter strategy
     /// takes (the first open of right, straight, left).
     pub perimeter: bool,
+    /// How many of right, straight and left were open (a real choice
+    /// needs at least two).
+    pub choices: usize,
     /// What the weighing said: explore, exploit, purge or loop.
     pub choice: String,
 }
@@ -465,7 +468,7 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                         .map(|v| name_of(k, Some(v)))
                         .transpose()?;
                     // The right-hand perimeter choice, from the arrival heading.
-                    let perimeter = match &back {
+                    let (perimeter, choices) = match &back {
                         Some(b) => {
                             let heading = rotate(b, 2)?;
                             let open = |d: &str| {
@@ -474,9 +477,13 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                                     .is_some_and(|i| sig[i] > 0)
                             };
                             let order = [rotate(heading, 1)?, heading, rotate(heading, 3)?];
-                            order.into_iter().find(|d| open(d)) == Some(turn.as_str())
+                            let choices = order.iter().filter(|d| open(d)).count();
+                            (
+                                order.into_iter().find(|d| open(d)) == Some(turn.as_str()),
+                                choices,
+                            )
                         }
-                        None => false,
+                        None => (false, 0),
                     };
                     let decision = Decision {
                         run: st.run,
@@ -484,6 +491,7 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                         signature: sig,
                         turn: turn.clone(),
                         perimeter,
+                        choices,
                         choice: st.last_choice.clone(),
                     };
                     st.all_decisions.push(decision);

@@ -30,8 +30,9 @@ pub struct SubjectRecord {
     /// The seed of its ACT-R random stream (derived from the base seed).
     pub seed: u64,
     pub runs: Vec<RunRow>,
-    /// Junction decisions, and how many of them were the right-hand
-    /// perimeter choice.
+    /// Junction decisions with a real choice (at least two of right,
+    /// straight and left open), and how many of them took the right-hand
+    /// perimeter way.
     pub decisions: usize,
     pub perimeter_decisions: usize,
     /// Decisions after weighing "explore a new branch" / "take the best

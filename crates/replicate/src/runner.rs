@@ -182,8 +182,10 @@ pub fn run_job(
         subject: job.subject,
         seed,
         runs,
-        decisions: d.len(),
-        perimeter_decisions: d.iter().filter(|x| x.perimeter).count(),
+        // Only decisions with a real choice (two or more of right,
+        // straight, left open) say anything about a perimeter preference.
+        decisions: d.iter().filter(|x| x.choices >= 2).count(),
+        perimeter_decisions: d.iter().filter(|x| x.perimeter && x.choices >= 2).count(),
         explore_decisions: d.iter().filter(|x| x.choice == "EXPLORE").count(),
         exploit_decisions: d.iter().filter(|x| x.choice == "EXPLOIT").count(),
         visits,
