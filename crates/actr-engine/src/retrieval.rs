@@ -20,6 +20,10 @@ pub struct ActivationParts {
 
 impl Kernel {
     fn param_value(&self, request: &Request, name: &str) -> Option<Value> {
+        // Most requests have no parameters: no name lookup then.
+        if request.params.is_empty() {
+            return None;
+        }
         self.names.find_symbol(name).and_then(|s| request.param(s))
     }
 

@@ -236,6 +236,9 @@ pub struct SimRobot {
     motion: Motion,
     odometer: f64,
     path: Option<PathRecorder>,
+    /// The last answer of [`SimRobot::next_change_at`]: valid until the
+    /// next command or placement, or until its time has come.
+    change_cache: std::cell::Cell<Option<Option<Millis>>>,
 }
 
 impl SimRobot {
@@ -260,6 +263,7 @@ impl SimRobot {
             motion: Motion::Idle,
             odometer: 0.0,
             path,
+            change_cache: std::cell::Cell::new(None),
         }
     }
 
@@ -313,6 +317,7 @@ impl SimRobot {
     /// the next run. The recorded path gets a break; the odometer keeps
     /// counting only driven distance.
     pub fn place(&mut self, pose: Pose) {
+        self.change_cache.set(None);
         self.motion = Motion::Idle;
         self.pose = Pose {
             heading_deg: normalize_heading(pose.heading_deg),
@@ -438,6 +443,17 @@ impl SimRobot {
     /// `None` if nothing will ever change (idle, stalled). Exact for the
     /// exact simulator; with drift it is only a prediction.
     pub fn next_change_at(&self) -> Option<Millis> {
+        if let Some(cached) = self.change_cache.get() {
+            if cached.is_none_or(|t| t > self.now) {
+                return cached;
+            }
+        }
+        let answer = self.compute_next_change();
+        self.change_cache.set(Some(answer));
+        answer
+    }
+
+    fn compute_next_change(&self) -> Option<Millis> {
         match &self.motion {
             Motion::Idle => None,
             Motion::Turn { until, .. } => Some(*until),
@@ -672,6 +688,7 @@ impl SimRobot {
 impl Robot for SimRobot {
     fn command(&mut self, motion: MotionCommand) -> robot::Result<()> {
         self.record();
+        self.change_cache.set(None);
         match motion {
             MotionCommand::Stop => self.motion = Motion::Idle,
             MotionCommand::Forward => self.start_drive(1.0),
