@@ -147,9 +147,16 @@ impl ChunkStore {
     /// A fresh name `PREFIX<n>` (n counting per prefix from 0), skipping
     /// names already in use: `CHUNK0`, `GOAL-CHUNK0`.
     pub fn new_name(&mut self, names: &mut Names, prefix: &str) -> SymbolId {
+        use std::fmt::Write as _;
+        let mut candidate = String::with_capacity(prefix.len() + 6);
         loop {
-            let n = self.counters.entry(prefix.to_string()).or_insert(0);
-            let candidate = format!("{prefix}{n}");
+            if !self.counters.contains_key(prefix) {
+                self.counters.insert(prefix.to_string(), 0);
+            }
+            let n = self.counters.get_mut(prefix).expect("inserted above");
+            candidate.clear();
+            candidate.push_str(prefix);
+            let _ = write!(candidate, "{n}");
             *n += 1;
             let sym = names.symbol(&candidate);
             if !self.by_name.contains_key(&sym) {

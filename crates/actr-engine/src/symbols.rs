@@ -19,8 +19,9 @@ pub struct StrId(pub u32);
 /// A generic interner from text to dense ids.
 #[derive(Default, Debug, Clone)]
 pub struct Interner {
-    names: Vec<Box<str>>,
-    ids: FxHashMap<Box<str>, u32>,
+    // One allocation per name, shared by the list and the map.
+    names: Vec<std::sync::Arc<str>>,
+    ids: FxHashMap<std::sync::Arc<str>, u32>,
 }
 
 impl Interner {
@@ -29,8 +30,9 @@ impl Interner {
             return id;
         }
         let id = self.names.len() as u32;
-        self.names.push(name.into());
-        self.ids.insert(name.into(), id);
+        let shared: std::sync::Arc<str> = name.into();
+        self.names.push(shared.clone());
+        self.ids.insert(shared, id);
         id
     }
     pub fn get(&self, name: &str) -> Option<u32> {
