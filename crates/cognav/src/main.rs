@@ -7,6 +7,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+// A faster allocator than the system one: the simulation creates and drops
+// many small chunks and events (about a tenth of its time went to malloc).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 mod cmd_bench;
 mod cmd_maze;
 mod cmd_navigate;
