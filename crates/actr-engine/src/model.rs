@@ -1,8 +1,6 @@
 //! A model: the kernel, its modules and the procedural system, and the run
 //! loop that executes events in order.
 
-use std::collections::HashMap;
-
 use crate::buffer::BufferId;
 use crate::declarative::DeclarativeModule;
 use crate::error::EngineError;
@@ -11,7 +9,7 @@ use crate::goal::GoalModule;
 use crate::imaginal::ImaginalModule;
 use crate::kernel::{Action, Event, Kernel};
 use crate::module::{Module, ModuleId, Request};
-use crate::procedural::{ev, Hosts, Modules, Procedural, UtilityOffset};
+use crate::procedural::{ev, Hosts, Modules, Procedural, UtilityOffset, UtilityOffsets};
 use crate::sched::Priority;
 use crate::symbols::SymbolId;
 use crate::trace::{Level, Output};
@@ -124,7 +122,7 @@ pub struct Model {
     pub modules: Modules,
     pub procedural: Procedural,
     pub hosts: Hosts,
-    pub offsets: HashMap<String, UtilityOffset>,
+    pub offsets: UtilityOffsets,
     /// Events executed (for benchmarks).
     pub events: u64,
     /// Pace model time to the wall clock, as ACT-R's real-time mode does
@@ -190,8 +188,8 @@ impl Model {
             k,
             modules,
             procedural: Procedural::default(),
-            hosts: HashMap::new(),
-            offsets: HashMap::new(),
+            hosts: Hosts::default(),
+            offsets: UtilityOffsets::default(),
             events: 0,
             real_time: false,
             clear_listeners: Vec::new(),

@@ -1,7 +1,7 @@
 //! The procedural system: matching, conflict resolution, firing (spec §4),
 //! and utility learning (§4.4).
 
-use std::collections::HashMap;
+use crate::symbols::FxHashMap as HashMap;
 
 use crate::buffer::BufferId;
 use crate::chunk::{values_equal, ChunkId};
@@ -24,7 +24,9 @@ pub type Modules = Vec<Option<Box<dyn Module + Send>>>;
 pub type UtilityOffset = Box<dyn FnMut(&mut Kernel, SymbolId) -> Option<f32> + Send>;
 
 /// Host commands by name.
-pub type Hosts = HashMap<String, crate::eval::HostCommand>;
+pub type Hosts = crate::symbols::FxHashMap<String, crate::eval::HostCommand>;
+/// Utility offset functions by name (looked up for every matching production).
+pub type UtilityOffsets = crate::symbols::FxHashMap<String, UtilityOffset>;
 
 #[derive(Default)]
 pub struct Procedural {
@@ -366,7 +368,7 @@ impl Procedural {
         k: &mut Kernel,
         modules: &Modules,
         hosts: &mut Hosts,
-        offsets: &mut HashMap<String, UtilityOffset>,
+        offsets: &mut UtilityOffsets,
     ) {
         let mut best: Option<(usize, f32)> = None;
         let mut ties = std::mem::take(&mut self.ties);
