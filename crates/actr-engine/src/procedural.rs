@@ -268,11 +268,7 @@ impl Procedural {
             }
         }
         // !bind! conditions, in order.
-        let has_bind = p
-            .conditions
-            .iter()
-            .any(|c| matches!(c, Condition::Bind(..)));
-        if has_bind {
+        if p.has_bind {
             for c in &p.conditions {
                 if let Condition::Bind(v, e) = c {
                     let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
@@ -327,8 +323,8 @@ impl Procedural {
                 }
             }
         }
-        // Queries.
-        for c in &p.conditions {
+        // Queries (the pass is skipped when the production has none).
+        for c in p.conditions.iter().take_while(|_| p.has_query) {
             if let Condition::Query { buffer, tests, .. } = c {
                 for t in tests {
                     let value = pattern_value(t.value, b);
@@ -338,8 +334,8 @@ impl Procedural {
                 }
             }
         }
-        // !eval! conditions.
-        for c in &p.conditions {
+        // !eval! conditions (likewise).
+        for c in p.conditions.iter().take_while(|_| p.has_eval) {
             if let Condition::Eval(e) = c {
                 let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
                     call_host(hosts, name, k, args)

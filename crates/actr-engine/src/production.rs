@@ -145,6 +145,11 @@ pub struct Production {
     /// The first buffer tested and a slot value it must have, used to skip
     /// productions quickly (an index of the goal state).
     pub key: Option<(BufferId, SlotId, Value)>,
+    /// Which kinds of condition the production has, so that matching skips
+    /// the passes it does not need.
+    pub has_bind: bool,
+    pub has_query: bool,
+    pub has_eval: bool,
 }
 
 fn err(span: Span, msg: impl Into<String>) -> EngineError {
@@ -772,6 +777,10 @@ impl Compiler<'_> {
             _ => None,
         });
 
+        let has = |f: fn(&Condition) -> bool| conditions.iter().any(f);
+        let has_bind = has(|c| matches!(c, Condition::Bind(..)));
+        let has_query = has(|c| matches!(c, Condition::Query { .. }));
+        let has_eval = has(|c| matches!(c, Condition::Eval(..)));
         let sym = self.k.names.symbol(name);
         Ok(Production {
             name: sym,
@@ -789,6 +798,9 @@ impl Compiler<'_> {
             enabled: true,
             utility: None,
             key,
+            has_bind,
+            has_query,
+            has_eval,
         })
     }
 
