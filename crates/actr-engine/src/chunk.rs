@@ -52,10 +52,14 @@ pub struct Chunk {
 
 impl Chunk {
     pub fn get(&self, slot: SlotId) -> Option<Value> {
-        self.slots
-            .binary_search_by_key(&slot, |&(s, _)| s)
-            .ok()
-            .map(|i| self.slots[i].1)
+        // Chunks have a handful of slots: a forward scan of the sorted list
+        // beats a binary search (fewer mispredicted branches).
+        for &(s, v) in &self.slots {
+            if s >= slot {
+                return (s == slot).then_some(v);
+            }
+        }
+        None
     }
     pub fn set(&mut self, slot: SlotId, value: Option<Value>) {
         match (self.slots.binary_search_by_key(&slot, |&(s, _)| s), value) {
