@@ -723,9 +723,9 @@ impl Procedural {
         }
         for (pi, selected_at) in history {
             let p = &mut self.productions[pi as usize];
-            let pname = k.names.symbol_name(p.name).to_string();
             if p.fixed_utility {
                 if k.params.ult {
+                    let pname = k.names.symbol_name(p.name).to_string();
                     k.print_raw(&format!(
                         "  Updating of production {pname} skipped because it has a fixed utility\n"
                     ));
@@ -738,6 +738,7 @@ impl Procedural {
             let new = old + alpha * (rn - old);
             p.u = new;
             if k.params.ult {
+                let pname = k.names.symbol_name(p.name).to_string();
                 k.print_raw(&format!(
                     "  Updating utility of production {pname}\n   U(n-1) = {}   R(n) = {} [{} - {} seconds since selection]\n   U(n) = {}\n",
                     format_f32(old),

@@ -458,7 +458,12 @@ impl Kernel {
                 lines.extend(t);
             }
             let a = parts.total;
-            let name = self.chunk_name(c).to_string();
+            // The name only for the trace (an allocation per candidate otherwise).
+            let name = if act.is_some() {
+                self.chunk_name(c).to_string()
+            } else {
+                String::new()
+            };
             if act.is_some() {
                 lines.push(format!(
                     "Chunk {name} has an activation of: {}",
@@ -487,7 +492,8 @@ impl Kernel {
                 }
                 Some(b) if a > b => {
                     best_val = Some(a);
-                    best = vec![c];
+                    best.clear();
+                    best.push(c);
                     if medium {
                         lines.push(format!(
                             "Chunk {name} is now the current best with activation {}",
