@@ -137,11 +137,14 @@ fn next_poll(now: u64, origin: u64, period: u64, hint: ChangeHint) -> Option<u64
     }
 }
 
-fn symbol_value(k: &Kernel, v: Option<Value>) -> Option<String> {
+/// A request slot's value as a name (strings upper-cased), borrowed from
+/// the kernel where it can be: requests are frequent.
+fn symbol_value(k: &Kernel, v: Option<Value>) -> Option<std::borrow::Cow<'_, str>> {
+    use std::borrow::Cow;
     match v? {
-        Value::Chunk(c) => Some(k.chunk_name(c).to_string()),
-        Value::Symbol(s) => Some(k.names.symbol_name(s).to_string()),
-        Value::Str(s) => Some(k.names.string_text(s).to_ascii_uppercase()),
+        Value::Chunk(c) => Some(Cow::Borrowed(k.chunk_name(c))),
+        Value::Symbol(s) => Some(Cow::Borrowed(k.names.symbol_name(s))),
+        Value::Str(s) => Some(Cow::Owned(k.names.string_text(s).to_ascii_uppercase())),
         _ => None,
     }
 }
@@ -230,10 +233,17 @@ impl Module for MotorModule {
             return Ok(());
         };
         let Some(motion) = motion_of(&name) else {
-            k.warn(&format!("{name} is not a motor command (forward, backward, turn-left, turn-right, turn-around or stop)"));
+            let msg = format!("{name} is not a motor command (forward, backward, turn-left, turn-right, turn-around or stop)");
+            k.warn(&msg);
             return Ok(());
         };
-        if self.busy && motion != MotionCommand::Stop {
+        let refused = self.busy && motion != MotionCommand::Stop;
+        if !refused {
+            // Kept for the MOTION-COMPLETE trace line of a turn.
+            self.current.clear();
+            self.current.push_str(&name);
+        }
+        if refused {
             k.warn(
                 "A motor command was requested while a turn is under way; the request is ignored",
             );
@@ -264,11 +274,10 @@ impl Module for MotorModule {
                 }
             }
         };
-        self.current = name.clone();
         match state {
             MotionState::Turning { until } => {
                 self.busy = true;
-                let label = name.clone();
+                let label = &self.current;
                 self.pending = Some(match until {
                     Some(t) => k.schedule_module_event(
                         me,
