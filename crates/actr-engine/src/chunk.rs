@@ -267,7 +267,8 @@ pub fn slot_test(
 /// ACT-R's `chunk-slot-equal`.
 pub fn values_equal(a: Value, b: Value, chunks: &ChunkStore, names: &Names) -> bool {
     match (a, b) {
-        (Value::Chunk(x), Value::Chunk(y)) => chunks.resolve(x) == chunks.resolve(y),
+        // The same id needs no look-up of merged aliases.
+        (Value::Chunk(x), Value::Chunk(y)) => x == y || chunks.resolve(x) == chunks.resolve(y),
         (Value::Str(x), Value::Str(y)) => names.folded(x) == names.folded(y),
         (Value::Symbol(x), Value::Symbol(y)) => x == y,
         _ => match (a.as_number(), b.as_number()) {
