@@ -392,11 +392,7 @@ impl Model {
             }
             Action::OverwriteBuffer { buffer, spec } => {
                 let req = self.k.take_spec(spec);
-                let slots = req
-                    .slots
-                    .iter()
-                    .filter_map(|s| s.value.map(|v| (s.slot, v)))
-                    .collect();
+                let slots = req.filled_slots().collect();
                 self.k.erase_buffer(buffer);
                 self.k.set_buffer_from_slots(buffer, slots);
                 self.k.buffer_mut(buffer).requested = false;
@@ -430,11 +426,7 @@ impl Model {
             }
             Action::SetBufferFromSpec { buffer, spec } => {
                 let req = self.k.take_spec(spec);
-                let slots = req
-                    .slots
-                    .iter()
-                    .filter_map(|s| s.value.map(|v| (s.slot, v)))
-                    .collect();
+                let slots = req.filled_slots().collect();
                 self.k.set_buffer_from_slots(buffer, slots);
                 self.with_module(event.module, |m, k| {
                     m.scheduled_action_done(k, event.module, buffer)

@@ -106,6 +106,13 @@ impl Request {
     pub fn slot_value(&self, slot: SlotId) -> Option<&SlotSpec> {
         self.slots.iter().find(|s| s.slot == slot)
     }
+    /// The slots the request gives a value (the contents of a chunk made
+    /// from it; slots set to nil are left out).
+    pub fn filled_slots(&self) -> impl Iterator<Item = (SlotId, Value)> + '_ {
+        self.slots
+            .iter()
+            .filter_map(|s| s.value.map(|v| (s.slot, v)))
+    }
     pub fn param(&self, name: SymbolId) -> Option<Value> {
         self.params
             .iter()

@@ -495,6 +495,20 @@ impl Procedural {
             .collect()
     }
 
+    /// A request of the instantiated slots only, stored for its event.
+    fn slot_spec(
+        &self,
+        k: &mut Kernel,
+        slots: &[RhsSlot],
+        b: &[Option<Value>],
+    ) -> crate::kernel::SpecId {
+        let slots = self.instantiate(k, slots, b);
+        k.store_spec(Request {
+            slots,
+            ..Request::default()
+        })
+    }
+
     /// The PRODUCTION-FIRED event.
     pub fn fire(&mut self, pi: u32, k: &mut Kernel, hosts: &mut Hosts) {
         let Some((sel, mut b)) = self.selected.take() else {
@@ -544,11 +558,7 @@ impl Procedural {
                     if slots.is_empty() {
                         continue;
                     }
-                    let slots = self.instantiate(k, slots, &b);
-                    let spec = k.store_spec(Request {
-                        slots,
-                        ..Request::default()
-                    });
+                    let spec = self.slot_spec(k, slots, &b);
                     k.schedule(
                         0,
                         Priority::num(100),
@@ -578,11 +588,7 @@ impl Procedural {
                         },
                         None if slots.is_empty() => Action::EraseBuffer(*buffer),
                         None => {
-                            let slots = self.instantiate(k, slots, &b);
-                            let spec = k.store_spec(Request {
-                                slots,
-                                ..Request::default()
-                            });
+                            let spec = self.slot_spec(k, slots, &b);
                             Action::OverwriteBuffer {
                                 buffer: *buffer,
                                 spec,
@@ -592,11 +598,7 @@ impl Procedural {
                     k.schedule(0, Priority::num(90), ev(me, Level::High, action));
                 }
                 RhsAction::ModRequest { buffer, slots } => {
-                    let slots = self.instantiate(k, slots, &b);
-                    let spec = k.store_spec(Request {
-                        slots,
-                        ..Request::default()
-                    });
+                    let spec = self.slot_spec(k, slots, &b);
                     k.schedule(
                         0,
                         Priority::num(60),

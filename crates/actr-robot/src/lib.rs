@@ -254,10 +254,8 @@ impl Module for MotorModule {
         }
         // What to report as a movement chunk: the request's other slots.
         let report: Vec<_> = request
-            .slots
-            .iter()
-            .filter(|s| s.slot != cmd_slot)
-            .filter_map(|s| s.value.map(|v| (s.slot, v)))
+            .filled_slots()
+            .filter(|&(s, _)| s != cmd_slot)
             .collect();
         self.report = (!report.is_empty()).then_some(report);
         let state = {
@@ -654,12 +652,7 @@ impl Module for DistanceModule {
         let mut slots: Vec<_> = self
             .request
             .take()
-            .map(|r| {
-                r.slots
-                    .iter()
-                    .filter_map(|s| s.value.map(|v| (s.slot, v)))
-                    .collect()
-            })
+            .map(|r| r.filled_slots().collect())
             .unwrap_or_default();
         slots.retain(|(s, _)| *s != distance);
         slots.push((distance, Value::Int(i64::from(d))));
