@@ -323,34 +323,37 @@ impl Procedural {
                 }
             }
         }
-        // Queries (the pass is skipped when the production has none).
-        for c in p.conditions.iter().take_while(|_| p.has_query) {
-            if let Condition::Query { buffer, tests, .. } = c {
-                for t in tests {
-                    let value = pattern_value(t.value, b);
-                    if query_holds(k, modules, *buffer, t.item, value) == t.negated {
-                        return false;
+        // Queries, then !eval! conditions (each pass only when the production has some).
+        if p.has_query {
+            for c in &p.conditions {
+                if let Condition::Query { buffer, tests, .. } = c {
+                    for t in tests {
+                        let value = pattern_value(t.value, b);
+                        if query_holds(k, modules, *buffer, t.item, value) == t.negated {
+                            return false;
+                        }
                     }
                 }
             }
         }
-        // !eval! conditions (likewise).
-        for c in p.conditions.iter().take_while(|_| p.has_eval) {
-            if let Condition::Eval(e) = c {
-                let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
-                    call_host(hosts, name, k, args)
-                };
-                let mut cx = EvalContext {
-                    k,
-                    bindings: b,
-                    hosts: &mut host,
-                };
-                match eval(e, &mut cx) {
-                    Ok(Some(_)) => {}
-                    Ok(None) => return false,
-                    Err(msg) => {
-                        k.warn(&format!("!eval! failed: {msg}"));
-                        return false;
+        if p.has_eval {
+            for c in &p.conditions {
+                if let Condition::Eval(e) = c {
+                    let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
+                        call_host(hosts, name, k, args)
+                    };
+                    let mut cx = EvalContext {
+                        k,
+                        bindings: b,
+                        hosts: &mut host,
+                    };
+                    match eval(e, &mut cx) {
+                        Ok(Some(_)) => {}
+                        Ok(None) => return false,
+                        Err(msg) => {
+                            k.warn(&format!("!eval! failed: {msg}"));
+                            return false;
+                        }
                     }
                 }
             }

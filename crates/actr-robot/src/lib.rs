@@ -237,18 +237,15 @@ impl Module for MotorModule {
             k.warn(&msg);
             return Ok(());
         };
-        let refused = self.busy && motion != MotionCommand::Stop;
-        if !refused {
-            // Kept for the MOTION-COMPLETE trace line of a turn.
-            self.current.clear();
-            self.current.push_str(&name);
-        }
-        if refused {
+        if self.busy && motion != MotionCommand::Stop {
             k.warn(
                 "A motor command was requested while a turn is under way; the request is ignored",
             );
             return Ok(());
         }
+        // Kept for the MOTION-COMPLETE trace line of a turn.
+        self.current.clear();
+        self.current.push_str(&name);
         if let Some(ev) = self.pending.take() {
             k.cancel(ev);
         }
