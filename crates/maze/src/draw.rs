@@ -152,6 +152,66 @@ fn box_char(up: bool, down: bool, left: bool, right: bool) -> char {
     }
 }
 
+/// A straight stretch of wall along a grid line, in grid corners
+/// (column, row): every wall of the maze, merged into as few runs as
+/// possible, horizontal ones row by row first, then vertical ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WallRun {
+    pub from: (usize, usize),
+    pub to: (usize, usize),
+}
+
+impl WallRun {
+    pub fn horizontal(&self) -> bool {
+        self.from.1 == self.to.1
+    }
+}
+
+/// The maze's walls as runs (for drawing them as few line segments).
+pub fn wall_runs(maze: &Maze) -> Vec<WallRun> {
+    let (w, h) = (maze.width(), maze.height());
+    let mut runs = Vec::new();
+    for row in 0..=h {
+        let stands =
+            |col: usize| row == 0 || row == h || !maze.is_open(Cell::new(col, row), Dir::North);
+        let mut col = 0;
+        while col < w {
+            if stands(col) {
+                let a = col;
+                while col < w && stands(col) {
+                    col += 1;
+                }
+                runs.push(WallRun {
+                    from: (a, row),
+                    to: (col, row),
+                });
+            } else {
+                col += 1;
+            }
+        }
+    }
+    for col in 0..=w {
+        let stands =
+            |row: usize| col == 0 || col == w || !maze.is_open(Cell::new(col, row), Dir::West);
+        let mut row = 0;
+        while row < h {
+            if stands(row) {
+                let a = row;
+                while row < h && stands(row) {
+                    row += 1;
+                }
+                runs.push(WallRun {
+                    from: (col, a),
+                    to: (col, row),
+                });
+            } else {
+                row += 1;
+            }
+        }
+    }
+    runs
+}
+
 /// The fill of a colour in pictures (close to the NXT sensor's targets).
 pub fn svg_color(c: Color) -> &'static str {
     match c {
@@ -268,39 +328,14 @@ pub fn svg_paths(maze: &Maze, paths: &[(&PathRecorder, &str, &str)]) -> String {
     }
     // Walls, merged into runs along each grid line.
     let mut d = String::new();
-    for row in 0..=maze.height() {
-        let mut col = 0;
-        while col < maze.width() {
-            let stands = |col: usize| {
-                row == 0 || row == maze.height() || !maze.is_open(Cell::new(col, row), Dir::North)
-            };
-            if stands(col) {
-                let a = col;
-                while col < maze.width() && stands(col) {
-                    col += 1;
-                }
-                let _ = write!(d, "M{} {}H{}", a as f64 * c, row as f64 * c, col as f64 * c);
-            } else {
-                col += 1;
-            }
-        }
-    }
-    for col in 0..=maze.width() {
-        let mut row = 0;
-        while row < maze.height() {
-            let stands = |row: usize| {
-                col == 0 || col == maze.width() || !maze.is_open(Cell::new(col, row), Dir::West)
-            };
-            if stands(row) {
-                let a = row;
-                while row < maze.height() && stands(row) {
-                    row += 1;
-                }
-                let _ = write!(d, "M{} {}V{}", col as f64 * c, a as f64 * c, row as f64 * c);
-            } else {
-                row += 1;
-            }
-        }
+    for run in wall_runs(maze) {
+        let ((x0, y0), (x1, y1)) = (run.from, run.to);
+        let (x0, y0, x1, y1) = (x0 as f64 * c, y0 as f64 * c, x1 as f64 * c, y1 as f64 * c);
+        let _ = if run.horizontal() {
+            write!(d, "M{x0} {y0}H{x1}")
+        } else {
+            write!(d, "M{x0} {y0}V{y1}")
+        };
     }
     let _ = writeln!(
         s,

@@ -165,3 +165,47 @@ fn pictures() {
         "background, floor, solid, 3 red and 1 blue patch, legend"
     );
 }
+
+#[test]
+fn wall_runs_are_maximal_and_cover_every_wall() {
+    for (name, text) in SHIPPED {
+        let m = Maze::parse(text).expect("shipped");
+        let runs = draw::wall_runs(&m);
+        let (w, h) = (m.width(), m.height());
+        // The outer walls are whole runs.
+        assert!(
+            runs.contains(&draw::WallRun {
+                from: (0, 0),
+                to: (w, 0)
+            }),
+            "{name}"
+        );
+        assert!(
+            runs.contains(&draw::WallRun {
+                from: (0, 0),
+                to: (0, h)
+            }),
+            "{name}"
+        );
+        // Each wall segment lies in exactly one run, and each open side in none.
+        for row in 0..=h {
+            for col in 0..w {
+                let wall = row == 0 || row == h || !m.is_open(Cell::new(col, row), Dir::North);
+                let n = runs
+                    .iter()
+                    .filter(|r| {
+                        r.horizontal() && r.from.1 == row && r.from.0 <= col && col < r.to.0
+                    })
+                    .count();
+                assert_eq!(n, usize::from(wall), "{name}: row {row} col {col}");
+            }
+        }
+        // Runs are maximal: two horizontal runs on a line never touch.
+        for a in runs.iter().filter(|r| r.horizontal()) {
+            assert!(
+                !runs.iter().any(|b| b.horizontal() && b.from == a.to),
+                "{name}"
+            );
+        }
+    }
+}

@@ -20,7 +20,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use maze::{Cell, Dir, Maze};
+use maze::{Cell, Maze};
 use serde::Serialize;
 
 use crate::human::{HumanData, HumanFit};
@@ -828,51 +828,20 @@ fn heat_color(t: f64) -> String {
 /// The walls of a maze as one SVG path, `cp` px per cell, merged into runs
 /// along each grid line (as [`maze::draw::svg`] draws them).
 fn walls_path(maze: &Maze, cp: f64) -> String {
-    let (w, h) = (maze.width(), maze.height());
     let mut d = String::new();
-    for row in 0..=h {
-        let stands =
-            |col: usize| row == 0 || row == h || !maze.is_open(Cell::new(col, row), Dir::North);
-        let mut col = 0;
-        while col < w {
-            if stands(col) {
-                let a = col;
-                while col < w && stands(col) {
-                    col += 1;
-                }
-                let _ = write!(
-                    d,
-                    "M{:.1} {:.1}H{:.1}",
-                    a as f64 * cp,
-                    row as f64 * cp,
-                    col as f64 * cp
-                );
-            } else {
-                col += 1;
-            }
-        }
-    }
-    for col in 0..=w {
-        let stands =
-            |row: usize| col == 0 || col == w || !maze.is_open(Cell::new(col, row), Dir::West);
-        let mut row = 0;
-        while row < h {
-            if stands(row) {
-                let a = row;
-                while row < h && stands(row) {
-                    row += 1;
-                }
-                let _ = write!(
-                    d,
-                    "M{:.1} {:.1}V{:.1}",
-                    col as f64 * cp,
-                    a as f64 * cp,
-                    row as f64 * cp
-                );
-            } else {
-                row += 1;
-            }
-        }
+    for run in maze::draw::wall_runs(maze) {
+        let ((x0, y0), (x1, y1)) = (run.from, run.to);
+        let (x0, y0, x1, y1) = (
+            x0 as f64 * cp,
+            y0 as f64 * cp,
+            x1 as f64 * cp,
+            y1 as f64 * cp,
+        );
+        let _ = if run.horizontal() {
+            write!(d, "M{x0:.1} {y0:.1}H{x1:.1}")
+        } else {
+            write!(d, "M{x0:.1} {y0:.1}V{y1:.1}")
+        };
     }
     d
 }
