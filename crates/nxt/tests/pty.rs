@@ -14,6 +14,14 @@ use nxt::{
 };
 use robot::{Color, MotionCommand, Robot, Touch};
 
+/// Pseudo-terminal numbers are reused as soon as one is closed, so a test
+/// whose robot reconnects by path after its brick went away could reach
+/// another test's brick. The tests here therefore take turns.
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static PTYS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    PTYS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 struct Served {
     path: std::path::PathBuf,
     stop: Arc<AtomicBool>,
@@ -42,6 +50,7 @@ impl Served {
 
 #[test]
 fn nxt_robot_over_bluetooth_framing() {
+    let _turn = one_at_a_time();
     let served = serve_brick([
         Physical::Touch { pressed: false },
         Physical::Touch { pressed: true },
@@ -73,6 +82,7 @@ fn nxt_robot_over_bluetooth_framing() {
 
 #[test]
 fn garbage_on_the_line_is_survived() {
+    let _turn = one_at_a_time();
     let served = serve_brick([Physical::Nothing; 4]);
     let mut brick = Brick::new(BtSerial::open(&served.path).unwrap());
     assert_eq!(brick.battery_mv().unwrap(), 8123);
@@ -132,6 +142,7 @@ fn quick() -> LinkPolicy {
 
 #[test]
 fn a_truncated_frame_is_a_typed_error() {
+    let _turn = one_at_a_time();
     // Battery reply with 1 of its 2 data bytes.
     let (path, stop) = fake_brick(|_| frame_bt(&[0x02, 0x0B, 0x00, 0xBB]));
     let mut b = Brick::with_policy(BtSerial::open(&path).unwrap(), quick());
@@ -148,6 +159,7 @@ fn a_truncated_frame_is_a_typed_error() {
 
 #[test]
 fn a_zero_length_prefix_is_a_framing_error() {
+    let _turn = one_at_a_time();
     let (path, stop) = fake_brick(|_| vec![0x00, 0x00, 0x02]);
     let mut b = Brick::with_policy(BtSerial::open(&path).unwrap(), quick());
     match b.battery_mv() {
@@ -159,6 +171,7 @@ fn a_zero_length_prefix_is_a_framing_error() {
 
 #[test]
 fn a_wrong_opcode_and_an_error_status_over_the_pty() {
+    let _turn = one_at_a_time();
     let (path, stop) = fake_brick(|t| match t[1] {
         0x0B => frame_bt(&[0x02, 0x0D, 0x00, 0xC0, 0x27, 0x09, 0x00]),
         _ => frame_bt(&[0x02, t[1], 0xEC]),
@@ -178,6 +191,7 @@ fn a_wrong_opcode_and_an_error_status_over_the_pty() {
 
 #[test]
 fn a_reply_that_never_comes_times_out() {
+    let _turn = one_at_a_time();
     // A pseudo-terminal nobody answers on.
     let pty = Pty::open().unwrap();
     let policy = LinkPolicy {
@@ -208,6 +222,7 @@ fn a_reply_that_never_comes_times_out() {
 
 #[test]
 fn a_link_lost_mid_run_is_a_typed_error_and_the_robot_does_not_panic() {
+    let _turn = one_at_a_time();
     let served = serve_brick([
         Physical::Touch { pressed: false },
         Physical::Touch { pressed: false },
