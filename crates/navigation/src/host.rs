@@ -7,7 +7,6 @@
 
 use std::sync::{Arc, Mutex};
 
-use actr_engine::module::{Modifier, Request, SlotSpec};
 use actr_engine::{ChunkId, Engine, Kernel, Value};
 use maze::{Maze, PathRecorder};
 
@@ -105,6 +104,7 @@ pub struct NavState {
     /// into it (its parent in the search).
     entries: Vec<Entry>,
     last_choice: String,
+    junctions: Junctions,
     pub runs: Vec<RunRecord>,
     pub all_decisions: Vec<Decision>,
     /// The distance computation at each goal: (run, junction signature,
@@ -130,6 +130,7 @@ impl NavState {
             taken: Vec::new(),
             entries: Vec::new(),
             last_choice: String::new(),
+            junctions: Junctions::default(),
             runs: Vec::new(),
             all_decisions: Vec::new(),
             goal_distances: Vec::new(),
@@ -189,44 +190,110 @@ fn signature(args: Args<'_>) -> Result<[i64; 4], String> {
     ])
 }
 
-/// The junction chunk for a signature and a turn: the one being built in
-/// the imaginal buffer, or the one in declarative memory.
-fn junction_chunk(k: &mut Kernel, sig: [i64; 4], turn: &str) -> Option<ChunkId> {
-    let slots: Vec<_> = DIRS
-        .iter()
-        .zip(sig)
-        .map(|(d, v)| (k.names.slot(d), Value::Int(v)))
-        .collect();
-    let turn_slot = k.names.slot("TURN");
-    let turn_value = Value::Chunk(k.chunk_for_name(turn));
-    let matches = |k: &Kernel, c: ChunkId| {
+/// The junction chunks of declarative memory by signature and turn, so that
+/// finding one is a hash look-up instead of a search of DM. It catches up
+/// with DM on each use: DM only grows (chunks are appended, never removed),
+/// and a junction chunk's signature and turn never change once it is in DM
+/// (only its performance does), so a chunk indexed stays right.
+#[derive(Default)]
+pub struct Junctions {
+    /// DM members already looked at.
+    scanned: usize,
+    /// The first (oldest) DM chunk for each (signature, resolved turn), as
+    /// a search of DM in insertion order finds it.
+    first: actr_engine::symbols::FxHashMap<([i64; 4], ChunkId), ChunkId>,
+    /// NORTH, EAST, SOUTH, WEST, TURN.
+    slots: Option<[actr_engine::symbols::SlotId; 5]>,
+}
+
+impl Junctions {
+    fn slots(&mut self, k: &mut Kernel) -> [actr_engine::symbols::SlotId; 5] {
+        *self.slots.get_or_insert_with(|| {
+            [
+                k.names.slot(DIRS[0]),
+                k.names.slot(DIRS[1]),
+                k.names.slot(DIRS[2]),
+                k.names.slot(DIRS[3]),
+                k.names.slot("TURN"),
+            ]
+        })
+    }
+
+    /// The signature and resolved turn of a chunk, if it has all five slots
+    /// with whole numbers and a chunk.
+    fn key_of(
+        k: &Kernel,
+        slots: &[actr_engine::symbols::SlotId; 5],
+        c: ChunkId,
+    ) -> Option<([i64; 4], ChunkId)> {
         let ch = k.chunks.chunk(c);
-        slots.iter().all(|&(s, v)| {
-            ch.get(s)
-                .is_some_and(|h| actr_engine::chunk::values_equal(h, v, &k.chunks, &k.names))
-        }) && ch
-            .get(turn_slot)
-            .is_some_and(|h| actr_engine::chunk::values_equal(h, turn_value, &k.chunks, &k.names))
-    };
-    if let Some(b) = k.find_buffer("IMAGINAL") {
-        if let Some(c) = k.buffer_chunk(b) {
-            if matches(k, c) {
-                return Some(c);
+        let mut sig = [0i64; 4];
+        for (i, s) in slots[..4].iter().enumerate() {
+            let x = ch.get(*s)?.as_number()?;
+            if x.fract() != 0.0 {
+                return None;
+            }
+            sig[i] = x as i64;
+        }
+        let turn = ch.get(slots[4])?.as_chunk()?;
+        Some((sig, k.chunks.resolve(turn)))
+    }
+
+    fn catch_up(&mut self, k: &mut Kernel) {
+        let slots = self.slots(k);
+        while let Some(&c) = k.dm.members.get(self.scanned) {
+            self.scanned += 1;
+            if let Some(key) = Self::key_of(k, &slots, c) {
+                self.first.entry(key).or_insert(c);
             }
         }
     }
+
+    /// The junction chunk for a signature and a turn: the one being built
+    /// in the imaginal buffer, or the one in declarative memory.
+    fn find(&mut self, k: &mut Kernel, sig: [i64; 4], turn: &str) -> Option<ChunkId> {
+        let turn = k.chunk_for_name(turn);
+        let slots = self.slots(k);
+        let wanted = Some((sig, k.chunks.resolve(turn)));
+        if let Some(b) = k.find_buffer("IMAGINAL") {
+            if let Some(c) = k.buffer_chunk(b) {
+                if Self::key_of(k, &slots, c) == wanted {
+                    return Some(c);
+                }
+            }
+        }
+        self.catch_up(k);
+        let found = wanted.and_then(|key| self.first.get(&key).copied());
+        debug_assert_eq!(
+            found,
+            search_dm(k, &slots, sig, turn),
+            "junction index out of date"
+        );
+        found
+    }
+}
+
+/// The junction chunk in DM by a search of DM (what the index stands for;
+/// debug builds check the index against it).
+fn search_dm(
+    k: &Kernel,
+    slots: &[actr_engine::symbols::SlotId; 5],
+    sig: [i64; 4],
+    turn: ChunkId,
+) -> Option<ChunkId> {
+    use actr_engine::module::{Modifier, Request, SlotSpec};
     let mut request = Request::default();
-    for &(slot, value) in &slots {
+    for (i, &slot) in slots[..4].iter().enumerate() {
         request.slots.push(SlotSpec {
             modifier: Modifier::Eq,
             slot,
-            value: Some(value),
+            value: Some(Value::Int(sig[i])),
         });
     }
     request.slots.push(SlotSpec {
         modifier: Modifier::Eq,
-        slot: turn_slot,
-        value: Some(turn_value),
+        slot: slots[4],
+        value: Some(Value::Chunk(turn)),
     });
     k.exact_matches(&request).into_iter().next()
 }
@@ -352,14 +419,14 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             Box::new(move || {
                 let state = state.clone();
                 Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
                     let sig = signature(a)?;
                     let back = name_of(k, a.get(4).copied().flatten())?;
                     // The way taken at the junction before, which led into
                     // this dead branch, is a dead end too.
                     let entry = st.entries.iter().find(|e| e.signature == sig).cloned();
                     if let Some((s, turn)) = entry.as_ref().and_then(|e| e.parent.clone()) {
-                        if let Some(c) = junction_chunk(k, s, &turn) {
+                        if let Some(c) = st.junctions.find(k, s, &turn) {
                             set_performance(k, c, VERY_POOR);
                         }
                     }
@@ -437,19 +504,26 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             }),
         );
     }
-    engine.register_command(
-        "NEW-WAY-P",
-        Box::new(|| {
-            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
-                let sig = signature(a)?;
-                let turn = name_of(k, a.get(4).copied().flatten())?;
-                let t = k.sym_t;
-                Ok(junction_chunk(k, sig, &turn)
-                    .is_none()
-                    .then_some(Value::Symbol(t)))
-            })
-        }),
-    );
+    {
+        let state = state.clone();
+        engine.register_command(
+            "NEW-WAY-P",
+            Box::new(move || {
+                let state = state.clone();
+                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let sig = signature(a)?;
+                    let turn = name_of(k, a.get(4).copied().flatten())?;
+                    let t = k.sym_t;
+                    Ok(st
+                        .junctions
+                        .find(k, sig, &turn)
+                        .is_none()
+                        .then_some(Value::Symbol(t)))
+                })
+            }),
+        );
+    }
     // Bookkeeping of the run.
     {
         let state = state.clone();
@@ -523,9 +597,9 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             Box::new(move || {
                 let state = state.clone();
                 Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
-                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
                     if let Some((sig, turn, _)) = st.taken.last().cloned() {
-                        if let Some(c) = junction_chunk(k, sig, &turn) {
+                        if let Some(c) = st.junctions.find(k, sig, &turn) {
                             set_performance(k, c, DEAD_END);
                         }
                     }
@@ -541,10 +615,11 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             Box::new(move || {
                 let state = state.clone();
                 Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
-                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let mut guard = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let st = &mut *guard;
                     // The last way taken that is not rated yet.
                     for (sig, turn, _) in st.taken.iter().rev() {
-                        if let Some(c) = junction_chunk(k, *sig, turn) {
+                        if let Some(c) = st.junctions.find(k, *sig, turn) {
                             if performance_of(k, c).is_some_and(|p| p < 0.0) {
                                 set_performance(k, c, VERY_POOR);
                                 break;
@@ -563,7 +638,7 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             Box::new(move || {
                 let state = state.clone();
                 Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
-                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
+                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
                     let now = k.now;
                     // Policy iteration: each way's value is the time from its
                     // last use in this run to the goal; keep the better one.
@@ -578,7 +653,7 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
                         }
                     }
                     for (sig, turn, t) in last_use {
-                        if let Some(c) = junction_chunk(k, sig, &turn) {
+                        if let Some(c) = st.junctions.find(k, sig, &turn) {
                             let new = (now - t) as f64 / 1000.0;
                             match performance_of(k, c) {
                                 Some(old) if old >= DEAD_END => {}
