@@ -103,6 +103,9 @@ pub struct Kernel {
     pub module_names: Vec<String>,
     specs: Vec<Option<Request>>,
     free_specs: Vec<u32>,
+    /// Slot vectors of requests already carried out, for the next ones (a
+    /// firing instantiates several).
+    spare_slots: Vec<Vec<crate::module::SlotSpec>>,
     /// Buffers cleared since the modules were last told.
     pub(crate) cleared: Vec<(BufferId, ChunkId)>,
     /// Set by a break event: the run stops after the current event.
@@ -135,6 +138,7 @@ impl Kernel {
             module_names: Vec::new(),
             specs: Vec::new(),
             free_specs: Vec::new(),
+            spare_slots: Vec::new(),
             cleared: Vec::new(),
             break_requested: false,
             model_name: String::new(),
@@ -329,6 +333,18 @@ impl Kernel {
         let r = self.specs[id.0 as usize].take().unwrap_or_default();
         self.free_specs.push(id.0);
         r
+    }
+    /// An empty slot vector for a request, reused if one is spare.
+    pub fn spare_slot_vec(&mut self) -> Vec<crate::module::SlotSpec> {
+        self.spare_slots.pop().unwrap_or_default()
+    }
+    /// A request carried out: its slot vector can serve the next one.
+    pub fn recycle_spec(&mut self, r: Request) {
+        let mut slots = r.slots;
+        if slots.capacity() > 0 && self.spare_slots.len() < 64 {
+            slots.clear();
+            self.spare_slots.push(slots);
+        }
     }
 
     // ----- scheduling ----------------------------------------------------

@@ -384,6 +384,7 @@ impl Model {
             Action::ModBuffer { buffer, spec } | Action::ModuleModBuffer { buffer, spec } => {
                 let req = self.k.take_spec(spec);
                 self.k.mod_buffer_chunk(buffer, &req.slots);
+                self.k.recycle_spec(req);
                 if matches!(event.action, Action::ModuleModBuffer { .. }) {
                     self.with_module(event.module, |m, k| {
                         m.scheduled_action_done(k, event.module, buffer)
@@ -393,6 +394,7 @@ impl Model {
             Action::OverwriteBuffer { buffer, spec } => {
                 let req = self.k.take_spec(spec);
                 let slots = req.filled_slots().collect();
+                self.k.recycle_spec(req);
                 self.k.erase_buffer(buffer);
                 self.k.set_buffer_from_slots(buffer, slots);
                 self.k.buffer_mut(buffer).requested = false;
@@ -413,6 +415,7 @@ impl Model {
                 if let Err(e) = result {
                     self.k.warn(&e.to_string());
                 }
+                self.k.recycle_spec(req);
             }
             Action::ClearBuffer(b) => {
                 self.k.clear_buffer(b);
@@ -427,6 +430,7 @@ impl Model {
             Action::SetBufferFromSpec { buffer, spec } => {
                 let req = self.k.take_spec(spec);
                 let slots = req.filled_slots().collect();
+                self.k.recycle_spec(req);
                 self.k.set_buffer_from_slots(buffer, slots);
                 self.with_module(event.module, |m, k| {
                     m.scheduled_action_done(k, event.module, buffer)
@@ -437,6 +441,7 @@ impl Model {
                 if let Some(goal) = self.k.find_buffer("GOAL") {
                     self.k.mod_buffer_chunk(goal, &req.slots);
                 }
+                self.k.recycle_spec(req);
             }
             Action::TriggerReward(v) => {
                 self.k.schedule(

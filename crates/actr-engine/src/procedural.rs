@@ -486,16 +486,15 @@ impl Procedural {
     }
 
     fn instantiate(&self, k: &mut Kernel, slots: &[RhsSlot], b: &[Option<Value>]) -> Vec<SlotSpec> {
-        slots
-            .iter()
-            .filter_map(|s| {
-                Some(SlotSpec {
-                    modifier: s.modifier,
-                    slot: slot_of(k, s.slot, b)?,
-                    value: pattern_value(s.value, b),
-                })
+        let mut out = k.spare_slot_vec();
+        out.extend(slots.iter().filter_map(|s| {
+            Some(SlotSpec {
+                modifier: s.modifier,
+                slot: slot_of(k, s.slot, b)?,
+                value: pattern_value(s.value, b),
             })
-            .collect()
+        }));
+        out
     }
 
     /// A request of the instantiated slots only, stored for its event.
