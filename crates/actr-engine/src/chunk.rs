@@ -94,6 +94,9 @@ pub struct ChunkStore {
     by_name: HashMap<SymbolId, ChunkId>,
     /// Per-prefix counters of the name generator (`CHUNK0`, `I1-0`, …).
     counters: HashMap<String, u32>,
+    /// Reused text buffers of the name generator.
+    scratch: String,
+    copy_prefix: String,
     pub types: Vec<ChunkType>,
     types_by_name: HashMap<SymbolId, TypeId>,
 }
@@ -152,27 +155,34 @@ impl ChunkStore {
     /// names already in use: `CHUNK0`, `GOAL-CHUNK0`.
     pub fn new_name(&mut self, names: &mut Names, prefix: &str) -> SymbolId {
         use std::fmt::Write as _;
-        let mut candidate = String::with_capacity(prefix.len() + 6);
-        loop {
-            if !self.counters.contains_key(prefix) {
-                self.counters.insert(prefix.to_string(), 0);
-            }
-            let n = self.counters.get_mut(prefix).expect("inserted above");
+        let mut candidate = std::mem::take(&mut self.scratch);
+        let counter = match self.counters.get_mut(prefix) {
+            Some(n) => n,
+            None => self.counters.entry(prefix.to_string()).or_insert(0),
+        };
+        let sym = loop {
             candidate.clear();
             candidate.push_str(prefix);
-            let _ = write!(candidate, "{n}");
-            *n += 1;
+            let _ = write!(candidate, "{counter}");
+            *counter += 1;
             let sym = names.symbol(&candidate);
             if !self.by_name.contains_key(&sym) {
-                return sym;
+                break sym;
             }
-        }
+        };
+        self.scratch = candidate;
+        sym
     }
 
     /// The name of a copy of `source`: `SOURCE-<n>`.
     pub fn copy_name(&mut self, names: &mut Names, source: ChunkId) -> SymbolId {
-        let base = format!("{}-", names.symbol_name(self.chunk(source).name));
-        self.new_name(names, &base)
+        let mut prefix = std::mem::take(&mut self.copy_prefix);
+        prefix.clear();
+        prefix.push_str(names.symbol_name(self.chunk(source).name));
+        prefix.push('-');
+        let sym = self.new_name(names, &prefix);
+        self.copy_prefix = prefix;
+        sym
     }
 
     /// A copy of `source` (its slots) under a copy name, not in DM.
