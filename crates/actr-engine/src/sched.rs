@@ -149,10 +149,15 @@ impl<A> Queue<A> {
     }
 
     pub fn pop(&mut self) -> Option<(Ms, A)> {
-        self.drop_cancelled();
-        let key = self.heap.pop()?;
-        let action = self.take(key.slot)?;
-        Some((key.time, action))
+        // Cancelled events are skipped here rather than by a separate scan:
+        // after `next_time` the top is live, so this pops once.
+        loop {
+            let key = self.heap.pop()?;
+            match self.take(key.slot) {
+                Some(action) => return Some((key.time, action)),
+                None => self.cancelled -= 1,
+            }
+        }
     }
 
     pub fn clear(&mut self) {
