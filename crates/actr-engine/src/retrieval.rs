@@ -64,11 +64,12 @@ impl Kernel {
 
     /// Chunks that match a request exactly.
     pub fn exact_matches(&self, request: &Request) -> Vec<ChunkId> {
+        let finst = self.finst_requirement(request);
         self.dm_candidates(request)
             .iter()
             .copied()
             .filter(|&c| request.slots.iter().all(|s| self.slot_matches(c, s)))
-            .filter(|&c| self.passes_finst_filter(c, request))
+            .filter(|&c| self.passes_finst_filter(c, finst))
             .collect()
     }
 
@@ -76,6 +77,7 @@ impl Kernel {
     /// tests and finsts must hold; `=`/`-` mismatches only cost activation.
     pub fn partial_candidates(&self, request: &Request) -> Vec<ChunkId> {
         let structural = |s: &SlotSpec| -> bool { s.value.is_none() || s.modifier.is_inequality() };
+        let finst = self.finst_requirement(request);
         self.dm_candidates_by_signature(request)
             .iter()
             .copied()
@@ -88,7 +90,7 @@ impl Kernel {
                     }
                 })
             })
-            .filter(|&c| self.passes_finst_filter(c, request))
+            .filter(|&c| self.passes_finst_filter(c, finst))
             .collect()
     }
 
@@ -342,14 +344,19 @@ impl Kernel {
         }
     }
 
-    fn passes_finst_filter(&self, chunk: ChunkId, request: &Request) -> bool {
+    /// What `:recently-retrieved` asks of a chunk's declarative finst:
+    /// nothing (`None`), to have one (`Some(true)`) or not (`Some(false)`).
+    /// Looked up once per request, not per candidate.
+    fn finst_requirement(&self, request: &Request) -> Option<bool> {
         match self.param_value(request, ":RECENTLY-RETRIEVED") {
-            None => true,
-            Some(Value::Symbol(s)) if self.names.symbol_name(s) == "NIL" => {
-                !self.has_declarative_finst(chunk)
-            }
-            Some(_) => self.has_declarative_finst(chunk),
+            None => None,
+            Some(Value::Symbol(s)) if self.names.symbol_name(s) == "NIL" => Some(false),
+            Some(_) => Some(true),
         }
+    }
+
+    fn passes_finst_filter(&self, chunk: ChunkId, requirement: Option<bool>) -> bool {
+        requirement.is_none_or(|wanted| self.has_declarative_finst(chunk) == wanted)
     }
 
     /// The key that orders DM chunks as the reference visits them: by slot
@@ -419,9 +426,10 @@ impl Kernel {
                 .collect();
             pool.sort_by_key(|&x| self.visit_key(x));
             let mut found = Vec::new();
+            let finst = self.finst_requirement(request);
             for x in pool {
                 let ok = request.slots.iter().all(|s| self.slot_matches(x, s))
-                    && self.passes_finst_filter(x, request);
+                    && self.passes_finst_filter(x, finst);
                 if ok {
                     if medium {
                         lines.push(format!("Chunk {} matches", self.chunk_name(x)));
