@@ -233,6 +233,9 @@ impl Procedural {
                 None => return false,
             }
         }
+        if p.full_buffers.iter().any(|&b| k.buffer(b).chunk.is_none()) {
+            return false;
+        }
         let b = &mut self.scratch;
         b.clear();
         b.resize(p.var_names.len(), None);

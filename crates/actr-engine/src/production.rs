@@ -145,6 +145,9 @@ pub struct Production {
     /// The first buffer tested and a slot value it must have, used to skip
     /// productions quickly (an index of the goal state).
     pub key: Option<(BufferId, SlotId, Value)>,
+    /// The buffers the conditions test, which must all hold a chunk: checked
+    /// before any slot test, as an empty one is the commonest mismatch.
+    pub full_buffers: Vec<BufferId>,
     /// Which kinds of condition the production has, so that matching skips
     /// the passes it does not need.
     pub has_bind: bool,
@@ -777,6 +780,13 @@ impl Compiler<'_> {
             _ => None,
         });
 
+        let full_buffers = conditions
+            .iter()
+            .filter_map(|c| match c {
+                Condition::Buffer { buffer, .. } => Some(*buffer),
+                _ => None,
+            })
+            .collect();
         let has = |f: fn(&Condition) -> bool| conditions.iter().any(f);
         let has_bind = has(|c| matches!(c, Condition::Bind(..)));
         let has_query = has(|c| matches!(c, Condition::Query { .. }));
@@ -798,6 +808,7 @@ impl Compiler<'_> {
             enabled: true,
             utility: None,
             key,
+            full_buffers,
             has_bind,
             has_query,
             has_eval,
