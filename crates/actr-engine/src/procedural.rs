@@ -115,8 +115,7 @@ fn slot_of(k: &mut Kernel, slot: SlotRef, b: &[Option<Value>]) -> Option<crate::
         SlotRef::Fixed(s) => Some(s),
         SlotRef::Var(v) => {
             let c = b[v.0 as usize]?.as_chunk()?;
-            let name = k.chunk_name(c).to_string();
-            Some(k.names.slot(&name))
+            Some(k.names.slot_for_symbol(k.chunks.name(c)))
         }
     }
 }
@@ -631,7 +630,7 @@ impl Procedural {
                             (
                                 n,
                                 pattern_value(v, &b)
-                                    .unwrap_or(Value::Symbol(k.names.symbol("NIL"))),
+                                    .unwrap_or_else(|| Value::Symbol(k.names.symbol("NIL"))),
                             )
                         })
                         .collect();

@@ -58,6 +58,8 @@ pub struct Names {
     /// For each string id, the id of its upper-cased form (ACT-R compares
     /// strings in slots case-insensitively).
     folded: Vec<u32>,
+    /// Slots named by symbols (a chunk used as a slot name), remembered.
+    symbol_slots: FxHashMap<SymbolId, SlotId>,
 }
 
 impl Names {
@@ -75,6 +77,17 @@ impl Names {
     }
     pub fn find_slot(&self, name: &str) -> Option<SlotId> {
         self.slots.get(name).map(SlotId)
+    }
+    /// The slot named like a symbol (`=goal> =h =cells` with =h bound to
+    /// a chunk): interned at its first use, then remembered.
+    pub fn slot_for_symbol(&mut self, sym: SymbolId) -> SlotId {
+        if let Some(&slot) = self.symbol_slots.get(&sym) {
+            return slot;
+        }
+        let name = self.symbols.name(sym.0).to_string();
+        let slot = self.slot(&name);
+        self.symbol_slots.insert(sym, slot);
+        slot
     }
     pub fn slot_name(&self, id: SlotId) -> &str {
         self.slots.name(id.0)
@@ -101,9 +114,72 @@ impl Names {
     }
 }
 
+/// A slot name that code (a module, a host command) uses on every call:
+/// interned at its first use, then kept. Interning at the first use, not
+/// earlier, keeps slot numbering as it would be without the cache.
+#[derive(Clone, Copy, Debug)]
+pub struct CachedSlot {
+    name: &'static str,
+    id: Option<SlotId>,
+}
+
+impl CachedSlot {
+    pub const fn new(name: &'static str) -> CachedSlot {
+        CachedSlot { name, id: None }
+    }
+    pub fn get(&mut self, names: &mut Names) -> SlotId {
+        match self.id {
+            Some(id) => id,
+            None => *self.id.insert(names.slot(self.name)),
+        }
+    }
+    /// Forget the id (a new model).
+    pub fn reset(&mut self) {
+        self.id = None;
+    }
+}
+
+/// Likewise for a symbol.
+#[derive(Clone, Copy, Debug)]
+pub struct CachedSymbol {
+    name: &'static str,
+    id: Option<SymbolId>,
+}
+
+impl CachedSymbol {
+    pub const fn new(name: &'static str) -> CachedSymbol {
+        CachedSymbol { name, id: None }
+    }
+    pub fn get(&mut self, names: &mut Names) -> SymbolId {
+        match self.id {
+            Some(id) => id,
+            None => *self.id.insert(names.symbol(self.name)),
+        }
+    }
+    pub fn reset(&mut self) {
+        self.id = None;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cached_names_intern_at_first_use() {
+        let mut n = Names::default();
+        let mut cmd = CachedSlot::new("CMD");
+        let first = n.slot("FIRST");
+        let id = cmd.get(&mut n);
+        assert_eq!(id, n.slot("CMD"));
+        assert!(id > first, "interned when first used, not before");
+        assert_eq!(cmd.get(&mut n), id);
+        let mut sym = CachedSymbol::new("NEW");
+        assert_eq!(sym.get(&mut n), n.symbol("NEW"));
+        let h = n.symbol("NORTH");
+        assert_eq!(n.slot_for_symbol(h), n.slot("NORTH"));
+        assert_eq!(n.slot_for_symbol(h), n.slot("NORTH"));
+    }
 
     #[test]
     fn strings_fold_case() {

@@ -160,6 +160,30 @@ pub struct VisionModule {
     attended: Option<(u64, ChunkId)>,
     /// Visual finsts: (feature id, time set), most recent first.
     finsts: Vec<(u64, Ms)>,
+    names: VisionNames,
+}
+
+/// Names the module uses on every request, found at their first use.
+struct VisionNames {
+    cmd: crate::symbols::CachedSlot,
+    screen_pos: crate::symbols::CachedSlot,
+    screen_x: crate::symbols::CachedSlot,
+    lowest: crate::kernel::CachedChunk,
+    new: crate::symbols::CachedSymbol,
+    attended: crate::symbols::CachedSymbol,
+}
+
+impl Default for VisionNames {
+    fn default() -> Self {
+        VisionNames {
+            cmd: crate::symbols::CachedSlot::new("CMD"),
+            screen_pos: crate::symbols::CachedSlot::new("SCREEN-POS"),
+            screen_x: crate::symbols::CachedSlot::new("SCREEN-X"),
+            lowest: crate::kernel::CachedChunk::new("LOWEST"),
+            new: crate::symbols::CachedSymbol::new("NEW"),
+            attended: crate::symbols::CachedSymbol::new(":ATTENDED"),
+        }
+    }
 }
 
 impl VisionModule {
@@ -268,10 +292,10 @@ impl VisionModule {
         if k.buffer(buffer).chunk.is_some() || k.visicon.features.is_empty() {
             return;
         }
-        let x = k.names.slot("SCREEN-X");
-        let lowest = k.chunk_for_name("LOWEST");
-        let new = k.names.symbol("NEW");
-        let attended = k.names.symbol(":ATTENDED");
+        let x = self.names.screen_x.get(&mut k.names);
+        let lowest = self.names.lowest.get(k);
+        let new = self.names.new.get(&mut k.names);
+        let attended = self.names.attended.get(&mut k.names);
         let spec = Request {
             slots: vec![crate::module::SlotSpec {
                 modifier: Modifier::Eq,
@@ -327,7 +351,7 @@ impl Module for VisionModule {
             return Ok(());
         }
         // The visual buffer: cmd move-attention / clear / start-tracking.
-        let cmd_slot = k.names.slot("CMD");
+        let cmd_slot = self.names.cmd.get(&mut k.names);
         let cmd = request
             .slot_value(cmd_slot)
             .and_then(|s| s.value)
@@ -345,7 +369,7 @@ impl Module for VisionModule {
                     k.warn("A visual attention shift was requested while the vision module was busy; the request is ignored.");
                     return Ok(());
                 }
-                let pos_slot = k.names.slot("SCREEN-POS");
+                let pos_slot = self.names.screen_pos.get(&mut k.names);
                 let Some(loc) = request
                     .slot_value(pos_slot)
                     .and_then(|s| s.value)
@@ -569,7 +593,7 @@ impl VisionModule {
             .and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
         match found {
             Some(f) => {
-                let pos = k.names.slot("SCREEN-POS");
+                let pos = self.names.screen_pos.get(&mut k.names);
                 let mut slots = f.object_slots.clone();
                 slots.push((pos, Value::Chunk(loc)));
                 let name = k.chunks.new_name(&mut k.names, "CHUNK");

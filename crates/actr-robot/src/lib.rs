@@ -17,7 +17,8 @@
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use actr_engine::{
-    BufferDef, BufferId, EngineError, Kernel, Level, Module, ModuleId, Priority, Request, Value,
+    BufferDef, BufferId, CachedChunk, CachedSlot, ChunkId, EngineError, Kernel, Level, Module,
+    ModuleId, Priority, Request, Value,
 };
 use robot::{ChangeHint, Color, MotionCommand, MotionState, Robot};
 
@@ -165,6 +166,7 @@ pub struct MotorModule {
     /// The command under way, as the model named it (`TURN-LEFT`).
     current: String,
     pending: Option<actr_engine::EventId>,
+    cmd_slot: CachedSlot,
 }
 
 impl MotorModule {
@@ -176,6 +178,7 @@ impl MotorModule {
             report: None,
             current: String::new(),
             pending: None,
+            cmd_slot: CachedSlot::new("CMD"),
         }
     }
 
@@ -219,6 +222,7 @@ impl Module for MotorModule {
         self.busy = false;
         self.report = None;
         self.pending = None;
+        self.cmd_slot.reset();
     }
     fn request(
         &mut self,
@@ -227,7 +231,7 @@ impl Module for MotorModule {
         _buffer: BufferId,
         request: &Request,
     ) -> Result<(), EngineError> {
-        let cmd_slot = k.names.slot("CMD");
+        let cmd_slot = self.cmd_slot.get(&mut k.names);
         let Some(name) = symbol_value(k, request.slot_value(cmd_slot).and_then(|s| s.value)) else {
             k.warn("A request to nxt-motor needs a cmd (forward, backward, turn-left, turn-right, turn-around or stop)");
             return Ok(());
@@ -463,6 +467,37 @@ pub struct VisionModule {
     origin: u64,
     last: Option<Color>,
     pending: Option<actr_engine::EventId>,
+    light_slot: CachedSlot,
+    names: FeatureNames,
+}
+
+/// The names of the visicon feature a colour shows as, found at their first
+/// use (in the order the feature names them).
+struct FeatureNames {
+    screen_x: CachedSlot,
+    screen_y: CachedSlot,
+    kind: CachedSlot,
+    text: CachedChunk,
+    value: CachedSlot,
+    color: CachedSlot,
+    /// By colour code: the letter (a string) and the colour's chunk.
+    letters: [Option<actr_engine::symbols::StrId>; 7],
+    colors: [Option<ChunkId>; 7],
+}
+
+impl FeatureNames {
+    fn new() -> FeatureNames {
+        FeatureNames {
+            screen_x: CachedSlot::new("SCREEN-X"),
+            screen_y: CachedSlot::new("SCREEN-Y"),
+            kind: CachedSlot::new("KIND"),
+            text: CachedChunk::new("TEXT"),
+            value: CachedSlot::new("VALUE"),
+            color: CachedSlot::new("COLOR"),
+            letters: [None; 7],
+            colors: [None; 7],
+        }
+    }
 }
 
 impl VisionModule {
@@ -473,6 +508,8 @@ impl VisionModule {
             origin: 0,
             last: None,
             pending: None,
+            light_slot: CachedSlot::new("LIGHT"),
+            names: FeatureNames::new(),
         }
     }
 
@@ -495,20 +532,30 @@ impl VisionModule {
     }
 
     /// Show the floor colour as a letter in the visicon.
-    fn show(k: &mut Kernel, color: Color) {
+    fn show(&mut self, k: &mut Kernel, color: Color) {
         k.clear_visicon();
+        let n = &mut self.names;
+        let x = n.screen_x.get(&mut k.names);
+        let y = n.screen_y.get(&mut k.names);
+        let kind = n.kind.get(&mut k.names);
+        let text = n.text.get(k);
+        let value = n.value.get(&mut k.names);
+        let i = color as usize;
+        let letter = match n.letters[i] {
+            Some(s) => s,
+            None => *n.letters[i].insert(k.names.string(&color.name()[..1])),
+        };
+        let color_slot = n.color.get(&mut k.names);
+        let color_chunk = match n.colors[i] {
+            Some(c) => c,
+            None => *n.colors[i].insert(k.chunk_for_name(&color.name().to_ascii_uppercase())),
+        };
         let slots = vec![
-            (k.names.slot("SCREEN-X"), Value::Int(0)),
-            (k.names.slot("SCREEN-Y"), Value::Int(0)),
-            (k.names.slot("KIND"), Value::Chunk(k.chunk_for_name("TEXT"))),
-            (
-                k.names.slot("VALUE"),
-                Value::Str(k.names.string(&color.name()[..1])),
-            ),
-            (
-                k.names.slot("COLOR"),
-                Value::Chunk(k.chunk_for_name(&color.name().to_ascii_uppercase())),
-            ),
+            (x, Value::Int(0)),
+            (y, Value::Int(0)),
+            (kind, Value::Chunk(text)),
+            (value, Value::Str(letter)),
+            (color_slot, Value::Chunk(color_chunk)),
         ];
         k.add_visicon_feature(slots);
     }
@@ -526,6 +573,8 @@ impl Module for VisionModule {
         self.on = false;
         self.last = None;
         self.pending = None;
+        self.light_slot.reset();
+        self.names = FeatureNames::new();
     }
     fn request(
         &mut self,
@@ -534,7 +583,7 @@ impl Module for VisionModule {
         _buffer: BufferId,
         request: &Request,
     ) -> Result<(), EngineError> {
-        let light = k.names.slot("LIGHT");
+        let light = self.light_slot.get(&mut k.names);
         let value = symbol_value(k, request.slot_value(light).and_then(|s| s.value));
         match value.as_deref() {
             Some("ON") => {
@@ -566,7 +615,7 @@ impl Module for VisionModule {
                 match link.at(k).and_then(|mut r| r.color()) {
                     Ok(c) => {
                         if Some(c) != self.last || c == Color::Blue {
-                            Self::show(k, c);
+                            self.show(k, c);
                         }
                         self.last = Some(c);
                         self.plan(k, me);
@@ -591,6 +640,7 @@ pub struct DistanceModule {
     buffer: Option<BufferId>,
     busy: bool,
     request: Option<Request>,
+    distance_slot: CachedSlot,
 }
 
 impl DistanceModule {
@@ -600,6 +650,7 @@ impl DistanceModule {
             buffer: None,
             busy: false,
             request: None,
+            distance_slot: CachedSlot::new("DISTANCE"),
         }
     }
 }
@@ -615,6 +666,7 @@ impl Module for DistanceModule {
         self.buffer = k.find_buffer("NXT-DISTANCE");
         self.busy = false;
         self.request = None;
+        self.distance_slot.reset();
     }
     fn request(
         &mut self,
@@ -645,7 +697,7 @@ impl Module for DistanceModule {
                 return;
             }
         };
-        let distance = k.names.slot("DISTANCE");
+        let distance = self.distance_slot.get(&mut k.names);
         let mut slots: Vec<_> = self
             .request
             .take()
