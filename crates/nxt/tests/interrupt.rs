@@ -22,8 +22,21 @@ fn child(path: &str) -> ! {
     let mut robot = NxtRobot::connect(link, NxtConfig::default()).expect("connect");
     nxt::safety::stop_on_interrupt(robot.stop_handle()).expect("handler");
     robot.command(MotionCommand::Forward).unwrap();
-    // A round trip after the motor command: the brick has seen it.
-    robot.with_brick(|b| b.battery_mv()).unwrap();
+    // Ready once the brick reports that motor B has turned (on a loaded
+    // machine the brick could otherwise see the stop before any turning).
+    let started = Instant::now();
+    while robot
+        .with_brick(|b| b.get_output_state(nxt::protocol::OutputPort::B))
+        .unwrap()
+        .rotation_count
+        == 0
+    {
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "motor B never turned"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
     // The harness has printed "test … " without a newline before this.
     println!("ready");
     loop {
