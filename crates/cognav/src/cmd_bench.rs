@@ -23,6 +23,10 @@ pub struct BenchArgs {
     /// Skip timing the default replication (1 200 subjects × 4000 s).
     #[arg(long)]
     pub skip_replicate: bool,
+    /// Time the default replication this many times and report the median
+    /// (a shared machine's speed varies by a fifth from run to run).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub replicate_runs: u32,
 }
 
 /// The counting model of W1/W2 (counting wraps around at N so a run can be
@@ -157,29 +161,37 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if !args.skip_replicate {
         let out =
             std::env::temp_dir().join(format!("cognav-bench-replicate-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&out);
         let threads = std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1);
         let config = replicate::ReplicateConfig::default();
-        let t = Instant::now();
-        let records = replicate::runner::run_all(&config, &out, threads, |_, _| {})?;
-        let wall = t.elapsed().as_secs_f64();
+        let mut walls = Vec::new();
+        let mut subjects = 0;
+        let mut firings = 0u64;
+        for _ in 0..args.replicate_runs {
+            let _ = std::fs::remove_dir_all(&out);
+            let t = Instant::now();
+            let records = replicate::runner::run_all(&config, &out, threads, |_, _| {})?;
+            walls.push(t.elapsed().as_secs_f64());
+            subjects = records.len();
+            firings = records.iter().map(|r| r.firings).sum();
+        }
         let _ = std::fs::remove_dir_all(&out);
-        let firings: u64 = records.iter().map(|r| r.firings).sum();
+        walls.sort_by(f64::total_cmp);
+        let median = walls[walls.len() / 2];
         println!(
             "{:<52} {:>16.1} {:>12} {:>10}",
-            format!(
-                "default replicate: {} subjects × 4000 s, {threads} threads (s)",
-                records.len()
-            ),
-            wall,
+            format!("default replicate: {subjects} subjects × 4000 s, {threads} threads (s)"),
+            median,
             "-",
             "10"
         );
         println!(
-            "  ({:.0} production firings per second of wall time)",
-            firings as f64 / wall
+            "  (median of {} runs, {:.1}–{:.1} s; {:.0} production firings per second of wall time)",
+            walls.len(),
+            walls[0],
+            walls[walls.len() - 1],
+            firings as f64 / median
         );
     }
     Ok(ExitCode::SUCCESS)
