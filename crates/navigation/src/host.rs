@@ -313,6 +313,26 @@ fn set_performance(k: &mut Kernel, c: ChunkId, perf: f64) {
     }
 }
 
+/// Register a host command that works on the shared navigation state (each
+/// model gets its own instance of the command, all sharing `state`).
+fn with_state<F>(engine: &mut Engine, state: &Arc<Mutex<NavState>>, name: &str, f: F)
+where
+    F: Fn(&mut NavState, &mut Kernel, Args<'_>) -> HostResult + Clone + Send + 'static,
+{
+    let state = state.clone();
+    engine.register_command(
+        name,
+        Box::new(move || {
+            let state = state.clone();
+            let f = f.clone();
+            Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+                let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                f(&mut st, k, a)
+            })
+        }),
+    );
+}
+
 /// Register the host functions with an engine.
 pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
     // Compass arithmetic.
@@ -342,62 +362,52 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
         }),
     );
     // Weighing a junction's ways.
-    {
-        let state = state.clone();
-        engine.register_command(
-            "WEIGH-WAYS",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let dists: Vec<i64> = (0..3)
-                        .map(|i| int_of(a.get(i).copied().flatten()))
-                        .collect::<Result<_, _>>()?;
-                    let perfs: Vec<Option<f64>> = (3..6)
-                        .map(|i| number_of(a.get(i).copied().flatten()))
-                        .collect();
-                    let new = (0..3).any(|i| dists[i] > 0 && perfs[i].is_none());
-                    let rated = |lo: f64, hi: f64| -> Vec<f64> {
-                        perfs
-                            .iter()
-                            .flatten()
-                            .copied()
-                            .filter(|&p| p >= lo && p < hi)
-                            .collect()
-                    };
-                    let good = rated(0.0, VERY_POOR);
-                    let poor = rated(VERY_POOR, DEAD_END);
-                    let unrated_taken = perfs.iter().flatten().any(|&p| p < 0.0);
-                    let best = good.iter().copied().fold(f64::INFINITY, f64::min);
-                    let choice = if new && !good.is_empty() {
-                        if st.strategy == Strategy::Deterministic {
-                            "EXPLOIT"
-                        } else {
-                            let p_exploit = 1.0 / (1.0 + best / st.params.exploit_scale_s);
-                            if f64::from(k.rng.random_float(1.0)) < p_exploit {
-                                "EXPLOIT"
-                            } else {
-                                "EXPLORE"
-                            }
-                        }
-                    } else if new {
-                        "EXPLORE"
-                    } else if !good.is_empty() {
-                        "EXPLOIT"
-                    } else if unrated_taken {
-                        "LOOP"
-                    } else if !poor.is_empty() {
-                        // Nothing better left: the least bad way.
-                        "EXPLOIT"
-                    } else {
-                        "PURGE"
-                    };
-                    st.last_choice = choice.to_string();
-                    Ok(chunk(k, choice))
-                })
-            }),
-        );
-    }
+    with_state(engine, state, "WEIGH-WAYS", |st, k, a| {
+        let dists: Vec<i64> = (0..3)
+            .map(|i| int_of(a.get(i).copied().flatten()))
+            .collect::<Result<_, _>>()?;
+        let perfs: Vec<Option<f64>> = (3..6)
+            .map(|i| number_of(a.get(i).copied().flatten()))
+            .collect();
+        let new = (0..3).any(|i| dists[i] > 0 && perfs[i].is_none());
+        let rated = |lo: f64, hi: f64| -> Vec<f64> {
+            perfs
+                .iter()
+                .flatten()
+                .copied()
+                .filter(|&p| p >= lo && p < hi)
+                .collect()
+        };
+        let good = rated(0.0, VERY_POOR);
+        let poor = rated(VERY_POOR, DEAD_END);
+        let unrated_taken = perfs.iter().flatten().any(|&p| p < 0.0);
+        let best = good.iter().copied().fold(f64::INFINITY, f64::min);
+        let choice = if new && !good.is_empty() {
+            if st.strategy == Strategy::Deterministic {
+                "EXPLOIT"
+            } else {
+                let p_exploit = 1.0 / (1.0 + best / st.params.exploit_scale_s);
+                if f64::from(k.rng.random_float(1.0)) < p_exploit {
+                    "EXPLOIT"
+                } else {
+                    "EXPLORE"
+                }
+            }
+        } else if new {
+            "EXPLORE"
+        } else if !good.is_empty() {
+            "EXPLOIT"
+        } else if unrated_taken {
+            "LOOP"
+        } else if !poor.is_empty() {
+            // Nothing better left: the least bad way.
+            "EXPLOIT"
+        } else {
+            "PURGE"
+        };
+        st.last_choice = choice.to_string();
+        Ok(chunk(k, choice))
+    });
     engine.register_command(
         "RELATIVE-OF",
         Box::new(|| {
@@ -412,343 +422,250 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
             })
         }),
     );
-    {
-        let state = state.clone();
-        engine.register_command(
-            "PURGE-BRANCH",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let sig = signature(a)?;
-                    let back = name_of(k, a.get(4).copied().flatten())?;
-                    // The way taken at the junction before, which led into
-                    // this dead branch, is a dead end too.
-                    let entry = st.entries.iter().find(|e| e.signature == sig).cloned();
-                    if let Some((s, turn)) = entry.as_ref().and_then(|e| e.parent.clone()) {
-                        if let Some(c) = st.junctions.find(k, s, &turn) {
-                            set_performance(k, c, VERY_POOR);
-                        }
-                    }
-                    // Leave by the way this junction was first entered in
-                    // this run. If that is the way just come (junctions with
-                    // the same distances are confused), take another open
-                    // way at random so that the robot cannot be caught
-                    // between a junction and a dead end.
-                    let entry = match entry.map(|e| e.back) {
-                        Some(e) if e != back => e,
-                        _ => {
-                            let others: Vec<&str> = DIRS
-                                .iter()
-                                .enumerate()
-                                .filter(|&(i, d)| sig[i] > 0 && *d != back)
-                                .map(|(_, d)| *d)
-                                .collect();
-                            if others.is_empty() {
-                                back
-                            } else if st.strategy == Strategy::Deterministic {
-                                others[0].to_string()
-                            } else {
-                                let i = k.rng.random_int(others.len() as u64) as usize;
-                                others[i].to_string()
-                            }
-                        }
-                    };
-                    Ok(chunk(k, &entry))
-                })
-            }),
-        );
-    }
-    {
-        let state = state.clone();
-        engine.register_command(
-            "BEST-KNOWN",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let rels = ["RIGHT", "STRAIGHT", "LEFT"];
-                    let perfs: Vec<Option<f64>> = (0..3)
-                        .map(|i| number_of(a.get(i).copied().flatten()))
-                        .collect();
-                    let mut best: Option<(f64, &str)> = None;
-                    for (i, rel) in rels.iter().enumerate() {
-                        if let Some(p) = perfs[i] {
-                            if (0.0..VERY_POOR).contains(&p) && best.is_none_or(|(b, _)| p < b) {
-                                best = Some((p, rel));
-                            }
-                        }
-                    }
-                    if let Some((_, rel)) = best {
-                        return Ok(chunk(k, rel));
-                    }
-                    // Only very poor ways are left: the deterministic strategy
-                    // takes the first (right before straight before left), the
-                    // others one at random, so as not to circle for ever.
-                    let poor: Vec<&str> = rels
-                        .iter()
-                        .enumerate()
-                        .filter(|&(i, _)| {
-                            perfs[i].is_some_and(|p| (VERY_POOR..DEAD_END).contains(&p))
-                        })
-                        .map(|(_, r)| *r)
-                        .collect();
-                    let rel = match poor.len() {
-                        0 => return Err("no rated way to take".into()),
-                        1 => poor[0],
-                        _ if st.strategy == Strategy::Deterministic => poor[0],
-                        n => poor[k.rng.random_int(n as u64) as usize],
-                    };
-                    Ok(chunk(k, rel))
-                })
-            }),
-        );
-    }
-    {
-        let state = state.clone();
-        engine.register_command(
-            "NEW-WAY-P",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let sig = signature(a)?;
-                    let turn = name_of(k, a.get(4).copied().flatten())?;
-                    let t = k.sym_t;
-                    Ok(st
-                        .junctions
-                        .find(k, sig, &turn)
-                        .is_none()
-                        .then_some(Value::Symbol(t)))
-                })
-            }),
-        );
-    }
+    with_state(engine, state, "PURGE-BRANCH", |st, k, a| {
+        let sig = signature(a)?;
+        let back = name_of(k, a.get(4).copied().flatten())?;
+        // The way taken at the junction before, which led into
+        // this dead branch, is a dead end too.
+        let entry = st.entries.iter().find(|e| e.signature == sig).cloned();
+        if let Some((s, turn)) = entry.as_ref().and_then(|e| e.parent.clone()) {
+            if let Some(c) = st.junctions.find(k, s, &turn) {
+                set_performance(k, c, VERY_POOR);
+            }
+        }
+        // Leave by the way this junction was first entered in
+        // this run. If that is the way just come (junctions with
+        // the same distances are confused), take another open
+        // way at random so that the robot cannot be caught
+        // between a junction and a dead end.
+        let entry = match entry.map(|e| e.back) {
+            Some(e) if e != back => e,
+            _ => {
+                let others: Vec<&str> = DIRS
+                    .iter()
+                    .enumerate()
+                    .filter(|&(i, d)| sig[i] > 0 && *d != back)
+                    .map(|(_, d)| *d)
+                    .collect();
+                if others.is_empty() {
+                    back
+                } else if st.strategy == Strategy::Deterministic {
+                    others[0].to_string()
+                } else {
+                    let i = k.rng.random_int(others.len() as u64) as usize;
+                    others[i].to_string()
+                }
+            }
+        };
+        Ok(chunk(k, &entry))
+    });
+    with_state(engine, state, "BEST-KNOWN", |st, k, a| {
+        let rels = ["RIGHT", "STRAIGHT", "LEFT"];
+        let perfs: Vec<Option<f64>> = (0..3)
+            .map(|i| number_of(a.get(i).copied().flatten()))
+            .collect();
+        let mut best: Option<(f64, &str)> = None;
+        for (i, rel) in rels.iter().enumerate() {
+            if let Some(p) = perfs[i] {
+                if (0.0..VERY_POOR).contains(&p) && best.is_none_or(|(b, _)| p < b) {
+                    best = Some((p, rel));
+                }
+            }
+        }
+        if let Some((_, rel)) = best {
+            return Ok(chunk(k, rel));
+        }
+        // Only very poor ways are left: the deterministic strategy
+        // takes the first (right before straight before left), the
+        // others one at random, so as not to circle for ever.
+        let poor: Vec<&str> = rels
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| perfs[i].is_some_and(|p| (VERY_POOR..DEAD_END).contains(&p)))
+            .map(|(_, r)| *r)
+            .collect();
+        let rel = match poor.len() {
+            0 => return Err("no rated way to take".into()),
+            1 => poor[0],
+            _ if st.strategy == Strategy::Deterministic => poor[0],
+            n => poor[k.rng.random_int(n as u64) as usize],
+        };
+        Ok(chunk(k, rel))
+    });
+    with_state(engine, state, "NEW-WAY-P", |st, k, a| {
+        let sig = signature(a)?;
+        let turn = name_of(k, a.get(4).copied().flatten())?;
+        let t = k.sym_t;
+        Ok(st
+            .junctions
+            .find(k, sig, &turn)
+            .is_none()
+            .then_some(Value::Symbol(t)))
+    });
     // Bookkeeping of the run.
-    {
-        let state = state.clone();
-        engine.register_command(
-            "USE-JUNCTION",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let sig = signature(a)?;
-                    let turn = name_of(k, a.get(4).copied().flatten())?;
-                    let back = a
-                        .get(5)
-                        .copied()
-                        .flatten()
-                        .map(|v| name_of(k, Some(v)))
-                        .transpose()?;
-                    // The right-hand perimeter choice, from the arrival heading.
-                    let (perimeter, choices) = match &back {
-                        Some(b) => {
-                            let heading = rotate(b, 2)?;
-                            let open = |d: &str| {
-                                DIRS.iter()
-                                    .position(|x| *x == d)
-                                    .is_some_and(|i| sig[i] > 0)
-                            };
-                            let order = [rotate(heading, 1)?, heading, rotate(heading, 3)?];
-                            let choices = order.iter().filter(|d| open(d)).count();
-                            (
-                                order.into_iter().find(|d| open(d)) == Some(turn.as_str()),
-                                choices,
-                            )
-                        }
-                        None => (false, 0),
-                    };
-                    let decision = Decision {
-                        run: st.run,
-                        time_s: k.now as f64 / 1000.0,
-                        signature: sig,
-                        turn: turn.clone(),
-                        perimeter,
-                        choices,
-                        choice: st.last_choice.clone(),
-                    };
-                    st.all_decisions.push(decision);
-                    if let Some(b) = back {
-                        if !st.entries.iter().any(|e| e.signature == sig) {
-                            let parent = st
-                                .taken
-                                .iter()
-                                .rev()
-                                .find(|(s, _, _)| *s != sig)
-                                .map(|(s, t, _)| (*s, t.clone()));
-                            st.entries.push(Entry {
-                                signature: sig,
-                                back: b,
-                                parent,
-                            });
-                        }
-                    }
-                    st.taken.push((sig, turn, k.now));
-                    Ok(Some(Value::Symbol(k.sym_t)))
-                })
-            }),
-        );
-    }
-    {
-        let state = state.clone();
-        engine.register_command(
-            "MARK-DEAD-END",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    if let Some((sig, turn, _)) = st.taken.last().cloned() {
-                        if let Some(c) = st.junctions.find(k, sig, &turn) {
-                            set_performance(k, c, DEAD_END);
-                        }
-                    }
-                    Ok(Some(Value::Symbol(k.sym_t)))
-                })
-            }),
-        );
-    }
-    {
-        let state = state.clone();
-        engine.register_command(
-            "MARK-LOOP",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
-                    let mut guard = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let st = &mut *guard;
-                    // The last way taken that is not rated yet.
-                    for (sig, turn, _) in st.taken.iter().rev() {
-                        if let Some(c) = st.junctions.find(k, *sig, turn) {
-                            if performance_of(k, c).is_some_and(|p| p < 0.0) {
-                                set_performance(k, c, VERY_POOR);
-                                break;
-                            }
-                        }
-                    }
-                    Ok(Some(Value::Symbol(k.sym_t)))
-                })
-            }),
-        );
-    }
-    {
-        let state = state.clone();
-        engine.register_command(
-            "RATE-RUN",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let now = k.now;
-                    // Policy iteration: each way's value is the time from its
-                    // last use in this run to the goal; keep the better one.
-                    let mut last_use: Vec<([i64; 4], String, u64)> = Vec::new();
-                    for (sig, turn, t) in &st.taken {
-                        match last_use
-                            .iter_mut()
-                            .find(|(s, tr, _)| s == sig && tr == turn)
-                        {
-                            Some(e) => e.2 = *t,
-                            None => last_use.push((*sig, turn.clone(), *t)),
-                        }
-                    }
-                    for (sig, turn, t) in last_use {
-                        if let Some(c) = st.junctions.find(k, sig, &turn) {
-                            let new = (now - t) as f64 / 1000.0;
-                            match performance_of(k, c) {
-                                Some(old) if old >= DEAD_END => {}
-                                Some(old) if old >= 0.0 && old <= new => {}
-                                _ => set_performance(k, c, new),
-                            }
-                        }
-                    }
-                    Ok(Some(Value::Symbol(k.sym_t)))
-                })
-            }),
-        );
-    }
-    {
-        let state = state.clone();
-        engine.register_command(
-            "RESTART",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, _a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let heading = st.maze.start_heading().name().to_ascii_uppercase();
-                    let (heading, path) = match st.restart.as_mut() {
-                        Some(f) => {
-                            let (h, p) = f();
-                            (h.to_ascii_uppercase(), p)
-                        }
-                        None => {
-                            // A real robot cannot be put back: the subject
-                            // ends at the goal.
-                            if st.run > 0 {
-                                k.schedule_break(actr_engine::ModuleId::PROCEDURAL, 0);
-                            }
-                            (heading, None)
-                        }
-                    };
-                    if st.run > 0 {
-                        // The run that just ended at the goal.
-                        let shortest = st.maze.shortest_cm().unwrap_or(0.0);
-                        let walked = path
-                            .as_ref()
-                            .map(|p| p.grid_length_cm(&st.maze))
-                            .unwrap_or(0.0);
-                        let record = RunRecord {
-                            index: st.run,
-                            start_s: st.run_start_ms as f64 / 1000.0,
-                            goal_s: k.now as f64 / 1000.0,
-                            walked_cm: walked,
-                            shortest_cm: shortest,
-                            pao: if shortest > 0.0 {
-                                maze::pao(walked, shortest)
-                            } else {
-                                0.0
-                            },
-                        };
-                        st.runs.push(record);
-                        if let Some(p) = path {
-                            st.paths.push(p);
-                        }
-                    }
-                    // The robot sees a new scene at the start.
-                    k.clear_visicon();
-                    st.run += 1;
-                    st.run_start_ms = k.now;
-                    st.taken.clear();
-                    st.entries.clear();
-                    Ok(chunk(k, &heading))
-                })
-            }),
-        );
-    }
+    with_state(engine, state, "USE-JUNCTION", |st, k, a| {
+        let sig = signature(a)?;
+        let turn = name_of(k, a.get(4).copied().flatten())?;
+        let back = a
+            .get(5)
+            .copied()
+            .flatten()
+            .map(|v| name_of(k, Some(v)))
+            .transpose()?;
+        // The right-hand perimeter choice, from the arrival heading.
+        let (perimeter, choices) = match &back {
+            Some(b) => {
+                let heading = rotate(b, 2)?;
+                let open = |d: &str| {
+                    DIRS.iter()
+                        .position(|x| *x == d)
+                        .is_some_and(|i| sig[i] > 0)
+                };
+                let order = [rotate(heading, 1)?, heading, rotate(heading, 3)?];
+                let choices = order.iter().filter(|d| open(d)).count();
+                (
+                    order.into_iter().find(|d| open(d)) == Some(turn.as_str()),
+                    choices,
+                )
+            }
+            None => (false, 0),
+        };
+        let decision = Decision {
+            run: st.run,
+            time_s: k.now as f64 / 1000.0,
+            signature: sig,
+            turn: turn.clone(),
+            perimeter,
+            choices,
+            choice: st.last_choice.clone(),
+        };
+        st.all_decisions.push(decision);
+        if let Some(b) = back {
+            if !st.entries.iter().any(|e| e.signature == sig) {
+                let parent = st
+                    .taken
+                    .iter()
+                    .rev()
+                    .find(|(s, _, _)| *s != sig)
+                    .map(|(s, t, _)| (*s, t.clone()));
+                st.entries.push(Entry {
+                    signature: sig,
+                    back: b,
+                    parent,
+                });
+            }
+        }
+        st.taken.push((sig, turn, k.now));
+        Ok(Some(Value::Symbol(k.sym_t)))
+    });
+    with_state(engine, state, "MARK-DEAD-END", |st, k, _a| {
+        if let Some((sig, turn, _)) = st.taken.last().cloned() {
+            if let Some(c) = st.junctions.find(k, sig, &turn) {
+                set_performance(k, c, DEAD_END);
+            }
+        }
+        Ok(Some(Value::Symbol(k.sym_t)))
+    });
+    with_state(engine, state, "MARK-LOOP", |st, k, _a| {
+        // The last way taken that is not rated yet.
+        for (sig, turn, _) in st.taken.iter().rev() {
+            if let Some(c) = st.junctions.find(k, *sig, turn) {
+                if performance_of(k, c).is_some_and(|p| p < 0.0) {
+                    set_performance(k, c, VERY_POOR);
+                    break;
+                }
+            }
+        }
+        Ok(Some(Value::Symbol(k.sym_t)))
+    });
+    with_state(engine, state, "RATE-RUN", |st, k, _a| {
+        let now = k.now;
+        // Policy iteration: each way's value is the time from its
+        // last use in this run to the goal; keep the better one.
+        let mut last_use: Vec<([i64; 4], String, u64)> = Vec::new();
+        for (sig, turn, t) in &st.taken {
+            match last_use
+                .iter_mut()
+                .find(|(s, tr, _)| s == sig && tr == turn)
+            {
+                Some(e) => e.2 = *t,
+                None => last_use.push((*sig, turn.clone(), *t)),
+            }
+        }
+        for (sig, turn, t) in last_use {
+            if let Some(c) = st.junctions.find(k, sig, &turn) {
+                let new = (now - t) as f64 / 1000.0;
+                match performance_of(k, c) {
+                    Some(old) if old >= DEAD_END => {}
+                    Some(old) if old >= 0.0 && old <= new => {}
+                    _ => set_performance(k, c, new),
+                }
+            }
+        }
+        Ok(Some(Value::Symbol(k.sym_t)))
+    });
+    with_state(engine, state, "RESTART", |st, k, _a| {
+        let heading = st.maze.start_heading().name().to_ascii_uppercase();
+        let (heading, path) = match st.restart.as_mut() {
+            Some(f) => {
+                let (h, p) = f();
+                (h.to_ascii_uppercase(), p)
+            }
+            None => {
+                // A real robot cannot be put back: the subject
+                // ends at the goal.
+                if st.run > 0 {
+                    k.schedule_break(actr_engine::ModuleId::PROCEDURAL, 0);
+                }
+                (heading, None)
+            }
+        };
+        if st.run > 0 {
+            // The run that just ended at the goal.
+            let shortest = st.maze.shortest_cm().unwrap_or(0.0);
+            let walked = path
+                .as_ref()
+                .map(|p| p.grid_length_cm(&st.maze))
+                .unwrap_or(0.0);
+            let record = RunRecord {
+                index: st.run,
+                start_s: st.run_start_ms as f64 / 1000.0,
+                goal_s: k.now as f64 / 1000.0,
+                walked_cm: walked,
+                shortest_cm: shortest,
+                pao: if shortest > 0.0 {
+                    maze::pao(walked, shortest)
+                } else {
+                    0.0
+                },
+            };
+            st.runs.push(record);
+            if let Some(p) = path {
+                st.paths.push(p);
+            }
+        }
+        // The robot sees a new scene at the start.
+        k.clear_visicon();
+        st.run += 1;
+        st.run_start_ms = k.now;
+        st.taken.clear();
+        st.entries.clear();
+        Ok(chunk(k, &heading))
+    });
     // Distance computation: from the waypoints in memory, the counted
     // distance (in steps) of every known junction to the goal.
-    {
-        let state = state.clone();
-        engine.register_command(
-            "GOAL-DISTANCES",
-            Box::new(move || {
-                let state = state.clone();
-                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    let last = signature(a)?;
-                    let to_goal = steps_of(k, a.get(4).copied().flatten())
-                        .ok_or("steps must be a number chunk")?;
-                    let distances = goal_distances(k, last, to_goal);
-                    let run = st.run;
-                    for (sig, d) in &distances {
-                        st.goal_distances.push((run, *sig, *d));
-                        store_goal_distance(k, *sig, *d);
-                    }
-                    Ok(Some(Value::Symbol(k.sym_t)))
-                })
-            }),
-        );
-    }
+    with_state(engine, state, "GOAL-DISTANCES", |st, k, a| {
+        let last = signature(a)?;
+        let to_goal =
+            steps_of(k, a.get(4).copied().flatten()).ok_or("steps must be a number chunk")?;
+        let distances = goal_distances(k, last, to_goal);
+        let run = st.run;
+        for (sig, d) in &distances {
+            st.goal_distances.push((run, *sig, *d));
+            store_goal_distance(k, *sig, *d);
+        }
+        Ok(Some(Value::Symbol(k.sym_t)))
+    });
     // The gaussian perimeter strategy's utility offsets.
     {
         let state = state.clone();
