@@ -92,25 +92,11 @@ pub struct Event {
 /// its first use as [`Kernel::chunk_for_name`] finds it (creating it with
 /// the reference's warning if missing), then kept. Chunks are never
 /// renamed or removed, so the id stays right for the model's life.
-#[derive(Clone, Copy, Debug)]
-pub struct CachedChunk {
-    name: &'static str,
-    id: Option<ChunkId>,
-}
+pub type CachedChunk = crate::symbols::CachedName<ChunkId>;
 
 impl CachedChunk {
-    pub const fn new(name: &'static str) -> CachedChunk {
-        CachedChunk { name, id: None }
-    }
     pub fn get(&mut self, k: &mut Kernel) -> ChunkId {
-        match self.id {
-            Some(id) => id,
-            None => *self.id.insert(k.chunk_for_name(self.name)),
-        }
-    }
-    /// Forget the id (a new model).
-    pub fn reset(&mut self) {
-        self.id = None;
+        self.get_or(|n| k.chunk_for_name(n))
     }
 }
 

@@ -114,23 +114,29 @@ impl Names {
     }
 }
 
-/// A slot name that code (a module, a host command) uses on every call:
-/// interned at its first use, then kept. Interning at the first use, not
-/// earlier, keeps slot numbering as it would be without the cache.
+/// A name that code (a module, a host command) uses on every call: looked
+/// up at its first use, then kept. Looking up at the first use, not
+/// earlier, keeps the numbering of names as it would be without the cache.
 #[derive(Clone, Copy, Debug)]
-pub struct CachedSlot {
+pub struct CachedName<Id> {
     name: &'static str,
-    id: Option<SlotId>,
+    id: Option<Id>,
 }
 
-impl CachedSlot {
-    pub const fn new(name: &'static str) -> CachedSlot {
-        CachedSlot { name, id: None }
+/// A slot id, interned at its first use.
+pub type CachedSlot = CachedName<SlotId>;
+/// A symbol id, interned at its first use.
+pub type CachedSymbol = CachedName<SymbolId>;
+
+impl<Id: Copy> CachedName<Id> {
+    pub const fn new(name: &'static str) -> Self {
+        CachedName { name, id: None }
     }
-    pub fn get(&mut self, names: &mut Names) -> SlotId {
+    /// The id, found by `find` the first time.
+    pub fn get_or(&mut self, find: impl FnOnce(&'static str) -> Id) -> Id {
         match self.id {
             Some(id) => id,
-            None => *self.id.insert(names.slot(self.name)),
+            None => *self.id.insert(find(self.name)),
         }
     }
     /// Forget the id (a new model).
@@ -139,25 +145,15 @@ impl CachedSlot {
     }
 }
 
-/// Likewise for a symbol.
-#[derive(Clone, Copy, Debug)]
-pub struct CachedSymbol {
-    name: &'static str,
-    id: Option<SymbolId>,
+impl CachedSlot {
+    pub fn get(&mut self, names: &mut Names) -> SlotId {
+        self.get_or(|n| names.slot(n))
+    }
 }
 
 impl CachedSymbol {
-    pub const fn new(name: &'static str) -> CachedSymbol {
-        CachedSymbol { name, id: None }
-    }
     pub fn get(&mut self, names: &mut Names) -> SymbolId {
-        match self.id {
-            Some(id) => id,
-            None => *self.id.insert(names.symbol(self.name)),
-        }
-    }
-    pub fn reset(&mut self) {
-        self.id = None;
+        self.get_or(|n| names.symbol(n))
     }
 }
 
