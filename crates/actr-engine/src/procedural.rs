@@ -39,7 +39,11 @@ pub struct Procedural {
     /// Utility learning: (production, selection time) since the last reward.
     pub history: Vec<(u32, u64)>,
     scratch: Vec<Option<Value>>,
-    best: Vec<Option<Value>>,
+    /// The productions that matched in this conflict resolution, with
+    /// their bindings.
+    matched: Vec<(usize, Vec<Option<Value>>)>,
+    /// Binding vectors to reuse.
+    spare_bindings: Vec<Vec<Option<Value>>>,
     pub firings: u64,
     /// Productions grouped by the value their first constant test needs,
     /// so conflict resolution tests only those that can match.
@@ -371,10 +375,6 @@ impl Procedural {
         hosts: &mut Hosts,
         offsets: &mut UtilityOffsets,
     ) {
-        let mut best: Option<(usize, f32)> = None;
-        let mut ties = std::mem::take(&mut self.ties);
-        ties.clear();
-        let noise = k.params.esc && k.params.egs != 0.0;
         if self.index.is_none() {
             self.index = Some(ProductionIndex::build(&self.productions, k));
         }
@@ -382,11 +382,27 @@ impl Procedural {
         if let Some(ix) = &self.index {
             ix.candidates(k, &mut candidates);
         }
+        // As the reference: first every production is matched (its !bind!
+        // and !eval! run), then the matching ones get their utilities, in
+        // definition order, so the random draws come in the same order.
+        let mut matched = std::mem::take(&mut self.matched);
         for &pi in &candidates {
             let pi = pi as usize;
-            if !self.productions[pi].enabled || !self.matches(pi, k, modules, hosts) {
-                continue;
+            if self.productions[pi].enabled && self.matches(pi, k, modules, hosts) {
+                let bindings = std::mem::replace(
+                    &mut self.scratch,
+                    self.spare_bindings.pop().unwrap_or_default(),
+                );
+                matched.push((pi, bindings));
             }
+        }
+        self.candidates = candidates;
+        let noise = k.params.esc && k.params.egs != 0.0;
+        let mut best: Option<f32> = None;
+        // Indexes into `matched` of the productions with the best utility.
+        let mut ties = std::mem::take(&mut self.ties);
+        ties.clear();
+        for (m, &(pi, _)) in matched.iter().enumerate() {
             let p = &self.productions[pi];
             let mut u = p.u;
             if noise {
@@ -405,41 +421,43 @@ impl Procedural {
                 k.params.utility_offsets = names;
             }
             self.productions[pi].utility = Some(u);
-            if let Some(ut) = k.params.ut {
-                if u < ut {
-                    continue;
-                }
+            if k.params.ut.is_some_and(|ut| u < ut) {
+                continue;
             }
             match best {
-                Some((_, bu)) if u < bu => {}
-                Some((_, bu)) if u == bu => {
-                    ties.push(pi);
-                    best = Some((pi, u));
-                    std::mem::swap(&mut self.scratch, &mut self.best);
-                }
+                Some(b) if u < b => {}
+                Some(b) if u == b => ties.push(m),
                 _ => {
+                    best = Some(u);
                     ties.clear();
-                    ties.push(pi);
-                    best = Some((pi, u));
-                    std::mem::swap(&mut self.scratch, &mut self.best);
+                    ties.push(m);
                 }
             }
         }
-        self.candidates = candidates;
-        let Some((mut chosen, _)) = best else {
-            self.ties = ties;
-            self.waiting = true;
-            return;
+        // With :er nil the last tied production wins. With :er t the
+        // reference shuffles the tied ones (permute-list: one draw per
+        // production, even for a single one) and takes the head of the
+        // shuffled list, which is the one drawn last.
+        let chosen = if k.params.er && !ties.is_empty() {
+            k.rng.permute(ties.clone()).last().copied()
+        } else {
+            ties.last().copied()
         };
-        if ties.len() > 1 && k.params.er {
-            chosen = ties[k.rng.random_int(ties.len() as u64) as usize];
-            // Re-match to get the chosen production's bindings.
-            self.matches(chosen, k, modules, hosts);
-            std::mem::swap(&mut self.scratch, &mut self.best);
-        }
         self.ties = ties;
-        let bindings = std::mem::take(&mut self.best);
-        self.select(chosen, bindings, k);
+        let selected = chosen.map(|m| {
+            let (pi, bindings) = &mut matched[m];
+            (*pi, std::mem::take(bindings))
+        });
+        for (_, b) in matched.drain(..) {
+            if b.capacity() > 0 {
+                self.spare_bindings.push(b);
+            }
+        }
+        self.matched = matched;
+        match selected {
+            Some((pi, bindings)) => self.select(pi, bindings, k),
+            None => self.waiting = true,
+        }
     }
 
     fn select(&mut self, pi: usize, bindings: Vec<Option<Value>>, k: &mut Kernel) {
@@ -705,8 +723,8 @@ impl Procedural {
             ev(me, Level::Medium, Action::ConflictResolution),
         );
         // Keep the bindings' allocation for the next selection.
-        if self.best.capacity() == 0 {
-            self.best = b;
+        if b.capacity() > 0 {
+            self.spare_bindings.push(b);
         }
     }
 

@@ -9,10 +9,12 @@
 //! * [`host`]: host commands called from `!bind!` / `!eval!`, and
 //!   `:utility-offsets` functions;
 //! * [`determinism`]: a seed fixes the trace byte for byte;
-//! * [`utility`]: utility learning (spec §4.4).
+//! * [`utility`]: utility learning (spec §4.4);
+//! * [`ties`]: tie-breaking in conflict resolution with and without `:er`.
 
 mod determinism;
 mod host;
+mod ties;
 mod user_module;
 mod utility;
 mod vectors;
