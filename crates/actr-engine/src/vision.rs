@@ -273,16 +273,24 @@ impl VisionModule {
         matches
     }
 
-    /// Choose among matches: the newest onset, then at random.
-    fn choose(&self, k: &mut Kernel, mut matches: Vec<usize>) -> Option<usize> {
+    /// Choose among matches as the reference does: those with the newest
+    /// onset, then `random-item`, which draws a number even when one is
+    /// left. find-location takes them in the order the reference's
+    /// `objs-max-val` leaves them (the visicon order reversed); stuffing
+    /// sorts them by name first.
+    fn choose(&self, k: &mut Kernel, mut matches: Vec<usize>, stuffing: bool) -> Option<usize> {
         let newest = matches.iter().map(|&i| k.visicon.features[i].onset).max()?;
         matches.retain(|&i| k.visicon.features[i].onset == newest);
-        if matches.len() > 1 {
-            let r = k.rng.random_int(matches.len() as u64) as usize;
-            Some(matches[r])
+        if stuffing {
+            matches.sort_by(|&a, &b| {
+                let name = |i: usize| k.chunk_name(k.visicon.features[i].location);
+                name(a).cmp(name(b))
+            });
         } else {
-            matches.first().copied()
+            matches.reverse();
         }
+        let r = k.rng.random_int(matches.len() as u64) as usize;
+        matches.get(r).copied()
     }
 
     fn stuff(&mut self, k: &mut Kernel, me: ModuleId) {
@@ -306,7 +314,7 @@ impl VisionModule {
             ..Request::default()
         };
         let matches = self.find_matches(k, &spec);
-        if let Some(i) = self.choose(k, matches) {
+        if let Some(i) = self.choose(k, matches, true) {
             let loc = k.visicon.features[i].location;
             k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, loc, false);
         }
@@ -511,7 +519,7 @@ impl Module for VisionModule {
                     return;
                 };
                 let matches = self.find_matches(k, &request);
-                match self.choose(k, matches) {
+                match self.choose(k, matches, false) {
                     Some(i) => {
                         let loc = k.visicon.features[i].location;
                         k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, loc, true);

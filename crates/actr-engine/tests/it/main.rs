@@ -10,11 +10,12 @@
 //!   `:utility-offsets` functions;
 //! * [`determinism`]: a seed fixes the trace byte for byte;
 //! * [`utility`]: utility learning (spec §4.4);
-//! * [`ties`]: tie-breaking in conflict resolution with and without `:er`.
+//! * [`choices`]: the reference's random choices: production ties with
+//!   and without `:er`, the visual location found among matches.
 
+mod choices;
 mod determinism;
 mod host;
-mod ties;
 mod user_module;
 mod utility;
 mod vectors;

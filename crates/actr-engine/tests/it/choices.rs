@@ -1,3 +1,6 @@
+//! The reference's random choices, and the draws they take from the
+//! model's stream.
+//!
 //! Ties in conflict resolution (spec §4.3). With `:er nil` the last tied
 //! production in definition order wins. With `:er t` the reference shuffles
 //! the tied productions with `permute-list` (one `act-r-random` draw per
@@ -79,4 +82,26 @@ fn all_productions_match_before_utilities_are_drawn() {
     let second = rng.noise(1.0);
     assert_eq!(utility("FIRST"), Some(first));
     assert_eq!(utility("SECOND"), Some(second));
+}
+
+/// find-location and buffer stuffing pick among the newest matching
+/// features with `random-item`, which draws a number even when only one
+/// matches: one draw for the stuffing at time 0 and one for the request.
+#[test]
+fn a_visual_location_is_chosen_with_a_draw_even_when_one_matches() {
+    let r = run("(clear-all)
+(define-model look
+  (sgp :seed (12345 0) :trace-detail low)
+  (chunk-type g state)
+  (define-chunks go done (g1 isa g state go))
+  (add-visicon-features '(screen-x 10 screen-y 20 kind text value \"a\" color red))
+  (p find =goal> state go =visual-location> ==> =goal> state done +visual-location> color red)
+  (goal-focus g1))
+(run 1)
+");
+    assert_lines_in_order(
+        &r.text(),
+        &[line(50, "PROCEDURAL", "PRODUCTION-FIRED FIND")],
+    );
+    assert_eq!(draws(&r), 2);
 }
