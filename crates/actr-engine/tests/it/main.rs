@@ -9,12 +9,15 @@
 //! * [`host`]: host commands called from `!bind!` / `!eval!`, and
 //!   `:utility-offsets` functions;
 //! * [`determinism`]: a seed fixes the trace byte for byte;
+//! * [`grouped`]: the spec's end-to-end check, the unit 5 grouped-recall
+//!   errors from a seeded noise stream;
 //! * [`utility`]: utility learning (spec §4.4);
 //! * [`choices`]: the reference's random choices: production ties with
 //!   and without `:er`, the visual location found among matches.
 
 mod choices;
 mod determinism;
+mod grouped;
 mod host;
 mod user_module;
 mod utility;
