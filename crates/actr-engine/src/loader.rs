@@ -42,6 +42,8 @@ pub struct Engine {
     module_factories: Vec<ModuleFactory>,
     host_factories: Vec<(String, HostFactory)>,
     offset_factories: Vec<(String, OffsetFactory)>,
+    /// The current model's `define-model` form, evaluated again by `reset`.
+    definition: Option<Sexpr>,
 }
 
 impl Engine {
@@ -53,6 +55,7 @@ impl Engine {
             module_factories: Vec::new(),
             host_factories: Vec::new(),
             offset_factories: Vec::new(),
+            definition: None,
         }
     }
 
@@ -132,6 +135,7 @@ impl Engine {
                 if let Some(m) = self.model.take() {
                     self.output = Some(m.k.output);
                 }
+                self.definition = None;
                 Ok(())
             }
             "DEFINE-MODEL" => {
@@ -141,6 +145,7 @@ impl Engine {
                     .ok_or_else(|| err(form.span, "define-model needs a model name"))?;
                 let model = self.new_model(name);
                 self.model = Some(model);
+                self.definition = Some(form.clone());
                 for f in &args[1..] {
                     if f.as_str().is_some() {
                         continue; // documentation
@@ -183,6 +188,15 @@ impl Engine {
         }
         let m = match head.as_str() {
             "CLEAR-ALL" | "DEFINE-MODEL" => return self.eval_top(form),
+            // The model starts again: its definition is evaluated anew, at
+            // time 0; what top-level commands did after it is gone.
+            "RESET" => {
+                let definition = self
+                    .definition
+                    .clone()
+                    .ok_or_else(|| err(span, "reset needs a model (use define-model first)"))?;
+                return self.eval_top(&definition);
+            }
             _ => self.model(span)?,
         };
         match head.as_str() {
@@ -294,7 +308,6 @@ impl Engine {
             | "MODIFY-VISICON-FEATURES"
             | "DELETE-VISICON-FEATURES"
             | "DELETE-ALL-VISICON-FEATURES" => crate::vision::command(m, &head, args, span),
-            "RESET" => Err(err(span, "reset is not supported yet")),
             _ => Err(err(
                 span,
                 format!("{} is not a command cognav knows", head.to_lowercase()),
