@@ -289,13 +289,16 @@ impl Maze {
     /// The cell a point lies in; `None` outside the maze.
     pub fn cell_at(&self, x_cm: f64, y_cm: f64) -> Option<Cell> {
         let c = f64::from(self.cell_cm);
-        let (fx, fy) = ((x_cm / c).floor(), (y_cm / c).floor());
-        if !(fx >= 0.0 && fy >= 0.0 && fx < self.width as f64 && fy < self.height as f64) {
+        let (qx, qy) = (x_cm / c, y_cm / c);
+        // For q ≥ 0, floor(q) is the truncation `as usize` does, and
+        // floor(q) < n ⟺ q < n for whole n: no call to floor (the robot's
+        // sensors ask this thousands of times per simulated second).
+        if !(qx >= 0.0 && qy >= 0.0 && qx < self.width as f64 && qy < self.height as f64) {
             return None;
         }
         Some(Cell {
-            col: fx as usize,
-            row: fy as usize,
+            col: qx as usize,
+            row: qy as usize,
         })
     }
 
