@@ -43,7 +43,7 @@ impl Dir {
     /// The compass direction nearest to a heading (degrees clockwise from
     /// north, any value); exactly half-way rounds clockwise.
     pub fn from_heading(heading_deg: f64) -> Dir {
-        let h = heading_deg.rem_euclid(360.0);
+        let h = rem_360(heading_deg);
         let q = ((h + 45.0) / 90.0).floor() as usize % 4;
         Dir::ALL[q]
     }
@@ -111,7 +111,7 @@ impl fmt::Display for Cell {
 /// The unit vector `(dx, dy)` of a heading (x east, y south). Exact for
 /// multiples of 90°, so a robot driving along the grid stays on it.
 pub fn heading_vector(heading_deg: f64) -> (f64, f64) {
-    let h = heading_deg.rem_euclid(360.0);
+    let h = rem_360(heading_deg);
     if h == 0.0 {
         (0.0, -1.0)
     } else if h == 90.0 {
@@ -126,9 +126,19 @@ pub fn heading_vector(heading_deg: f64) -> (f64, f64) {
     }
 }
 
+/// `h.rem_euclid(360.0)`, without the call to fmod for the headings that
+/// are already in range (nearly all of them: the simulator asks often).
+fn rem_360(h: f64) -> f64 {
+    if (0.0..360.0).contains(&h) {
+        h
+    } else {
+        h.rem_euclid(360.0)
+    }
+}
+
 /// A heading brought into `[0, 360)`.
 pub fn normalize_heading(heading_deg: f64) -> f64 {
-    let h = heading_deg.rem_euclid(360.0);
+    let h = rem_360(heading_deg);
     if h >= 360.0 {
         0.0
     } else {
