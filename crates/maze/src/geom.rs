@@ -146,6 +146,19 @@ pub fn normalize_heading(heading_deg: f64) -> f64 {
     }
 }
 
+/// The length of `(dx, dy)`: `hypot`, with the axis-parallel cases (the
+/// exact simulator's) answered without the call; IEEE hypot gives the same
+/// `|d|` there.
+pub fn length(dx: f64, dy: f64) -> f64 {
+    if dx == 0.0 {
+        dy.abs()
+    } else if dy == 0.0 {
+        dx.abs()
+    } else {
+        dx.hypot(dy)
+    }
+}
+
 /// The signed difference `b - a` of two headings, in `(-180, 180]`.
 pub fn heading_difference(a: f64, b: f64) -> f64 {
     let d = (b - a).rem_euclid(360.0);
@@ -153,6 +166,29 @@ pub fn heading_difference(a: f64, b: f64) -> f64 {
         d - 360.0
     } else {
         d
+    }
+}
+
+#[cfg(test)]
+mod length_tests {
+    use super::length;
+
+    #[test]
+    fn length_is_hypot() {
+        for (x, y) in [
+            (0.0, 3.5),
+            (-2.25, 0.0),
+            (3.0, 4.0),
+            (-0.0, -7.0),
+            (1e-300, 0.0),
+            (0.1, 0.2),
+        ] {
+            assert_eq!(
+                length(x, y).to_bits(),
+                f64::hypot(x, y).to_bits(),
+                "{x} {y}"
+            );
+        }
     }
 }
 

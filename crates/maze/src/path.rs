@@ -265,7 +265,7 @@ fn num(x: f64) -> String {
 }
 
 fn dist(a: &Pose, b: &Pose) -> f64 {
-    (b.x_cm - a.x_cm).hypot(b.y_cm - a.y_cm)
+    crate::geom::length(b.x_cm - a.x_cm, b.y_cm - a.y_cm)
 }
 
 fn same_pose(a: &Pose, b: &Pose) -> bool {
@@ -280,8 +280,8 @@ fn continues_line(a: &Pose, b: &Pose, c: &Pose) -> bool {
     }
     let (ux, uy) = (b.x_cm - a.x_cm, b.y_cm - a.y_cm);
     let (vx, vy) = (c.x_cm - b.x_cm, c.y_cm - b.y_cm);
-    let lu = ux.hypot(uy);
-    let lv = vx.hypot(vy);
+    let lu = crate::geom::length(ux, uy);
+    let lv = crate::geom::length(vx, vy);
     if lu <= SAME_CM || lv <= SAME_CM {
         return false;
     }

@@ -646,8 +646,10 @@ impl SimRobot {
                     };
                     self.pose.x_cm = from.x_cm + hx * sign * run;
                     self.pose.y_cm = from.y_cm + hy * sign * run;
-                    self.odometer +=
-                        (self.pose.x_cm - before.x_cm).hypot(self.pose.y_cm - before.y_cm);
+                    self.odometer += crate::geom::length(
+                        self.pose.x_cm - before.x_cm,
+                        self.pose.y_cm - before.y_cm,
+                    );
                     if (t as f64) < end_t {
                         self.now = t;
                     } else if blocked {
