@@ -48,6 +48,9 @@ pub struct Chunk {
     /// Permanent activation noise, drawn the first time it is needed (as
     /// the reference's lazily computed chunk parameter) and carried by copies.
     pub permanent_noise: Option<f32>,
+    /// The chunk this one is a copy of (a buffer's copy), as `buffer-chunk`
+    /// shows it.
+    pub copied_from: Option<ChunkId>,
 }
 
 impl Chunk {
@@ -146,6 +149,7 @@ impl ChunkStore {
             dm: None,
             fan_in: 0,
             permanent_noise: None,
+            copied_from: None,
         });
         self.by_name.insert(name, id);
         id
@@ -189,7 +193,9 @@ impl ChunkStore {
     pub fn copy(&mut self, names: &mut Names, source: ChunkId) -> ChunkId {
         let name = self.copy_name(names, source);
         let slots = self.chunk(source).slots.clone();
-        self.create(name, slots)
+        let copy = self.create(name, slots);
+        self.chunk_mut(copy).copied_from = Some(source);
+        copy
     }
 
     pub fn define_type(&mut self, t: ChunkType) -> TypeId {

@@ -219,6 +219,7 @@ impl Kernel {
             let r = self.chunks.chunk_mut(reusable);
             r.slots = slots;
             r.permanent_noise = Some(noise);
+            r.copied_from = Some(source);
             reusable
         };
         let b = self.buffer_mut(buffer);
@@ -516,6 +517,30 @@ impl Kernel {
         if self.params.v && !self.quiet {
             let _ = write!(self.output.out, "{text}");
         }
+    }
+
+    /// What a command prints (`dm`, `buffer-chunk`): the reference's
+    /// command output, shown whatever `:v` says.
+    pub fn command_output(&mut self, text: &str) {
+        if !self.quiet {
+            let _ = writeln!(self.output.out, "{text}");
+        }
+    }
+
+    /// A chunk as the reference's `pprint-chunks` prints it: its name (and
+    /// the chunk it was merged into), then a line per slot in slot order.
+    pub fn printed_chunk(&self, c: ChunkId) -> String {
+        use std::fmt::Write as _;
+        let true_chunk = self.chunks.resolve(c);
+        let mut s = self.names.symbol_name(self.chunks.own_name(c)).to_string();
+        if true_chunk != c {
+            let _ = write!(s, " ({})", self.chunk_name(true_chunk));
+        }
+        s.push('\n');
+        for &(slot, v) in &self.chunks.chunk(true_chunk).slots {
+            let _ = writeln!(s, "   {}  {}", self.names.slot_name(slot), self.prin1(v));
+        }
+        s
     }
 
     /// An ACT-R warning, in the reference's words, on the warning stream.

@@ -304,6 +304,9 @@ impl Engine {
             "SET-BASE-LEVELS" => set_base_levels(&mut m.k, args),
             "SET-ALL-BASE-LEVELS" => set_all_base_levels(&mut m.k, args, span),
             "SDP" => sdp(&mut m.k, args, span),
+            "DM" => print_dm(&mut m.k, args),
+            "SDM" => print_sdm(&mut m.k, args, span),
+            "BUFFER-CHUNK" => print_buffer_chunks(&mut m.k, args),
             "ADD-VISICON-FEATURES"
             | "MODIFY-VISICON-FEATURES"
             | "DELETE-VISICON-FEATURES"
@@ -339,6 +342,9 @@ const KNOWN_COMMANDS: &[&str] = &[
     "SET-BASE-LEVELS",
     "SET-ALL-BASE-LEVELS",
     "SDP",
+    "DM",
+    "SDM",
+    "BUFFER-CHUNK",
     "ADD-VISICON-FEATURES",
     "MODIFY-VISICON-FEATURES",
     "DELETE-VISICON-FEATURES",
@@ -988,6 +994,141 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
                     ))
                 }
             }
+        }
+    }
+    Ok(())
+}
+
+/// DM chunks in the order the reference keeps them (newest slot signature
+/// first, newest chunk first).
+fn dm_in_order(k: &Kernel) -> Vec<ChunkId> {
+    let mut all = k.dm.members.clone();
+    all.sort_by_key(|&c| k.visit_key(c));
+    all
+}
+
+/// `(dm)` prints every chunk in DM; `(dm name ...)` the named ones that are.
+fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
+    let chunks: Vec<ChunkId> = if args.is_empty() {
+        dm_in_order(k)
+    } else {
+        args.iter()
+            .filter_map(|a| {
+                let c = k.chunks.find(k.names.find_symbol(a.as_symbol()?)?)?;
+                k.chunks.chunk(k.chunks.resolve(c)).in_dm().then_some(c)
+            })
+            .collect()
+    };
+    for c in chunks {
+        let text = k.printed_chunk(c);
+        k.command_output(&text);
+    }
+    Ok(())
+}
+
+/// `(sdm slot value ...)`: the DM chunks that match the specification.
+fn print_sdm(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    if args.is_empty() {
+        return print_dm(k, args);
+    }
+    let mut specs = Vec::new();
+    let mut i = 0;
+    while i < args.len() {
+        let a = &args[i];
+        if a.is_symbol("ISA") {
+            i += 2; // a declaration only
+            continue;
+        }
+        let modifier = match a.as_symbol() {
+            Some("=") => Some(Modifier::Eq),
+            Some("-") => Some(Modifier::Ne),
+            Some("<") => Some(Modifier::Lt),
+            Some(">") => Some(Modifier::Gt),
+            Some("<=") => Some(Modifier::Le),
+            Some(">=") => Some(Modifier::Ge),
+            _ => None,
+        };
+        if modifier.is_some() {
+            i += 1;
+        }
+        let (Some(slot), Some(value)) = (args.get(i), args.get(i + 1)) else {
+            return Err(err(span, "sdm needs slot and value pairs"));
+        };
+        let name = slot
+            .as_symbol()
+            .ok_or_else(|| err(slot.span, format!("{slot} is not a slot name")))?;
+        let value = match &value.kind {
+            SexprKind::Symbol(v) if v == "NIL" => None,
+            SexprKind::Symbol(v) => Some(
+                match k.names.find_symbol(v).and_then(|s| k.chunks.find(s)) {
+                    Some(c) => Value::Chunk(c),
+                    None => Value::Symbol(k.names.symbol(v)),
+                },
+            ),
+            SexprKind::Number(n) => Some(number_value(n)),
+            SexprKind::String(t) => Some(Value::Str(k.names.string(t))),
+            _ => return Err(err(value.span, format!("{value} is not a slot value"))),
+        };
+        specs.push(SlotSpec {
+            modifier: modifier.unwrap_or(Modifier::Eq),
+            slot: k.names.slot(name),
+            value,
+        });
+        i += 2;
+    }
+    let matching: Vec<ChunkId> = dm_in_order(k)
+        .into_iter()
+        .filter(|&c| specs.iter().all(|s| k.slot_matches(c, s)))
+        .collect();
+    for c in matching {
+        let text = k.printed_chunk(c);
+        k.command_output(&text);
+    }
+    Ok(())
+}
+
+/// `(buffer-chunk name ...)`: each buffer's chunk (and the chunk it is a
+/// copy of), then the chunk; with no names, the line for every buffer.
+fn print_buffer_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
+    let named = !args.is_empty();
+    let buffers: Vec<Option<crate::buffer::BufferId>> = if named {
+        args.iter()
+            .map(|a| {
+                a.as_symbol()
+                    .and_then(|n| k.find_buffer(&n.to_ascii_uppercase()))
+            })
+            .collect()
+    } else {
+        (0..k.buffers.len())
+            .map(|i| Some(crate::buffer::BufferId(i as u32)))
+            .collect()
+    };
+    for (i, b) in buffers.into_iter().enumerate() {
+        let Some(b) = b else {
+            k.warn(&format!(
+                "buffer-chunk called with an invalid buffer name {}",
+                args[i]
+            ));
+            continue;
+        };
+        let chunk = k.buffer(b).chunk;
+        let mut line = format!(
+            "{}: {} ",
+            k.buffer(b).name,
+            chunk.map_or("NIL".to_string(), |c| {
+                k.names.symbol_name(k.chunks.own_name(c)).to_string()
+            })
+        );
+        if let Some(src) = chunk.and_then(|c| k.chunks.chunk(c).copied_from) {
+            line.push_str(&format!(
+                "[{}]",
+                k.names.symbol_name(k.chunks.own_name(src))
+            ));
+        }
+        k.command_output(&line);
+        if let (true, Some(c)) = (named, chunk) {
+            let text = k.printed_chunk(c);
+            k.command_output(&text);
         }
     }
     Ok(())

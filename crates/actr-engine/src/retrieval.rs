@@ -361,7 +361,7 @@ impl Kernel {
 
     /// The key that orders DM chunks as the reference visits them: by slot
     /// signature (newest signature first), newest chunk first.
-    fn visit_key(&self, c: ChunkId) -> (std::cmp::Reverse<u32>, std::cmp::Reverse<u32>) {
+    pub(crate) fn visit_key(&self, c: ChunkId) -> (std::cmp::Reverse<u32>, std::cmp::Reverse<u32>) {
         let info = self.chunks.chunk(c).dm.as_deref();
         (
             std::cmp::Reverse(info.map_or(0, |d| d.group)),

@@ -11,6 +11,7 @@
 //! * [`determinism`]: a seed fixes the trace byte for byte;
 //! * [`grouped`]: the spec's end-to-end check, the unit 5 grouped-recall
 //!   errors from a seeded noise stream;
+//! * [`printing`]: `dm`, `sdm` and `buffer-chunk` output;
 //! * [`reset`]: `(reset)` evaluates the definition again;
 //! * [`utility`]: utility learning (spec §4.4);
 //! * [`choices`]: the reference's random choices: production ties with
@@ -20,6 +21,7 @@ mod choices;
 mod determinism;
 mod grouped;
 mod host;
+mod printing;
 mod reset;
 mod user_module;
 mod utility;
