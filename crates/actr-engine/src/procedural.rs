@@ -277,15 +277,7 @@ impl Procedural {
         if p.has_bind {
             for c in &p.conditions {
                 if let Condition::Bind(v, e) = c {
-                    let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
-                        call_host(hosts, name, k, args)
-                    };
-                    let mut cx = EvalContext {
-                        k,
-                        bindings: b,
-                        hosts: &mut host,
-                    };
-                    match eval(e, &mut cx) {
+                    match eval_with_hosts(e, k, b, hosts) {
                         Ok(Some(val)) => b[v.0 as usize] = Some(val),
                         Ok(None) => return false,
                         Err(msg) => {
@@ -345,15 +337,7 @@ impl Procedural {
         if p.has_eval {
             for c in &p.conditions {
                 if let Condition::Eval(e) = c {
-                    let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
-                        call_host(hosts, name, k, args)
-                    };
-                    let mut cx = EvalContext {
-                        k,
-                        bindings: b,
-                        hosts: &mut host,
-                    };
-                    match eval(e, &mut cx) {
+                    match eval_with_hosts(e, k, b, hosts) {
                         Ok(Some(_)) => {}
                         Ok(None) => return false,
                         Err(msg) => {
@@ -548,18 +532,7 @@ impl Procedural {
                     k.print_output(&text);
                 }
                 RhsAction::Eval(e) | RhsAction::Bind(_, e) => {
-                    let mut host = |name: &str, k: &mut Kernel, args: &[Option<Value>]| {
-                        call_host(hosts, name, k, args)
-                    };
-                    let result = {
-                        let mut cx = EvalContext {
-                            k,
-                            bindings: &b,
-                            hosts: &mut host,
-                        };
-                        eval(e, &mut cx)
-                    };
-                    match result {
+                    match eval_with_hosts(e, k, &b, hosts) {
                         Ok(v) => {
                             if let RhsAction::Bind(var, _) = a {
                                 b[var.0 as usize] = v;
@@ -792,6 +765,26 @@ pub(crate) fn ev(module: ModuleId, level: Level, action: Action) -> Event {
         action,
         detail: None,
     }
+}
+
+/// Evaluate a `!bind!` / `!eval!` expression with the model's host
+/// commands.
+fn eval_with_hosts(
+    e: &crate::eval::Expr,
+    k: &mut Kernel,
+    bindings: &[Option<Value>],
+    hosts: &mut Hosts,
+) -> Result<Option<Value>, String> {
+    let mut host =
+        |name: &str, k: &mut Kernel, args: &[Option<Value>]| call_host(hosts, name, k, args);
+    eval(
+        e,
+        &mut EvalContext {
+            k,
+            bindings,
+            hosts: &mut host,
+        },
+    )
 }
 
 pub(crate) fn call_host(
