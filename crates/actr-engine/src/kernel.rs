@@ -404,29 +404,31 @@ impl Kernel {
         code: u32,
         arg: u64,
     ) -> EventId {
-        self.schedule(
-            delay,
-            Priority::num(0),
-            Event {
-                module,
-                level: Level::High,
-                maintenance: true,
-                action: Action::Module { code, arg },
-                detail: None,
-            },
-        )
+        self.schedule_untraced(module, delay, code, arg, true)
     }
 
     /// Schedule one of a module's own events that never prints but is a
     /// model event (it wakes a waiting conflict resolution).
     pub fn schedule_silent(&mut self, module: ModuleId, delay: Ms, code: u32, arg: u64) -> EventId {
+        self.schedule_untraced(module, delay, code, arg, false)
+    }
+
+    /// A module's own event with no trace text.
+    fn schedule_untraced(
+        &mut self,
+        module: ModuleId,
+        delay: Ms,
+        code: u32,
+        arg: u64,
+        maintenance: bool,
+    ) -> EventId {
         self.schedule(
             delay,
             Priority::num(0),
             Event {
                 module,
                 level: Level::High,
-                maintenance: false,
+                maintenance,
                 action: Action::Module { code, arg },
                 detail: None,
             },
