@@ -421,6 +421,20 @@ fn chunk_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> 
     })
 }
 
+/// A slot value in a search specification: like [`chunk_value`], but a
+/// symbol that names no chunk stays a symbol (a search creates nothing).
+fn spec_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
+    match x.as_symbol() {
+        Some(s) if s != "NIL" && s != "T" => Ok(Some(
+            match k.names.find_symbol(s).and_then(|sym| k.chunks.find(sym)) {
+                Some(c) => Value::Chunk(c),
+                None => Value::Symbol(k.names.symbol(s)),
+            },
+        )),
+        _ => chunk_value(k, x),
+    }
+}
+
 fn slot_pairs(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<Vec<SlotSpec>, EngineError> {
     if !args.len().is_multiple_of(2) {
         return Err(err(span, "slots and values must come in pairs"));
@@ -1019,11 +1033,15 @@ fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
             })
             .collect()
     };
+    print_chunks(k, chunks);
+    Ok(())
+}
+
+fn print_chunks(k: &mut Kernel, chunks: Vec<ChunkId>) {
     for c in chunks {
         let text = k.printed_chunk(c);
         k.command_output(&text);
     }
-    Ok(())
 }
 
 /// `(sdm slot value ...)`: the DM chunks that match the specification.
@@ -1039,15 +1057,7 @@ fn print_sdm(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineErr
             i += 2; // a declaration only
             continue;
         }
-        let modifier = match a.as_symbol() {
-            Some("=") => Some(Modifier::Eq),
-            Some("-") => Some(Modifier::Ne),
-            Some("<") => Some(Modifier::Lt),
-            Some(">") => Some(Modifier::Gt),
-            Some("<=") => Some(Modifier::Le),
-            Some(">=") => Some(Modifier::Ge),
-            _ => None,
-        };
+        let modifier = a.as_symbol().and_then(Modifier::from_symbol);
         if modifier.is_some() {
             i += 1;
         }
@@ -1057,18 +1067,7 @@ fn print_sdm(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineErr
         let name = slot
             .as_symbol()
             .ok_or_else(|| err(slot.span, format!("{slot} is not a slot name")))?;
-        let value = match &value.kind {
-            SexprKind::Symbol(v) if v == "NIL" => None,
-            SexprKind::Symbol(v) => Some(
-                match k.names.find_symbol(v).and_then(|s| k.chunks.find(s)) {
-                    Some(c) => Value::Chunk(c),
-                    None => Value::Symbol(k.names.symbol(v)),
-                },
-            ),
-            SexprKind::Number(n) => Some(number_value(n)),
-            SexprKind::String(t) => Some(Value::Str(k.names.string(t))),
-            _ => return Err(err(value.span, format!("{value} is not a slot value"))),
-        };
+        let value = spec_value(k, value)?;
         specs.push(SlotSpec {
             modifier: modifier.unwrap_or(Modifier::Eq),
             slot: k.names.slot(name),
@@ -1080,10 +1079,7 @@ fn print_sdm(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineErr
         .into_iter()
         .filter(|&c| specs.iter().all(|s| k.slot_matches(c, s)))
         .collect();
-    for c in matching {
-        let text = k.printed_chunk(c);
-        k.command_output(&text);
-    }
+    print_chunks(k, matching);
     Ok(())
 }
 
