@@ -226,16 +226,14 @@ impl Procedural {
     /// `self.scratch`.
     fn matches(&mut self, pi: usize, k: &mut Kernel, modules: &Modules, hosts: &mut Hosts) -> bool {
         let p = &self.productions[pi];
-        // Quick rejection on the first constant test.
-        if let Some((b, s, v)) = p.key {
-            match k.buffer(b).chunk {
-                Some(c) => match k.chunks.chunk(c).get(s) {
-                    Some(h) if values_equal(v, h, &k.chunks, &k.names) => {}
-                    _ => return false,
-                },
-                None => return false,
-            }
-        }
+        // The production index only offers productions whose key test holds
+        // (its ValueKey equality is `values_equal`), so it is not repeated.
+        debug_assert!(p.key.is_none_or(|(b, s, v)| {
+            k.buffer(b)
+                .chunk
+                .and_then(|c| k.chunks.chunk(c).get(s))
+                .is_some_and(|h| values_equal(v, h, &k.chunks, &k.names))
+        }));
         if p.full_buffers.iter().any(|&b| k.buffer(b).chunk.is_none()) {
             return false;
         }
