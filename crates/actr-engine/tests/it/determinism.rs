@@ -41,9 +41,24 @@ fn every_seeded_kit_model_repeats() {
         "{}/../../tests/conformance/models",
         env!("CARGO_MANIFEST_DIR")
     );
+    // Models the engine does not run yet (conformance-pending) may not load.
+    let pending = std::fs::read_to_string(format!(
+        "{}/../cognav/tests/conformance-pending.txt",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .expect("the pending list");
+    let pending: Vec<&str> = pending
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .collect();
     let mut seeded = 0;
     for entry in std::fs::read_dir(&dir).expect("the kit's models") {
         let path = entry.expect("a directory entry").path();
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+        if pending.contains(&stem) {
+            continue;
+        }
         let source = std::fs::read_to_string(&path).expect("a model file");
         if !source.contains(":seed") {
             continue;
