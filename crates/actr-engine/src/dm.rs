@@ -333,3 +333,49 @@ fn format_count(n: f64) -> String {
         format_f32(n as f32)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::hash::BuildHasher;
+
+    /// Probes a chained table of `keys` would make to insert them all with
+    /// the index's own hasher (the slots of a bucket are visited in turn):
+    /// about one per key when the hash spreads, keys²/2 when it does not.
+    fn probes<K: Hash, V>(map: &HashMap<K, V>) -> u64 {
+        let buckets = map.len().next_power_of_two() as u64;
+        let mut load = vec![0u64; buckets as usize];
+        let mut probes = 0;
+        for key in map.keys() {
+            let slot = &mut load[(map.hasher().hash_one(key) & (buckets - 1)) as usize];
+            *slot += 1;
+            probes += *slot;
+        }
+        probes
+    }
+
+    #[test]
+    fn dm_indexes_grow_linearly() {
+        let mut k = Kernel::new(crate::trace::Output::sink());
+        let n_slot = k.names.slot("N");
+        let tag = k.names.slot("TAG");
+        let x = k.names.symbol("X");
+        let n = 20_000u32;
+        for i in 0..n {
+            let name = k.chunks.new_name(&mut k.names, "ITEM");
+            let slots = vec![(n_slot, Value::Int(i64::from(i))), (tag, Value::Symbol(x))];
+            let c = k.chunks.create(name, slots);
+            k.dm_add(c);
+        }
+        assert_eq!(k.dm.len(), n as usize);
+        // Integers as f64 bits differ only in their high bits; before the
+        // hasher's final rotation every one of them shared one bucket.
+        let by_value = probes(&k.dm.by_slot_value);
+        let by_content = probes(&k.dm.by_content);
+        assert!(by_value < 3 * u64::from(n), "{by_value} probes by value");
+        assert!(
+            by_content < 3 * u64::from(n),
+            "{by_content} probes by content"
+        );
+    }
+}

@@ -244,7 +244,12 @@ impl std::hash::Hasher for FxHasher {
     }
     #[inline]
     fn finish(&self) -> u64 {
-        self.hash
+        // The multiply mixes a word's low bits into the high bits only; the
+        // table picks its bucket from the low bits. Rotating the well-mixed
+        // high bits down keeps keys that differ only in their high bits
+        // (numbers as f64 bits: 1.0, 2.0, … have 40 zero low bits) from all
+        // landing in one probe chain, which made `add-dm` quadratic.
+        self.hash.rotate_left(26)
     }
 }
 
