@@ -219,6 +219,7 @@ impl Kernel {
     /// reference's single-float arithmetic; `trace` collects the `:act` lines.
     pub fn base_level_traced(&self, chunk: ChunkId, trace: Option<&mut Vec<String>>) -> f32 {
         let mut lines = trace;
+        let tracing = lines.is_some();
         // Trace lines are only formatted when the trace is on.
         let mut say = |f: &dyn Fn() -> String| {
             if let Some(l) = lines.as_deref_mut() {
@@ -257,14 +258,16 @@ impl Kernel {
         } else {
             &info.refs
         };
-        let refs_text: Vec<String> = refs.iter().map(|&t| format_seconds(t)).collect();
-        say(&|| {
-            format!(
-                "Computing base-level from {} references ({})",
-                format_count(info.ref_count),
-                refs_text.join(" ")
-            )
-        });
+        if tracing {
+            let refs_text: Vec<String> = refs.iter().map(|&t| format_seconds(t)).collect();
+            say(&|| {
+                format!(
+                    "Computing base-level from {} references ({})",
+                    format_count(info.ref_count),
+                    refs_text.join(" ")
+                )
+            });
+        }
         say(&|| {
             format!(
                 "  creation time: {} decay: {}  Optimized-learning: {}",
