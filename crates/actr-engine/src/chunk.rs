@@ -102,7 +102,15 @@ pub struct ChunkStore {
     copy_prefix: String,
     pub types: Vec<ChunkType>,
     types_by_name: HashMap<SymbolId, TypeId>,
+    /// For each type, the length of its longest `:include` chain (0 for a
+    /// type that includes none).
+    type_depths: Vec<u32>,
 }
+
+/// How long a chain of `:include`d chunk types may be. Real models include
+/// a few levels; a type's slots are those of all its ancestors, so a chain
+/// of n types that each add a slot holds n²/2 slots in all.
+pub const MAX_INCLUDE_DEPTH: u32 = 1000;
 
 impl ChunkStore {
     pub fn len(&self) -> usize {
@@ -206,7 +214,17 @@ impl ChunkStore {
         let id = TypeId(self.types.len() as u32);
         self.types_by_name.insert(t.name, id);
         self.types.push(t);
+        self.type_depths.push(0);
         id
+    }
+    /// The length of a type's longest `:include` chain.
+    pub fn type_depth(&self, id: TypeId) -> u32 {
+        self.type_depths.get(id.0 as usize).copied().unwrap_or(0)
+    }
+    pub fn set_type_depth(&mut self, id: TypeId, depth: u32) {
+        if let Some(d) = self.type_depths.get_mut(id.0 as usize) {
+            *d = depth;
+        }
     }
     pub fn find_type(&self, name: SymbolId) -> Option<TypeId> {
         self.types_by_name.get(&name).copied()

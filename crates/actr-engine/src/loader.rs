@@ -44,6 +44,9 @@ pub struct Engine {
     offset_factories: Vec<(String, OffsetFactory)>,
     /// The current model's `define-model` form, evaluated again by `reset`.
     definition: Option<Sexpr>,
+    /// Set while a `define-model` form's commands run: a `reset` among them
+    /// would evaluate the definition again, and itself, without end.
+    defining: bool,
 }
 
 impl Engine {
@@ -56,6 +59,7 @@ impl Engine {
             host_factories: Vec::new(),
             offset_factories: Vec::new(),
             definition: None,
+            defining: false,
         }
     }
 
@@ -146,13 +150,13 @@ impl Engine {
                 let model = self.new_model(name);
                 self.model = Some(model);
                 self.definition = Some(form.clone());
-                for f in &args[1..] {
-                    if f.as_str().is_some() {
-                        continue; // documentation
-                    }
-                    self.eval_command(f)?;
-                }
-                Ok(())
+                let outer = std::mem::replace(&mut self.defining, true);
+                let result = args[1..]
+                    .iter()
+                    .filter(|f| f.as_str().is_none()) // documentation
+                    .try_for_each(|f| self.eval_command(f));
+                self.defining = outer;
+                result
             }
             "IN-PACKAGE" | "REQUIRE" | "DECLAIM" => Ok(()),
             _ => self.eval_command(form),
@@ -191,6 +195,13 @@ impl Engine {
             // The model starts again: its definition is evaluated anew, at
             // time 0; what top-level commands did after it is gone.
             "RESET" => {
+                if self.defining {
+                    return Err(err(
+                        span,
+                        "reset inside define-model would evaluate the definition, and this \
+                         reset, again without end (put (reset) after the define-model form)",
+                    ));
+                }
                 let definition = self
                     .definition
                     .clone()
@@ -680,14 +691,28 @@ fn chunk_type(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineEr
         _ => return Err(err(first.span, format!("{first} is not a chunk-type name"))),
     };
     let mut slots: Vec<(SlotId, Option<Value>)> = Vec::new();
+    // The slots already taken, so that merging the parents' slots is linear.
+    let mut have: crate::symbols::FxHashSet<SlotId> = Default::default();
+    let mut depth = 0;
     for (pn, pspan) in parents {
         let sym = k.names.symbol(&pn);
         let t = k
             .chunks
             .find_type(sym)
             .ok_or_else(|| err(pspan, format!("chunk type {pn} is not defined")))?;
-        for s in k.chunks.chunk_type(t).slots.clone() {
-            if !slots.iter().any(|x| x.0 == s.0) {
+        depth = depth.max(k.chunks.type_depth(t) + 1);
+        if depth > crate::chunk::MAX_INCLUDE_DEPTH {
+            return Err(err(
+                pspan,
+                format!(
+                    "including {pn} makes a chain of {depth} :include levels, more than \
+                     the limit of {}",
+                    crate::chunk::MAX_INCLUDE_DEPTH
+                ),
+            ));
+        }
+        for &s in &k.chunks.chunk_type(t).slots {
+            if have.insert(s.0) {
                 slots.push(s);
             }
         }
@@ -697,7 +722,7 @@ fn chunk_type(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineEr
             SexprKind::String(_) => {}
             SexprKind::Symbol(s) => {
                 let slot = k.names.slot(s);
-                if !slots.iter().any(|x| x.0 == slot) {
+                if have.insert(slot) {
                     slots.push((slot, None));
                 }
             }
@@ -705,8 +730,10 @@ fn chunk_type(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineEr
                 [s, d] if s.as_symbol().is_some() => {
                     let slot = k.names.slot(s.as_symbol().unwrap_or_default());
                     let d = chunk_value(k, d)?;
-                    if let Some(e) = slots.iter_mut().find(|x| x.0 == slot) {
-                        e.1 = d;
+                    if !have.insert(slot) {
+                        if let Some(e) = slots.iter_mut().find(|x| x.0 == slot) {
+                            e.1 = d;
+                        }
                     } else {
                         slots.push((slot, d));
                     }
@@ -722,7 +749,8 @@ fn chunk_type(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineEr
         }
     }
     let sym = k.names.symbol(&name);
-    k.chunks.define_type(ChunkType { name: sym, slots });
+    let id = k.chunks.define_type(ChunkType { name: sym, slots });
+    k.chunks.set_type_depth(id, depth);
     Ok(())
 }
 
@@ -769,10 +797,13 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
         made.push(id);
         pending.push((id, body, spec.span));
     }
+    // Each type's defaults and slot set, worked out once per call.
+    let mut resolved: crate::symbols::FxHashMap<crate::chunk::TypeId, ResolvedType> =
+        Default::default();
     for (id, body, span) in pending {
         let mut items = body;
-        let mut defaults: Vec<(SlotId, Value)> = Vec::new();
-        let mut declared: Option<Vec<SlotId>> = None;
+        let mut defaults: &[(SlotId, Value)] = &[];
+        let mut declared: Option<&crate::symbols::FxHashSet<SlotId>> = None;
         if items.first().is_some_and(|x| x.is_symbol("ISA")) {
             let t = items
                 .get(1)
@@ -785,41 +816,57 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
                 .chunks
                 .find_type(sym)
                 .ok_or_else(|| err(t.span, format!("chunk type {tn} is not defined")))?;
-            let ct = k.chunks.chunk_type(ty).clone();
-            declared = Some(ct.slots.iter().map(|s| s.0).collect());
-            defaults = ct
-                .slots
-                .iter()
-                .filter_map(|&(s, d)| d.map(|d| (s, d)))
-                .collect();
+            let r = resolved.entry(ty).or_insert_with(|| {
+                let ct = k.chunks.chunk_type(ty);
+                ResolvedType {
+                    slots: ct.slots.iter().map(|s| s.0).collect(),
+                    defaults: ct
+                        .slots
+                        .iter()
+                        .filter_map(|&(s, d)| d.map(|d| (s, d)))
+                        .collect(),
+                }
+            });
+            declared = Some(&r.slots);
+            defaults = &r.defaults;
             items = &items[2..];
         }
         if !items.len().is_multiple_of(2) {
             return Err(err(span, "slots and values must come in pairs"));
         }
-        let mut slots = defaults;
+        // Defaults, then the pairs in order: the last word on a slot wins
+        // (nil empties it).
+        let mut given: Vec<(SlotId, Option<Value>)> =
+            defaults.iter().map(|&(s, v)| (s, Some(v))).collect();
         for pair in items.chunks(2) {
             let sname = pair[0]
                 .as_symbol()
                 .ok_or_else(|| err(pair[0].span, format!("{} is not a slot name", pair[0])))?;
             let slot = k.names.slot(sname);
-            if let Some(decl) = &declared {
-                if !decl.contains(&slot) {
-                    k.warn(&format!(
-                        "Slot {sname} is not in the chunk type; adding it as a new slot."
-                    ));
-                }
+            if declared.is_some_and(|decl| !decl.contains(&slot)) {
+                k.warn(&format!(
+                    "Slot {sname} is not in the chunk type; adding it as a new slot."
+                ));
             }
-            let v = chunk_value(k, &pair[1])?;
-            slots.retain(|x| x.0 != slot);
-            if let Some(v) = v {
+            given.push((slot, chunk_value(k, &pair[1])?));
+        }
+        given.sort_by_key(|x| x.0); // stable: equal slots keep their order
+        let mut slots: Vec<(SlotId, Value)> = Vec::with_capacity(given.len());
+        for (i, &(slot, v)) in given.iter().enumerate() {
+            let last = given.get(i + 1).is_none_or(|next| next.0 != slot);
+            if let (true, Some(v)) = (last, v) {
                 slots.push((slot, v));
             }
         }
-        slots.sort_by_key(|x| x.0);
         k.chunks.chunk_mut(id).slots = slots;
     }
     Ok(made)
+}
+
+/// A chunk type's slots as chunk definitions need them.
+struct ResolvedType {
+    slots: crate::symbols::FxHashSet<SlotId>,
+    defaults: Vec<(SlotId, Value)>,
 }
 
 fn sim_value(k: &mut Kernel, x: &Sexpr) -> Result<Value, EngineError> {

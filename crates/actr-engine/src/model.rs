@@ -112,6 +112,8 @@ pub enum StopReason {
     NoEvents,
     TimeLimit,
     Break,
+    /// `:max-same-time-firings` productions fired with no time passing.
+    Runaway,
 }
 
 /// Makes a fresh instance of a user module (models are rebuilt on reset).
@@ -270,6 +272,9 @@ impl Model {
                 std::thread::sleep(target - now);
             }
         };
+        // Firings at the current instant, for the runaway guard.
+        let mut instant = self.k.now;
+        let mut firings_now = 0u64;
         loop {
             let Some(t) = self.k.queue.next_time() else {
                 self.stop_line("no events left to process");
@@ -291,13 +296,41 @@ impl Model {
             let Some((t, event)) = self.k.queue.pop() else {
                 continue;
             };
+            if t != instant {
+                instant = t;
+                firings_now = 0;
+            }
+            let fires = matches!(event.action, Action::ProductionFired(_));
             self.k.now = t;
             self.execute(event);
+            if fires {
+                firings_now += 1;
+                if self.runaway(firings_now) {
+                    return StopReason::Runaway;
+                }
+            }
             if self.k.break_requested {
                 self.k.break_requested = false;
                 self.stop_line("a break event was reached");
                 return StopReason::Break;
             }
+        }
+    }
+
+    /// Whether `firings` at one instant reach `:max-same-time-firings`; if
+    /// so, says so as the reference warns and ends the run's trace.
+    fn runaway(&mut self, firings: u64) -> bool {
+        match self.k.params.max_same_time_firings {
+            Some(limit) if firings >= limit => {
+                let at = crate::dm::format_seconds(self.k.now as i64);
+                self.k.warn(&format!(
+                    "{firings} productions fired at time {at} with no time passing; \
+                     the run stops (sgp :max-same-time-firings sets the limit)"
+                ));
+                self.stop_line("productions fired with no time passing");
+                true
+            }
+            _ => false,
         }
     }
 

@@ -48,6 +48,10 @@ pub struct Params {
     // trace
     pub trace_detail: Level,
     pub v: bool,
+    /// `:max-same-time-firings` (cognav's own, not the reference's): a run
+    /// stops with a warning after this many firings at one instant; nil
+    /// lets a zero-time loop run on, as the reference does.
+    pub max_same_time_firings: Option<u64>,
     // procedural & utility
     pub dat: f32,
     pub ul: bool,
@@ -95,6 +99,7 @@ impl Default for Params {
             act: None,
             trace_detail: Level::Medium,
             v: true,
+            max_same_time_firings: Some(DEFAULT_MAX_SAME_TIME_FIRINGS),
             dat: 0.05,
             ul: false,
             ult: false,
@@ -122,6 +127,10 @@ impl Default for Params {
         }
     }
 }
+
+/// The default of `:max-same-time-firings`: far more than any model fires
+/// in one millisecond, reached by a zero-time loop in a fraction of a second.
+pub const DEFAULT_MAX_SAME_TIME_FIRINGS: u64 = 10_000;
 
 /// What setting a parameter did.
 pub enum SetOutcome {
@@ -270,6 +279,16 @@ impl Params {
                 // :v takes t, nil or an output stream designator; anything
                 // non-nil prints.
                 self.v = !is_nil(v)
+            }
+            "MAX-SAME-TIME-FIRINGS" => {
+                self.max_same_time_firings = if is_nil(v) {
+                    None
+                } else {
+                    match v.as_i64() {
+                        Some(n) if n > 0 => Some(n as u64),
+                        _ => return Err("must be a positive integer or nil".into()),
+                    }
+                }
             }
             "DAT" => self.dat = non_negative(v)?,
             "UL" => self.ul = boolean(v)?,

@@ -699,6 +699,14 @@ const CASES: &[Case] = &[
         says: "does not fit in 64 bits",
     },
     Case {
+        // Evaluating the definition again would meet this reset again:
+        // was a stack overflow (exit 134).
+        name: "reset_inside_define_model",
+        src: &["(clear-all)", "(define-model m", "  (reset))"],
+        at: (3, 3),
+        says: "reset inside define-model",
+    },
+    Case {
         name: "float_too_large",
         src: &["(define-model m", "  (sgp :lf 1e999))"],
         at: (2, 12),
