@@ -29,6 +29,8 @@ pub struct Dm {
     pub groups: HashMap<Vec<SlotId>, u32>,
     /// Explicit similarities, symmetric, by value identity.
     pub similarities: HashMap<(ValueKey, ValueKey), f32>,
+    /// A reused buffer for a chunk's slot signature.
+    signature: Vec<SlotId>,
 }
 
 impl Dm {
@@ -81,8 +83,12 @@ impl Kernel {
         }
         let now = self.now as i64;
         let order = self.dm.members.len() as u32;
-        let slots = self.chunks.chunk(chunk).slots.clone();
-        for &(s, v) in &slots {
+        let hash = self.content_hash(&self.chunks.chunk(chunk).slots);
+        let mut signature = std::mem::take(&mut self.dm.signature);
+        signature.clear();
+        for i in 0..self.chunks.chunk(chunk).slots.len() {
+            let (s, v) = self.chunks.chunk(chunk).slots[i];
+            signature.push(s);
             let key = ValueKey::of(v, &self.chunks, &self.names);
             self.dm
                 .by_slot_value
@@ -95,10 +101,15 @@ impl Kernel {
                 self.chunks.chunk_mut(j).fan_in += 1;
             }
         }
-        let signature: Vec<SlotId> = slots.iter().map(|&(s, _)| s).collect();
-        let next_group = self.dm.groups.len() as u32;
-        let group = *self.dm.groups.entry(signature).or_insert(next_group);
-        let hash = self.content_hash(&slots);
+        let group = match self.dm.groups.get(signature.as_slice()) {
+            Some(&g) => g,
+            None => {
+                let g = self.dm.groups.len() as u32;
+                self.dm.groups.insert(signature.clone(), g);
+                g
+            }
+        };
+        self.dm.signature = signature;
         self.dm.by_content.entry(hash).or_default().push(chunk);
         self.dm.members.push(chunk);
         self.chunks.chunk_mut(chunk).dm = Some(Box::new(DmInfo {

@@ -362,9 +362,11 @@ impl Kernel {
 
     // ----- scheduling ----------------------------------------------------
 
-    /// Schedule an event `delay` ms from now.
+    /// Schedule an event `delay` ms from now (an absurd delay, such as the
+    /// latency of `:lf 1e30`, saturates at the end of time).
     pub fn schedule(&mut self, delay: Ms, priority: Priority, event: Event) -> EventId {
-        self.queue.schedule(self.now + delay, priority, event)
+        self.queue
+            .schedule(self.now.saturating_add(delay), priority, event)
     }
 
     /// Schedule one of a module's own events; its [`crate::Module::event`]

@@ -31,6 +31,9 @@ pub type OffsetFactory = Box<dyn Fn() -> UtilityOffset + Send>;
 pub struct RunOptions {
     pub trace_detail: Option<Level>,
     pub quiet: bool,
+    /// The longest model time one `run` or `run-until-time` may advance, in
+    /// seconds (a fuzzer's bound on arbitrary models); None: as the file says.
+    pub max_run_seconds: Option<f64>,
 }
 
 /// Runs model files. Holds what the host registered (modules, commands,
@@ -43,7 +46,8 @@ pub struct Engine {
     host_factories: Vec<(String, HostFactory)>,
     offset_factories: Vec<(String, OffsetFactory)>,
     /// The current model's `define-model` form, evaluated again by `reset`.
-    definition: Option<Sexpr>,
+    /// Shared, not copied: an `add-dm` of a million chunks is a large form.
+    definition: Option<std::sync::Arc<Sexpr>>,
     /// Set while a `define-model` form's commands run: a `reset` among them
     /// would evaluate the definition again, and itself, without end.
     defining: bool,
@@ -81,7 +85,12 @@ impl Engine {
     /// Read and execute every top-level form of a model file's text.
     pub fn load_str(&mut self, source: &str) -> Result<(), EngineError> {
         let forms = actr_reader::read_all(source)?;
-        self.load_forms(&forms)
+        for f in forms {
+            // The form is owned here: `define-model` keeps it without a copy.
+            let f = std::sync::Arc::new(f);
+            self.eval_form(&f, Some(&f))?;
+        }
+        Ok(())
     }
 
     /// Execute forms already read (a model file read once and run many
@@ -121,6 +130,16 @@ impl Engine {
 
     /// Execute one top-level form.
     pub fn eval_top(&mut self, form: &Sexpr) -> Result<(), EngineError> {
+        self.eval_form(form, None)
+    }
+
+    /// Execute one top-level form; `shared` is the same form if the caller
+    /// holds it shared (a `define-model` then keeps it without a copy).
+    fn eval_form(
+        &mut self,
+        form: &Sexpr,
+        shared: Option<&std::sync::Arc<Sexpr>>,
+    ) -> Result<(), EngineError> {
         let items = form.as_list().ok_or_else(|| {
             err(
                 form.span,
@@ -149,7 +168,11 @@ impl Engine {
                     .ok_or_else(|| err(form.span, "define-model needs a model name"))?;
                 let model = self.new_model(name);
                 self.model = Some(model);
-                self.definition = Some(form.clone());
+                self.definition = Some(
+                    shared
+                        .cloned()
+                        .unwrap_or_else(|| std::sync::Arc::new(form.clone())),
+                );
                 let outer = std::mem::replace(&mut self.defining, true);
                 let result = args[1..]
                     .iter()
@@ -206,7 +229,7 @@ impl Engine {
                     .definition
                     .clone()
                     .ok_or_else(|| err(span, "reset needs a model (use define-model first)"))?;
-                return self.eval_top(&definition);
+                return self.eval_form(&definition, Some(&definition));
             }
             _ => self.model(span)?,
         };
@@ -260,7 +283,11 @@ impl Engine {
                 if secs < 0.0 {
                     return Err(err(args[0].span, "run needs a non-negative time"));
                 }
-                let reason = m.run(secs);
+                let secs = self
+                    .options
+                    .max_run_seconds
+                    .map_or(secs, |cap| secs.min(cap));
+                let reason = self.model(span)?.run(secs);
                 if head == "RUN-FULL-TIME" && reason != StopReason::TimeLimit {
                     // run-full-time always advances the clock the full amount.
                 }
@@ -279,8 +306,13 @@ impl Engine {
                 if t < 0.0 {
                     return Err(err(x.span, "run-until-time needs a non-negative time"));
                 }
-                let limit = crate::time::seconds_to_ms(t).max(0) as u64;
-                m.run_until(Some(limit));
+                let mut limit = crate::time::seconds_to_ms(t).max(0) as u64;
+                if let Some(cap) = self.options.max_run_seconds {
+                    let cap = crate::time::seconds_to_ms(cap).max(0) as u64;
+                    let m = self.model(span)?;
+                    limit = limit.min(m.k.now.saturating_add(cap));
+                }
+                self.model(span)?.run_until(Some(limit));
                 Ok(())
             }
             "TRIGGER-REWARD" => {

@@ -337,7 +337,7 @@ impl Model {
     /// `(run seconds)`.
     pub fn run(&mut self, seconds: f64) -> StopReason {
         let ms = crate::time::seconds_to_ms(seconds).max(0) as u64;
-        let limit = self.k.now + ms;
+        let limit = self.k.now.saturating_add(ms);
         self.run_until(Some(limit))
     }
 

@@ -161,3 +161,27 @@ fn the_limit_must_be_a_positive_integer_or_nil() {
     }
     run("(define-model m (sgp :v nil :max-same-time-firings nil))");
 }
+
+#[test]
+fn an_absurd_retrieval_latency_saturates_instead_of_overflowing() {
+    // :lf 1e30 makes the retrieval's latency larger than the clock can
+    // hold (an overflow panic in a debug build, a wrapped time in release).
+    let r = run("(define-model m (sgp :v nil :esc t :lf 1e30)
+  (chunk-type fact n) (chunk-type task state)
+  (add-dm (f isa fact n 1) (g isa task state go))
+  (p ask =goal> state go ==> =goal> state wait +retrieval> n 1)
+  (goal-focus g))
+(run 5)");
+    let m = r.model();
+    assert_eq!((m.procedural.firings, m.k.now), (1, 5_000));
+}
+
+#[test]
+fn max_run_seconds_caps_every_run() {
+    let (mut e, _, _) = engine();
+    e.options.max_run_seconds = Some(2.0);
+    let src = SPIN.replace("LIMIT", "").replace("(spp spin :at 0)", "") + "(run-until-time 100)\n";
+    e.load_str(&src).expect("the model loads");
+    // (run 10) stops at 2 s, run-until-time 100 at 2 s later.
+    assert_eq!(e.model.as_ref().expect("a model").k.now, 4_000);
+}
