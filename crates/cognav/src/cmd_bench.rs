@@ -8,6 +8,12 @@
 //! * W2 — W1 at N = 1 000 with `:bll 0.5 :ans 0.25 :rt -1 :ol nil`, each fact
 //!   given 20 past references (reference: about 3 000 firings/s).
 //! * R — one retrieval among 1 000 matching candidates with noise.
+//! * D — `add-dm` of 100 000 and 1 000 000 chunks (read and load), whose
+//!   ratio shows whether chunk creation is linear, and a run that grows
+//!   declarative memory to 400 000 chunks.
+//!
+//! Each figure is printed beside its target, with `OK` or `MISS`; `--check`
+//! makes a miss exit with status 1. Progress goes to stderr.
 
 use std::fmt::Write as _;
 use std::process::ExitCode;
@@ -27,6 +33,68 @@ pub struct BenchArgs {
     /// (a shared machine's speed varies by a fifth from run to run).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub replicate_runs: u32,
+    /// Skip the declarative-memory growth workloads (add-dm of 100 k and
+    /// 1 M chunks, a run to 400 k chunks).
+    #[arg(long)]
+    pub skip_growth: bool,
+    /// Exit with status 1 if a figure misses its target.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// What a figure must reach.
+#[derive(Clone, Copy)]
+enum Target {
+    None,
+    AtLeast(f64),
+    AtMost(f64),
+}
+
+/// The table of figures, and whether any missed its target.
+#[derive(Default)]
+struct Table {
+    misses: Vec<String>,
+}
+
+impl Table {
+    fn header() {
+        println!(
+            "{:<52} {:>16} {:>12} {:>10}",
+            "workload", "figure", "reference", "target"
+        );
+    }
+
+    /// One row: `digits` decimals for the figure, the reference's figure if
+    /// known, the target and OK or MISS.
+    fn row(
+        &mut self,
+        name: &str,
+        figure: f64,
+        digits: usize,
+        reference: Option<f64>,
+        target: Target,
+    ) {
+        let reference = reference.map_or_else(|| "-".to_string(), |r| format!("{r:.0}"));
+        let (target_text, ok) = match target {
+            Target::None => ("-".to_string(), None),
+            Target::AtLeast(t) => (format!("≥ {t}"), Some(figure >= t)),
+            Target::AtMost(t) => (format!("≤ {t}"), Some(figure <= t)),
+        };
+        let status = match ok {
+            Some(true) => "OK",
+            Some(false) => {
+                self.misses.push(name.to_string());
+                "MISS"
+            }
+            None => "",
+        };
+        println!("{name:<52} {figure:>16.digits$} {reference:>12} {target_text:>10} {status}");
+    }
+}
+
+/// Progress of the long parts, on stderr so the table stays clean.
+fn progress(what: &str) {
+    eprintln!("bench: {what} …");
 }
 
 /// The counting model of W1/W2 (counting wraps around at N so a run can be
@@ -121,78 +189,185 @@ fn measure(source: &str, wall_target: f64) -> anyhow::Result<Measured> {
     Ok(total)
 }
 
+/// `n` chunks in one `add-dm`, each with a number and a symbol.
+pub fn add_dm_model(n: usize) -> String {
+    let mut s = String::with_capacity(n * 40);
+    s.push_str("(clear-all)\n(define-model add-dm-bench\n  (sgp :v nil)\n");
+    s.push_str("  (chunk-type item n kind)\n  (define-chunks a b c d e f g)\n  (add-dm");
+    for i in 0..n {
+        let kind = (b'a' + (i % 7) as u8) as char;
+        let _ = write!(s, "\n    (c{i} isa item n {i} kind {kind})");
+    }
+    s.push_str("))\n");
+    s
+}
+
+/// A model that puts a new chunk into declarative memory every 250 ms (an
+/// imaginal request, 200 ms, then its clear): `chunks` of them in
+/// `chunks / 4` s of model time.
+pub fn growth_model(chunks: usize) -> String {
+    format!(
+        "(clear-all)\n(define-model grow\n  (sgp :v nil)\n  (chunk-type task n state)\n  \
+         (chunk-type item n)\n  (define-chunks (g isa task n 0 state go) go)\n  \
+         (p make =goal> state go n =n ?imaginal> state free ==> !bind! =m (+ =n 1) \
+         =goal> n =m +imaginal> n =n)\n  (goal-focus g))\n(run {})\n",
+        chunks as f64 / 4.0
+    )
+}
+
+/// Wall time to read and load a model file's text, and the size of
+/// declarative memory afterwards.
+fn time_load(source: &str) -> anyhow::Result<(f64, usize)> {
+    let t = Instant::now();
+    let mut engine = Engine::new(Output::sink());
+    engine.options.quiet = true;
+    engine
+        .load_str(source)
+        .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
+    let wall = t.elapsed().as_secs_f64();
+    let dm = engine.model.as_ref().map_or(0, |m| m.k.dm.len());
+    Ok((wall, dm))
+}
+
+fn growth(table: &mut Table) -> anyhow::Result<()> {
+    let mut walls = Vec::new();
+    for (n, target) in [(100_000usize, 1.5), (1_000_000, 15.0)] {
+        progress(&format!("add-dm of {n} chunks"));
+        let source = add_dm_model(n);
+        let (wall, dm) = time_load(&source)?;
+        anyhow::ensure!(dm >= n, "add-dm of {n} chunks left {dm} in memory");
+        table.row(
+            &format!("D add-dm of {n} chunks, read and load (s)"),
+            wall,
+            2,
+            None,
+            Target::AtMost(target),
+        );
+        walls.push(wall);
+    }
+    table.row(
+        "D add-dm time ratio, 1 M / 100 k chunks (linear: 10)",
+        walls[1] / walls[0],
+        1,
+        None,
+        Target::AtMost(12.0),
+    );
+    let chunks = 400_000;
+    progress(&format!("a run that grows memory to {chunks} chunks"));
+    let (wall, dm) = time_load(&growth_model(chunks))?;
+    anyhow::ensure!(
+        dm >= chunks - 1,
+        "the growth run left {dm} chunks in memory"
+    );
+    table.row(
+        &format!("D run growing memory to {chunks} chunks (s)"),
+        wall,
+        2,
+        None,
+        Target::AtMost(10.0),
+    );
+    Ok(())
+}
+
+fn replication(table: &mut Table, runs: u32) -> anyhow::Result<()> {
+    let out = std::env::temp_dir().join(format!("cognav-bench-replicate-{}", std::process::id()));
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let config = replicate::ReplicateConfig::default();
+    let mut walls = Vec::new();
+    let mut subjects = 0;
+    let mut firings = 0u64;
+    for run in 1..=runs {
+        let _ = std::fs::remove_dir_all(&out);
+        progress(&format!("default replication, run {run} of {runs}"));
+        let t = Instant::now();
+        let mut shown = 0;
+        let records = replicate::runner::run_all(&config, &out, threads, |done, total| {
+            // A line per tenth of the subjects.
+            if total > 0 && done * 10 / total > shown {
+                shown = done * 10 / total;
+                eprintln!("bench:   {done} of {total} subjects");
+            }
+        })?;
+        walls.push(t.elapsed().as_secs_f64());
+        subjects = records.len();
+        firings = records.iter().map(|r| r.firings).sum();
+    }
+    let _ = std::fs::remove_dir_all(&out);
+    walls.sort_by(f64::total_cmp);
+    let median = walls[walls.len() / 2];
+    table.row(
+        &format!("default replicate: {subjects} subjects × 4000 s, {threads} threads (s)"),
+        median,
+        1,
+        None,
+        Target::AtMost(10.0),
+    );
+    println!(
+        "  (median of {} runs, {:.1}–{:.1} s; {:.0} production firings per second of wall time)",
+        walls.len(),
+        walls[0],
+        walls[walls.len() - 1],
+        firings as f64 / median
+    );
+    Ok(())
+}
+
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let target = args.seconds.max(0.05);
     println!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-    println!(
-        "{:<52} {:>16} {:>12} {:>10}",
-        "workload", "firings/s", "reference", "target"
-    );
+    Table::header();
+    let mut table = Table::default();
     for (n, reference) in [(1_000usize, 3_000.0), (10_000, 400.0)] {
+        progress(&format!("W1 counting, N = {n}"));
         let m = measure(&counting_model(n, "", None), target)?;
-        let rate = m.firings as f64 / m.wall;
-        println!(
-            "{:<52} {:>16.0} {:>12.0} {:>10}",
-            format!("W1 counting, N = {n}"),
-            rate,
-            reference,
-            "500000"
+        table.row(
+            &format!("W1 counting, N = {n} (firings/s)"),
+            m.firings as f64 / m.wall,
+            0,
+            Some(reference),
+            Target::AtLeast(500_000.0),
         );
     }
+    progress("W2 counting with base-level learning");
     let m = measure(
         &counting_model(1_000, ":bll 0.5 :ans 0.25 :rt -1 :ol nil", Some(20)),
         target,
     )?;
-    println!(
-        "{:<52} {:>16.0} {:>12.0} {:>10}",
-        "W2 counting, N = 1000, :bll :ans :ol nil, 20 refs",
+    table.row(
+        "W2 counting, N = 1000, :bll :ans :ol nil (firings/s)",
         m.firings as f64 / m.wall,
-        3_000.0,
-        "200000"
+        0,
+        Some(3_000.0),
+        Target::AtLeast(200_000.0),
     );
+    progress("R retrieval among 1000 candidates");
     let m = measure(&candidates_model(1_000), target)?;
-    println!(
-        "{:<52} {:>16.0} {:>12} {:>10}",
+    table.row(
         "R retrieval among 1000 candidates (retrievals/s)",
         m.firings as f64 / m.wall,
-        "-",
-        "-"
+        0,
+        None,
+        Target::None,
     );
-    if !args.skip_replicate {
-        let out =
-            std::env::temp_dir().join(format!("cognav-bench-replicate-{}", std::process::id()));
-        let threads = std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1);
-        let config = replicate::ReplicateConfig::default();
-        let mut walls = Vec::new();
-        let mut subjects = 0;
-        let mut firings = 0u64;
-        for _ in 0..args.replicate_runs {
-            let _ = std::fs::remove_dir_all(&out);
-            let t = Instant::now();
-            let records = replicate::runner::run_all(&config, &out, threads, |_, _| {})?;
-            walls.push(t.elapsed().as_secs_f64());
-            subjects = records.len();
-            firings = records.iter().map(|r| r.firings).sum();
-        }
-        let _ = std::fs::remove_dir_all(&out);
-        walls.sort_by(f64::total_cmp);
-        let median = walls[walls.len() / 2];
-        println!(
-            "{:<52} {:>16.1} {:>12} {:>10}",
-            format!("default replicate: {subjects} subjects × 4000 s, {threads} threads (s)"),
-            median,
-            "-",
-            "10"
-        );
-        println!(
-            "  (median of {} runs, {:.1}–{:.1} s; {:.0} production firings per second of wall time)",
-            walls.len(),
-            walls[0],
-            walls[walls.len() - 1],
-            firings as f64 / median
-        );
+    if !args.skip_growth {
+        growth(&mut table)?;
     }
-    Ok(ExitCode::SUCCESS)
+    if !args.skip_replicate {
+        replication(&mut table, args.replicate_runs)?;
+    }
+    if table.misses.is_empty() {
+        return Ok(ExitCode::SUCCESS);
+    }
+    eprintln!(
+        "bench: {} figure(s) missed the target: {}",
+        table.misses.len(),
+        table.misses.join("; ")
+    );
+    Ok(if args.check {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
 }
