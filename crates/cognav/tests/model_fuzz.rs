@@ -328,3 +328,263 @@ fn balanced_soups_reach_the_loader() {
         "only {loader} of 256 soups reached the loader"
     );
 }
+
+/// A cheap deterministic generator (xorshift64*), so a million inputs cost
+/// little beyond the loads themselves and any input can be made again from
+/// its number.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    fn pick<'a>(&mut self, from: &[&'a str]) -> &'a str {
+        from[self.below(from.len())]
+    }
+}
+
+/// The conformance kit's models: realistic files to mutate.
+fn kit_models() -> Vec<String> {
+    let dir = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/conformance/models"
+    );
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .expect("the conformance models")
+        .map(|e| e.expect("a directory entry").path())
+        .collect();
+    paths.sort();
+    paths
+        .iter()
+        .map(|p| std::fs::read_to_string(p).expect("a model file"))
+        .collect()
+}
+
+const NUMBERS: &[&str] = &[
+    "0",
+    "-1",
+    "1",
+    "0.0001",
+    "1e9",
+    "-1e9",
+    "1e39",
+    "99999999999999999999",
+    "1/0",
+    "2/3",
+    "nan",
+];
+const BYTES: &[u8] = b"()\"|;#\\:=+-*@?!<>.'`, 0123456789abcxyz\n\t\x00";
+
+/// One mutation of a model's text: a few edits at random places.
+fn mutate(rng: &mut Rng, base: &str) -> String {
+    let mut b: Vec<u8> = base.as_bytes().to_vec();
+    for _ in 0..1 + rng.below(4) {
+        let at = rng.below(b.len() + 1);
+        match rng.below(9) {
+            0 => {
+                let end = (at + 1 + rng.below(16)).min(b.len());
+                b.drain(at..end);
+            }
+            1 => {
+                let tok = format!(" {} ", rng.pick(TOKENS));
+                b.splice(at..at, tok.bytes());
+            }
+            2 => {
+                let end = (at + rng.below(64)).min(b.len());
+                let piece = b[at..end].to_vec();
+                let to = rng.below(b.len() + 1);
+                b.splice(to..to, piece);
+            }
+            3 if at < b.len() => b[at] = BYTES[rng.below(BYTES.len())],
+            4 => {
+                // A number replaced: the digits at or after `at`.
+                if let Some(start) = b[at..].iter().position(u8::is_ascii_digit) {
+                    let start = at + start;
+                    let len = b[start..].iter().take_while(|c| c.is_ascii_digit()).count();
+                    let n = rng.pick(NUMBERS);
+                    b.splice(start..start + len, n.bytes());
+                }
+            }
+            5 => b.truncate(at),
+            6 => {
+                let tok = format!(" {} ", rng.pick(ODDITIES));
+                b.splice(at..at, tok.bytes());
+            }
+            7 => {
+                // A whole form (from this `(` to its `)`) dropped or doubled.
+                if let Some(open) = b[at..].iter().position(|&c| c == b'(') {
+                    let open = at + open;
+                    let mut depth = 0usize;
+                    let close = b[open..].iter().position(|&c| {
+                        depth = match c {
+                            b'(' => depth + 1,
+                            b')' => depth.saturating_sub(1),
+                            _ => depth,
+                        };
+                        depth == 0
+                    });
+                    if let Some(close) = close {
+                        let form = b[open..=open + close].to_vec();
+                        if rng.below(2) == 0 {
+                            b.drain(open..=open + close);
+                        } else {
+                            b.splice(open..open, form);
+                        }
+                    }
+                }
+            }
+            _ => {
+                let n = 1 + rng.below(30);
+                let soup: Vec<&str> = (0..n).map(|_| rng.pick(TOKENS)).collect();
+                let text = format!("\n{}\n", soup.join(" "));
+                b.splice(at..at, text.bytes());
+            }
+        }
+    }
+    String::from_utf8_lossy(&b).into_owned()
+}
+
+/// Input `i` of the mass fuzz run: mostly a mutated kit model, sometimes a
+/// soup of tokens after the prelude, sometimes raw bytes.
+fn fuzz_input(i: u64, kit: &[String]) -> String {
+    let mut rng = Rng::new(i);
+    match rng.below(16) {
+        0 => {
+            let n = rng.below(80);
+            let soup: Vec<&str> = (0..n).map(|_| rng.pick(TOKENS)).collect();
+            format!("{PRELUDE}{})\n(run 1)\n", balance(&soup.join(" ")))
+        }
+        1 => {
+            let n = rng.below(256);
+            let bytes: Vec<u8> = (0..n).map(|_| rng.next() as u8).collect();
+            String::from_utf8_lossy(&bytes).into_owned()
+        }
+        _ => {
+            let base = &kit[rng.below(kit.len())];
+            mutate(&mut rng, base)
+        }
+    }
+}
+
+#[derive(Default)]
+struct Tally {
+    loaded: u64,
+    read_errors: u64,
+    load_errors: u64,
+    bad_positions: u64,
+    panics: Vec<u64>,
+}
+
+/// Inputs `first, first + step, …` below `n`, loaded in this thread.
+fn fuzz_share(first: u64, step: u64, n: u64, kit: &[String]) -> Tally {
+    let mut t = Tally::default();
+    let mut i = first;
+    while i < n {
+        let source = fuzz_input(i, kit);
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let mut engine = Engine::new(Output::sink());
+            // Most inputs without the trace (faster), some with it.
+            engine.options.quiet = !i.is_multiple_of(4);
+            engine.options.max_run_seconds = Some(20.0);
+            engine.load_str(&source)
+        }));
+        match outcome {
+            Ok(result) => {
+                if check_position(&source, &result).is_err() {
+                    t.bad_positions += 1;
+                }
+                match result {
+                    Ok(()) => t.loaded += 1,
+                    Err(EngineError::Read(_)) => t.read_errors += 1,
+                    Err(_) => t.load_errors += 1,
+                }
+            }
+            Err(_) => t.panics.push(i),
+        }
+        i += step;
+    }
+    t
+}
+
+/// The mass fuzz run: a million inputs (or `COGNAV_FUZZ_INPUTS`) through
+/// the reader and the loader in this process, on every core. Run it with
+/// `cargo test --release -p cognav --test model_fuzz -- --ignored --nocapture`
+/// (see docs/engine.md); it prints the count and fails on any panic.
+#[test]
+#[ignore = "a million inputs: run with --ignored, in release"]
+fn a_million_mutated_models_do_not_panic() {
+    let n: u64 = std::env::var("COGNAV_FUZZ_INPUTS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1_000_000);
+    let kit = std::sync::Arc::new(kit_models());
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get()) as u64;
+    let start = std::time::Instant::now();
+    let handles: Vec<_> = (0..threads)
+        .map(|k| {
+            let kit = kit.clone();
+            std::thread::spawn(move || fuzz_share(k, threads, n, &kit))
+        })
+        .collect();
+    let mut all = Tally::default();
+    for h in handles {
+        let t = h.join().expect("a fuzz thread");
+        all.loaded += t.loaded;
+        all.read_errors += t.read_errors;
+        all.load_errors += t.load_errors;
+        all.bad_positions += t.bad_positions;
+        all.panics.extend(t.panics);
+    }
+    all.panics.sort_unstable();
+    println!(
+        "fuzz: {n} inputs in {:.0} s: {} loaded and ran, {} read errors, {} load errors, \
+         {} errors outside the text, {} panics",
+        start.elapsed().as_secs_f64(),
+        all.loaded,
+        all.read_errors,
+        all.load_errors,
+        all.bad_positions,
+        all.panics.len()
+    );
+    for &i in all.panics.iter().take(3) {
+        println!("input {i} panicked:\n{}", fuzz_input(i, &kit));
+    }
+    assert!(
+        all.panics.is_empty(),
+        "inputs that panicked: {:?}",
+        all.panics
+    );
+    assert_eq!(
+        all.bad_positions, 0,
+        "errors naming a place outside the text"
+    );
+    assert!(
+        all.load_errors > n / 10 && all.loaded > n / 20,
+        "the inputs reach the loader"
+    );
+}
+
+/// A short run of the mass fuzzer in the ordinary test suite, so that it
+/// stays working.
+#[test]
+fn mutated_kit_models_do_not_panic() {
+    let kit = kit_models();
+    let t = fuzz_share(0, 1, 300, &kit);
+    assert!(t.panics.is_empty(), "inputs that panicked: {:?}", t.panics);
+    assert_eq!(t.bad_positions, 0);
+    assert!(
+        t.loaded > 0 && t.load_errors > 0,
+        "{} loaded, {} load errors",
+        t.loaded,
+        t.load_errors
+    );
+}
