@@ -927,19 +927,43 @@ fn set_similarities(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
 }
 
 /// Set a chunk's references as `set-base-levels` does (spec §3.3).
-fn apply_base_level(k: &mut Kernel, c: ChunkId, level: f64, creation: Option<f64>) {
+/// How many reference times one chunk may be given (`set-base-levels`
+/// with `:ol nil` keeps one per reference): more is refused, not allocated.
+pub const MAX_KEPT_REFERENCES: f64 = 1_000_000.0;
+
+fn apply_base_level(
+    k: &mut Kernel,
+    c: ChunkId,
+    level: f64,
+    creation: Option<f64>,
+    at: Span,
+) -> Result<(), EngineError> {
     let now = k.now as i64;
     let bll = k.params.bll;
     let ol = k.params.ol;
+    let kept = match ol {
+        crate::params::OptimizedLearning::On => 0.0,
+        crate::params::OptimizedLearning::Off => level,
+        crate::params::OptimizedLearning::Hybrid(kk) => level.min(f64::from(kk)),
+    };
+    if bll.is_some() && kept > MAX_KEPT_REFERENCES {
+        return Err(err(
+            at,
+            format!(
+                "{level} references are more than the {MAX_KEPT_REFERENCES} a chunk may keep \
+                 (the limit; :ol t keeps none)"
+            ),
+        ));
+    }
     let Some(info) = k.chunks.chunk_mut(c).dm.as_deref_mut() else {
-        return;
+        return Ok(());
     };
     if let Some(t) = creation {
         info.creation = crate::time::seconds_to_ms(t);
     }
     if bll.is_none() {
         info.base_level = Some(level as f32);
-        return;
+        return Ok(());
     }
     info.ref_count = level;
     let n = level.max(0.0) as usize;
@@ -948,19 +972,20 @@ fn apply_base_level(k: &mut Kernel, c: ChunkId, level: f64, creation: Option<f64
         crate::params::OptimizedLearning::Off => n,
         crate::params::OptimizedLearning::Hybrid(kk) => n.min(kk as usize),
     };
-    let span = (now - info.creation) as f64;
-    info.refs = (0..keep)
-        .map(|j| info.creation + (j as f64 * span / n as f64).round() as i64)
-        .rev()
-        .collect();
-    if matches!(ol, crate::params::OptimizedLearning::Hybrid(_)) {
-        // Keep the most recent references.
-        let all: Vec<i64> = (0..n)
+    let span = now.saturating_sub(info.creation) as f64;
+    if ol == crate::params::OptimizedLearning::Off {
+        info.refs = (0..keep)
             .map(|j| info.creation + (j as f64 * span / n as f64).round() as i64)
             .rev()
             .collect();
-        info.refs = all.into_iter().take(keep).collect();
+    } else {
+        // Keep the most recent references (only those are made).
+        info.refs = (n - keep..n)
+            .map(|j| info.creation + (j as f64 * span / n as f64).round() as i64)
+            .rev()
+            .collect();
     }
+    Ok(())
 }
 
 fn set_base_levels(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
@@ -989,7 +1014,7 @@ fn set_base_levels(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
             ),
             None => None,
         };
-        apply_base_level(k, id, level, creation);
+        apply_base_level(k, id, level, creation, a.span)?;
     }
     Ok(())
 }
@@ -1006,8 +1031,9 @@ fn set_all_base_levels(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(),
         ),
         None => None,
     };
+    let at = args.first().map_or(span, |a| a.span);
     for c in k.dm.members.clone() {
-        apply_base_level(k, c, level, creation);
+        apply_base_level(k, c, level, creation, at)?;
     }
     Ok(())
 }
@@ -1043,7 +1069,7 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
                 "BASE-LEVEL" => {
                     let x = num()?;
                     if k.params.bll.is_some() {
-                        apply_base_level(k, c, x, None);
+                        apply_base_level(k, c, x, None, v.span)?;
                     } else if let Some(info) = k.chunks.chunk_mut(c).dm.as_deref_mut() {
                         info.base_level = Some(x as f32);
                     }

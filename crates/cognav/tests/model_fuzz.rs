@@ -488,8 +488,14 @@ struct Tally {
 fn fuzz_share(first: u64, step: u64, n: u64, kit: &[String]) -> Tally {
     let mut t = Tally::default();
     let mut i = first;
+    // Names each input before its load, to find one that aborts the process
+    // (running out of memory is an abort, not a panic).
+    let trace = std::env::var_os("COGNAV_FUZZ_TRACE").is_some();
     while i < n {
         let source = fuzz_input(i, kit);
+        if trace {
+            eprintln!("fuzz input {i}");
+        }
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             let mut engine = Engine::new(Output::sink());
             // Most inputs without the trace (faster), some with it.

@@ -185,3 +185,27 @@ fn max_run_seconds_caps_every_run() {
     // (run 10) stops at 2 s, run-until-time 100 at 2 s later.
     assert_eq!(e.model.as_ref().expect("a model").k.now, 4_000);
 }
+
+#[test]
+fn absurd_reference_counts_are_refused_naming_the_limit() {
+    let model = |ol: &str, refs: &str| {
+        format!(
+            "(define-model m (sgp :v nil :esc t :bll 0.5 :ol {ol})
+  (chunk-type fact n) (add-dm (f isa fact n 1))
+  (set-all-base-levels {refs} -10))"
+        )
+    };
+    for ol in ["nil", "100000000"] {
+        let (mut e, _, _) = engine();
+        let err = e
+            .load_str(&model(ol, "1e12"))
+            .expect_err("too many references");
+        assert!(err.to_string().contains("the limit"), "{err}");
+        assert_eq!(err.span().map(|s| (s.line, s.col)), Some((3, 24)), "{err}");
+    }
+    // :ol t keeps no reference times, so any count is fine; so is a hybrid
+    // count that keeps only a few.
+    run(&model("t", "1e12"));
+    run(&model("3", "1e12"));
+    run(&model("nil", "1000"));
+}
