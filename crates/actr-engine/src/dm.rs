@@ -298,24 +298,32 @@ impl Kernel {
         let pow = |x: f32, e: f32| (f64::from(x).powf(f64::from(e))) as f32;
         let value = match ol {
             OptimizedLearning::On => {
-                let life = (((now - info.creation) as f32) / 1000.0).max(0.05);
+                let life = ((now.saturating_sub(info.creation) as f32) / 1000.0).max(0.05);
                 ((n * pow(life, minus_d)) / (1.0 + minus_d)).ln()
             }
             _ => {
                 let act_scale = d * 1000f32.ln();
                 let mut sum = 0.0f32;
                 let mut last = 0i64;
+                // The common decay 0.5 by a square root: the same single
+                // float as the power (checked for every age below 2^24 ms).
+                let half = minus_d == -0.5;
                 for &r in refs {
-                    sum += pow((now - r).max(50) as f32, minus_d);
+                    let age = now.saturating_sub(r).max(50) as f32;
+                    sum += if half {
+                        pow_minus_half(age)
+                    } else {
+                        pow(age, minus_d)
+                    };
                     last = r;
                 }
                 if let OptimizedLearning::Hybrid(k) = ol {
                     if n > k as f32 {
                         let denom = 1.0 + minus_d;
-                        let tn = pow((now - info.creation).max(0) as f32, denom);
-                        let tk = pow((now - last).max(0) as f32, denom);
+                        let tn = pow(now.saturating_sub(info.creation).max(0) as f32, denom);
+                        let tk = pow(now.saturating_sub(last).max(0) as f32, denom);
                         sum += ((n - k as f32) * (tn - tk))
-                            / (((last - info.creation).max(50) as f32) * denom);
+                            / ((last.saturating_sub(info.creation).max(50) as f32) * denom);
                     }
                 }
                 sum.ln() + act_scale
@@ -330,6 +338,18 @@ impl Kernel {
     /// The base-level activation B_i now.
     pub fn base_level(&self, chunk: ChunkId) -> f32 {
         self.base_level_traced(chunk, None)
+    }
+}
+
+/// `x^-0.5` rounded to a single float as `x.powf(-0.5)` in double precision
+/// rounds it, for the ages base-level learning sees (below 2^24 ms, four
+/// and a half hours, the equality is checked for every one; above, the
+/// power itself).
+fn pow_minus_half(x: f32) -> f32 {
+    if x < 16_777_216.0 {
+        (1.0 / f64::from(x).sqrt()) as f32
+    } else {
+        (f64::from(x).powf(-0.5)) as f32
     }
 }
 
@@ -366,6 +386,16 @@ mod tests {
             probes += *slot;
         }
         probes
+    }
+
+    #[test]
+    fn the_square_root_is_the_power_for_every_age() {
+        // Every integer age from the 50 ms floor to 2^24 ms.
+        let differ = (50u32..1 << 24)
+            .map(|t| t as f32)
+            .filter(|&x| pow_minus_half(x) != (f64::from(x).powf(-0.5)) as f32)
+            .count();
+        assert_eq!(differ, 0);
     }
 
     #[test]
