@@ -144,6 +144,12 @@ impl ChunkStore {
         self.chunk(id).name
     }
 
+    /// Room for `n` more chunks (a large `add-dm`).
+    pub fn reserve(&mut self, n: usize) {
+        self.chunks.reserve(n);
+        self.by_name.reserve(n);
+    }
+
     /// Create a chunk with a given (unused) name.
     pub fn create(&mut self, name: SymbolId, slots: Vec<(SlotId, Value)>) -> ChunkId {
         let id = ChunkId(self.chunks.len() as u32);

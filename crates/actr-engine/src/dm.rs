@@ -40,6 +40,12 @@ impl Dm {
     pub fn is_empty(&self) -> bool {
         self.members.is_empty()
     }
+    /// Room for `n` more chunks in the member list and the content index
+    /// (an `add-dm` of many chunks grows them once, not by doubling).
+    pub fn reserve(&mut self, n: usize) {
+        self.members.reserve(n);
+        self.by_content.reserve(n);
+    }
     pub fn with_slot(&self, slot: SlotId) -> &[ChunkId] {
         self.by_slot.get(&slot).map(Vec::as_slice).unwrap_or(&[])
     }

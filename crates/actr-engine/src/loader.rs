@@ -238,6 +238,7 @@ impl Engine {
             "SPP" => spp(m, args, span),
             "CHUNK-TYPE" => chunk_type(&mut m.k, args, span),
             "ADD-DM" => {
+                m.k.dm.reserve(args.len());
                 for c in define_chunks(&mut m.k, args)? {
                     m.k.dm_add(c);
                 }
@@ -789,8 +790,9 @@ fn chunk_type(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineEr
 /// `define-chunks` / `add-dm`: create the chunks (names first, so they can
 /// refer to each other), then fill their slots.
 fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineError> {
-    let mut made = Vec::new();
-    let mut pending = Vec::new();
+    let mut made = Vec::with_capacity(args.len());
+    let mut pending = Vec::with_capacity(args.len());
+    k.chunks.reserve(args.len());
     for spec in args {
         let (name, body): (Option<&str>, &[Sexpr]) = match &spec.kind {
             SexprKind::Symbol(s) => (Some(s.as_str()), &[]),

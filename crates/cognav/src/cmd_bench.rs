@@ -40,6 +40,37 @@ pub struct BenchArgs {
     /// Exit with status 1 if a figure misses its target.
     #[arg(long)]
     pub check: bool,
+    /// Write the workloads' models as model files into this folder (each
+    /// with a fixed run, for `cognav run` under callgrind) and stop.
+    #[arg(long, value_name = "DIR")]
+    pub write_models: Option<std::path::PathBuf>,
+}
+
+/// The workloads as model files with a fixed run: (file name, text).
+fn model_files() -> Vec<(&'static str, String)> {
+    let w2 = ":bll 0.5 :ans 0.25 :rt -1 :ol nil";
+    vec![
+        (
+            "w1-1000.lisp",
+            counting_model(1_000, "", None) + "(run 2000)\n",
+        ),
+        (
+            "w1-10000.lisp",
+            counting_model(10_000, "", None) + "(run 2000)\n",
+        ),
+        (
+            "w2.lisp",
+            counting_model(1_000, w2, Some(20)) + "(run 2000)\n",
+        ),
+        (
+            "w2-120-refs.lisp",
+            counting_model(1_000, w2, Some(120)) + "(run 2000)\n",
+        ),
+        ("r.lisp", candidates_model(1_000) + "(run 20)\n"),
+        ("add-dm-100000.lisp", add_dm_model(100_000)),
+        ("add-dm-1000000.lisp", add_dm_model(1_000_000)),
+        ("growth-400000.lisp", growth_model(400_000)),
+    ]
 }
 
 /// What a figure must reach.
@@ -315,6 +346,14 @@ fn replication(table: &mut Table, runs: u32) -> anyhow::Result<()> {
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if let Some(dir) = &args.write_models {
+        std::fs::create_dir_all(dir)?;
+        for (name, text) in model_files() {
+            std::fs::write(dir.join(name), text)?;
+            println!("{}", dir.join(name).display());
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let target = args.seconds.max(0.05);
     println!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     Table::header();
