@@ -102,6 +102,11 @@ pub struct ChunkStore {
     copy_prefix: String,
     pub types: Vec<ChunkType>,
     types_by_name: HashMap<SymbolId, TypeId>,
+    /// Merged copies whose names still stand for themselves in slots and
+    /// output (`:dcnn nil` until the run ends, `:ncnar nil` for good).
+    unnormalized: crate::symbols::FxHashSet<ChunkId>,
+    /// Those of them that the end of the run normalizes.
+    normalize_at_run_end: Vec<ChunkId>,
 }
 
 impl ChunkStore {
@@ -127,9 +132,39 @@ impl ChunkStore {
     pub fn find(&self, name: SymbolId) -> Option<ChunkId> {
         self.by_name.get(&name).copied()
     }
-    /// The name printed for a chunk (that of the chunk it was merged into).
+    /// The name printed for a chunk (that of the chunk it was merged into,
+    /// unless the name is not normalized yet).
     pub fn name(&self, id: ChunkId) -> SymbolId {
+        let c = self.chunk(id);
+        if c.alias.is_some() && !self.unnormalized.is_empty() && self.unnormalized.contains(&id) {
+            return c.name;
+        }
         self.chunk(self.resolve(id)).name
+    }
+
+    /// Make `copy` an alias of `target` (a merge). `normalize` says when its
+    /// name starts to stand for the target: `Some(true)` at once,
+    /// `Some(false)` at the end of the run, `None` never.
+    pub fn merge_into(&mut self, copy: ChunkId, target: ChunkId, normalize: Option<bool>) {
+        self.chunk_mut(copy).alias = Some(target);
+        match normalize {
+            Some(true) => {}
+            Some(false) => {
+                self.unnormalized.insert(copy);
+                self.normalize_at_run_end.push(copy);
+            }
+            None => {
+                self.unnormalized.insert(copy);
+            }
+        }
+    }
+
+    /// The end of a run: copies merged under `:ncnar t :dcnn nil` now show
+    /// the name of the chunk they merged into.
+    pub fn normalize_names(&mut self) {
+        for c in std::mem::take(&mut self.normalize_at_run_end) {
+            self.unnormalized.remove(&c);
+        }
     }
     /// The chunk's own name, even if it was merged.
     pub fn own_name(&self, id: ChunkId) -> SymbolId {

@@ -176,7 +176,12 @@ impl Kernel {
         if let Some(existing) = self.dm_find_equal(chunk) {
             self.dm_add_reference(existing);
             if !reuse {
-                self.chunks.chunk_mut(chunk).alias = Some(existing);
+                let normalize = match (self.params.ncnar, self.params.dcnn) {
+                    (true, true) => Some(true),
+                    (true, false) => Some(false),
+                    (false, _) => None,
+                };
+                self.chunks.merge_into(chunk, existing, normalize);
             }
         } else if self.chunks.chunk(chunk).in_dm() {
             // A DM chunk placed in a buffer by reference (not possible for

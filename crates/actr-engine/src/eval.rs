@@ -48,6 +48,7 @@ pub enum Builtin {
     Noise,
     MpTime,
     NumberP,
+    ChunkSlotValue,
 }
 
 fn builtin(name: &str) -> Option<Builtin> {
@@ -83,6 +84,7 @@ fn builtin(name: &str) -> Option<Builtin> {
         "RANDOM" | "ACT-R-RANDOM" => Random,
         "ACT-R-NOISE" => Noise,
         "MP-TIME" => MpTime,
+        "CHUNK-SLOT-VALUE" | "CHUNK-SLOT-VALUE-FCT" => ChunkSlotValue,
         "NUMBERP" => NumberP,
         _ => return None,
     })
@@ -135,9 +137,17 @@ pub(crate) fn compile(
                     _ => compile(q, vars, k, commands),
                 };
             }
+            // `chunk-slot-value` is a macro: a plain symbol names a chunk or
+            // a slot and is not evaluated.
+            let literal_symbols = head == "CHUNK-SLOT-VALUE";
             let args = items[1..]
                 .iter()
-                .map(|a| compile(a, vars, k, commands))
+                .map(|a| match a.as_symbol() {
+                    Some(s) if literal_symbols && !is_variable(s) && s != "NIL" => {
+                        Ok(Expr::Const(Some(Value::Symbol(k.names.symbol(s)))))
+                    }
+                    _ => compile(a, vars, k, commands),
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             if let Some(b) = builtin(head) {
                 Expr::Builtin(b, args)
@@ -343,6 +353,24 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                 Noise => Some(Value::Float(f64::from(cx.k.rng.noise(num(first)? as f32)))),
                 MpTime => Some(Value::Float(f64::from((cx.k.now as f32) / 1000.0))),
                 NumberP => truth(first.is_some_and(Value::is_number)),
+                ChunkSlotValue => {
+                    let k = &*cx.k;
+                    let name = |v: Option<Value>| match v {
+                        Some(Value::Chunk(c)) => Some(k.chunk_name(c).to_string()),
+                        Some(Value::Symbol(s)) => Some(k.names.symbol_name(s).to_string()),
+                        _ => None,
+                    };
+                    let chunk = match first {
+                        Some(Value::Chunk(c)) => Some(c),
+                        other => name(other)
+                            .and_then(|n| k.names.find_symbol(&n))
+                            .and_then(|s| k.chunks.find(s)),
+                    };
+                    match (chunk, name(vals.get(1).copied().flatten())) {
+                        (Some(c), Some(slot)) => k.chunk_slot_value(c, &slot),
+                        _ => None,
+                    }
+                }
                 And | Or => unreachable!("handled above"),
             })
         }

@@ -57,6 +57,12 @@ pub enum Action {
         buffer: BufferId,
         spec: SpecId,
     },
+    /// A chunk made from a description put into a buffer without a
+    /// request (`goal-focus` of a description).
+    SetBufferFromSpecUnrequested {
+        buffer: BufferId,
+        spec: SpecId,
+    },
     /// A module's own modification of its buffer (imaginal's `*imaginal>`).
     ModuleModBuffer {
         buffer: BufferId,
@@ -257,6 +263,19 @@ impl Kernel {
         b.failure = false;
         b.requested = true;
         chunk
+    }
+
+    /// The chunk in the buffer named `name` (ACT-R's `buffer-chunk` as a
+    /// function).
+    pub fn buffer_chunk_named(&self, name: &str) -> Option<ChunkId> {
+        self.find_buffer(&name.to_ascii_uppercase())
+            .and_then(|b| self.buffer(b).chunk)
+    }
+
+    /// A slot's value in a chunk (ACT-R's `chunk-slot-value`).
+    pub fn chunk_slot_value(&self, chunk: ChunkId, slot: &str) -> Option<Value> {
+        let slot = self.names.find_slot(&slot.to_ascii_uppercase())?;
+        self.chunks.chunk(self.chunks.resolve(chunk)).get(slot)
     }
 
     /// A chunk's permanent noise, drawn with `:pas` on first use.

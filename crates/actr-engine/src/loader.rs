@@ -218,10 +218,12 @@ impl Engine {
                 let _ = query_items;
                 production(m, form, args, &has_cmd)
             }
-            "GOAL-FOCUS" => {
-                let c = chunk_arg(&m.k, args.first(), span)?;
-                m.goal_focus(c)
-            }
+            "GOAL-FOCUS" | "GOAL-FOCUS-FCT" => goal_focus(m, args, span, head == "GOAL-FOCUS-FCT"),
+            "SET-BUFFER-CHUNK" => set_buffer_chunk(&mut m.k, args, span),
+            "DECLARE-BUFFER-USAGE" => declare_buffer_usage(&m.k, args, span),
+            "MOD-CHUNK" => mod_chunk(&mut m.k, args, span),
+            // Functions whose value a model file's top level drops.
+            "CHUNK-SLOT-VALUE" | "MP-TIME" | "CURRENT-MODEL" => Ok(()),
             "MOD-FOCUS" => {
                 let slots = slot_pairs(&mut m.k, args, span)?;
                 let spec = m.k.store_spec(Request {
@@ -350,7 +352,120 @@ const KNOWN_COMMANDS: &[&str] = &[
     "DELETE-VISICON-FEATURES",
     "DELETE-ALL-VISICON-FEATURES",
     "RESET",
+    "GOAL-FOCUS-FCT",
+    "SET-BUFFER-CHUNK",
+    "DECLARE-BUFFER-USAGE",
+    "MOD-CHUNK",
+    "CHUNK-SLOT-VALUE",
+    "MP-TIME",
+    "CURRENT-MODEL",
 ];
+
+/// `'x` as `x`: the arguments of the function commands are quoted.
+fn unquote(x: &Sexpr) -> &Sexpr {
+    match x.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") => inner,
+        _ => x,
+    }
+}
+
+/// A chunk description `({isa type} slot value ...)` as request slots.
+fn description(k: &mut Kernel, items: &[Sexpr], span: Span) -> Result<Vec<SlotSpec>, EngineError> {
+    let items = match items {
+        [isa, _, rest @ ..] if isa.is_symbol("ISA") => rest,
+        _ => items,
+    };
+    slot_pairs(k, items, span)
+}
+
+/// `(goal-focus chunk)`, `(goal-focus (slot value ...))` and
+/// `(goal-focus-fct 'chunk-or-description)`. A name that is no chunk gives
+/// the reference's warning, and the goal stays as it was.
+fn goal_focus(m: &mut Model, args: &[Sexpr], span: Span, quoted: bool) -> Result<(), EngineError> {
+    let x = args
+        .first()
+        .ok_or_else(|| err(span, "goal-focus needs a chunk or a chunk description"))?;
+    let x = if quoted { unquote(x) } else { x };
+    match &x.kind {
+        SexprKind::List(l) if !l.is_empty() => {
+            let slots = description(&mut m.k, l, x.span)?;
+            m.goal_focus_description(slots)
+        }
+        SexprKind::Symbol(name) if name != "NIL" => {
+            match m.k.names.find_symbol(name).and_then(|s| m.k.chunks.find(s)) {
+                Some(c) => m.goal_focus(c),
+                None => {
+                    m.k.warn(&format!(
+                        "{name} is not the name of a chunk in the current model - goal-focus failed"
+                    ));
+                    Ok(())
+                }
+            }
+        }
+        _ => Err(err(
+            x.span,
+            format!("{x} is not a chunk name or a chunk description"),
+        )),
+    }
+}
+
+fn buffer_arg(
+    k: &Kernel,
+    x: Option<&Sexpr>,
+    span: Span,
+) -> Result<crate::buffer::BufferId, EngineError> {
+    let x = unquote(x.ok_or_else(|| err(span, "a buffer name is needed"))?);
+    let name = x
+        .as_symbol()
+        .ok_or_else(|| err(x.span, format!("{x} is not a buffer name")))?;
+    k.find_buffer(name)
+        .ok_or_else(|| err(x.span, format!("{name} is not the name of a buffer")))
+}
+
+/// `(set-buffer-chunk 'buffer 'chunk {requested})` at top level: the buffer
+/// gets a copy of the chunk at once; no event is scheduled.
+fn set_buffer_chunk(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    let buffer = buffer_arg(k, args.first(), span)?;
+    let c = args.get(1).map(unquote);
+    let chunk = chunk_arg(k, c, span)?;
+    let requested = args.get(2).is_none_or(|r| !unquote(r).is_nil());
+    k.set_buffer_chunk(buffer, chunk, requested);
+    Ok(())
+}
+
+/// `(declare-buffer-usage buffer type {slot ... | :all})`: declares slots
+/// set from outside the productions. cognav gives no style warnings that it
+/// would silence, so only the names are checked.
+fn declare_buffer_usage(k: &Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    buffer_arg(k, args.first(), span)?;
+    for a in &args[1..] {
+        if a.as_symbol().is_none() && a.as_keyword().is_none() {
+            return Err(err(a.span, format!("{a} is not a chunk-type or slot name")));
+        }
+    }
+    Ok(())
+}
+
+/// `(mod-chunk chunk slot value ...)`: change slots of a chunk that is not
+/// in declarative memory (DM chunks do not change).
+fn mod_chunk(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    let c = args.first().map(unquote);
+    let chunk = chunk_arg(k, c, span)?;
+    if k.chunks.chunk(chunk).in_dm() {
+        return Err(err(
+            span,
+            format!(
+                "mod-chunk cannot change {}: it is in declarative memory",
+                k.chunk_name(chunk)
+            ),
+        ));
+    }
+    let items: Vec<Sexpr> = args[1..].iter().map(|a| unquote(a).clone()).collect();
+    for spec in slot_pairs(k, &items, span)? {
+        k.chunks.chunk_mut(chunk).set(spec.slot, spec.value);
+    }
+    Ok(())
+}
 
 fn production(
     m: &mut Model,
@@ -735,7 +850,15 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
         let (name, body): (Option<&str>, &[Sexpr]) = match &spec.kind {
             SexprKind::Symbol(s) => (Some(s.as_str()), &[]),
             SexprKind::List(l) => match l.first() {
-                Some(f) if f.as_symbol().is_some_and(|s| s != "ISA") => (f.as_symbol(), &l[1..]),
+                // A name comes first when the rest is slot-value pairs (an
+                // odd length) or starts with a documentation string;
+                // `(value 1)` and `(isa item v 1)` are unnamed.
+                Some(f)
+                    if f.as_symbol().is_some_and(|s| s != "ISA")
+                        && (l.len() % 2 == 1 || l.get(1).is_some_and(|x| x.as_str().is_some())) =>
+                {
+                    (f.as_symbol(), &l[1..])
+                }
                 Some(_) => (None, &l[..]),
                 None => return Err(err(spec.span, "an empty chunk definition")),
             },
@@ -762,7 +885,12 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
                 }
             }
             None => {
-                let sym = k.chunks.new_name(&mut k.names, "CHUNK");
+                // An unnamed chunk is named after its declared type.
+                let prefix = match body {
+                    [isa, t, ..] if isa.is_symbol("ISA") => t.as_symbol().unwrap_or("CHUNK"),
+                    _ => "CHUNK",
+                };
+                let sym = k.chunks.new_name(&mut k.names, prefix);
                 k.chunks.create(sym, Vec::new())
             }
         };
@@ -943,6 +1071,9 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
         _ => vec![chunk_arg(k, Some(first), span)?],
     };
     let rest = &args[1..];
+    if !rest.is_empty() && rest.iter().all(|x| x.as_keyword().is_some()) {
+        return print_chunk_parameters(k, &chunks, rest);
+    }
     if !rest.len().is_multiple_of(2) {
         return Ok(()); // a read of parameters: nothing to set
     }
@@ -997,7 +1128,14 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
                                 .ok_or_else(|| err(t.span, "a reference time must be a number"))
                         })
                         .collect::<Result<Vec<_>, _>>()?;
+                    // Under `:ol nil` the list is the whole history, so the
+                    // count follows it; under `:ol k` older references are
+                    // only counted, and the count stays.
+                    let full_history = k.params.ol == crate::params::OptimizedLearning::Off;
                     if let Some(info) = k.chunks.chunk_mut(c).dm.as_deref_mut() {
+                        if full_history {
+                            info.ref_count = refs.len() as f64;
+                        }
                         info.refs = refs;
                     }
                 }
@@ -1010,6 +1148,64 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
             }
         }
     }
+    Ok(())
+}
+
+/// `(sdp chunks :param ...)`: each chunk's named parameters, as the
+/// reference prints them (the parameters whose format the reference's
+/// output shows).
+fn print_chunk_parameters(
+    k: &mut Kernel,
+    chunks: &[ChunkId],
+    params: &[Sexpr],
+) -> Result<(), EngineError> {
+    use std::fmt::Write as _;
+    let mut text = String::new();
+    for &c in chunks {
+        let _ = writeln!(
+            text,
+            "Declarative parameters for chunk {}:",
+            k.chunk_name(c)
+        );
+        let info = k.chunks.chunk(k.chunks.resolve(c)).dm.as_deref();
+        for p in params {
+            let key = p.as_keyword().unwrap_or_default();
+            match key {
+                "REFERENCE-COUNT" => {
+                    let n = info.map_or(0.0, |i| i.ref_count);
+                    let shown = if n.fract() == 0.0 {
+                        format!("{}", n as i64)
+                    } else {
+                        crate::value::format_float(n)
+                    };
+                    let _ = writeln!(text, " :REFERENCE-COUNT  {shown}");
+                }
+                "REFERENCE-LIST" => {
+                    let refs = info.map(|i| i.refs.as_slice()).unwrap_or_default();
+                    let shown = if refs.is_empty() {
+                        "NIL".to_string()
+                    } else {
+                        let times: Vec<String> = refs
+                            .iter()
+                            .map(|&t| format!("{:.3}", t as f64 / 1000.0))
+                            .collect();
+                        format!("({})", times.join(" "))
+                    };
+                    let _ = writeln!(text, " :REFERENCE-LIST {shown}");
+                }
+                _ => {
+                    return Err(err(
+                        p.span,
+                        format!(
+                            "sdp cannot print :{} yet (only :reference-count and :reference-list)",
+                            key.to_lowercase()
+                        ),
+                    ))
+                }
+            }
+        }
+    }
+    k.command_output(text.trim_end_matches('\n'));
     Ok(())
 }
 

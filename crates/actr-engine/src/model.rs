@@ -250,7 +250,9 @@ impl Model {
         self.offsets.insert(name.to_ascii_uppercase(), f);
     }
 
-    fn stop_line(&mut self, reason: &str) {
+    /// The end of a run: names are normalized (`:ncnar`), the stop line printed.
+    fn end_run(&mut self, reason: &str) {
+        self.k.chunks.normalize_names();
         if self.k.would_trace(Level::Low) {
             self.k
                 .trace_line(ModuleId::NONE, &format!("Stopped because {reason}"));
@@ -272,7 +274,7 @@ impl Model {
         };
         loop {
             let Some(t) = self.k.queue.next_time() else {
-                self.stop_line("no events left to process");
+                self.end_run("no events left to process");
                 return StopReason::NoEvents;
             };
             if let Some(limit) = limit_ms {
@@ -281,7 +283,7 @@ impl Model {
                         pace(limit);
                     }
                     self.k.now = limit;
-                    self.stop_line("time limit reached");
+                    self.end_run("time limit reached");
                     return StopReason::TimeLimit;
                 }
             }
@@ -295,7 +297,7 @@ impl Model {
             self.execute(event);
             if self.k.break_requested {
                 self.k.break_requested = false;
-                self.stop_line("a break event was reached");
+                self.end_run("a break event was reached");
                 return StopReason::Break;
             }
         }
@@ -343,6 +345,9 @@ impl Model {
             ),
             Action::SetBufferFromSpec { buffer, .. } => {
                 format!("SET-BUFFER-CHUNK-FROM-SPEC {} ", bname(*buffer))
+            }
+            Action::SetBufferFromSpecUnrequested { buffer, .. } => {
+                format!("SET-BUFFER-CHUNK-FROM-SPEC {}  NIL", bname(*buffer))
             }
             Action::GoalModification(_) => "GOAL-MODIFICATION".into(),
             Action::TriggerReward(v) => format!("TRIGGER-REWARD {}", k.prin1(*v)),
@@ -436,6 +441,13 @@ impl Model {
                     m.scheduled_action_done(k, event.module, buffer)
                 });
             }
+            Action::SetBufferFromSpecUnrequested { buffer, spec } => {
+                let req = self.k.take_spec(spec);
+                let slots = req.filled_slots().collect();
+                self.k.recycle_spec(req);
+                self.k.set_buffer_from_slots(buffer, slots);
+                self.k.buffer_mut(buffer).requested = false;
+            }
             Action::GoalModification(spec) => {
                 let req = self.k.take_spec(spec);
                 if let Some(goal) = self.k.find_buffer("GOAL") {
@@ -492,6 +504,34 @@ impl Model {
             .ok_or_else(|| EngineError::Runtime("no goal buffer".into()))?;
         self.k
             .schedule_set_buffer_chunk(ModuleId::GOAL, 0, Priority::MAX, goal, chunk, false);
+        Ok(())
+    }
+
+    /// `(goal-focus (slot value ...))`: a new goal chunk made from a
+    /// description, put into the goal buffer without a request.
+    pub fn goal_focus_description(
+        &mut self,
+        slots: Vec<crate::module::SlotSpec>,
+    ) -> Result<(), EngineError> {
+        let goal = self
+            .k
+            .find_buffer("GOAL")
+            .ok_or_else(|| EngineError::Runtime("no goal buffer".into()))?;
+        let spec = self.k.store_spec(Request {
+            slots,
+            ..Request::default()
+        });
+        self.k.schedule(
+            0,
+            Priority::MAX,
+            Event {
+                module: ModuleId::GOAL,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::SetBufferFromSpecUnrequested { buffer: goal, spec },
+                detail: None,
+            },
+        );
         Ok(())
     }
 

@@ -45,6 +45,13 @@ pub struct Params {
     pub declarative_num_finsts: usize,
     pub declarative_finst_span: f32,
     pub act: Option<Level>,
+    /// `:ncnar`: normalize chunk names (a merged copy's name stands for the
+    /// DM chunk) at the end of a run; `:dcnn`: also at once, when it merges.
+    pub ncnar: bool,
+    pub dcnn: bool,
+    /// `:sim-hook`: the command that gives similarities before `:ms`/`:md`.
+    pub sim_hook: Option<SimHook>,
+    pub cache_sim_hook_results: bool,
     // trace
     pub trace_detail: Level,
     pub v: bool,
@@ -93,6 +100,10 @@ impl Default for Params {
             declarative_num_finsts: 4,
             declarative_finst_span: 3.0,
             act: None,
+            ncnar: true,
+            dcnn: true,
+            sim_hook: None,
+            cache_sim_hook_results: false,
             trace_detail: Level::Medium,
             v: true,
             dat: 0.05,
@@ -119,6 +130,34 @@ impl Default for Params {
             visual_num_finsts: 4,
             visual_finst_span: 3.0,
             visual_onset_span: 0.5,
+        }
+    }
+}
+
+/// A command a `:sim-hook` can name (ACT-R's own commands that take two
+/// values and may return a number).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimHook {
+    /// `chunk-slot-value`: the requested value's slot named by the chunk's value.
+    ChunkSlotValue,
+}
+
+impl SimHook {
+    fn parse(v: &Sexpr) -> Result<Option<SimHook>, String> {
+        if is_nil(v) {
+            return Ok(None);
+        }
+        let name = match &v.kind {
+            SexprKind::String(s) => s.to_ascii_uppercase(),
+            SexprKind::Symbol(s) => s.clone(),
+            _ => return Err("must be nil or a string naming a command".into()),
+        };
+        match name.as_str() {
+            "CHUNK-SLOT-VALUE" => Ok(Some(SimHook::ChunkSlotValue)),
+            _ => Err(format!(
+                "{} is not a command cognav can call as a similarity hook (chunk-slot-value is)",
+                name.to_lowercase()
+            )),
         }
     }
 }
@@ -260,6 +299,10 @@ impl Params {
                     return Err("must be t, nil, medium or low".into());
                 }
             }
+            "NCNAR" => self.ncnar = boolean(v)?,
+            "DCNN" => self.dcnn = boolean(v)?,
+            "SIM-HOOK" => self.sim_hook = SimHook::parse(v)?,
+            "CACHE-SIM-HOOK-RESULTS" => self.cache_sim_hook_results = boolean(v)?,
             "TRACE-DETAIL" => {
                 self.trace_detail = v
                     .as_symbol()

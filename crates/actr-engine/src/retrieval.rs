@@ -48,6 +48,24 @@ impl Kernel {
         self.dm.finsts.truncate(self.params.declarative_num_finsts);
     }
 
+    /// What the `:sim-hook` says of a requested value and a chunk's value:
+    /// a number, or `None` (nil: the usual similarity applies).
+    pub fn hooked_similarity(&self, want: Value, have: Value) -> Option<f32> {
+        match self.params.sim_hook? {
+            crate::params::SimHook::ChunkSlotValue => {
+                let chunk = want.as_chunk()?;
+                let slot_name = match have {
+                    Value::Chunk(c) => self.chunk_name(c),
+                    Value::Symbol(s) => self.names.symbol_name(s),
+                    _ => return None,
+                };
+                let slot = self.names.find_slot(slot_name)?;
+                let v = self.chunks.chunk(self.chunks.resolve(chunk)).get(slot)?;
+                v.as_number().map(|x| x as f32)
+            }
+        }
+    }
+
     /// Similarity of two slot values (spec §3.5).
     pub fn similarity(&self, a: Value, b: Value) -> f32 {
         let ka = ValueKey::of(a, &self.chunks, &self.names);
@@ -265,12 +283,23 @@ impl Kernel {
                     )
                 });
             }
-            let sim = match (want, have) {
-                (Some(w), Some(h)) => self.similarity(w, h),
-                (None, None) => self.params.ms,
+            let hooked = match (want, have) {
+                (Some(w), Some(h)) => self.hooked_similarity(w, h),
+                _ => None,
+            };
+            let sim = match (hooked, want, have) {
+                (Some(s), _, _) => s,
+                (None, Some(w), Some(h)) => self.similarity(w, h),
+                (None, None, None) => self.params.ms,
                 _ => self.params.md,
             };
-            say(trace, &|| format!("  similarity: {}", format_f32(sim)));
+            if hooked.is_some() {
+                say(trace, &|| {
+                    format!("  similarity hook returns: {}", format_f32(sim))
+                });
+            } else {
+                say(trace, &|| format!("  similarity: {}", format_f32(sim)));
+            }
             let effect = match spec.modifier {
                 Modifier::Eq => mp * sim,
                 _ => {
