@@ -384,7 +384,7 @@ fn description(k: &mut Kernel, items: &[Sexpr], span: Span) -> Result<Vec<SlotSp
 fn goal_focus(m: &mut Model, args: &[Sexpr], span: Span, quoted: bool) -> Result<(), EngineError> {
     let x = args
         .first()
-        .ok_or_else(|| err(span, "goal-focus needs a chunk or a chunk description"))?;
+        .ok_or_else(|| err(span, "a chunk name is needed (or a chunk description)"))?;
     let x = if quoted { unquote(x) } else { x };
     match &x.kind {
         SexprKind::List(l) if !l.is_empty() => {
@@ -851,11 +851,13 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
             SexprKind::Symbol(s) => (Some(s.as_str()), &[]),
             SexprKind::List(l) => match l.first() {
                 // A name comes first when the rest is slot-value pairs (an
-                // odd length) or starts with a documentation string;
+                // odd length) or starts with a documentation string or isa;
                 // `(value 1)` and `(isa item v 1)` are unnamed.
                 Some(f)
                     if f.as_symbol().is_some_and(|s| s != "ISA")
-                        && (l.len() % 2 == 1 || l.get(1).is_some_and(|x| x.as_str().is_some())) =>
+                        && (l.len() % 2 == 1
+                            || l.get(1)
+                                .is_some_and(|x| x.as_str().is_some() || x.is_symbol("ISA"))) =>
                 {
                     (f.as_symbol(), &l[1..])
                 }

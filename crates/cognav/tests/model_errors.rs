@@ -614,12 +614,6 @@ const CASES: &[Case] = &[
     },
     // ---- commands ------------------------------------------------------------
     Case {
-        name: "goal_focus_undefined_chunk",
-        src: &["(define-model m", "  (goal-focus nobody))"],
-        at: (2, 15),
-        says: "chunk nobody is not defined",
-    },
-    Case {
         name: "run_negative_time",
         src: &["(define-model m)", "(run -1)"],
         at: (2, 6),
@@ -901,4 +895,23 @@ fn a_valid_model_still_loads() {
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert_eq!(stderr, "");
+}
+
+#[test]
+fn goal_focus_of_an_undefined_chunk_warns_and_carries_on() {
+    // ACT-R warns and leaves the goal as it was; the model still runs.
+    let dir = scratch_dir();
+    let path = dir.join("nobody.lisp");
+    let text = "(define-model m\n  (sgp :trace-detail low)\n  (goal-focus nobody))\n(run 1)\n";
+    std::fs::write(&path, text).expect("write the model");
+    let out = run_file(&path);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert_eq!(
+        stderr,
+        "#|Warning: NOBODY is not the name of a chunk in the current model - goal-focus failed |#\n"
+    );
+    assert!(stdout.contains("Stopped because no events left to process"));
 }

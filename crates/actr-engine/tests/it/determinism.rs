@@ -48,7 +48,10 @@ fn every_seeded_kit_model_repeats() {
     );
     let pending = std::fs::read_to_string(&pending_list).unwrap_or_default();
     let is_pending = |path: &std::path::Path| {
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or_default();
         pending.lines().any(|l| l.trim() == stem)
     };
     let mut seeded = 0;
