@@ -130,6 +130,10 @@ pub struct Kernel {
     pub(crate) break_requested: bool,
     /// Model name.
     pub model_name: String,
+    /// With several models: the width of the model-name column (the
+    /// longest model name). Trace lines then name the model, and warnings
+    /// say `(in model NAME)`.
+    pub model_column: Option<usize>,
     pub sym_t: SymbolId,
     /// Whether the trace is silenced by `-q`.
     pub quiet: bool,
@@ -160,6 +164,7 @@ impl Kernel {
             cleared: Vec::new(),
             break_requested: false,
             model_name: String::new(),
+            model_column: None,
             sym_t,
             quiet: false,
             detail_override: None,
@@ -513,8 +518,26 @@ impl Kernel {
 
     /// Print a trace line now.
     pub fn trace_line(&mut self, module: ModuleId, details: &str) {
-        let name = self.module_name(module).to_string();
-        let line = trace::line(self.now, &name, details);
+        let line = match self.model_column {
+            None => trace::line(self.now, self.module_name(module), details),
+            Some(width) => trace::line_of_model(
+                self.now,
+                &self.model_name,
+                width,
+                self.module_name(module),
+                details,
+            ),
+        };
+        let _ = writeln!(self.output.out, "{line}");
+    }
+
+    /// The line that ends a run of several models (model name `-`).
+    pub(crate) fn trace_run_end(&mut self, reason: &str) {
+        let details = format!("Stopped because {reason}");
+        let line = match self.model_column {
+            None => trace::line(self.now, "------", &details),
+            Some(width) => trace::line_of_model(self.now, "-", width, "------", &details),
+        };
         let _ = writeln!(self.output.out, "{line}");
     }
 
@@ -566,7 +589,14 @@ impl Kernel {
 
     /// An ACT-R warning, in the reference's words, on the warning stream.
     pub fn warn(&mut self, message: &str) {
-        let _ = writeln!(self.output.warnings, "#|Warning: {message} |#");
+        let _ = match self.model_column {
+            None => writeln!(self.output.warnings, "#|Warning: {message} |#"),
+            Some(_) => writeln!(
+                self.output.warnings,
+                "#|Warning (in model {}): {message} |#",
+                self.model_name
+            ),
+        };
     }
 
     // ----- printing values -----------------------------------------------

@@ -15,7 +15,7 @@ use crate::production::{number_value, Compiler};
 use crate::random::ActrRandom;
 use crate::sched::Priority;
 use crate::symbols::SlotId;
-use crate::trace::{Level, Output};
+use crate::trace::{Level, Output, SharedWriter};
 use crate::value::Value;
 
 fn err(span: Span, msg: impl Into<String>) -> EngineError {
@@ -33,30 +33,74 @@ pub struct RunOptions {
     pub quiet: bool,
 }
 
-/// Runs model files. Holds what the host registered (modules, commands,
-/// utility offsets), which every model the file defines gets.
+/// Runs model files. Holds the models a file defines (several run
+/// interleaved on one clock, as ACT-R's meta-process runs them) and what
+/// the host registered (modules, commands, utility offsets), which every
+/// model gets.
 pub struct Engine {
-    pub model: Option<Model>,
+    models: Vec<Model>,
+    /// Each model's `define-model` form, evaluated again by `reset`.
+    definitions: Vec<Sexpr>,
+    /// The model commands go to while `define-model` or `with-model`
+    /// evaluates its forms; at top level, the only model if there is one.
+    current: Option<usize>,
     output: Option<Output>,
+    /// The streams the models share once there are several.
+    shared: Option<SharedStreams>,
     pub options: RunOptions,
     module_factories: Vec<ModuleFactory>,
     host_factories: Vec<(String, HostFactory)>,
     offset_factories: Vec<(String, OffsetFactory)>,
-    /// The current model's `define-model` form, evaluated again by `reset`.
-    definition: Option<Sexpr>,
+}
+
+/// What several models share: one trace stream, one warning stream, one
+/// sequence of scheduled events.
+struct SharedStreams {
+    out: SharedWriter,
+    warnings: SharedWriter,
+    sequence: std::sync::Arc<std::sync::atomic::AtomicU64>,
 }
 
 impl Engine {
     pub fn new(output: Output) -> Engine {
         Engine {
-            model: None,
+            models: Vec::new(),
+            definitions: Vec::new(),
+            current: None,
             output: Some(output),
+            shared: None,
             options: RunOptions::default(),
             module_factories: Vec::new(),
             host_factories: Vec::new(),
             offset_factories: Vec::new(),
-            definition: None,
         }
+    }
+
+    /// The current model: the one `with-model` names, else the only one
+    /// (with several and none named, the last defined).
+    pub fn model(&self) -> Option<&Model> {
+        self.current
+            .or(self.models.len().checked_sub(1))
+            .and_then(|i| self.models.get(i))
+    }
+
+    /// Like [`Engine::model`], to change or run it.
+    pub fn model_mut(&mut self) -> Option<&mut Model> {
+        self.current
+            .or(self.models.len().checked_sub(1))
+            .and_then(|i| self.models.get_mut(i))
+    }
+
+    /// Every model, in the order they were defined.
+    pub fn models(&self) -> &[Model] {
+        &self.models
+    }
+
+    /// The model of that name (any case).
+    pub fn model_named(&self, name: &str) -> Option<&Model> {
+        self.models
+            .iter()
+            .find(|m| m.k.model_name.eq_ignore_ascii_case(name))
     }
 
     /// Register a module type; each model gets a fresh instance.
@@ -89,19 +133,23 @@ impl Engine {
         Ok(())
     }
 
-    fn model(&mut self, span: Span) -> Result<&mut Model, EngineError> {
-        self.model
-            .as_mut()
-            .ok_or_else(|| err(span, "no model is defined yet (use define-model first)"))
+    /// The model a command goes to.
+    fn current_model(&mut self, span: Span) -> Result<&mut Model, EngineError> {
+        let i = match (self.current, self.models.len()) {
+            (Some(i), _) => i,
+            (None, 1) => 0,
+            (None, 0) => return Err(err(span, "no model is defined yet (use define-model first)")),
+            (None, _) => {
+                return Err(err(
+                    span,
+                    "there is no current model: with several models, name one with (with-model NAME ...)",
+                ))
+            }
+        };
+        Ok(&mut self.models[i])
     }
 
-    fn new_model(&mut self, name: &str) -> Model {
-        let output = self
-            .model
-            .take()
-            .map(|m| m.k.output)
-            .or_else(|| self.output.take())
-            .unwrap_or_else(Output::sink);
+    fn new_model(&mut self, name: &str, output: Output) -> Model {
         let user = self.module_factories.iter().map(|f| f()).collect();
         let mut m = Model::new(name, output, user);
         for (n, f) in &self.host_factories {
@@ -113,6 +161,230 @@ impl Engine {
         m.k.quiet = self.options.quiet;
         m.k.detail_override = self.options.trace_detail;
         m
+    }
+
+    /// The output a new model writes to: the engine's while it is the only
+    /// model, else the streams all models share.
+    fn output_for_new_model(&mut self) -> Output {
+        if self.models.is_empty() {
+            return self.output.take().unwrap_or_else(Output::sink);
+        }
+        let shared = self.shared.get_or_insert_with(|| {
+            let first = &mut self.models[0];
+            let own = std::mem::replace(&mut first.k.output, Output::sink());
+            let shared = SharedStreams {
+                out: SharedWriter::new(own.out),
+                warnings: SharedWriter::new(own.warnings),
+                sequence: Default::default(),
+            };
+            first.k.output = Output {
+                out: Box::new(shared.out.clone()),
+                warnings: Box::new(shared.warnings.clone()),
+            };
+            first.k.queue.share_sequence(&shared.sequence);
+            shared
+        });
+        Output {
+            out: Box::new(shared.out.clone()),
+            warnings: Box::new(shared.warnings.clone()),
+        }
+    }
+
+    /// Every model knows whether it has company, and how wide the model
+    /// column is.
+    fn update_model_column(&mut self) {
+        let column = (self.models.len() > 1).then(|| {
+            self.models
+                .iter()
+                .map(|m| m.k.model_name.len())
+                .max()
+                .unwrap_or(0)
+        });
+        for m in &mut self.models {
+            m.k.model_column = column;
+        }
+    }
+
+    /// `clear-all`: every model is gone; the engine gets its output back.
+    fn clear_all(&mut self) {
+        let models = std::mem::take(&mut self.models);
+        self.definitions.clear();
+        self.current = None;
+        let mut own = None;
+        for m in models {
+            own.get_or_insert(m.k.output);
+        }
+        if let Some(shared) = self.shared.take() {
+            if let (Some(out), Some(warnings)) =
+                (shared.out.into_inner(), shared.warnings.into_inner())
+            {
+                own = Some(Output { out, warnings });
+            }
+        }
+        if let Some(o) = own {
+            self.output = Some(o);
+        }
+    }
+
+    /// `define-model`: a new model (one of the same name is replaced), its
+    /// forms evaluated with it current.
+    fn define_model(&mut self, form: &Sexpr, args: &[Sexpr]) -> Result<(), EngineError> {
+        let name = args
+            .first()
+            .and_then(Sexpr::as_symbol)
+            .ok_or_else(|| err(form.span, "define-model needs a model name"))?;
+        let existing = self.models.iter().position(|m| m.k.model_name == name);
+        let index = match existing {
+            Some(i) => {
+                let output = std::mem::replace(&mut self.models[i].k.output, Output::sink());
+                let mut model = self.new_model(name, output);
+                if let Some(shared) = &self.shared {
+                    model.k.queue.share_sequence(&shared.sequence);
+                }
+                self.models[i] = model;
+                self.definitions[i] = form.clone();
+                i
+            }
+            None => {
+                let output = self.output_for_new_model();
+                let mut model = self.new_model(name, output);
+                if let Some(shared) = &self.shared {
+                    model.k.queue.share_sequence(&shared.sequence);
+                }
+                self.models.push(model);
+                self.definitions.push(form.clone());
+                self.models.len() - 1
+            }
+        };
+        self.update_model_column();
+        let outer = self.current.replace(index);
+        let result = args[1..]
+            .iter()
+            .filter(|f| f.as_str().is_none()) // documentation
+            .try_for_each(|f| self.eval_command(f));
+        self.current = outer;
+        result
+    }
+
+    /// `(with-model NAME form ...)`: the forms with that model current.
+    fn with_model(&mut self, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+        let x = args
+            .first()
+            .ok_or_else(|| err(span, "with-model needs a model name"))?;
+        let name = unquote(x)
+            .as_symbol()
+            .ok_or_else(|| err(x.span, format!("{x} is not a model name")))?;
+        let index = self
+            .models
+            .iter()
+            .position(|m| m.k.model_name.eq_ignore_ascii_case(name))
+            .ok_or_else(|| err(x.span, format!("{name} is not the name of a model")))?;
+        let outer = self.current.replace(index);
+        let result = args[1..].iter().try_for_each(|f| self.eval_command(f));
+        self.current = outer;
+        result
+    }
+
+    /// `reset`: every model starts again from its definition, at time 0.
+    fn reset(&mut self, span: Span) -> Result<(), EngineError> {
+        if self.definitions.is_empty() {
+            return Err(err(span, "reset needs a model (use define-model first)"));
+        }
+        let definitions = self.definitions.clone();
+        self.clear_all();
+        for d in &definitions {
+            self.eval_top(d)?;
+        }
+        Ok(())
+    }
+
+    /// `run`, `run-full-time`, `run-until-time`: every model runs.
+    fn run_command(&mut self, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+        let what = if head == "RUN-UNTIL-TIME" {
+            "run-until-time"
+        } else {
+            "run"
+        };
+        let x = args
+            .first()
+            .ok_or_else(|| err(span, format!("{what} needs a time in seconds")))?;
+        let secs = x
+            .as_f64()
+            .ok_or_else(|| err(x.span, format!("{what} needs a time in seconds, not {x}")))?;
+        if secs < 0.0 {
+            return Err(err(x.span, format!("{what} needs a non-negative time")));
+        }
+        if self.models.is_empty() {
+            return Err(err(
+                span,
+                "no model is defined yet (use define-model first)",
+            ));
+        }
+        let ms = crate::time::seconds_to_ms(secs).max(0) as u64;
+        let now = self.models[0].k.now;
+        let limit = if head == "RUN-UNTIL-TIME" {
+            ms
+        } else {
+            now + ms
+        };
+        let full_time = head == "RUN-FULL-TIME";
+        if let [m] = self.models.as_mut_slice() {
+            if full_time {
+                m.run_full_time(secs);
+            } else {
+                m.run_until(Some(limit));
+            }
+        } else {
+            self.run_models(limit, full_time);
+        }
+        Ok(())
+    }
+
+    /// Run several models on one clock: always the event that comes first
+    /// among all their queues (time, priority, order of scheduling).
+    fn run_models(&mut self, limit: u64, full_time: bool) -> StopReason {
+        let mut clock = self.models.iter().map(|m| m.k.now).max().unwrap_or(0);
+        let reason = loop {
+            let mut next: Option<(usize, (u64, Priority, u64))> = None;
+            for (i, m) in self.models.iter_mut().enumerate() {
+                if let Some(key) = m.next_event_key() {
+                    let earlier = next.is_none_or(|(_, best)| {
+                        (key.0, std::cmp::Reverse(key.1), key.2)
+                            < (best.0, std::cmp::Reverse(best.1), best.2)
+                    });
+                    if earlier {
+                        next = Some((i, key));
+                    }
+                }
+            }
+            match next {
+                None if !full_time => break StopReason::NoEvents,
+                Some((i, (t, _, _))) if t <= limit => {
+                    clock = t;
+                    if self.models[i].execute_next() {
+                        break StopReason::Break;
+                    }
+                }
+                // The next event is past the limit, or run-full-time has
+                // nothing left before it.
+                _ => {
+                    clock = limit;
+                    break StopReason::TimeLimit;
+                }
+            }
+        };
+        for m in &mut self.models {
+            m.end_run_quietly(clock);
+        }
+        let text = match reason {
+            StopReason::NoEvents => "no events left to process",
+            StopReason::TimeLimit => "time limit reached",
+            StopReason::Break => "a break event was reached",
+        };
+        if let Some(m) = self.models.iter_mut().find(|m| m.k.would_trace(Level::Low)) {
+            m.k.trace_run_end(text);
+        }
+        reason
     }
 
     /// Execute one top-level form.
@@ -132,28 +404,10 @@ impl Engine {
         let args = &items[1..];
         match head {
             "CLEAR-ALL" => {
-                if let Some(m) = self.model.take() {
-                    self.output = Some(m.k.output);
-                }
-                self.definition = None;
+                self.clear_all();
                 Ok(())
             }
-            "DEFINE-MODEL" => {
-                let name = args
-                    .first()
-                    .and_then(Sexpr::as_symbol)
-                    .ok_or_else(|| err(form.span, "define-model needs a model name"))?;
-                let model = self.new_model(name);
-                self.model = Some(model);
-                self.definition = Some(form.clone());
-                for f in &args[1..] {
-                    if f.as_str().is_some() {
-                        continue; // documentation
-                    }
-                    self.eval_command(f)?;
-                }
-                Ok(())
-            }
+            "DEFINE-MODEL" => self.define_model(form, args),
             "IN-PACKAGE" | "REQUIRE" | "DECLAIM" => Ok(()),
             _ => self.eval_command(form),
         }
@@ -188,16 +442,12 @@ impl Engine {
         }
         let m = match head.as_str() {
             "CLEAR-ALL" | "DEFINE-MODEL" => return self.eval_top(form),
-            // The model starts again: its definition is evaluated anew, at
-            // time 0; what top-level commands did after it is gone.
-            "RESET" => {
-                let definition = self
-                    .definition
-                    .clone()
-                    .ok_or_else(|| err(span, "reset needs a model (use define-model first)"))?;
-                return self.eval_top(&definition);
+            "RESET" => return self.reset(span),
+            "WITH-MODEL" => return self.with_model(args, span),
+            "RUN" | "RUN-FULL-TIME" | "RUN-UNTIL-TIME" => {
+                return self.run_command(&head, args, span)
             }
-            _ => self.model(span)?,
+            _ => self.current_model(span)?,
         };
         match head.as_str() {
             "SGP" => sgp(m, args, span),
@@ -239,39 +489,6 @@ impl Engine {
                         Action::GoalModification(spec),
                     ),
                 );
-                Ok(())
-            }
-            "RUN" | "RUN-FULL-TIME" => {
-                let x = args
-                    .first()
-                    .ok_or_else(|| err(span, "run needs a time in seconds"))?;
-                let secs = x
-                    .as_f64()
-                    .ok_or_else(|| err(x.span, format!("run needs a time in seconds, not {x}")))?;
-                if secs < 0.0 {
-                    return Err(err(args[0].span, "run needs a non-negative time"));
-                }
-                let reason = m.run(secs);
-                if head == "RUN-FULL-TIME" && reason != StopReason::TimeLimit {
-                    // run-full-time always advances the clock the full amount.
-                }
-                Ok(())
-            }
-            "RUN-UNTIL-TIME" => {
-                let x = args
-                    .first()
-                    .ok_or_else(|| err(span, "run-until-time needs a time in seconds"))?;
-                let t = x.as_f64().ok_or_else(|| {
-                    err(
-                        x.span,
-                        format!("run-until-time needs a time in seconds, not {x}"),
-                    )
-                })?;
-                if t < 0.0 {
-                    return Err(err(x.span, "run-until-time needs a non-negative time"));
-                }
-                let limit = crate::time::seconds_to_ms(t).max(0) as u64;
-                m.run_until(Some(limit));
                 Ok(())
             }
             "TRIGGER-REWARD" => {
@@ -359,6 +576,7 @@ const KNOWN_COMMANDS: &[&str] = &[
     "CHUNK-SLOT-VALUE",
     "MP-TIME",
     "CURRENT-MODEL",
+    "WITH-MODEL",
 ];
 
 /// `'x` as `x`: the arguments of the function commands are quoted.

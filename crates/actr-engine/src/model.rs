@@ -262,6 +262,18 @@ impl Model {
     /// Run until `limit_ms` (absolute model time), no events are left, or a
     /// break. Events exactly at the limit run.
     pub fn run_until(&mut self, limit_ms: Option<u64>) -> StopReason {
+        self.run_until_limit(limit_ms, false)
+    }
+
+    /// `(run-full-time seconds)`: like `run`, but the clock always advances
+    /// to the limit, events or not ("time limit reached").
+    pub fn run_full_time(&mut self, seconds: f64) -> StopReason {
+        let ms = crate::time::seconds_to_ms(seconds).max(0) as u64;
+        let limit = self.k.now + ms;
+        self.run_until_limit(Some(limit), true)
+    }
+
+    fn run_until_limit(&mut self, limit_ms: Option<u64>, full_time: bool) -> StopReason {
         let wall_start = std::time::Instant::now();
         let model_start = self.k.now;
         let pace = |t: u64| {
@@ -273,7 +285,14 @@ impl Model {
             }
         };
         loop {
-            let Some(t) = self.k.queue.next_time() else {
+            // With no events left, run-full-time still runs to its limit:
+            // a time past the limit stands for "nothing before it".
+            let Some(t) = self
+                .k
+                .queue
+                .next_time()
+                .or(limit_ms.filter(|_| full_time).map(|l| l + 1))
+            else {
                 self.end_run("no events left to process");
                 return StopReason::NoEvents;
             };
@@ -290,17 +309,34 @@ impl Model {
             if self.real_time {
                 pace(t);
             }
-            let Some((t, event)) = self.k.queue.pop() else {
-                continue;
-            };
-            self.k.now = t;
-            self.execute(event);
-            if self.k.break_requested {
-                self.k.break_requested = false;
+            if self.execute_next() {
                 self.end_run("a break event was reached");
                 return StopReason::Break;
             }
         }
+    }
+
+    /// The ordering key of the model's next event (time, priority,
+    /// scheduling sequence).
+    pub(crate) fn next_event_key(&mut self) -> Option<(u64, Priority, u64)> {
+        self.k.queue.next_key()
+    }
+
+    /// Execute the next event; true when it was a break.
+    pub(crate) fn execute_next(&mut self) -> bool {
+        let Some((t, event)) = self.k.queue.pop() else {
+            return false;
+        };
+        self.k.now = t;
+        self.execute(event);
+        std::mem::take(&mut self.k.break_requested)
+    }
+
+    /// The end of a run of several models: this model's part (names are
+    /// normalized); the engine prints the stop line once.
+    pub(crate) fn end_run_quietly(&mut self, now: u64) {
+        self.k.now = now;
+        self.k.chunks.normalize_names();
     }
 
     /// `(run seconds)`.

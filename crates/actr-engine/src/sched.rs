@@ -3,6 +3,8 @@
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
+use std::sync::Arc;
 
 use crate::time::Ms;
 
@@ -70,6 +72,10 @@ pub struct Queue<A> {
     next_seq: u64,
     /// Keys of cancelled events still in the heap.
     cancelled: usize,
+    /// With several models on one clock, the sequence numbers all their
+    /// queues share, so same-time events of different models run in the
+    /// order they were scheduled.
+    shared_seq: Option<Arc<AtomicU64>>,
 }
 
 impl<A> Default for Queue<A> {
@@ -80,14 +86,21 @@ impl<A> Default for Queue<A> {
             free: Vec::new(),
             next_seq: 0,
             cancelled: 0,
+            shared_seq: None,
         }
     }
 }
 
 impl<A> Queue<A> {
     pub fn schedule(&mut self, time: Ms, priority: Priority, action: A) -> EventId {
-        let seq = self.next_seq;
-        self.next_seq += 1;
+        let seq = match &self.shared_seq {
+            None => {
+                let seq = self.next_seq;
+                self.next_seq += 1;
+                seq
+            }
+            Some(counter) => counter.fetch_add(1, AtomicOrdering::Relaxed),
+        };
         let slot = match self.free.pop() {
             Some(i) => {
                 self.slots[i as usize] = Slot {
@@ -142,6 +155,36 @@ impl<A> Queue<A> {
         }
     }
 
+    /// Take sequence numbers from `counter` from now on, which other
+    /// queues share. The events already waiting keep their order and come
+    /// after every event the counter numbered before (they were scheduled
+    /// later); their handles stay valid.
+    pub fn share_sequence(&mut self, counter: &Arc<AtomicU64>) {
+        if self.shared_seq.is_some() {
+            return;
+        }
+        let offset = counter.fetch_add(self.next_seq, AtomicOrdering::Relaxed);
+        if offset > 0 {
+            let keys = std::mem::take(&mut self.heap).into_vec();
+            self.heap = keys
+                .into_iter()
+                .map(|mut k| {
+                    k.seq += offset;
+                    k
+                })
+                .collect();
+        }
+        self.shared_seq = Some(Arc::clone(counter));
+    }
+
+    /// The ordering key of the next event to run: time, priority and
+    /// scheduling sequence (earlier first, higher priority first, lower
+    /// sequence first).
+    pub fn next_key(&mut self) -> Option<(Ms, Priority, u64)> {
+        self.drop_cancelled();
+        self.heap.peek().map(|e| (e.time, e.priority, e.seq))
+    }
+
     /// The time of the next event to run.
     pub fn next_time(&mut self) -> Option<Ms> {
         self.drop_cancelled();
@@ -191,6 +234,29 @@ mod tests {
         q.schedule(5, Priority::num(-2000), "low");
         let order: Vec<_> = std::iter::from_fn(|| q.pop().map(|(_, a)| a)).collect();
         assert_eq!(order, ["max", "ten-a", "ten-b", "low", "min", "late"]);
+    }
+
+    #[test]
+    fn shared_sequence_orders_events_of_several_queues() {
+        let counter = Arc::new(AtomicU64::new(0));
+        let mut a = Queue::default();
+        a.schedule(5, Priority::num(0), "a-first");
+        a.share_sequence(&counter);
+        let mut b = Queue::default();
+        let early = b.schedule(5, Priority::num(0), "b-second");
+        b.share_sequence(&counter);
+        a.schedule(5, Priority::num(0), "a-third");
+        let ka = a.next_key().map(|k| k.2);
+        let kb = b.next_key().map(|k| k.2);
+        assert!(ka < kb, "a's first event was scheduled before b's");
+        a.pop();
+        assert!(a.next_key().map(|k| k.2) > kb, "a's second came after b's");
+        b.cancel(early);
+        assert_eq!(
+            b.next_time(),
+            None,
+            "a handle from before the sharing still cancels"
+        );
     }
 
     #[test]

@@ -47,6 +47,48 @@ pub fn line(time: Ms, module: &str, details: &str) -> String {
     )
 }
 
+/// Format one trace line of a model among several: the model name, padded
+/// to `width` (the longest model name), between the time and the module.
+pub fn line_of_model(time: Ms, model: &str, width: usize, module: &str, details: &str) -> String {
+    format!(
+        "{:>6}.{:03}  {:<mw$}  {:<width$} {}",
+        time / 1000,
+        time % 1000,
+        model,
+        module,
+        details,
+        mw = width,
+        width = MODULE_COLUMN
+    )
+}
+
+/// A writer several models share (their trace goes to one stream).
+#[derive(Clone)]
+pub(crate) struct SharedWriter(pub(crate) std::sync::Arc<std::sync::Mutex<Box<dyn Write + Send>>>);
+
+impl SharedWriter {
+    pub(crate) fn new(w: Box<dyn Write + Send>) -> SharedWriter {
+        SharedWriter(std::sync::Arc::new(std::sync::Mutex::new(w)))
+    }
+    /// The writer back, once no model holds a clone.
+    pub(crate) fn into_inner(self) -> Option<Box<dyn Write + Send>> {
+        std::sync::Arc::try_unwrap(self.0)
+            .ok()
+            .map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
+    }
+}
+
+impl Write for SharedWriter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let mut guard = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        guard.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        let mut guard = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        guard.flush()
+    }
+}
+
 /// Where a model's printed text goes: the trace and model output (ACT-R's
 /// standard output) and warnings (standard error).
 pub struct Output {
@@ -117,6 +159,20 @@ mod tests {
         assert_eq!(
             line(350, "------", "Stopped because no events left to process"),
             "     0.350   ------                 Stopped because no events left to process"
+        );
+        assert_eq!(
+            line_of_model(0, "ANN", 3, "GOAL", "SET-BUFFER-CHUNK GOAL A1 NIL"),
+            "     0.000  ANN  GOAL                   SET-BUFFER-CHUNK GOAL A1 NIL"
+        );
+        assert_eq!(
+            line_of_model(
+                50,
+                "-",
+                4,
+                "------",
+                "Stopped because no events left to process"
+            ),
+            "     0.050  -     ------                 Stopped because no events left to process"
         );
     }
 }

@@ -95,8 +95,7 @@ fn measure(source: &str, wall_target: f64) -> anyhow::Result<Measured> {
         .load_str(source)
         .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
     let model = engine
-        .model
-        .as_mut()
+        .model_mut()
         .ok_or_else(|| anyhow::anyhow!("benchmark model defines no model"))?;
     // Grow the slice of model time until it takes long enough to measure.
     let mut slice = 10.0;

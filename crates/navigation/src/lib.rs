@@ -199,8 +199,7 @@ pub fn run_with_robot(
     );
     engine.load_str(&setup)?;
     let model = engine
-        .model
-        .as_mut()
+        .model_mut()
         .ok_or_else(|| NavError::Setup("the model file defines no model".into()))?;
     model.real_time = config.real_time;
     model.run(config.time_s);

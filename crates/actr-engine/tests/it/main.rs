@@ -13,6 +13,7 @@
 //!   errors from a seeded noise stream;
 //! * [`printing`]: `dm`, `sdm` and `buffer-chunk` output;
 //! * [`reset`]: `(reset)` evaluates the definition again;
+//! * [`models`]: several models in one file on one clock;
 //! * [`utility`]: utility learning (spec §4.4);
 //! * [`choices`]: the reference's random choices: production ties with
 //!   and without `:er`, the visual location found among matches.
@@ -21,6 +22,7 @@ mod choices;
 mod determinism;
 mod grouped;
 mod host;
+mod models;
 mod printing;
 mod reset;
 mod user_module;
@@ -40,16 +42,10 @@ pub struct Run {
 impl Run {
     /// The model the file defined.
     pub fn model(&self) -> &Model {
-        self.engine
-            .model
-            .as_ref()
-            .expect("the file defines a model")
+        self.engine.model().expect("the file defines a model")
     }
     pub fn model_mut(&mut self) -> &mut Model {
-        self.engine
-            .model
-            .as_mut()
-            .expect("the file defines a model")
+        self.engine.model_mut().expect("the file defines a model")
     }
     /// The trace and model output so far.
     pub fn text(&self) -> String {
