@@ -77,6 +77,13 @@ pub struct Params {
     pub visual_num_finsts: usize,
     pub visual_finst_span: f32,
     pub visual_onset_span: f32,
+    /// How far (degrees of visual angle) an attended feature may move and
+    /// still be the attended object when it is re-encoded.
+    pub visual_movement_tolerance: f32,
+    /// Inches from the eye to the screen, and the screen's pixels per inch
+    /// (pixels to degrees).
+    pub viewing_distance: f32,
+    pub pixels_per_inch: f32,
 }
 
 impl Default for Params {
@@ -130,6 +137,9 @@ impl Default for Params {
             visual_num_finsts: 4,
             visual_finst_span: 3.0,
             visual_onset_span: 0.5,
+            visual_movement_tolerance: 0.5,
+            viewing_distance: 15.0,
+            pixels_per_inch: 72.0,
         }
     }
 }
@@ -209,6 +219,13 @@ fn non_negative(v: &Sexpr) -> Result<f32, String> {
         Err("must be a non-negative number".into())
     } else {
         Ok(x)
+    }
+}
+
+fn positive(v: &Sexpr) -> Result<f32, String> {
+    match number(v)? {
+        x if x > 0.0 => Ok(x),
+        _ => Err("must be a positive number".into()),
     }
 }
 
@@ -344,6 +361,9 @@ impl Params {
             "VISUAL-NUM-FINSTS" => self.visual_num_finsts = natural(v)?,
             "VISUAL-FINST-SPAN" => self.visual_finst_span = non_negative(v)?,
             "VISUAL-ONSET-SPAN" => self.visual_onset_span = non_negative(v)?,
+            "VISUAL-MOVEMENT-TOLERANCE" => self.visual_movement_tolerance = non_negative(v)?,
+            "VIEWING-DISTANCE" => self.viewing_distance = positive(v)?,
+            "PIXELS-PER-INCH" => self.pixels_per_inch = positive(v)?,
             _ => return Ok(SetOutcome::Unknown),
         }
         Ok(SetOutcome::Set)
@@ -388,11 +408,8 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "DIGIT-RECODE-DELAY",
     "DIGIT-DURATION",
     "SOUND-DECAY-TIME",
-    "VIEWING-DISTANCE",
-    "PIXELS-PER-INCH",
     "AUTO-ATTEND",
     "SCENE-CHANGE-THRESHOLD",
-    "VISUAL-MOVEMENT-TOLERANCE",
     "UNSTUFF-VISUAL-LOCATION",
     "OPTIMIZE-VISUAL",
     "DECLARATIVE-STUFFING",

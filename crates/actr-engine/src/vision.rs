@@ -133,6 +133,25 @@ impl Kernel {
         self.schedule_proc_display();
     }
 
+    /// The feature a model file names: `VISICON-IDn` (the n-th feature
+    /// added) or its location chunk.
+    pub fn visicon_feature_named(&self, name: &str) -> Option<u64> {
+        if let Some(n) = name
+            .strip_prefix("VISICON-ID")
+            .and_then(|n| n.parse::<u64>().ok())
+        {
+            return self.visicon.features.iter().any(|f| f.id == n).then_some(n);
+        }
+        let c = self.chunks.find(self.names.find_symbol(name)?)?;
+        self.visicon_feature_of_location(c)
+    }
+
+    /// Degrees of visual angle that `pixels` span at the viewing distance.
+    pub fn pixels_to_degrees(&self, pixels: f64) -> f64 {
+        let d = f64::from(self.params.viewing_distance) * f64::from(self.params.pixels_per_inch);
+        2.0 * (pixels / (2.0 * d)).atan().to_degrees()
+    }
+
     pub fn visicon_feature_of_location(&self, location: ChunkId) -> Option<u64> {
         let id = self.chunks.resolve(location);
         self.visicon
@@ -498,6 +517,10 @@ impl Module for VisionModule {
                         let latency = seconds_to_ms(f64::from(k.params.visual_attention_latency))
                             .max(0) as Ms;
                         self.busy = true;
+                        let loc = self.attended.map(|(_, l)| l);
+                        let name = loc
+                            .map(|l| k.names.symbol_name(k.chunks.own_name(l)).to_string())
+                            .unwrap_or_default();
                         self.pending = Some(k.schedule_module_event(
                             me,
                             latency,
@@ -505,7 +528,7 @@ impl Module for VisionModule {
                             REENCODE,
                             0,
                             Level::Medium,
-                            String::new,
+                            || format!("Encoding-complete {name} NIL"),
                         ));
                     }
                 }
@@ -592,13 +615,36 @@ impl VisionModule {
             .map(|f| f.id)
     }
 
+    /// The attended feature at re-encoding: still in the visicon and moved
+    /// no further than `:visual-movement-tolerance` from where it was
+    /// attended.
+    fn still_attended(&self, k: &Kernel) -> Option<u64> {
+        let (id, loc) = self.attended?;
+        let f = k.visicon.features.iter().find(|f| f.id == id)?;
+        let x = k.names.find_slot("SCREEN-X")?;
+        let y = k.names.find_slot("SCREEN-Y")?;
+        let at = |c: ChunkId, s| {
+            k.chunks
+                .chunk(k.chunks.resolve(c))
+                .get(s)
+                .and_then(Value::as_number)
+        };
+        let (fx, fy) = (at(f.location, x)?, at(f.location, y)?);
+        let (lx, ly) = (at(loc, x)?, at(loc, y)?);
+        let moved = k.pixels_to_degrees((fx - lx).hypot(fy - ly));
+        (moved <= f64::from(k.params.visual_movement_tolerance)).then_some(id)
+    }
+
     fn encode(&mut self, k: &mut Kernel, me: ModuleId, loc: ChunkId, again: bool) {
         let Some(buffer) = self.visual_buffer else {
             return;
         };
-        let found = self
-            .feature_at(k, loc)
-            .and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
+        let id = if again {
+            self.still_attended(k)
+        } else {
+            self.feature_at(k, loc)
+        };
+        let found = id.and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
         match found {
             Some(f) => {
                 let pos = self.names.screen_pos.get(&mut k.names);
@@ -621,6 +667,14 @@ impl VisionModule {
                 k.set_buffer_failure(buffer, !again);
             }
         }
+    }
+}
+
+/// `'x` as `x` (the commands are functions; their arguments are quoted).
+fn unquote(x: &Sexpr) -> &Sexpr {
+    match x.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") => inner,
+        _ => x,
     }
 }
 
@@ -685,23 +739,20 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
         }
         "DELETE-VISICON-FEATURES" => {
             for a in args {
+                let a = unquote(a);
                 let name = a.as_symbol().ok_or_else(|| {
                     EngineError::load(a.span, format!("{a} is not a feature name"))
                 })?;
-                let id =
-                    m.k.names
-                        .find_symbol(name)
-                        .and_then(|s| m.k.chunks.find(s))
-                        .and_then(|c| m.k.visicon_feature_of_location(c))
-                        .ok_or_else(|| {
-                            EngineError::load(a.span, format!("{name} is not a visicon feature"))
-                        })?;
+                let id = m.k.visicon_feature_named(name).ok_or_else(|| {
+                    EngineError::load(a.span, format!("{name} is not a visicon feature"))
+                })?;
                 m.k.delete_visicon_feature(id);
             }
             Ok(())
         }
         "MODIFY-VISICON-FEATURES" => {
             for a in args {
+                let a = unquote(a);
                 let l = a.as_list().ok_or_else(|| {
                     EngineError::load(a.span, format!("{a} is not (feature slot value ...)"))
                 })?;
@@ -709,14 +760,9 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
                     .first()
                     .and_then(Sexpr::as_symbol)
                     .ok_or_else(|| EngineError::load(a.span, "a feature name is needed"))?;
-                let id =
-                    m.k.names
-                        .find_symbol(name)
-                        .and_then(|s| m.k.chunks.find(s))
-                        .and_then(|c| m.k.visicon_feature_of_location(c))
-                        .ok_or_else(|| {
-                            EngineError::load(a.span, format!("{name} is not a visicon feature"))
-                        })?;
+                let id = m.k.visicon_feature_named(name).ok_or_else(|| {
+                    EngineError::load(a.span, format!("{name} is not a visicon feature"))
+                })?;
                 let rest = Sexpr::list(l[1..].to_vec());
                 let slots = feature_slots(m, &rest)?;
                 let changes: Vec<(SlotId, Option<Value>)> =
