@@ -46,9 +46,12 @@ impl ImaginalModule {
         } else {
             Action::SetBufferFromSpec { buffer, spec }
         };
+        // ACT-R's goal-style modules set their buffer at priority -100, so
+        // a production fired at the same millisecond (priority 0) and its
+        // actions go first (spec §5.2 lists the core's priorities).
         k.schedule(
             delay,
-            Priority::num(0),
+            Priority::num(-100),
             Event {
                 module: me,
                 level: Level::Low,

@@ -14,6 +14,7 @@
 //! * [`printing`]: `dm`, `sdm` and `buffer-chunk` output;
 //! * [`reset`]: `(reset)` evaluates the definition again;
 //! * [`models`]: several models in one file on one clock;
+//! * [`mechanisms`]: three mechanisms held-out models caught wrong;
 //! * [`utility`]: utility learning (spec §4.4);
 //! * [`choices`]: the reference's random choices: production ties with
 //!   and without `:er`, the visual location found among matches.
@@ -22,6 +23,7 @@ mod choices;
 mod determinism;
 mod grouped;
 mod host;
+mod mechanisms;
 mod models;
 mod printing;
 mod reset;
