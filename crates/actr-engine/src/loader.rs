@@ -529,7 +529,9 @@ impl Engine {
             "ADD-VISICON-FEATURES"
             | "MODIFY-VISICON-FEATURES"
             | "DELETE-VISICON-FEATURES"
-            | "DELETE-ALL-VISICON-FEATURES" => crate::vision::command(m, &head, args, span),
+            | "DELETE-ALL-VISICON-FEATURES"
+            | "SET-VISLOC-DEFAULT"
+            | "SET-VISUAL-CENTER-POINT" => crate::vision::command(m, &head, args, span),
             _ => Err(err(
                 span,
                 format!("{} is not a command cognav knows", head.to_lowercase()),
@@ -577,6 +579,8 @@ const KNOWN_COMMANDS: &[&str] = &[
     "MP-TIME",
     "CURRENT-MODEL",
     "WITH-MODEL",
+    "SET-VISLOC-DEFAULT",
+    "SET-VISUAL-CENTER-POINT",
 ];
 
 /// `'x` as `x`: the arguments of the function commands are quoted.

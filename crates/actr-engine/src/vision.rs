@@ -48,6 +48,7 @@ const FIND_LOCATION: u32 = 3;
 const MOVE_ATTENTION: u32 = 4;
 const ENCODING_COMPLETE: u32 = 5;
 const REENCODE: u32 = 6;
+const SET_VISLOC_DEFAULT: u32 = 7;
 
 /// Slots that describe where a feature is, not what it is.
 const LOCATION_ONLY: &[&str] = &["SCREEN-X", "SCREEN-Y", "DISTANCE", "SIZE"];
@@ -179,6 +180,13 @@ pub struct VisionModule {
     attended: Option<(u64, ChunkId)>,
     /// Visual finsts: (feature id, time set), most recent first.
     finsts: Vec<(u64, Ms)>,
+    /// The stuffing spec `set-visloc-default` gave (else `screen-x lowest
+    /// :attended new`), and one a request will set.
+    stuff_spec: Option<Request>,
+    pending_default: Option<Request>,
+    /// The centre for `:nearest clockwise`/`counterclockwise`
+    /// (`set-visual-center-point`).
+    center: (f64, f64),
     names: VisionNames,
 }
 
@@ -206,6 +214,16 @@ impl Default for VisionNames {
 }
 
 impl VisionModule {
+    /// `set-visloc-default`: the spec stuffing uses from now on.
+    pub fn set_stuffing_spec(&mut self, spec: Request) {
+        self.stuff_spec = Some(spec);
+    }
+
+    /// `set-visual-center-point x y`.
+    pub fn set_center(&mut self, x: f64, y: f64) {
+        self.center = (x, y);
+    }
+
     fn finst_span(k: &Kernel) -> Ms {
         seconds_to_ms(f64::from(k.params.visual_finst_span)).max(0) as Ms
     }
@@ -232,6 +250,154 @@ impl VisionModule {
     /// The features matching a find-location request, after the ordering
     /// constraints (lowest/highest) in the order written.
     fn find_matches(&self, k: &Kernel, request: &Request) -> Vec<usize> {
+        let resolved;
+        let request = match self.with_current_values(k, request) {
+            Some(r) => {
+                resolved = r;
+                &resolved
+            }
+            None => request,
+        };
+        let mut matches = self.filter_matches(k, request);
+        self.keep_nearest(k, request, &mut matches);
+        matches
+    }
+
+    /// The request with each slot value `current` replaced by that slot's
+    /// value in the attended location (a slot it lacks, or no attended
+    /// location, drops the test); `None` when there is no `current`.
+    fn with_current_values(&self, k: &Kernel, request: &Request) -> Option<Request> {
+        let is_current =
+            |v: Option<Value>| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == "CURRENT");
+        if !request.slots.iter().any(|s| is_current(s.value)) {
+            return None;
+        }
+        let current = self
+            .attended
+            .map(|(_, l)| k.chunks.chunk(k.chunks.resolve(l)));
+        let mut r = request.clone();
+        r.slots.retain_mut(|s| {
+            if !is_current(s.value) {
+                return true;
+            }
+            match current.and_then(|c| c.get(s.slot)) {
+                Some(v) => {
+                    s.value = Some(v);
+                    true
+                }
+                None => false,
+            }
+        });
+        Some(r)
+    }
+
+    /// A location's screen-x, screen-y and distance (the viewing distance
+    /// when it has none).
+    fn coordinates(k: &Kernel, loc: ChunkId) -> Option<(f64, f64, f64)> {
+        let c = k.chunks.chunk(k.chunks.resolve(loc));
+        let get = |name: &str| {
+            k.names
+                .find_slot(name)
+                .and_then(|s| c.get(s))
+                .and_then(Value::as_number)
+        };
+        let default_z = f64::from(k.params.viewing_distance) * f64::from(k.params.pixels_per_inch);
+        Some((
+            get("SCREEN-X")?,
+            get("SCREEN-Y")?,
+            get("DISTANCE").unwrap_or(default_z),
+        ))
+    }
+
+    /// `:nearest` (pm spec §6.2): keep the matches closest to the attended
+    /// location (or a given location) by the measure named.
+    fn keep_nearest(&self, k: &Kernel, request: &Request, matches: &mut Vec<usize>) {
+        let Some(nearest) = k
+            .names
+            .find_symbol(":NEAREST")
+            .and_then(|s| request.param(s))
+        else {
+            return;
+        };
+        let how = match nearest {
+            Value::Chunk(c) => k.chunk_name(c).to_string(),
+            Value::Symbol(s) => k.names.symbol_name(s).to_string(),
+            _ => return,
+        };
+        let default_z = f64::from(k.params.viewing_distance) * f64::from(k.params.pixels_per_inch);
+        let current = self
+            .attended
+            .and_then(|(_, l)| Self::coordinates(k, l))
+            .unwrap_or((0.0, 0.0, default_z));
+        let center = k
+            .names
+            .find_symbol(":CENTER")
+            .and_then(|s| request.param(s))
+            .and_then(Value::as_chunk)
+            .and_then(|c| {
+                // An object chunk stands for its screen-pos.
+                let pos = k.names.find_slot("SCREEN-POS");
+                let loc = pos
+                    .and_then(|p| k.chunks.chunk(k.chunks.resolve(c)).get(p))
+                    .and_then(Value::as_chunk)
+                    .unwrap_or(c);
+                Self::coordinates(k, loc)
+            })
+            .map_or(self.center, |(x, y, _)| (x, y));
+        let angle = |(x, y): (f64, f64)| (y - center.1).atan2(x - center.0);
+        let from_current = |p: (f64, f64, f64)| -> f64 {
+            let turn = || {
+                let a = angle((current.0, current.1)) - angle((p.0, p.1));
+                if a < 0.0 {
+                    a + std::f64::consts::TAU
+                } else {
+                    a
+                }
+            };
+            match how.as_str() {
+                "CURRENT" => ((p.0 - current.0).powi(2)
+                    + (p.1 - current.1).powi(2)
+                    + (p.2 - current.2).powi(2))
+                .sqrt(),
+                "CURRENT-X" => (p.0 - current.0).abs(),
+                "CURRENT-Y" => (p.1 - current.1).abs(),
+                "CURRENT-DISTANCE" => (p.2 - current.2).abs(),
+                // Clockwise on the screen (y grows downwards) is the
+                // largest turn.
+                "CLOCKWISE" => -turn(),
+                "COUNTERCLOCKWISE" => turn(),
+                _ => f64::NAN,
+            }
+        };
+        let target = match (how.as_str(), nearest) {
+            (
+                "CURRENT" | "CURRENT-X" | "CURRENT-Y" | "CURRENT-DISTANCE" | "CLOCKWISE"
+                | "COUNTERCLOCKWISE",
+                _,
+            ) => None,
+            (_, Value::Chunk(c)) => Self::coordinates(k, c),
+            _ => return,
+        };
+        let measure = |i: usize| -> Option<f64> {
+            let p = Self::coordinates(k, k.visicon.features[i].location)?;
+            Some(match target {
+                Some(t) => ((p.0 - t.0).powi(2) + (p.1 - t.1).powi(2) + (p.2 - t.2).powi(2)).sqrt(),
+                None => from_current(p),
+            })
+        };
+        let best = matches
+            .iter()
+            .filter_map(|&i| measure(i))
+            .filter(|d| !d.is_nan())
+            .reduce(f64::min);
+        if let Some(b) = best {
+            matches.retain(|&i| measure(i) == Some(b));
+        }
+    }
+
+    /// The features passing the `:attended` filter, the slot tests and the
+    /// `lowest`/`highest` tests in the order written.
+    fn filter_matches(&self, k: &Kernel, request: &Request) -> Vec<usize> {
         let attended_param = k
             .names
             .find_symbol(":ATTENDED")
@@ -319,18 +485,23 @@ impl VisionModule {
         if k.buffer(buffer).chunk.is_some() || k.visicon.features.is_empty() {
             return;
         }
-        let x = self.names.screen_x.get(&mut k.names);
-        let lowest = self.names.lowest.get(k);
-        let new = self.names.new.get(&mut k.names);
-        let attended = self.names.attended.get(&mut k.names);
-        let spec = Request {
-            slots: vec![crate::module::SlotSpec {
-                modifier: Modifier::Eq,
-                slot: x,
-                value: Some(Value::Chunk(lowest)),
-            }],
-            params: vec![(attended, Value::Symbol(new))],
-            ..Request::default()
+        let spec = match &self.stuff_spec {
+            Some(spec) => spec.clone(),
+            None => {
+                let x = self.names.screen_x.get(&mut k.names);
+                let lowest = self.names.lowest.get(k);
+                let new = self.names.new.get(&mut k.names);
+                let attended = self.names.attended.get(&mut k.names);
+                Request {
+                    slots: vec![crate::module::SlotSpec {
+                        modifier: Modifier::Eq,
+                        slot: x,
+                        value: Some(Value::Chunk(lowest)),
+                    }],
+                    params: vec![(attended, Value::Symbol(new))],
+                    ..Request::default()
+                }
+            }
         };
         let matches = self.find_matches(k, &spec);
         if let Some(i) = self.choose(k, matches, true) {
@@ -364,6 +535,24 @@ impl Module for VisionModule {
         request: &Request,
     ) -> Result<(), EngineError> {
         if Some(buffer) == self.location_buffer {
+            let default_slot = k.names.find_slot("SET-VISLOC-DEFAULT");
+            if let Some(slot) = default_slot.filter(|&s| request.slot_value(s).is_some()) {
+                // `+visual-location> set-visloc-default t ...`: the other
+                // slots become the stuffing spec.
+                let mut spec = request.clone();
+                spec.slots.retain(|s| s.slot != slot);
+                self.pending_default = Some(spec);
+                k.schedule_module_event(
+                    me,
+                    0,
+                    Priority::num(9),
+                    SET_VISLOC_DEFAULT,
+                    0,
+                    Level::Medium,
+                    || "Set-visloc-default".into(),
+                );
+                return Ok(());
+            }
             self.location_error = false;
             self.find = Some(request.clone());
             k.schedule_module_event(
@@ -534,6 +723,12 @@ impl Module for VisionModule {
                 }
             }
             VISICON_UPDATE => {}
+            SET_VISLOC_DEFAULT => {
+                if let Some(spec) = self.pending_default.take() {
+                    self.stuff_spec = Some(spec);
+                }
+                self.stuff(k, me);
+            }
             FIND_LOCATION => {
                 let Some(request) = self.find.take() else {
                     return;
@@ -723,6 +918,69 @@ fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<Vec<(SlotId, Value)>, En
     Ok(out)
 }
 
+/// A visual-location spec as `set-visloc-default` takes it:
+/// `{modifier slot value}* {:attended x} {:nearest x}`.
+fn location_spec(m: &mut Model, args: &[Sexpr]) -> Result<Request, EngineError> {
+    let k = &mut m.k;
+    fn value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
+        Ok(match &x.kind {
+            SexprKind::Symbol(s) if s == "NIL" => None,
+            SexprKind::Symbol(s) if s == "T" => Some(Value::Symbol(k.sym_t)),
+            SexprKind::Symbol(s) => Some(
+                match k.names.find_symbol(s).and_then(|y| k.chunks.find(y)) {
+                    Some(c) => Value::Chunk(c),
+                    None => Value::Symbol(k.names.symbol(s)),
+                },
+            ),
+            SexprKind::Number(n) => Some(crate::production::number_value(n)),
+            SexprKind::String(s) => Some(Value::Str(k.names.string(s))),
+            _ => {
+                return Err(EngineError::load(
+                    x.span,
+                    format!("{x} is not a slot value"),
+                ))
+            }
+        })
+    }
+    let mut spec = Request::default();
+    let mut i = 0;
+    while i < args.len() {
+        let x = &args[i];
+        let Some(next) = args.get(i + 1) else {
+            return Err(EngineError::load(x.span, format!("{x} has no value")));
+        };
+        if let Some(kw) = x.as_keyword() {
+            let v = value(k, next)?.unwrap_or_else(|| Value::Symbol(k.names.symbol("NIL")));
+            spec.params.push((k.names.symbol(&format!(":{kw}")), v));
+            i += 2;
+            continue;
+        }
+        let mut modifier = Modifier::Eq;
+        if let Some(md) = x.as_symbol().and_then(Modifier::from_symbol) {
+            modifier = md;
+            i += 1;
+        }
+        let (Some(slot), Some(v)) = (args.get(i), args.get(i + 1)) else {
+            return Err(EngineError::load(
+                x.span,
+                "slots and values must come in pairs",
+            ));
+        };
+        let name = slot
+            .as_symbol()
+            .ok_or_else(|| EngineError::load(slot.span, format!("{slot} is not a slot name")))?;
+        let slot = k.names.slot(name);
+        let v = value(k, v)?;
+        spec.slots.push(crate::module::SlotSpec {
+            modifier,
+            slot,
+            value: v,
+        });
+        i += 2;
+    }
+    Ok(spec)
+}
+
 /// The visicon commands (`add-visicon-features` and friends).
 pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     match head {
@@ -731,6 +989,30 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
                 let slots = feature_slots(m, spec)?;
                 m.k.add_visicon_feature(slots);
             }
+            Ok(())
+        }
+        "SET-VISLOC-DEFAULT" => {
+            let spec = location_spec(m, args)?;
+            let vision = m
+                .module_mut::<VisionModule>()
+                .ok_or_else(|| EngineError::load(span, "the model has no vision module"))?;
+            vision.set_stuffing_spec(spec);
+            Ok(())
+        }
+        "SET-VISUAL-CENTER-POINT" => {
+            let coordinate = |i: usize| {
+                args.get(i)
+                    .map(unquote)
+                    .and_then(Sexpr::as_f64)
+                    .ok_or_else(|| {
+                        EngineError::load(span, "set-visual-center-point needs x and y numbers")
+                    })
+            };
+            let (x, y) = (coordinate(0)?, coordinate(1)?);
+            let vision = m
+                .module_mut::<VisionModule>()
+                .ok_or_else(|| EngineError::load(span, "the model has no vision module"))?;
+            vision.set_center(x, y);
             Ok(())
         }
         "DELETE-ALL-VISICON-FEATURES" => {
