@@ -210,19 +210,21 @@ impl Engine {
         let models = std::mem::take(&mut self.models);
         self.definitions.clear();
         self.current = None;
-        let mut own = None;
-        for m in models {
-            own.get_or_insert(m.k.output);
-        }
-        if let Some(shared) = self.shared.take() {
-            if let (Some(out), Some(warnings)) =
-                (shared.out.into_inner(), shared.warnings.into_inner())
-            {
-                own = Some(Output { out, warnings });
+        match self.shared.take() {
+            Some(shared) => {
+                // The models hold clones of the shared streams: gone first.
+                drop(models);
+                if let (Some(out), Some(warnings)) =
+                    (shared.out.into_inner(), shared.warnings.into_inner())
+                {
+                    self.output = Some(Output { out, warnings });
+                }
             }
-        }
-        if let Some(o) = own {
-            self.output = Some(o);
+            None => {
+                if let Some(m) = models.into_iter().next() {
+                    self.output = Some(m.k.output);
+                }
+            }
         }
     }
 

@@ -705,6 +705,60 @@ const CASES: &[Case] = &[
         says: "unknown character name",
     },
     Case {
+        name: "with_model_of_no_model",
+        src: &["(define-model m)", "(with-model nobody (run 1))"],
+        at: (2, 13),
+        says: "NOBODY is not the name of a model",
+    },
+    Case {
+        name: "set_buffer_chunk_of_no_buffer",
+        src: &[
+            "(define-model m (define-chunks a))",
+            "(set-buffer-chunk 'nowhere 'a)",
+        ],
+        at: (2, 20),
+        says: "NOWHERE is not the name of a buffer",
+    },
+    Case {
+        name: "set_buffer_chunk_of_no_chunk",
+        src: &["(define-model m)", "(set-buffer-chunk 'goal 'nothing)"],
+        at: (2, 26),
+        says: "chunk NOTHING is not defined",
+    },
+    Case {
+        name: "top_level_command_with_several_models",
+        src: &["(define-model a)", "(define-model b)", "(goal-focus g)"],
+        at: (3, 1),
+        says: "with-model",
+    },
+    Case {
+        name: "sdp_printing_a_parameter_cognav_cannot_print",
+        src: &["(define-model m (add-dm (a)))", "(sdp a :activation)"],
+        at: (2, 8),
+        says: "sdp cannot print :activation",
+    },
+    Case {
+        name: "visual_center_point_not_a_number",
+        src: &["(define-model m)", "(set-visual-center-point 1 x)"],
+        at: (2, 1),
+        says: "needs x and y numbers",
+    },
+    Case {
+        name: "declare_buffer_usage_of_no_buffer",
+        src: &[
+            "(define-model m",
+            "  (declare-buffer-usage nowhere chunk :all))",
+        ],
+        at: (2, 25),
+        says: "NOWHERE is not the name of a buffer",
+    },
+    Case {
+        name: "mod_chunk_slot_not_a_name",
+        src: &["(define-model m (define-chunks a))", "(mod-chunk a 1 2)"],
+        at: (2, 14),
+        says: "1 is not a slot name",
+    },
+    Case {
         name: "comma_outside_backquote",
         src: &["(define-model m", "  ,x)"],
         at: (2, 3),

@@ -107,3 +107,23 @@ fn run_full_time_runs_to_its_limit_with_nothing_left() {
         r.text()
     );
 }
+
+#[test]
+fn after_clear_all_a_single_model_writes_to_the_same_output_again() {
+    let one = TWO
+        .split("(define-model b-model")
+        .next()
+        .unwrap_or_default();
+    let r = run(&format!("{TWO}(run 1)\n{one}(run 1)"));
+    let text = r.text();
+    let second: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.contains("Stopped"))
+        .skip(1)
+        .collect();
+    assert_eq!(
+        second.first().copied(),
+        Some("     0.000   GOAL                   SET-BUFFER-CHUNK GOAL G NIL"),
+        "{text}"
+    );
+}
