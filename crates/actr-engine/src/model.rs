@@ -252,7 +252,9 @@ impl Model {
         self.offsets.insert(name.to_ascii_uppercase(), f);
     }
 
-    fn stop_line(&mut self, reason: &str) {
+    /// The end of a run: names are normalized (`:ncnar`), the stop line printed.
+    fn end_run(&mut self, reason: &str) {
+        self.k.chunks.normalize_names();
         if self.k.would_trace(Level::Low) {
             self.k
                 .trace_line(ModuleId::NONE, &format!("Stopped because {reason}"));
@@ -262,6 +264,18 @@ impl Model {
     /// Run until `limit_ms` (absolute model time), no events are left, or a
     /// break. Events exactly at the limit run.
     pub fn run_until(&mut self, limit_ms: Option<u64>) -> StopReason {
+        self.run_until_limit(limit_ms, false)
+    }
+
+    /// `(run-full-time seconds)`: like `run`, but the clock always advances
+    /// to the limit, events or not ("time limit reached").
+    pub fn run_full_time(&mut self, seconds: f64) -> StopReason {
+        let ms = crate::time::seconds_to_ms(seconds).max(0) as u64;
+        let limit = self.k.now + ms;
+        self.run_until_limit(Some(limit), true)
+    }
+
+    fn run_until_limit(&mut self, limit_ms: Option<u64>, full_time: bool) -> StopReason {
         let wall_start = std::time::Instant::now();
         let model_start = self.k.now;
         let pace = |t: u64| {
@@ -276,8 +290,15 @@ impl Model {
         let mut instant = self.k.now;
         let mut firings_now = 0u64;
         loop {
-            let Some(t) = self.k.queue.next_time() else {
-                self.stop_line("no events left to process");
+            // With no events left, run-full-time still runs to its limit:
+            // a time past the limit stands for "nothing before it".
+            let Some(t) = self
+                .k
+                .queue
+                .next_time()
+                .or(limit_ms.filter(|_| full_time).map(|l| l + 1))
+            else {
+                self.end_run("no events left to process");
                 return StopReason::NoEvents;
             };
             if let Some(limit) = limit_ms {
@@ -286,32 +307,25 @@ impl Model {
                         pace(limit);
                     }
                     self.k.now = limit;
-                    self.stop_line("time limit reached");
+                    self.end_run("time limit reached");
                     return StopReason::TimeLimit;
                 }
             }
             if self.real_time {
                 pace(t);
             }
-            let Some((t, event)) = self.k.queue.pop() else {
-                continue;
-            };
-            if t != instant {
-                instant = t;
+            let fired_before = self.procedural.firings;
+            let brk = self.execute_next();
+            if self.k.now != instant {
+                instant = self.k.now;
                 firings_now = 0;
             }
-            let fires = matches!(event.action, Action::ProductionFired(_));
-            self.k.now = t;
-            self.execute(event);
-            if fires {
-                firings_now += 1;
-                if self.runaway(firings_now) {
-                    return StopReason::Runaway;
-                }
+            firings_now += self.procedural.firings - fired_before;
+            if firings_now > 0 && self.runaway(firings_now) {
+                return StopReason::Runaway;
             }
-            if self.k.break_requested {
-                self.k.break_requested = false;
-                self.stop_line("a break event was reached");
+            if brk {
+                self.end_run("a break event was reached");
                 return StopReason::Break;
             }
         }
@@ -327,11 +341,34 @@ impl Model {
                     "{firings} productions fired at time {at} with no time passing; \
                      the run stops (sgp :max-same-time-firings sets the limit)"
                 ));
-                self.stop_line("productions fired with no time passing");
+                self.end_run("productions fired with no time passing");
                 true
             }
             _ => false,
         }
+    }
+
+    /// The ordering key of the model's next event (time, priority,
+    /// scheduling sequence).
+    pub(crate) fn next_event_key(&mut self) -> Option<(u64, Priority, u64)> {
+        self.k.queue.next_key()
+    }
+
+    /// Execute the next event; true when it was a break.
+    pub(crate) fn execute_next(&mut self) -> bool {
+        let Some((t, event)) = self.k.queue.pop() else {
+            return false;
+        };
+        self.k.now = t;
+        self.execute(event);
+        std::mem::take(&mut self.k.break_requested)
+    }
+
+    /// The end of a run of several models: this model's part (names are
+    /// normalized); the engine prints the stop line once.
+    pub(crate) fn end_run_quietly(&mut self, now: u64) {
+        self.k.now = now;
+        self.k.chunks.normalize_names();
     }
 
     /// `(run seconds)`.
@@ -376,6 +413,9 @@ impl Model {
             ),
             Action::SetBufferFromSpec { buffer, .. } => {
                 format!("SET-BUFFER-CHUNK-FROM-SPEC {} ", bname(*buffer))
+            }
+            Action::SetBufferFromSpecUnrequested { buffer, .. } => {
+                format!("SET-BUFFER-CHUNK-FROM-SPEC {}  NIL", bname(*buffer))
             }
             Action::GoalModification(_) => "GOAL-MODIFICATION".into(),
             Action::TriggerReward(v) => format!("TRIGGER-REWARD {}", k.prin1(*v)),
@@ -469,6 +509,13 @@ impl Model {
                     m.scheduled_action_done(k, event.module, buffer)
                 });
             }
+            Action::SetBufferFromSpecUnrequested { buffer, spec } => {
+                let req = self.k.take_spec(spec);
+                let slots = req.filled_slots().collect();
+                self.k.recycle_spec(req);
+                self.k.set_buffer_from_slots(buffer, slots);
+                self.k.buffer_mut(buffer).requested = false;
+            }
             Action::GoalModification(spec) => {
                 let req = self.k.take_spec(spec);
                 if let Some(goal) = self.k.find_buffer("GOAL") {
@@ -525,6 +572,34 @@ impl Model {
             .ok_or_else(|| EngineError::Runtime("no goal buffer".into()))?;
         self.k
             .schedule_set_buffer_chunk(ModuleId::GOAL, 0, Priority::MAX, goal, chunk, false);
+        Ok(())
+    }
+
+    /// `(goal-focus (slot value ...))`: a new goal chunk made from a
+    /// description, put into the goal buffer without a request.
+    pub fn goal_focus_description(
+        &mut self,
+        slots: Vec<crate::module::SlotSpec>,
+    ) -> Result<(), EngineError> {
+        let goal = self
+            .k
+            .find_buffer("GOAL")
+            .ok_or_else(|| EngineError::Runtime("no goal buffer".into()))?;
+        let spec = self.k.store_spec(Request {
+            slots,
+            ..Request::default()
+        });
+        self.k.schedule(
+            0,
+            Priority::MAX,
+            Event {
+                module: ModuleId::GOAL,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::SetBufferFromSpecUnrequested { buffer: goal, spec },
+                detail: None,
+            },
+        );
         Ok(())
     }
 

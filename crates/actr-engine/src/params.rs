@@ -45,6 +45,13 @@ pub struct Params {
     pub declarative_num_finsts: usize,
     pub declarative_finst_span: f32,
     pub act: Option<Level>,
+    /// `:ncnar`: normalize chunk names (a merged copy's name stands for the
+    /// DM chunk) at the end of a run; `:dcnn`: also at once, when it merges.
+    pub ncnar: bool,
+    pub dcnn: bool,
+    /// `:sim-hook`: the command that gives similarities before `:ms`/`:md`.
+    pub sim_hook: Option<SimHook>,
+    pub cache_sim_hook_results: bool,
     // trace
     pub trace_detail: Level,
     pub v: bool,
@@ -74,6 +81,13 @@ pub struct Params {
     pub visual_num_finsts: usize,
     pub visual_finst_span: f32,
     pub visual_onset_span: f32,
+    /// How far (degrees of visual angle) an attended feature may move and
+    /// still be the attended object when it is re-encoded.
+    pub visual_movement_tolerance: f32,
+    /// Inches from the eye to the screen, and the screen's pixels per inch
+    /// (pixels to degrees).
+    pub viewing_distance: f32,
+    pub pixels_per_inch: f32,
 }
 
 impl Default for Params {
@@ -97,6 +111,10 @@ impl Default for Params {
             declarative_num_finsts: 4,
             declarative_finst_span: 3.0,
             act: None,
+            ncnar: true,
+            dcnn: true,
+            sim_hook: None,
+            cache_sim_hook_results: false,
             trace_detail: Level::Medium,
             v: true,
             max_same_time_firings: Some(DEFAULT_MAX_SAME_TIME_FIRINGS),
@@ -124,6 +142,37 @@ impl Default for Params {
             visual_num_finsts: 4,
             visual_finst_span: 3.0,
             visual_onset_span: 0.5,
+            visual_movement_tolerance: 0.5,
+            viewing_distance: 15.0,
+            pixels_per_inch: 72.0,
+        }
+    }
+}
+
+/// A command a `:sim-hook` can name (ACT-R's own commands that take two
+/// values and may return a number).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimHook {
+    /// `chunk-slot-value`: the requested value's slot named by the chunk's value.
+    ChunkSlotValue,
+}
+
+impl SimHook {
+    fn parse(v: &Sexpr) -> Result<Option<SimHook>, String> {
+        if is_nil(v) {
+            return Ok(None);
+        }
+        let name = match &v.kind {
+            SexprKind::String(s) => s.to_ascii_uppercase(),
+            SexprKind::Symbol(s) => s.clone(),
+            _ => return Err("must be nil or a string naming a command".into()),
+        };
+        match name.as_str() {
+            "CHUNK-SLOT-VALUE" => Ok(Some(SimHook::ChunkSlotValue)),
+            _ => Err(format!(
+                "{} is not a command cognav can call as a similarity hook (chunk-slot-value is)",
+                name.to_lowercase()
+            )),
         }
     }
 }
@@ -179,6 +228,13 @@ fn non_negative(v: &Sexpr) -> Result<f32, String> {
         Err("must be a non-negative number".into())
     } else {
         Ok(x)
+    }
+}
+
+fn positive(v: &Sexpr) -> Result<f32, String> {
+    match number(v)? {
+        x if x > 0.0 => Ok(x),
+        _ => Err("must be a positive number".into()),
     }
 }
 
@@ -269,6 +325,10 @@ impl Params {
                     return Err("must be t, nil, medium or low".into());
                 }
             }
+            "NCNAR" => self.ncnar = boolean(v)?,
+            "DCNN" => self.dcnn = boolean(v)?,
+            "SIM-HOOK" => self.sim_hook = SimHook::parse(v)?,
+            "CACHE-SIM-HOOK-RESULTS" => self.cache_sim_hook_results = boolean(v)?,
             "TRACE-DETAIL" => {
                 self.trace_detail = v
                     .as_symbol()
@@ -320,6 +380,9 @@ impl Params {
             "VISUAL-NUM-FINSTS" => self.visual_num_finsts = natural(v)?,
             "VISUAL-FINST-SPAN" => self.visual_finst_span = non_negative(v)?,
             "VISUAL-ONSET-SPAN" => self.visual_onset_span = non_negative(v)?,
+            "VISUAL-MOVEMENT-TOLERANCE" => self.visual_movement_tolerance = non_negative(v)?,
+            "VIEWING-DISTANCE" => self.viewing_distance = positive(v)?,
+            "PIXELS-PER-INCH" => self.pixels_per_inch = positive(v)?,
             _ => return Ok(SetOutcome::Unknown),
         }
         Ok(SetOutcome::Set)
@@ -364,11 +427,8 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "DIGIT-RECODE-DELAY",
     "DIGIT-DURATION",
     "SOUND-DECAY-TIME",
-    "VIEWING-DISTANCE",
-    "PIXELS-PER-INCH",
     "AUTO-ATTEND",
     "SCENE-CHANGE-THRESHOLD",
-    "VISUAL-MOVEMENT-TOLERANCE",
     "UNSTUFF-VISUAL-LOCATION",
     "OPTIMIZE-VISUAL",
     "DECLARATIVE-STUFFING",
