@@ -180,7 +180,9 @@ impl Engine {
         let args = &items[1..];
         let has_cmd: Vec<String> = self.host_factories.iter().map(|(n, _)| n.clone()).collect();
         let span = form.span;
-        if !KNOWN_COMMANDS.contains(&head.as_str()) {
+        if !KNOWN_COMMANDS.contains(&head.as_str())
+            && crate::modules::command_owner(&head).is_none()
+        {
             return Err(err(
                 span,
                 format!("{} is not a command cognav knows", head.to_lowercase()),
@@ -307,14 +309,13 @@ impl Engine {
             "DM" => print_dm(&mut m.k, args),
             "SDM" => print_sdm(&mut m.k, args, span),
             "BUFFER-CHUNK" => print_buffer_chunks(&mut m.k, args),
-            "ADD-VISICON-FEATURES"
-            | "MODIFY-VISICON-FEATURES"
-            | "DELETE-VISICON-FEATURES"
-            | "DELETE-ALL-VISICON-FEATURES" => crate::vision::command(m, &head, args, span),
-            _ => Err(err(
-                span,
-                format!("{} is not a command cognav knows", head.to_lowercase()),
-            )),
+            _ => match crate::modules::command_owner(&head).and_then(|row| row.command) {
+                Some(handler) => handler(m, &head, args, span),
+                None => Err(err(
+                    span,
+                    format!("{} is not a command cognav knows", head.to_lowercase()),
+                )),
+            },
         }
     }
 }
@@ -345,10 +346,6 @@ const KNOWN_COMMANDS: &[&str] = &[
     "DM",
     "SDM",
     "BUFFER-CHUNK",
-    "ADD-VISICON-FEATURES",
-    "MODIFY-VISICON-FEATURES",
-    "DELETE-VISICON-FEATURES",
-    "DELETE-ALL-VISICON-FEATURES",
     "RESET",
 ];
 
@@ -539,7 +536,10 @@ fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
                 }
             }
         }
-        if handled || ACCEPTED_WITHOUT_EFFECT.contains(&name.as_str()) {
+        if handled
+            || ACCEPTED_WITHOUT_EFFECT.contains(&name.as_str())
+            || crate::modules::accepts_param(&name)
+        {
             continue;
         }
         m.k.warn(&format!(

@@ -2,11 +2,8 @@
 //! loop that executes events in order.
 
 use crate::buffer::BufferId;
-use crate::declarative::DeclarativeModule;
 use crate::error::EngineError;
 use crate::eval::HostCommand;
-use crate::goal::GoalModule;
-use crate::imaginal::ImaginalModule;
 use crate::kernel::{Action, Event, Kernel};
 use crate::module::{Module, ModuleId, Request};
 use crate::procedural::{ev, Hosts, Modules, Procedural, UtilityOffset, UtilityOffsets};
@@ -14,7 +11,6 @@ use crate::sched::Priority;
 use crate::symbols::SymbolId;
 use crate::trace::{Level, Output};
 use crate::value::Value;
-use crate::vision::VisionModule;
 
 /// Chunks ACT-R defines in every model (not in declarative memory).
 pub const PREDEFINED_CHUNKS: &[&str] = &[
@@ -138,35 +134,24 @@ impl Model {
         let mut k = Kernel::new(output);
         k.model_name = name.to_string();
         let mut modules: Modules = Vec::new();
-        let builtins: Vec<(&str, Option<Box<dyn Module + Send>>)> = vec![
-            ("PROCEDURAL", None),
-            ("UTILITY", None),
-            ("DECLARATIVE", Some(Box::new(DeclarativeModule::default()))),
-            ("GOAL", Some(Box::new(GoalModule))),
-            ("IMAGINAL", Some(Box::new(ImaginalModule::default()))),
-            ("VISION", Some(Box::new(VisionModule::default()))),
-            ("------", None),
-        ];
-        for (name, m) in builtins {
-            k.module_names.push(name.to_string());
-            modules.push(m);
-        }
-        // Buffers of the standard build that cognav does not model, unless a
-        // user module provides them.
+        // User modules may replace a standard module by owning its buffers.
         let user_buffers: Vec<String> = user_modules
             .iter()
             .flat_map(|m| m.buffers().into_iter().map(|b| b.name))
             .collect();
-        for stub in crate::stubs::UnmodelledModule::standard() {
-            if stub
-                .buffers()
-                .iter()
-                .any(|b| user_buffers.contains(&b.name))
-            {
+        let mut rows = Vec::new();
+        for row in crate::modules::BUILTIN_MODULES {
+            let module = row.make.map(|make| make());
+            let replaced = row.replaceable
+                && module
+                    .as_ref()
+                    .is_some_and(|m| m.buffers().iter().any(|b| user_buffers.contains(&b.name)));
+            if replaced {
                 continue;
             }
-            k.module_names.push(stub.name().to_string());
-            modules.push(Some(Box::new(stub)));
+            k.module_names.push(row.name.to_string());
+            modules.push(module);
+            rows.push(row);
         }
         for m in user_modules {
             k.module_names.push(m.name().to_ascii_uppercase());
@@ -179,11 +164,19 @@ impl Model {
                 }
             }
         }
-        for name in PREDEFINED_CHUNKS {
+        for name in PREDEFINED_CHUNKS
+            .iter()
+            .chain(rows.iter().flat_map(|r| r.chunks))
+        {
             let sym = k.names.symbol(name);
-            k.chunks.create(sym, Vec::new());
+            if k.chunks.find(sym).is_none() {
+                k.chunks.create(sym, Vec::new());
+            }
         }
-        define_builtin_types(&mut k);
+        define_types(&mut k, &[("CHUNK", &[])]);
+        for row in &rows {
+            define_types(&mut k, row.chunk_types);
+        }
         let mut model = Model {
             k,
             modules,
@@ -514,62 +507,11 @@ impl Model {
     }
 }
 
-/// The chunk types ACT-R defines in every model that models name with
-/// `isa` (the vision module's, and `chunk`). Slot defaults such as
-/// `(cmd move-attention)` make `+visual> isa move-attention …` work.
-fn define_builtin_types(k: &mut Kernel) {
+/// Define chunk types (a module's, from its row in the table of built-in
+/// modules). Slot defaults such as `(cmd move-attention)` make `+visual>
+/// isa move-attention …` work.
+fn define_types(k: &mut Kernel, types: &[crate::modules::TypeDef]) {
     use crate::chunk::ChunkType;
-    type SlotDefault<'a> = (&'a str, Option<&'a str>);
-    let types: &[(&str, &[SlotDefault])] = &[
-        ("CHUNK", &[]),
-        (
-            "VISUAL-LOCATION",
-            &[
-                ("SCREEN-X", None),
-                ("SCREEN-Y", None),
-                ("DISTANCE", None),
-                ("KIND", None),
-                ("COLOR", None),
-                ("VALUE", None),
-                ("HEIGHT", None),
-                ("WIDTH", None),
-                ("SIZE", None),
-            ],
-        ),
-        (
-            "VISUAL-OBJECT",
-            &[
-                ("SCREEN-POS", None),
-                ("VALUE", None),
-                ("STATUS", None),
-                ("COLOR", None),
-                ("HEIGHT", None),
-                ("WIDTH", None),
-            ],
-        ),
-        (
-            "TEXT",
-            &[
-                ("SCREEN-POS", None),
-                ("VALUE", None),
-                ("STATUS", None),
-                ("COLOR", None),
-                ("HEIGHT", None),
-                ("WIDTH", None),
-            ],
-        ),
-        (
-            "MOVE-ATTENTION",
-            &[
-                ("CMD", Some("MOVE-ATTENTION")),
-                ("SCREEN-POS", None),
-                ("SCALE", None),
-            ],
-        ),
-        ("CLEAR", &[("CMD", Some("CLEAR"))]),
-        ("START-TRACKING", &[("CMD", Some("START-TRACKING"))]),
-        ("VISION-COMMAND", &[("CMD", None)]),
-    ];
     for (name, slots) in types {
         let name = k.names.symbol(name);
         let slots = slots

@@ -22,16 +22,6 @@ impl UnmodelledModule {
             warned: false,
         }
     }
-
-    /// The modules of the standard ACT-R build that cognav leaves out.
-    pub fn standard() -> Vec<UnmodelledModule> {
-        vec![
-            UnmodelledModule::new("MOTOR", &["manual"]),
-            UnmodelledModule::new("SPEECH", &["vocal"]),
-            UnmodelledModule::new("AUDIO", &["aural", "aural-location"]),
-            UnmodelledModule::new("TEMPORAL", &["temporal"]),
-        ]
-    }
 }
 
 impl Module for UnmodelledModule {

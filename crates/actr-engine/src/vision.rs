@@ -49,6 +49,58 @@ const MOVE_ATTENTION: u32 = 4;
 const ENCODING_COMPLETE: u32 = 5;
 const REENCODE: u32 = 6;
 
+/// The vision module's chunk types (its row in the table of built-in
+/// modules defines them in every model).
+pub(crate) const CHUNK_TYPES: &[crate::modules::TypeDef] = &[
+    (
+        "VISUAL-LOCATION",
+        &[
+            ("SCREEN-X", None),
+            ("SCREEN-Y", None),
+            ("DISTANCE", None),
+            ("KIND", None),
+            ("COLOR", None),
+            ("VALUE", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+            ("SIZE", None),
+        ],
+    ),
+    (
+        "VISUAL-OBJECT",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+        ],
+    ),
+    (
+        "TEXT",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+        ],
+    ),
+    (
+        "MOVE-ATTENTION",
+        &[
+            ("CMD", Some("MOVE-ATTENTION")),
+            ("SCREEN-POS", None),
+            ("SCALE", None),
+        ],
+    ),
+    ("CLEAR", &[("CMD", Some("CLEAR"))]),
+    ("START-TRACKING", &[("CMD", Some("START-TRACKING"))]),
+    ("VISION-COMMAND", &[("CMD", None)]),
+];
+
 /// Slots that describe where a feature is, not what it is.
 const LOCATION_ONLY: &[&str] = &["SCREEN-X", "SCREEN-Y", "DISTANCE", "SIZE"];
 

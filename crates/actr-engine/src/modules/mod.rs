@@ -1,0 +1,202 @@
+//! The table of built-in modules. A model gets every row, in this order:
+//! the row's position is its [`ModuleId`] (the trace column), its
+//! constructor makes the module (it declares its own buffers and
+//! parameters through [`Module`]), and its chunk types, predefined chunks,
+//! model-file commands and accepted-but-unmodelled parameters are
+//! registered from here. Adding a module means one file in this folder and
+//! one row below.
+//!
+//! Modules here may use the kernel ([`crate::kernel`]), the module contract
+//! ([`crate::module`]) and the devices; they never reach into the loader.
+
+use actr_reader::{Sexpr, Span};
+
+use crate::error::EngineError;
+use crate::model::Model;
+use crate::module::Module;
+
+/// A chunk type a module defines: its name and its slots with defaults.
+pub(crate) type TypeDef = (
+    &'static str,
+    &'static [(&'static str, Option<&'static str>)],
+);
+
+/// A handler of model-file commands (`(add-visicon-features …)`): the
+/// command name upper case, its arguments and the form's span.
+pub(crate) type CommandHandler = fn(&mut Model, &str, &[Sexpr], Span) -> Result<(), EngineError>;
+
+/// One row of the table.
+pub(crate) struct BuiltinModule {
+    /// The trace column (upper case).
+    pub name: &'static str,
+    /// Makes a fresh module; `None` for columns whose events the model runs
+    /// itself (procedural, utility) and for `------`.
+    pub make: Option<fn() -> Box<dyn Module + Send>>,
+    /// Left out when a user module owns one of its buffers (the robot's
+    /// modules may replace a standard one).
+    pub replaceable: bool,
+    /// Chunk types `isa` may name, defined in every model.
+    pub chunk_types: &'static [TypeDef],
+    /// Chunks defined in every model (not in declarative memory), beyond
+    /// [`crate::model::PREDEFINED_CHUNKS`].
+    pub chunks: &'static [&'static str],
+    /// Model-file commands this module answers, and the handler.
+    pub commands: &'static [&'static str],
+    pub command: Option<CommandHandler>,
+    /// Parameters of the reference that are accepted without effect.
+    pub accepted_params: &'static [&'static str],
+}
+
+impl BuiltinModule {
+    const fn column(name: &'static str) -> BuiltinModule {
+        BuiltinModule {
+            name,
+            make: None,
+            replaceable: false,
+            chunk_types: &[],
+            chunks: &[],
+            commands: &[],
+            command: None,
+            accepted_params: &[],
+        }
+    }
+}
+
+fn declarative() -> Box<dyn Module + Send> {
+    Box::new(crate::declarative::DeclarativeModule::default())
+}
+fn goal() -> Box<dyn Module + Send> {
+    Box::new(crate::goal::GoalModule)
+}
+fn imaginal() -> Box<dyn Module + Send> {
+    Box::new(crate::imaginal::ImaginalModule::default())
+}
+fn vision() -> Box<dyn Module + Send> {
+    Box::new(crate::vision::VisionModule::default())
+}
+fn motor_stub() -> Box<dyn Module + Send> {
+    Box::new(crate::stubs::UnmodelledModule::new("MOTOR", &["manual"]))
+}
+fn speech_stub() -> Box<dyn Module + Send> {
+    Box::new(crate::stubs::UnmodelledModule::new("SPEECH", &["vocal"]))
+}
+fn audio_stub() -> Box<dyn Module + Send> {
+    Box::new(crate::stubs::UnmodelledModule::new(
+        "AUDIO",
+        &["aural", "aural-location"],
+    ))
+}
+fn temporal_stub() -> Box<dyn Module + Send> {
+    Box::new(crate::stubs::UnmodelledModule::new(
+        "TEMPORAL",
+        &["temporal"],
+    ))
+}
+
+/// Every built-in module, in the order of their ids. The first seven rows
+/// are fixed: [`ModuleId`]'s constants name them (a test checks it).
+pub(crate) const BUILTIN_MODULES: &[BuiltinModule] = &[
+    BuiltinModule::column("PROCEDURAL"),
+    BuiltinModule::column("UTILITY"),
+    BuiltinModule {
+        make: Some(declarative),
+        ..BuiltinModule::column("DECLARATIVE")
+    },
+    BuiltinModule {
+        make: Some(goal),
+        ..BuiltinModule::column("GOAL")
+    },
+    BuiltinModule {
+        make: Some(imaginal),
+        ..BuiltinModule::column("IMAGINAL")
+    },
+    BuiltinModule {
+        make: Some(vision),
+        chunk_types: crate::vision::CHUNK_TYPES,
+        commands: &[
+            "ADD-VISICON-FEATURES",
+            "MODIFY-VISICON-FEATURES",
+            "DELETE-VISICON-FEATURES",
+            "DELETE-ALL-VISICON-FEATURES",
+        ],
+        command: Some(crate::vision::command),
+        ..BuiltinModule::column("VISION")
+    },
+    // The column of break events and run ends.
+    BuiltinModule::column("------"),
+    BuiltinModule {
+        make: Some(motor_stub),
+        replaceable: true,
+        ..BuiltinModule::column("MOTOR")
+    },
+    BuiltinModule {
+        make: Some(speech_stub),
+        replaceable: true,
+        ..BuiltinModule::column("SPEECH")
+    },
+    BuiltinModule {
+        make: Some(audio_stub),
+        replaceable: true,
+        ..BuiltinModule::column("AUDIO")
+    },
+    BuiltinModule {
+        make: Some(temporal_stub),
+        replaceable: true,
+        ..BuiltinModule::column("TEMPORAL")
+    },
+];
+
+/// The row that answers a model-file command.
+pub(crate) fn command_owner(head: &str) -> Option<&'static BuiltinModule> {
+    BUILTIN_MODULES.iter().find(|m| m.commands.contains(&head))
+}
+
+/// Whether a parameter is accepted without effect by some module.
+pub(crate) fn accepts_param(name: &str) -> bool {
+    BUILTIN_MODULES
+        .iter()
+        .any(|m| m.accepted_params.contains(&name))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::module::ModuleId;
+
+    /// The id of a built-in module by its column name.
+    fn builtin_id(name: &str) -> Option<ModuleId> {
+        BUILTIN_MODULES
+            .iter()
+            .position(|m| m.name == name)
+            .map(|i| ModuleId(i as u32))
+    }
+
+    #[test]
+    fn fixed_ids_name_their_rows() {
+        for (id, name) in [
+            (ModuleId::PROCEDURAL, "PROCEDURAL"),
+            (ModuleId::UTILITY, "UTILITY"),
+            (ModuleId::DECLARATIVE, "DECLARATIVE"),
+            (ModuleId::GOAL, "GOAL"),
+            (ModuleId::IMAGINAL, "IMAGINAL"),
+            (ModuleId::VISION, "VISION"),
+            (ModuleId::NONE, "------"),
+        ] {
+            assert_eq!(builtin_id(name), Some(id), "{name}");
+        }
+    }
+
+    #[test]
+    fn commands_have_one_owner_and_a_handler() {
+        for m in BUILTIN_MODULES {
+            assert_eq!(m.commands.is_empty(), m.command.is_none(), "{}", m.name);
+            for c in m.commands {
+                let owners = BUILTIN_MODULES
+                    .iter()
+                    .filter(|o| o.commands.contains(c))
+                    .count();
+                assert_eq!(owners, 1, "{c}");
+            }
+        }
+    }
+}
