@@ -105,6 +105,8 @@ pub struct Kernel {
     pub chunks: ChunkStore,
     pub dm: Dm,
     pub visicon: crate::vision::Visicon,
+    /// The model's devices (keyboard, mouse, windows) and tasks.
+    pub devices: crate::devices::Devices,
     pub buffers: Vec<Buffer>,
     buffer_by_name: HashMap<String, BufferId>,
     pub queue: Queue<Event>,
@@ -140,6 +142,7 @@ impl Kernel {
             chunks: ChunkStore::default(),
             dm: Dm::default(),
             visicon: Default::default(),
+            devices: Default::default(),
             buffers: Vec::new(),
             buffer_by_name: HashMap::default(),
             queue: Queue::default(),

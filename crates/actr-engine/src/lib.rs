@@ -12,6 +12,7 @@
 pub mod buffer;
 pub mod chunk;
 pub mod declarative;
+pub mod devices;
 pub mod dm;
 pub mod error;
 pub mod eval;
@@ -38,6 +39,7 @@ pub mod vision;
 
 pub use buffer::{Buffer, BufferId};
 pub use chunk::{ChunkId, ChunkStore};
+pub use devices::{Cursor, ItemId, Signal, Task, TaskContext, WindowId, WindowSpec};
 pub use error::EngineError;
 pub use eval::HostCommand;
 pub use kernel::{Action, CachedChunk, Event, Kernel};

@@ -146,12 +146,13 @@ impl Model {
                 && module
                     .as_ref()
                     .is_some_and(|m| m.buffers().iter().any(|b| user_buffers.contains(&b.name)));
-            if replaced {
-                continue;
-            }
+            // A replaced row keeps its place (ids are table positions) but
+            // has no module and no buffers.
             k.module_names.push(row.name.to_string());
-            modules.push(module);
-            rows.push(row);
+            modules.push(if replaced { None } else { module });
+            if !replaced {
+                rows.push(row);
+            }
         }
         for m in user_modules {
             k.module_names.push(m.name().to_ascii_uppercase());

@@ -311,12 +311,9 @@ impl Params {
 /// does not model (devices, motor timing, compilation, GUI); setting them is
 /// harmless, so models written for ACT-R load unchanged.
 pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
-    "NEEDS-MOUSE",
     "SHOW-FOCUS",
     "TRACE-FILTER",
-    "CURSOR-NOISE",
     "PROCESS-CURSOR",
-    "INCREMENTAL-MOUSE-MOVES",
     "MODEL-WARNINGS",
     "STYLE-WARNINGS",
     "CMDT",
@@ -329,13 +326,6 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "TT",
     "CIA",
     "RIR",
-    "MOTOR-FEATURE-PREP-TIME",
-    "MOTOR-INITIATION-TIME",
-    "MOTOR-BURST-TIME",
-    "KEY-CLOSURE-TIME",
-    "PECK-FITTS-COEFF",
-    "MIN-FITTS-TIME",
-    "DEFAULT-TARGET-WIDTH",
     "SYLLABLE-RATE",
     "CHAR-PER-SYLLABLE",
     "SUBVOCALIZE-DETECT-DELAY",
@@ -345,8 +335,6 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "DIGIT-RECODE-DELAY",
     "DIGIT-DURATION",
     "SOUND-DECAY-TIME",
-    "VIEWING-DISTANCE",
-    "PIXELS-PER-INCH",
     "AUTO-ATTEND",
     "SCENE-CHANGE-THRESHOLD",
     "VISUAL-MOVEMENT-TOLERANCE",
@@ -359,7 +347,6 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "USE-TREE",
     "PPM",
     "DUAL-EXECUTION-STAGES",
-    "MOTOR-FEATURE-PREP-TIME",
 ];
 
 /// Render a parameter value for `(sgp :name)` style reports.

@@ -29,6 +29,12 @@ pub struct Feature {
     /// Slots the visual object gets when the feature is attended.
     pub object_slots: Vec<(SlotId, Value)>,
     pub onset: Ms,
+    /// The prefix of the object chunk's name and its type (`TEXT`, `OVAL`,
+    /// `LINE` for a window's items); `CHUNK` when `None`.
+    pub object_type: Option<&'static str>,
+    /// Values find-location tests instead of the location chunk's (a
+    /// window's text has location value TEXT but is found by its word).
+    pub match_slots: Vec<(SlotId, Value)>,
 }
 
 /// The features the model can see.
@@ -48,6 +54,8 @@ const FIND_LOCATION: u32 = 3;
 const MOVE_ATTENTION: u32 = 4;
 const ENCODING_COMPLETE: u32 = 5;
 const REENCODE: u32 = 6;
+const CLEAR: u32 = 7;
+const CHANGE_STATE: u32 = 8;
 
 /// The vision module's chunk types (its row in the table of built-in
 /// modules defines them in every model).
@@ -99,6 +107,32 @@ pub(crate) const CHUNK_TYPES: &[crate::modules::TypeDef] = &[
     ("CLEAR", &[("CMD", Some("CLEAR"))]),
     ("START-TRACKING", &[("CMD", Some("START-TRACKING"))]),
     ("VISION-COMMAND", &[("CMD", None)]),
+    (
+        "OVAL",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+        ],
+    ),
+    (
+        "LINE",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+            ("END1-X", None),
+            ("END1-Y", None),
+            ("END2-X", None),
+            ("END2-Y", None),
+        ],
+    ),
 ];
 
 /// Slots that describe where a feature is, not what it is.
@@ -134,10 +168,52 @@ impl Kernel {
             location,
             object_slots,
             onset: self.now,
+            object_type: None,
+            match_slots: Vec::new(),
         });
         self.visicon.changed.push(id);
         self.schedule_proc_display();
         (id, location)
+    }
+
+    /// Add a feature made by a device (a window's text, button or line):
+    /// its location chunk is named `VISUAL-LOCATIONn`, its object gets the
+    /// slots given and a name after its type.
+    pub(crate) fn add_device_feature(&mut self, feature: DeviceFeature) -> u64 {
+        let name = self.chunks.new_name(&mut self.names, "VISUAL-LOCATION");
+        let location = self.chunks.create(name, feature.location_slots);
+        let id = self.visicon.next_id;
+        self.visicon.next_id += 1;
+        self.visicon.features.push(Feature {
+            id,
+            location,
+            object_slots: feature.object_slots,
+            onset: self.now,
+            object_type: Some(feature.object_type),
+            match_slots: feature.match_slots,
+        });
+        self.visicon.changed.push(id);
+        self.schedule_proc_display();
+        id
+    }
+
+    /// Replace what a device's feature shows, keeping its location chunk
+    /// (so its name) and onset.
+    pub(crate) fn modify_device_feature(&mut self, id: u64, feature: DeviceFeature) -> bool {
+        let Some(i) = self.visicon.features.iter().position(|f| f.id == id) else {
+            return false;
+        };
+        let loc = self.visicon.features[i].location;
+        let mut slots = feature.location_slots;
+        slots.sort_by_key(|&(s, _)| s);
+        self.chunks.chunk_mut(loc).slots = slots;
+        let f = &mut self.visicon.features[i];
+        f.object_slots = feature.object_slots;
+        f.object_type = Some(feature.object_type);
+        f.match_slots = feature.match_slots;
+        self.visicon.changed.push(id);
+        self.schedule_proc_display();
+        true
     }
 
     fn object_slots(&mut self, slots: &[(SlotId, Value)]) -> Vec<(SlotId, Value)> {
@@ -192,6 +268,25 @@ impl Kernel {
             .iter()
             .find(|f| f.location == id)
             .map(|f| f.id)
+    }
+}
+
+/// A feature as a device describes it.
+pub(crate) struct DeviceFeature {
+    pub location_slots: Vec<(SlotId, Value)>,
+    pub object_type: &'static str,
+    pub object_slots: Vec<(SlotId, Value)>,
+    pub match_slots: Vec<(SlotId, Value)>,
+}
+
+impl Feature {
+    /// The value find-location tests for a slot.
+    fn match_value(&self, k: &Kernel, slot: SlotId) -> Option<Value> {
+        self.match_slots
+            .iter()
+            .find(|(s, _)| *s == slot)
+            .map(|&(_, v)| v)
+            .or_else(|| k.chunks.chunk(self.location).get(slot))
     }
 }
 
@@ -278,7 +373,6 @@ impl VisionModule {
         let mut matches: Vec<usize> = (0..k.visicon.features.len())
             .filter(|&i| {
                 let f = &k.visicon.features[i];
-                let loc = k.chunks.chunk(f.location);
                 let slots_ok = request.slots.iter().all(|s| {
                     if is_named(s.value, "LOWEST")
                         || is_named(s.value, "HIGHEST")
@@ -288,7 +382,7 @@ impl VisionModule {
                     }
                     crate::chunk::slot_test(
                         s.modifier,
-                        loc.get(s.slot),
+                        f.match_value(k, s.slot),
                         s.value,
                         &k.chunks,
                         &k.names,
@@ -306,9 +400,8 @@ impl VisionModule {
                 continue;
             }
             let value_of = |i: usize| {
-                k.chunks
-                    .chunk(k.visicon.features[i].location)
-                    .get(s.slot)
+                k.visicon.features[i]
+                    .match_value(k, s.slot)
                     .and_then(Value::as_number)
             };
             let best = matches.iter().filter_map(|&i| value_of(i)).reduce(|a, b| {
@@ -459,6 +552,20 @@ impl Module for VisionModule {
                 self.busy = false;
                 self.attended = None;
                 self.visual_error = false;
+                // As every PM module's clear: the preparation state is busy
+                // for one feature preparation time.
+                k.schedule_module_event(me, 0, Priority::num(0), CLEAR, 0, Level::Medium, || {
+                    "CLEAR".into()
+                });
+                k.schedule_module_event(
+                    me,
+                    50,
+                    Priority::num(0),
+                    CHANGE_STATE,
+                    0,
+                    Level::High,
+                    || "CHANGE-STATE LAST NONE PREP FREE PROC FREE".into(),
+                );
             }
             "START-TRACKING" | "ASSIGN-FINST" | "CLEAR-SCENE-CHANGE" | "CLEAR-ALL-FINSTS" => {
                 if cmd == "CLEAR-ALL-FINSTS" {
@@ -550,6 +657,10 @@ impl Module for VisionModule {
                         let latency = seconds_to_ms(f64::from(k.params.visual_attention_latency))
                             .max(0) as Ms;
                         self.busy = true;
+                        let loc = self.attended.map(|(_, l)| l);
+                        let name = loc
+                            .map(|l| k.names.symbol_name(k.chunks.own_name(l)).to_string())
+                            .unwrap_or_default();
                         self.pending = Some(k.schedule_module_event(
                             me,
                             latency,
@@ -557,7 +668,7 @@ impl Module for VisionModule {
                             REENCODE,
                             0,
                             Level::Medium,
-                            String::new,
+                            || format!("Encoding-complete {name} NIL"),
                         ));
                     }
                 }
@@ -656,7 +767,9 @@ impl VisionModule {
                 let pos = self.names.screen_pos.get(&mut k.names);
                 let mut slots = f.object_slots.clone();
                 slots.push((pos, Value::Chunk(loc)));
-                let name = k.chunks.new_name(&mut k.names, "CHUNK");
+                let name = k
+                    .chunks
+                    .new_name(&mut k.names, f.object_type.unwrap_or("CHUNK"));
                 let object = k.chunks.create(name, slots);
                 self.attended = Some((f.id, loc));
                 self.finsts.retain(|&(id, _)| id != f.id);

@@ -9,11 +9,13 @@
 //! Modules here may use the kernel ([`crate::kernel`]), the module contract
 //! ([`crate::module`]) and the devices; they never reach into the loader.
 
+pub(crate) mod motor;
+
 use actr_reader::{Sexpr, Span};
 
 use crate::error::EngineError;
 use crate::model::Model;
-use crate::module::Module;
+use crate::module::{Module, ModuleId};
 
 /// A chunk type a module defines: its name and its slots with defaults.
 pub(crate) type TypeDef = (
@@ -74,8 +76,17 @@ fn imaginal() -> Box<dyn Module + Send> {
 fn vision() -> Box<dyn Module + Send> {
     Box::new(crate::vision::VisionModule::default())
 }
-fn motor_stub() -> Box<dyn Module + Send> {
-    Box::new(crate::stubs::UnmodelledModule::new("MOTOR", &["manual"]))
+fn motor() -> Box<dyn Module + Send> {
+    Box::new(motor::MotorModule::default())
+}
+fn keyboard() -> Box<dyn Module + Send> {
+    Box::new(crate::devices::keyboard::KeyboardDevice)
+}
+fn mouse() -> Box<dyn Module + Send> {
+    Box::new(crate::devices::mouse::MouseDevice)
+}
+fn task() -> Box<dyn Module + Send> {
+    Box::new(crate::devices::TaskRunner)
 }
 fn speech_stub() -> Box<dyn Module + Send> {
     Box::new(crate::stubs::UnmodelledModule::new("SPEECH", &["vocal"]))
@@ -125,8 +136,12 @@ pub(crate) const BUILTIN_MODULES: &[BuiltinModule] = &[
     // The column of break events and run ends.
     BuiltinModule::column("------"),
     BuiltinModule {
-        make: Some(motor_stub),
+        make: Some(motor),
         replaceable: true,
+        chunk_types: motor::CHUNK_TYPES,
+        commands: motor::COMMANDS,
+        command: Some(motor::command),
+        accepted_params: motor::ACCEPTED_PARAMS,
         ..BuiltinModule::column("MOTOR")
     },
     BuiltinModule {
@@ -144,7 +159,33 @@ pub(crate) const BUILTIN_MODULES: &[BuiltinModule] = &[
         replaceable: true,
         ..BuiltinModule::column("TEMPORAL")
     },
+    // Devices: their columns carry their output events.
+    BuiltinModule {
+        make: Some(keyboard),
+        ..BuiltinModule::column("KEYBOARD")
+    },
+    BuiltinModule {
+        make: Some(mouse),
+        commands: crate::devices::window::COMMANDS,
+        command: Some(crate::devices::window::command),
+        ..BuiltinModule::column("MOUSE")
+    },
+    // The events tasks written in Rust schedule (never printed).
+    BuiltinModule {
+        make: Some(task),
+        ..BuiltinModule::column("TASK")
+    },
 ];
+
+/// The id of a built-in column by its name (ids are table positions; a
+/// name not in the table is a bug of the caller).
+pub(crate) fn column_id(name: &str) -> ModuleId {
+    let i = BUILTIN_MODULES
+        .iter()
+        .position(|m| m.name == name)
+        .unwrap_or_else(|| panic!("{name} is not a built-in module"));
+    ModuleId(i as u32)
+}
 
 /// The row that answers a model-file command.
 pub(crate) fn command_owner(head: &str) -> Option<&'static BuiltinModule> {
@@ -161,7 +202,6 @@ pub(crate) fn accepts_param(name: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::module::ModuleId;
 
     /// The id of a built-in module by its column name.
     fn builtin_id(name: &str) -> Option<ModuleId> {

@@ -49,8 +49,14 @@ fn every_seeded_kit_model_repeats() {
             continue;
         }
         seeded += 1;
-        let first = trace_of(&source);
-        let second = trace_of(&source);
+        // A model this build cannot load yet must fail the same way twice.
+        let outcome = || {
+            let (mut engine, trace, warnings) = crate::engine();
+            let loaded = engine.load_str(&source).map_err(|e| e.to_string());
+            (loaded, trace.text(), warnings.text())
+        };
+        let first = outcome();
+        let second = outcome();
         assert!(first == second, "{} differs between runs", path.display());
     }
     assert!(seeded >= 2, "the kit has seeded models");

@@ -1,0 +1,225 @@
+//! Devices, as ACT-R's device interface has them: the keyboard and the
+//! mouse cursor the motor module acts on, and experiment windows (AGI) the
+//! vision module sees. A model's devices live in its kernel
+//! ([`Kernel::devices`]); the motor module changes them, the window
+//! commands fill the visicon, and tasks written in Rust ([`Task`]) hear the
+//! model's key presses and clicks and change the window while it runs.
+//!
+//! Devices may use the kernel and the vision module's visicon API; they
+//! never reach into the loader or other modules.
+
+pub(crate) mod keyboard;
+pub(crate) mod mouse;
+pub(crate) mod window;
+
+use crate::kernel::Kernel;
+use crate::module::{Module, ModuleId};
+use crate::sched::Priority;
+use crate::time::Ms;
+use crate::trace::Level;
+
+pub use window::{ItemId, WindowId, WindowSpec};
+
+/// The cursor of an installed mouse, in screen pixels (z is the distance).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cursor {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// The viewing distance in pixels (`:viewing-distance` 15 inches ×
+/// `:pixels-per-inch` 72).
+pub(crate) const VIEWING_DISTANCE_PX: f64 = 1080.0;
+
+/// What a model has installed, and the tasks listening to it.
+#[derive(Default)]
+pub struct Devices {
+    pub(crate) keyboard: bool,
+    /// The mouse, when installed.
+    pub(crate) cursor: Option<Cursor>,
+    /// `:needs-mouse`: installing a window installs a mouse too.
+    pub(crate) needs_mouse: bool,
+    pub(crate) windows: window::Windows,
+    tasks: Vec<Option<Box<dyn Task>>>,
+}
+
+impl Devices {
+    pub fn keyboard_installed(&self) -> bool {
+        self.keyboard
+    }
+    pub fn cursor(&self) -> Option<Cursor> {
+        self.cursor
+    }
+}
+
+/// A signal from the model's devices to the tasks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Signal<'a> {
+    /// `output-key`: the model pressed a key (the key's name as the
+    /// keyboard stores it, e.g. `a`, `space`, `return`).
+    Key(&'a str),
+    /// `click-mouse` at the cursor, with the finger.
+    Click { cursor: Cursor, finger: &'a str },
+    /// `move-cursor`: the cursor moved.
+    CursorMoved(Cursor),
+    /// A button of a window was clicked (one added by a task with
+    /// `notify` set).
+    Button(ItemId),
+    /// An event the task scheduled with [`TaskContext::schedule`].
+    Event(u64),
+}
+
+/// A task written in Rust: the experiment a model runs in. It hears every
+/// signal of the model's devices (ACT-R's `output-key`-style monitors) and
+/// acts through its [`TaskContext`].
+pub trait Task: Send {
+    fn signal(&mut self, task: &mut TaskContext, signal: Signal);
+}
+
+/// What a task may do while the model runs: read the clock, schedule its
+/// own events, change windows and devices, print.
+pub struct TaskContext<'a> {
+    pub(crate) k: &'a mut Kernel,
+}
+
+/// The column the task's own events run in (they never print).
+pub(crate) fn task_column() -> ModuleId {
+    crate::modules::column_id("TASK")
+}
+
+impl TaskContext<'_> {
+    /// Model time in ms.
+    pub fn now_ms(&self) -> Ms {
+        self.k.now
+    }
+    pub fn model_name(&self) -> &str {
+        &self.k.model_name
+    }
+    /// Ask for [`Signal::Event`] with `code`, `delay_ms` from now. It is a
+    /// model event: conflict resolution runs after it.
+    pub fn schedule(&mut self, delay_ms: Ms, code: u64) {
+        self.k
+            .schedule_silent(task_column(), delay_ms, TASK_EVENT, code);
+    }
+    /// Print a line on the model's output (ACT-R's `model-output`).
+    pub fn output(&mut self, text: &str) {
+        self.k.output_line(text);
+    }
+    /// Open a virtual experiment window and install it for the model (with
+    /// its keyboard, and a mouse under `:needs-mouse`).
+    pub fn open_window(&mut self, spec: &WindowSpec) -> WindowId {
+        let id = window::open(self.k, spec);
+        window::install(self.k, id);
+        id
+    }
+    /// Add a text item (7 pixels per character at the default font).
+    pub fn add_text(&mut self, w: WindowId, text: &str, x: i64, y: i64, color: &str) -> ItemId {
+        window::add_text(self.k, w, text, x, y, color)
+    }
+    /// Add a button; a click on it sends [`Signal::Button`] when `notify`.
+    pub fn add_button(&mut self, w: WindowId, button: &window::ButtonSpec) -> ItemId {
+        window::add_button(self.k, w, button)
+    }
+    /// Add a line between two window points.
+    pub fn add_line(
+        &mut self,
+        w: WindowId,
+        from: (i64, i64),
+        to: (i64, i64),
+        color: &str,
+    ) -> ItemId {
+        window::add_line(self.k, w, from, to, color)
+    }
+    /// Change a one-feature text item's text.
+    pub fn modify_text(&mut self, item: ItemId, text: &str) {
+        window::modify_text(self.k, item, Some(text), None, None, None);
+    }
+    pub fn remove_items(&mut self, w: WindowId, items: &[ItemId]) {
+        window::remove_items(self.k, w, items);
+    }
+    pub fn clear_window(&mut self, w: WindowId) {
+        window::clear(self.k, w);
+    }
+    /// Install the mouse (`install-device '("motor" "cursor" "mouse")`).
+    pub fn install_mouse(&mut self) {
+        mouse::install(self.k);
+    }
+    /// Install the keyboard (`install-device '("motor" "keyboard")`).
+    pub fn install_keyboard(&mut self) {
+        keyboard::install(self.k);
+    }
+}
+
+const TASK_EVENT: u32 = 1;
+
+impl Kernel {
+    /// Let the tasks hear a device signal.
+    pub(crate) fn signal_tasks(&mut self, signal: Signal) {
+        if self.devices.tasks.is_empty() {
+            return;
+        }
+        let mut tasks = std::mem::take(&mut self.devices.tasks);
+        for t in tasks.iter_mut().flatten() {
+            t.signal(&mut TaskContext { k: self }, signal);
+        }
+        // Tasks added while signalling come after the old ones.
+        tasks.append(&mut self.devices.tasks);
+        self.devices.tasks = tasks;
+    }
+
+    /// Add a task; it hears the model's device signals from now on.
+    pub fn add_task(&mut self, task: Box<dyn Task>) {
+        self.devices.tasks.push(Some(task));
+    }
+
+    /// Run `f` as a task would, e.g. to set up a window before a run.
+    pub fn with_task_context<R>(&mut self, f: impl FnOnce(&mut TaskContext) -> R) -> R {
+        f(&mut TaskContext { k: self })
+    }
+
+    /// A device's own traced event (`output-key`, `move-cursor`,
+    /// `click-mouse`): in the device's column, at high detail.
+    pub(crate) fn schedule_device_event(
+        &mut self,
+        column: ModuleId,
+        delay: Ms,
+        code: u32,
+        arg: u64,
+        detail: impl FnOnce() -> String,
+    ) {
+        self.schedule_module_event(
+            column,
+            delay,
+            Priority::num(0),
+            code,
+            arg,
+            Level::High,
+            detail,
+        );
+    }
+
+    /// A line of model output (not a trace line).
+    pub(crate) fn output_line(&mut self, text: &str) {
+        use std::io::Write;
+        if !self.quiet {
+            let _ = writeln!(self.output.out, "{text}");
+        }
+    }
+}
+
+/// The module of the `TASK` column: runs the tasks' scheduled events.
+#[derive(Default)]
+pub(crate) struct TaskRunner;
+
+impl Module for TaskRunner {
+    fn name(&self) -> &str {
+        "TASK"
+    }
+    fn event(&mut self, k: &mut Kernel, _me: ModuleId, code: u32, arg: u64) {
+        if code == TASK_EVENT {
+            k.signal_tasks(Signal::Event(arg));
+        }
+    }
+    crate::module_any!();
+}
