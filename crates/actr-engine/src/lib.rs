@@ -39,6 +39,7 @@ pub mod vision;
 
 pub use buffer::{Buffer, BufferId};
 pub use chunk::{ChunkId, ChunkStore};
+pub use devices::window::ButtonSpec;
 pub use devices::{Cursor, ItemId, Signal, Task, TaskContext, WindowId, WindowSpec};
 pub use error::EngineError;
 pub use eval::HostCommand;

@@ -236,6 +236,21 @@ impl Model {
             .map(|i| ModuleId(i as u32))
     }
 
+    /// Add a task written in Rust (see [`crate::devices::Task`]): it starts
+    /// at once (opening its window, say) and then hears the model's key
+    /// presses, clicks and its own scheduled events.
+    pub fn add_task(&mut self, task: Box<dyn crate::devices::Task>) {
+        self.k.add_task(task);
+    }
+
+    /// Act on the model's devices as a task would (between runs).
+    pub fn with_task_context<R>(
+        &mut self,
+        f: impl FnOnce(&mut crate::devices::TaskContext) -> R,
+    ) -> R {
+        self.k.with_task_context(f)
+    }
+
     pub fn add_host_command(&mut self, name: &str, f: HostCommand) {
         self.hosts.insert(name.to_ascii_uppercase(), f);
     }

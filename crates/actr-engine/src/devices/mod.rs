@@ -74,6 +74,10 @@ pub enum Signal<'a> {
 /// signal of the model's devices (ACT-R's `output-key`-style monitors) and
 /// acts through its [`TaskContext`].
 pub trait Task: Send {
+    /// Called once, when the task is added to the model: open the window,
+    /// show the first stimulus, schedule events.
+    fn start(&mut self, _task: &mut TaskContext) {}
+    /// A device signal or one of the task's own events.
     fn signal(&mut self, task: &mut TaskContext, signal: Signal);
 }
 
@@ -101,6 +105,11 @@ impl TaskContext<'_> {
     pub fn schedule(&mut self, delay_ms: Ms, code: u64) {
         self.k
             .schedule_silent(task_column(), delay_ms, TASK_EVENT, code);
+    }
+    /// The model's random stream (ACT-R's `act-r-random`: uniform in
+    /// `0..limit`), so a seeded model's task is seeded too.
+    pub fn random(&mut self, limit: u64) -> u64 {
+        self.k.rng.random_int(limit)
     }
     /// Print a line on the model's output (ACT-R's `model-output`).
     pub fn output(&mut self, text: &str) {
@@ -168,8 +177,10 @@ impl Kernel {
         self.devices.tasks = tasks;
     }
 
-    /// Add a task; it hears the model's device signals from now on.
-    pub fn add_task(&mut self, task: Box<dyn Task>) {
+    /// Add a task: it starts now and hears the model's device signals from
+    /// now on.
+    pub fn add_task(&mut self, mut task: Box<dyn Task>) {
+        task.start(&mut TaskContext { k: self });
         self.devices.tasks.push(Some(task));
     }
 

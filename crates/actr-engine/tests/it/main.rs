@@ -23,6 +23,7 @@ mod grouped;
 mod host;
 mod printing;
 mod reset;
+mod tasks;
 mod user_module;
 mod utility;
 mod vectors;
