@@ -393,12 +393,9 @@ impl Params {
 /// does not model (devices, motor timing, compilation, GUI); setting them is
 /// harmless, so models written for ACT-R load unchanged.
 pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
-    "NEEDS-MOUSE",
     "SHOW-FOCUS",
     "TRACE-FILTER",
-    "CURSOR-NOISE",
     "PROCESS-CURSOR",
-    "INCREMENTAL-MOUSE-MOVES",
     "MODEL-WARNINGS",
     "STYLE-WARNINGS",
     "CMDT",
@@ -411,13 +408,6 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "TT",
     "CIA",
     "RIR",
-    "MOTOR-FEATURE-PREP-TIME",
-    "MOTOR-INITIATION-TIME",
-    "MOTOR-BURST-TIME",
-    "KEY-CLOSURE-TIME",
-    "PECK-FITTS-COEFF",
-    "MIN-FITTS-TIME",
-    "DEFAULT-TARGET-WIDTH",
     "SYLLABLE-RATE",
     "CHAR-PER-SYLLABLE",
     "SUBVOCALIZE-DETECT-DELAY",
@@ -438,7 +428,6 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "USE-TREE",
     "PPM",
     "DUAL-EXECUTION-STAGES",
-    "MOTOR-FEATURE-PREP-TIME",
 ];
 
 /// Render a parameter value for `(sgp :name)` style reports.

@@ -28,6 +28,7 @@ mod mechanisms;
 mod models;
 mod printing;
 mod reset;
+mod tasks;
 mod user_module;
 mod utility;
 mod vectors;
