@@ -496,7 +496,7 @@ impl Kernel {
     pub fn trace_line(&mut self, module: ModuleId, details: &str) {
         let name = self.module_name(module).to_string();
         let line = trace::line(self.now, &name, details);
-        let _ = writeln!(self.output.out, "{line}");
+        self.output.print(format_args!("{line}\n"));
     }
 
     pub fn module_name(&self, module: ModuleId) -> &str {
@@ -507,26 +507,24 @@ impl Kernel {
     }
 
     /// Print model output (`!output!`): shown at every detail level while
-    /// `:v` is on.
+    /// `:v` is on, also under `-q` (which silences the trace only).
     pub fn print_output(&mut self, text: &str) {
-        if self.params.v && !self.quiet {
-            let _ = writeln!(self.output.out, "{text}");
+        if self.params.v {
+            self.output.print(format_args!("{text}\n"));
         }
     }
 
     /// Print text that is not part of the trace (e.g. `:ult`, `:act`).
     pub fn print_raw(&mut self, text: &str) {
         if self.params.v && !self.quiet {
-            let _ = write!(self.output.out, "{text}");
+            self.output.print(format_args!("{text}"));
         }
     }
 
     /// What a command prints (`dm`, `buffer-chunk`): the reference's
-    /// command output, shown whatever `:v` says.
+    /// command output, shown whatever `:v` or `-q` say.
     pub fn command_output(&mut self, text: &str) {
-        if !self.quiet {
-            let _ = writeln!(self.output.out, "{text}");
-        }
+        self.output.print(format_args!("{text}\n"));
     }
 
     /// A chunk as the reference's `pprint-chunks` prints it: its name (and

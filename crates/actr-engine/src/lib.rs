@@ -45,5 +45,5 @@ pub use model::{Model, StopReason};
 pub use module::{BufferDef, Modifier, Module, ModuleId, Request, SlotSpec};
 pub use sched::{EventId, Priority};
 pub use symbols::{CachedSlot, CachedSymbol};
-pub use trace::{Level, Output};
+pub use trace::{Level, Output, WriteStatus};
 pub use value::Value;

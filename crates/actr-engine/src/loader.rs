@@ -249,6 +249,7 @@ impl Engine {
                 if secs < 0.0 {
                     return Err(err(args[0].span, "run needs a non-negative time"));
                 }
+                warn_if_beyond_clock(&mut m.k, "run", x, secs);
                 let reason = m.run(secs);
                 if head == "RUN-FULL-TIME" && reason != StopReason::TimeLimit {
                     // run-full-time always advances the clock the full amount.
@@ -268,6 +269,7 @@ impl Engine {
                 if t < 0.0 {
                     return Err(err(x.span, "run-until-time needs a non-negative time"));
                 }
+                warn_if_beyond_clock(&mut m.k, "run-until-time", x, t);
                 let limit = crate::time::seconds_to_ms(t).max(0) as u64;
                 m.run_until(Some(limit));
                 Ok(())
@@ -1035,6 +1037,19 @@ fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     };
     print_chunks(k, chunks);
     Ok(())
+}
+
+/// The longest time the clock can count to (integer ms), in seconds.
+const CLOCK_LIMIT_S: f64 = i64::MAX as f64 / 1000.0;
+
+/// A run time beyond what the clock can count is run as the clock's limit,
+/// said in a warning rather than silently.
+fn warn_if_beyond_clock(k: &mut Kernel, command: &str, arg: &Sexpr, secs: f64) {
+    if secs * 1000.0 >= i64::MAX as f64 || !secs.is_finite() {
+        k.warn(&format!(
+            "{command} time {arg} is beyond the clock's limit of {CLOCK_LIMIT_S:.0} seconds; running to that limit"
+        ));
+    }
 }
 
 fn print_chunks(k: &mut Kernel, chunks: Vec<ChunkId>) {

@@ -298,6 +298,11 @@ impl Model {
                 self.stop_line("a break event was reached");
                 return StopReason::Break;
             }
+            if self.k.output.failed() {
+                // Nobody can read the trace any more (a closed pipe, a
+                // full disk): the maker of the output reports it.
+                return StopReason::Break;
+            }
         }
     }
 

@@ -553,7 +553,7 @@ impl Kernel {
             }
         };
         for l in lines {
-            self.print_output(&l);
+            self.print_raw(&format!("{l}\n"));
         }
         result
     }

@@ -49,36 +49,79 @@ pub fn line(time: Ms, module: &str, details: &str) -> String {
 
 /// Where a model's printed text goes: the trace and model output (ACT-R's
 /// standard output) and warnings (standard error).
+///
+/// The first failed write to `out` (a full disk, a closed pipe) is kept in
+/// the output's [`WriteStatus`]: later writes are skipped, the run stops
+/// (nobody can read its trace any more) and whoever made the output asks
+/// the status afterwards.
 pub struct Output {
     pub out: Box<dyn Write + Send>,
     pub warnings: Box<dyn Write + Send>,
+    status: WriteStatus,
+}
+
+/// The first write error of an [`Output`], shared with its maker.
+#[derive(Clone, Debug, Default)]
+pub struct WriteStatus(std::sync::Arc<std::sync::Mutex<Option<std::io::Error>>>);
+
+impl WriteStatus {
+    /// Whether a write has failed.
+    pub fn failed(&self) -> bool {
+        self.0.lock().map_or(true, |g| g.is_some())
+    }
+    /// The first write error, if any (taking it).
+    pub fn take(&self) -> Option<std::io::Error> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+    fn record(&self, e: std::io::Error) {
+        let mut g = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if g.is_none() {
+            *g = Some(e);
+        }
+    }
 }
 
 impl Output {
-    pub fn stdio() -> Output {
+    pub fn new(out: Box<dyn Write + Send>, warnings: Box<dyn Write + Send>) -> Output {
         Output {
-            out: Box::new(std::io::stdout()),
-            warnings: Box::new(std::io::stderr()),
+            out,
+            warnings,
+            status: WriteStatus::default(),
         }
     }
+    pub fn stdio() -> Output {
+        Output::new(Box::new(std::io::stdout()), Box::new(std::io::stderr()))
+    }
     pub fn sink() -> Output {
-        Output {
-            out: Box::new(std::io::sink()),
-            warnings: Box::new(std::io::sink()),
-        }
+        Output::new(Box::new(std::io::sink()), Box::new(std::io::sink()))
     }
     /// Capture both streams into shared buffers.
     pub fn capture() -> (Output, Captured, Captured) {
         let out = Captured::default();
         let warn = Captured::default();
         (
-            Output {
-                out: Box::new(out.clone()),
-                warnings: Box::new(warn.clone()),
-            },
+            Output::new(Box::new(out.clone()), Box::new(warn.clone())),
             out,
             warn,
         )
+    }
+    /// A handle on the first write error of `out`, to ask after a run.
+    pub fn status(&self) -> WriteStatus {
+        self.status.clone()
+    }
+    /// Whether a write to `out` has failed (the run stops then).
+    pub fn failed(&self) -> bool {
+        self.status.failed()
+    }
+    /// Write to `out`, keeping the first error; nothing more is written
+    /// after one.
+    pub fn print(&mut self, args: std::fmt::Arguments<'_>) {
+        if self.status.failed() {
+            return;
+        }
+        if let Err(e) = self.out.write_fmt(args).and_then(|()| self.out.flush()) {
+            self.status.record(e);
+        }
     }
 }
 
