@@ -246,10 +246,14 @@ pub fn svg_paths(maze: &Maze, paths: &[(&PathRecorder, &str, &str)]) -> String {
     let c = f64::from(maze.cell_cm());
     let (mw, mh) = maze.size_cm();
     let margin = 20.0;
-    let title_h = 34.0;
-    let legend_h = 26.0;
+    // Baselines: the title (16 px) and under it, clear of its descenders,
+    // the subtitle (11 px); the maze below both.
+    let title_y = 26.0;
+    let subtitle_y = 44.0;
+    let top = 56.0;
+    let legend_y = top + mh + 22.0;
     let width = mw + 2.0 * margin;
-    let height = mh + 2.0 * margin + title_h + legend_h;
+    let height = legend_y + margin;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -266,13 +270,13 @@ pub fn svg_paths(maze: &Maze, paths: &[(&PathRecorder, &str, &str)]) -> String {
     let shortest = maze.shortest_cm().unwrap_or(0.0);
     let _ = writeln!(
         s,
-        r##"<text x="{margin}" y="22" font-size="16" font-weight="bold" fill="#222">{}</text>"##,
+        r##"<text x="{margin}" y="{title_y}" font-size="16" font-weight="bold" fill="#222">{}</text>"##,
         esc(maze.name())
     );
     let _ = writeln!(
         s,
         r##"<text x="{margin}" y="{}" font-size="11" fill="#555">{}×{} cells of {} cm · {} junctions · {} dead ends · {} loops · shortest path {} cm</text>"##,
-        title_h - 4.0,
+        subtitle_y,
         maze.width(),
         maze.height(),
         maze.cell_cm(),
@@ -281,11 +285,7 @@ pub fn svg_paths(maze: &Maze, paths: &[(&PathRecorder, &str, &str)]) -> String {
         stats.loops,
         shortest
     );
-    let _ = writeln!(
-        s,
-        r#"<g transform="translate({margin},{})">"#,
-        margin + title_h - 14.0
-    );
+    let _ = writeln!(s, r#"<g transform="translate({margin},{top})">"#);
     // Floor.
     let _ = writeln!(
         s,
@@ -387,7 +387,7 @@ pub fn svg_paths(maze: &Maze, paths: &[(&PathRecorder, &str, &str)]) -> String {
     }
     s.push_str("</g>\n");
     // Legend.
-    let ly = margin + title_h - 14.0 + mh + 18.0;
+    let ly = legend_y;
     let mut x = margin;
     for (col, label) in [
         (Some(Color::Green), "junction"),

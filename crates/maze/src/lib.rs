@@ -16,7 +16,7 @@
 //! * Pictures: [`draw::terminal`] and [`draw::svg`].
 //!
 //! * The paper's four environments, built in: [`ENVIRONMENTS`],
-//!   [`environment`]; any file: [`Maze::load`].
+//!   [`environment`]; any file: [`Maze::load`]; either: [`Maze::resolve`].
 //!
 //! This crate knows nothing of ACT-R.
 //!
@@ -49,7 +49,9 @@ mod path;
 mod sim;
 
 pub use check::{Clearances, Problem};
-pub use envs::{environment, environment_text, LoadError, ENVIRONMENTS};
+pub use envs::{
+    environment, environment_text, read_limited, LoadError, ENVIRONMENTS, MAX_FILE_BYTES,
+};
 pub use format::{ErrorKind, ParseError};
 pub use geom::{heading_difference, heading_vector, normalize_heading, Cell, Dir};
 pub use maze::{pao, CellKind, Maze, MazeStats, FLOOR, GOAL, JUNCTION, SOLID, WALL_AHEAD};

@@ -154,8 +154,40 @@ fn pictures() {
     let s = draw::svg(&m, Some(&walk));
     assert!(s.starts_with("<svg ") && s.ends_with("</svg>\n"));
     assert!(
-        s.contains(r#"width="190" height="250""#),
-        "150 cm + margins"
+        s.contains(r#"width="190" height="248""#),
+        "150 cm + margins, title and legend"
+    );
+    // Title and subtitle do not overprint each other nor the maze: each
+    // text line's box (ascent 0.8, descent 0.25 of its size) is clear of
+    // the next.
+    let texts: Vec<(f64, f64)> = s
+        .lines()
+        .filter(|l| l.starts_with("<text x=\"20\""))
+        .map(|l| {
+            let attr = |name: &str| -> f64 {
+                let at = l.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+                l[at..].split('"').next().unwrap().parse().unwrap()
+            };
+            (attr("y"), attr("font-size"))
+        })
+        .collect();
+    assert_eq!(texts.len(), 2, "title and subtitle");
+    let maze_top: f64 = s
+        .split("<g transform=\"translate(20,")
+        .nth(1)
+        .and_then(|r| r.split(')').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    let (ty, ts) = texts[0];
+    let (sy, ss) = texts[1];
+    assert!(
+        ty + 0.25 * ts <= sy - 0.8 * ss,
+        "title over subtitle: {texts:?}"
+    );
+    assert!(
+        sy + 0.25 * ss <= maze_top,
+        "subtitle over the maze: {sy} {maze_top}"
     );
     assert!(s.contains("M25.0 25.0L125.0 25.0"));
     assert!(s.contains("M0 0H150"), "the north wall in one run");
