@@ -102,6 +102,12 @@ fn model_forms() -> Result<&'static [actr_reader::Sexpr], NavError> {
         .map_err(|e| NavError::Setup(e.clone()))
 }
 
+/// The longest ACT-R time a subject is run for, in seconds (250 times the
+/// paper's 4000 s). A subject's memory grows with its simulated time (about
+/// 0.4 KB per second, mostly the chunks its model creates: docs/navigation.md),
+/// so a longer run is refused rather than run out of memory.
+pub const MAX_TIME_S: f64 = 1.0e6;
+
 /// One simulated subject.
 #[derive(Clone, Debug)]
 pub struct SubjectConfig {
@@ -192,12 +198,15 @@ pub fn run_with_robot(
     )));
     host::register(&mut engine, &state);
     engine.load_forms(model_forms()?)?;
-    let setup = format!(
-        "(sgp :seed ({} 0)) {}",
-        config.seed,
-        config.strategy.commands(&config.params)
-    );
-    engine.load_str(&setup)?;
+    // The seed as `(sgp :seed (seed 0))` sets it, but typed: a u64 above
+    // i64::MAX is no Lisp fixnum.
+    engine
+        .model
+        .as_mut()
+        .ok_or_else(|| NavError::Setup("the model file defines no model".into()))?
+        .k
+        .rng = actr_engine::random::ActrRandom::new(config.seed, 0);
+    engine.load_str(&config.strategy.commands(&config.params))?;
     let model = engine
         .model
         .as_mut()
