@@ -9,6 +9,7 @@
 //!   given 20 past references (reference: about 3 000 firings/s).
 //! * R — one retrieval among 1 000 matching candidates with noise.
 
+use crate::out::outln;
 use std::fmt::Write as _;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -123,41 +124,44 @@ fn measure(source: &str, wall_target: f64) -> anyhow::Result<Measured> {
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let target = args.seconds.max(0.05);
-    println!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-    println!(
+    outln!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))?;
+    outln!(
         "{:<52} {:>16} {:>12} {:>10}",
-        "workload", "firings/s", "reference", "target"
-    );
+        "workload",
+        "firings/s",
+        "reference",
+        "target"
+    )?;
     for (n, reference) in [(1_000usize, 3_000.0), (10_000, 400.0)] {
         let m = measure(&counting_model(n, "", None), target)?;
         let rate = m.firings as f64 / m.wall;
-        println!(
+        outln!(
             "{:<52} {:>16.0} {:>12.0} {:>10}",
             format!("W1 counting, N = {n}"),
             rate,
             reference,
             "500000"
-        );
+        )?;
     }
     let m = measure(
         &counting_model(1_000, ":bll 0.5 :ans 0.25 :rt -1 :ol nil", Some(20)),
         target,
     )?;
-    println!(
+    outln!(
         "{:<52} {:>16.0} {:>12.0} {:>10}",
         "W2 counting, N = 1000, :bll :ans :ol nil, 20 refs",
         m.firings as f64 / m.wall,
         3_000.0,
         "200000"
-    );
+    )?;
     let m = measure(&candidates_model(1_000), target)?;
-    println!(
+    outln!(
         "{:<52} {:>16.0} {:>12} {:>10}",
         "R retrieval among 1000 candidates (retrievals/s)",
         m.firings as f64 / m.wall,
         "-",
         "-"
-    );
+    )?;
     if !args.skip_replicate {
         let out =
             std::env::temp_dir().join(format!("cognav-bench-replicate-{}", std::process::id()));
@@ -179,20 +183,20 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         let _ = std::fs::remove_dir_all(&out);
         walls.sort_by(f64::total_cmp);
         let median = walls[walls.len() / 2];
-        println!(
+        outln!(
             "{:<52} {:>16.1} {:>12} {:>10}",
             format!("default replicate: {subjects} subjects × 4000 s, {threads} threads (s)"),
             median,
             "-",
             "10"
-        );
-        println!(
+        )?;
+        outln!(
             "  (median of {} runs, {:.1}–{:.1} s; {:.0} production firings per second of wall time)",
             walls.len(),
             walls[0],
             walls[walls.len() - 1],
             firings as f64 / median
-        );
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,20 +1,24 @@
 //! `cognav maze …`: draw, render and check maze files.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use maze::{draw, Body, Maze, PathRecorder};
 
 use crate::exit::bad_input;
+use crate::input::{load_maze, read_text};
+use crate::out::out;
 
 #[derive(clap::Subcommand)]
 pub enum MazeCmd {
     /// Draw a maze in the terminal with its floor markings.
     Show {
-        /// The maze file.
-        file: PathBuf,
+        /// A maze file, or a built-in environment (maze1-edge, maze1-center,
+        /// maze2-edge, maze2-center).
+        #[arg(value_name = "MAZE")]
+        file: String,
         /// Plain ASCII instead of box-drawing characters.
         #[arg(long)]
         ascii: bool,
@@ -24,8 +28,9 @@ pub enum MazeCmd {
     },
     /// Draw a maze (and a walked path) as an SVG picture.
     Render {
-        /// The maze file.
-        file: PathBuf,
+        /// A maze file, or a built-in environment.
+        #[arg(value_name = "MAZE")]
+        file: String,
         /// Where to write the SVG.
         #[arg(long, value_name = "OUT")]
         svg: PathBuf,
@@ -36,8 +41,9 @@ pub enum MazeCmd {
     /// Validate a maze file and print its size, junctions, dead ends,
     /// loops and shortest path.
     Check {
-        /// The maze file.
-        file: PathBuf,
+        /// A maze file, or a built-in environment.
+        #[arg(value_name = "MAZE")]
+        file: String,
     },
 }
 
@@ -48,18 +54,18 @@ pub fn run(cmd: MazeCmd) -> anyhow::Result<ExitCode> {
             ascii,
             no_color,
         } => {
-            let (maze, _) = load(&file)?;
+            let (maze, _) = load_maze(&file)?;
             let ansi = !no_color
                 && std::env::var_os("NO_COLOR").is_none()
                 && std::io::stdout().is_terminal();
-            print!("{}", draw::terminal(&maze, draw::TextStyle { ascii, ansi }));
+            out!("{}", draw::terminal(&maze, draw::TextStyle { ascii, ansi }))?;
             Ok(ExitCode::SUCCESS)
         }
         MazeCmd::Render { file, svg, path } => {
-            let (maze, _) = load(&file)?;
+            let (maze, _) = load_maze(&file)?;
             let walked = match path {
                 Some(p) => {
-                    let text = read(&p)?;
+                    let text = read_text(&p)?;
                     let rec = PathRecorder::parse(&text)
                         .map_err(|e| bad_input(format!("{}:{e}", p.display())))?;
                     Some(rec)
@@ -72,32 +78,17 @@ pub fn run(cmd: MazeCmd) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         MazeCmd::Check { file } => {
-            let (maze, text) = load(&file)?;
+            let (maze, text) = load_maze(&file)?;
             let body = Body::default();
             let problems = maze.check(&body);
             if let Some(p) = problems.first() {
                 let (line, col) = locate_key(&text, p.key);
-                return Err(bad_input(format!(
-                    "{}:{line}:{col}: {}",
-                    file.display(),
-                    p.message
-                )));
+                return Err(bad_input(format!("{file}:{line}:{col}: {}", p.message)));
             }
-            print!("{}", report(&maze, &body));
+            out!("{}", report(&maze, &body))?;
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-fn read(path: &Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path)
-        .map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))
-}
-
-fn load(path: &Path) -> anyhow::Result<(Maze, String)> {
-    let text = read(path)?;
-    let maze = Maze::parse(&text).map_err(|e| bad_input(format!("{}:{e}", path.display())))?;
-    Ok((maze, text))
 }
 
 /// Where the header key `key` is written (1-based line, column), for

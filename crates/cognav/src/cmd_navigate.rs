@@ -10,6 +10,7 @@ use anyhow::Context;
 use navigation::{Strategy, SubjectConfig};
 
 use crate::exit::bad_input;
+use crate::out::outln;
 
 #[derive(clap::Args)]
 pub struct NavigateArgs {
@@ -39,10 +40,7 @@ pub struct NavigateArgs {
 }
 
 pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
-    if let Some(m) = maze::environment(spec) {
-        return Ok(m);
-    }
-    maze::Maze::load(spec).map_err(bad_input)
+    Ok(crate::input::load_maze(spec)?.0)
 }
 
 pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
@@ -58,12 +56,21 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
             args.time
         )));
     }
+    if args.time > navigation::MAX_TIME_S {
+        return Err(bad_input(format!(
+            "--time {} is beyond the limit of {} s (a subject keeps about 0.4 KB per simulated second: docs/navigation.md)",
+            args.time,
+            navigation::MAX_TIME_S
+        )));
+    }
     let maze = Arc::new(load_maze(&args.maze)?);
     let mut config = SubjectConfig::new(strategy, args.seed);
     config.time_s = args.time;
     config.trace = args.trace;
+    let output = Output::stdio();
+    let written = output.status();
     let result = match &args.nxt {
-        None => navigation::run_subject(maze.clone(), &config, Output::stdio())?,
+        None => navigation::run_subject(maze.clone(), &config, output)?,
         Some(device) => {
             config.real_time = true;
             let link = nxt::BtSerial::open(device)
@@ -73,28 +80,37 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
             nxt::safety::stop_on_interrupt(robot.stop_handle())
                 .context("cannot install the Ctrl-C handler")?;
             let shared: actr_robot::SharedRobot = Arc::new(Mutex::new(robot));
-            navigation::run_with_robot(maze.clone(), shared, None, &config, Output::stdio())?
+            navigation::run_with_robot(maze.clone(), shared, None, &config, output)?
         }
     };
-    println!(
+    crate::out::check(&written)?;
+    outln!(
         "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
         maze.name(),
         strategy,
         args.seed,
         args.time
-    );
-    println!(
+    )?;
+    outln!(
         "{:>4} {:>12} {:>12} {:>10} {:>8}",
-        "run", "start (s)", "goal (s)", "walked cm", "PAO"
-    );
+        "run",
+        "start (s)",
+        "goal (s)",
+        "walked cm",
+        "PAO"
+    )?;
     for r in &result.runs {
-        println!(
+        outln!(
             "{:>4} {:>12.3} {:>12.3} {:>10.0} {:>8.1}",
-            r.index, r.start_s, r.goal_s, r.walked_cm, r.pao
-        );
+            r.index,
+            r.start_s,
+            r.goal_s,
+            r.walked_cm,
+            r.pao
+        )?;
     }
     if result.runs.is_empty() {
-        println!("(no run reached the goal in the time given)");
+        outln!("(no run reached the goal in the time given)")?;
     }
     if let Some(out) = &args.svg {
         let first = "run 1".to_string();

@@ -11,6 +11,7 @@ use replicate::runner::{self, ReplicateConfig};
 use replicate::{summarize, SubjectRecord};
 
 use crate::exit::bad_input;
+use crate::out::outln;
 
 #[derive(clap::Args)]
 pub struct ReplicateArgs {
@@ -139,20 +140,28 @@ fn finish(
     meta: &ReportMeta,
 ) -> anyhow::Result<()> {
     let summary = summarize(records);
-    println!("{}", report::claims_table(&summary));
+    outln!("{}", report::claims_table(&summary))?;
     let fits: Vec<HumanFit> = human
         .map(|h| human::compare(&summary, h))
         .unwrap_or_default();
     if let Some(_h) = human {
-        println!(
+        outln!(
             "{:<16} {:<14} {:>4} {:>12} {:>15}",
-            "environment", "strategy", "runs", "correlation", "mean deviation"
-        );
+            "environment",
+            "strategy",
+            "runs",
+            "correlation",
+            "mean deviation"
+        )?;
         for f in &fits {
-            println!(
+            outln!(
                 "{:<16} {:<14} {:>4} {:>12.3} {:>15.3}",
-                f.env, f.strategy, f.n, f.correlation, f.mean_deviation
-            );
+                f.env,
+                f.strategy,
+                f.n,
+                f.correlation,
+                f.mean_deviation
+            )?;
         }
     }
     let mazes: Vec<(String, maze::Maze)> = summary
@@ -171,7 +180,7 @@ fn finish(
         human.map(|h| (h, fits.as_slice())),
         meta,
     )?;
-    println!("report: {}", out.join("index.html").display());
+    outln!("report: {}", out.join("index.html").display())?;
     Ok(())
 }
 
@@ -226,11 +235,11 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
     let records = runner::run_all(&config, &args.out, threads, |d, t| progress.update(d, t))?;
     let elapsed = start.elapsed().as_secs_f64();
     if let Some((i, n)) = config.shard {
-        println!(
+        outln!(
             "shard {i}/{n}: {} subjects in {} ({elapsed:.1} s); merge the shards with `cognav merge DIR… --out report`",
             records.len(),
             args.out.display()
-        );
+        )?;
         return Ok(ExitCode::SUCCESS);
     }
     let meta = ReportMeta {

@@ -2,54 +2,101 @@
 //! printing what ACT-R prints (trace and output on stdout, warnings on
 //! stderr).
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 use actr_engine::{Engine, Level, Output};
-use anyhow::Context;
 
 use crate::exit::bad_input;
+
+/// The trace detail levels of ACT-R's `:trace-detail`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum TraceDetail {
+    Low,
+    Medium,
+    High,
+}
+
+impl From<TraceDetail> for Level {
+    fn from(d: TraceDetail) -> Level {
+        match d {
+            TraceDetail::Low => Level::Low,
+            TraceDetail::Medium => Level::Medium,
+            TraceDetail::High => Level::High,
+        }
+    }
+}
 
 #[derive(clap::Args)]
 pub struct RunArgs {
     /// The model file (Lisp, as ACT-R loads it).
     pub file: PathBuf,
-    /// Override the model's :trace-detail (low, medium or high).
+    /// Override the model's :trace-detail.
     #[arg(long, value_name = "LEVEL")]
-    pub trace_detail: Option<String>,
-    /// Silence the trace (model output and warnings still print).
+    pub trace_detail: Option<TraceDetail>,
+    /// No trace: the model's output (`!output!`), printing commands
+    /// (`dm`, `buffer-chunk`, …) and warnings still print.
     #[arg(short, long)]
     pub quiet: bool,
 }
 
-pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
-    let bytes = std::fs::read(&args.file)
-        .with_context(|| format!("cannot read {}", args.file.display()))?;
-    let source = match String::from_utf8(bytes) {
-        Ok(s) => s,
-        Err(e) => {
-            let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-            let text = String::from_utf8_lossy(good);
-            let line = text.matches('\n').count() + 1;
-            let col = text.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            return Err(bad_input(format!(
-                "{}:{line}:{col}: the file is not UTF-8 text (invalid byte here)",
-                args.file.display()
-            )));
-        }
-    };
-    let mut engine = Engine::new(Output::stdio());
-    if let Some(d) = &args.trace_detail {
-        let level = Level::from_name(&d.to_ascii_uppercase()).ok_or_else(|| {
-            bad_input(format!(
-                "--trace-detail must be low, medium or high, not {d}"
-            ))
-        })?;
-        engine.options.trace_detail = Some(level);
+/// Standard output, counting what is written (for the hint when a model
+/// prints nothing).
+struct CountedStdout(Arc<AtomicU64>);
+
+impl Write for CountedStdout {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = std::io::stdout().write(buf)?;
+        self.0.fetch_add(n as u64, Ordering::Relaxed);
+        Ok(n)
     }
+    fn flush(&mut self) -> std::io::Result<()> {
+        std::io::stdout().flush()
+    }
+}
+
+/// The commands that run a model: without one, ACT-R defines the model
+/// and stops.
+const RUN_COMMANDS: [&str; 3] = ["RUN", "RUN-FULL-TIME", "RUN-UNTIL-TIME"];
+
+pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
+    let source = crate::input::read_text(&args.file)?;
+    let at = |e: &dyn std::fmt::Display| bad_input(format!("{}:{e}", args.file.display()));
+    let forms = actr_reader::read_all(&source).map_err(|e| at(&e))?;
+    let written = Arc::new(AtomicU64::new(0));
+    let output = Output::new(
+        Box::new(CountedStdout(written.clone())),
+        Box::new(std::io::stderr()),
+    );
+    let status = output.status();
+    let mut engine = Engine::new(output);
+    engine.options.trace_detail = args.trace_detail.map(Level::from);
     engine.options.quiet = args.quiet;
-    engine
-        .load_str(&source)
-        .map_err(|e| bad_input(format!("{}:{e}", args.file.display())))?;
+    let loaded = engine.load_forms(&forms);
+    crate::out::check(&status)?;
+    loaded.map_err(|e| {
+        let mut message = e.to_string();
+        if message.contains("NXT-") {
+            message.push_str(
+                " (the robot's buffers exist when the model runs on the robot: cognav navigate)",
+            );
+        }
+        at(&message)
+    })?;
+    let runs = forms.iter().any(|f| {
+        f.as_list()
+            .and_then(|l| l.first())
+            .and_then(|h| h.as_symbol())
+            .is_some_and(|h| RUN_COMMANDS.contains(&h))
+    });
+    if !runs && written.load(Ordering::Relaxed) == 0 {
+        eprintln!(
+            "note: {} printed nothing: it has no (run SECONDS) form, and ACT-R runs a model only when told to",
+            args.file.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -5,7 +5,7 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 // A faster allocator than the system one: the simulation creates and drops
 // many small chunks and events (about a tenth of its time went to malloc).
@@ -19,6 +19,8 @@ mod cmd_nxt;
 mod cmd_replicate;
 mod cmd_run;
 mod exit;
+mod input;
+mod out;
 
 pub use exit::BadInput;
 
@@ -51,11 +53,34 @@ enum Command {
     /// The LEGO NXT brick: probe a real one, or emulate one.
     #[command(subcommand)]
     Nxt(cmd_nxt::NxtCmd),
+    /// Print a shell completion script (e.g. `cognav completions bash >
+    /// ~/.local/share/bash-completion/completions/cognav`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (`cognav man > cognav.1; man ./cognav.1`), or
+    /// write one page per subcommand into a folder.
+    Man {
+        /// Write cognav.1, cognav-run.1, … into this folder.
+        #[arg(long, value_name = "DIR")]
+        dir: Option<std::path::PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version print to standard output and succeed;
+            // usage errors are bad input (exit status 2).
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
     let result = match cli.command {
+        Command::Completions { shell } => completions(shell),
+        Command::Man { dir } => man(dir),
         Command::Replicate(args) => cmd_replicate::run(args),
         Command::Merge(args) => cmd_replicate::merge(args),
         Command::Run(args) => cmd_run::run(args),
@@ -65,4 +90,26 @@ fn main() -> ExitCode {
         Command::Nxt(cmd) => cmd_nxt::run(cmd),
     };
     exit::report(result)
+}
+
+fn completions(shell: clap_complete::Shell) -> anyhow::Result<ExitCode> {
+    let mut text = Vec::new();
+    clap_complete::generate(shell, &mut Cli::command(), "cognav", &mut text);
+    out::write(format_args!("{}", String::from_utf8_lossy(&text)))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn man(dir: Option<std::path::PathBuf>) -> anyhow::Result<ExitCode> {
+    use anyhow::Context as _;
+    match dir {
+        // One page per subcommand (cognav.1, cognav-run.1, …).
+        Some(dir) => clap_mangen::generate_to(Cli::command(), &dir)
+            .with_context(|| format!("cannot write the manual pages to {}", dir.display()))?,
+        None => {
+            let mut text = Vec::new();
+            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
+            out::write(format_args!("{}", String::from_utf8_lossy(&text)))?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

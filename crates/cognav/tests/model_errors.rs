@@ -868,17 +868,18 @@ fn a_model_that_is_not_utf8_is_bad_input() {
 }
 
 #[test]
-fn a_missing_file_is_status_1_with_a_clear_message() {
+fn a_missing_file_is_status_2_with_a_clear_message() {
+    // A file that cannot be read is bad input (README, "Exit status").
     let dir = scratch_dir();
     let path = dir.join("no-such-model.lisp");
     let out = run_file(&path);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let _ = std::fs::remove_dir_all(&dir);
-    assert_eq!(out.status.code(), Some(1), "stderr: {stderr}");
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
     assert_eq!(stderr.lines().count(), 1, "stderr: {stderr}");
     assert!(
-        stderr.starts_with("error: cannot read "),
+        stderr.starts_with(&format!("error: {}: cannot read: ", path.display())),
         "stderr: {stderr}"
     );
     assert!(

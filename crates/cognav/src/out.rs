@@ -1,0 +1,58 @@
+//! Standard output, for every command: a closed pipe (`cognav … | head -1`)
+//! ends the command quietly, a failed write (a full disk, `> /dev/full`) is
+//! an error with exit status 1. `println!` would panic on both.
+
+use std::fmt;
+use std::io::Write;
+
+use actr_engine::trace::WriteStatus;
+
+/// A write to standard output failed.
+#[derive(Debug)]
+pub struct StdoutError(pub std::io::Error);
+
+impl fmt::Display for StdoutError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "cannot write to standard output: {}", self.0)
+    }
+}
+
+impl std::error::Error for StdoutError {}
+
+impl StdoutError {
+    /// The reader went away: not a failure to report.
+    pub fn is_closed_pipe(&self) -> bool {
+        self.0.kind() == std::io::ErrorKind::BrokenPipe
+    }
+}
+
+/// Write to standard output (use [`outln!`] and [`out!`]).
+pub fn write(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
+    std::io::stdout()
+        .lock()
+        .write_fmt(args)
+        .map_err(StdoutError)
+}
+
+/// Flush standard output: the last buffered text may fail too.
+pub fn flush() -> Result<(), StdoutError> {
+    std::io::stdout().flush().map_err(StdoutError)
+}
+
+/// The result of an engine's writes to standard output.
+pub fn check(status: &WriteStatus) -> Result<(), StdoutError> {
+    status.take().map_or(Ok(()), |e| Err(StdoutError(e)))
+}
+
+/// `println!` that returns a `Result` (`outln!(…)?`).
+macro_rules! outln {
+    () => { $crate::out::write(format_args!("\n")) };
+    ($($arg:tt)*) => { $crate::out::write(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
+/// `print!` that returns a `Result` (`out!(…)?`).
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::out::write(format_args!($($arg)*)) };
+}
+
+pub(crate) use {out, outln};
