@@ -162,8 +162,8 @@ fn render_writes_svg_with_a_path() {
     assert!(text.starts_with("<svg ") && text.trim_end().ends_with("</svg>"));
     assert!(text.contains("<title>maze1-edge</title>"));
     assert!(
-        text.contains("M225.0 425.0L225.0 375.0L225.0 375.0M225.0 425.0"),
-        "the walk, with its jump"
+        text.contains("M225.0 425.0L225.0 375.0M225.0 425.0"),
+        "the walk, with its jump (the turn on the spot draws nothing)"
     );
     // A bad path file: line:column, status 2.
     let bad = write(&dir, "bad.path", "0 225 425 0\n10 225 four 0\n");

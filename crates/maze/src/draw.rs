@@ -371,14 +371,16 @@ pub fn svg_paths(maze: &Maze, paths: &[(&PathRecorder, &str, &str)]) -> String {
     // Path.
     for &(p, colour, _) in paths {
         let mut d = String::new();
+        let mut last = String::new();
         for pt in p.points() {
-            let _ = write!(
-                d,
-                "{}{:.1} {:.1}",
-                if pt.jump || d.is_empty() { "M" } else { "L" },
-                pt.pose.x_cm,
-                pt.pose.y_cm
-            );
+            let at = format!("{:.1} {:.1}", pt.pose.x_cm, pt.pose.y_cm);
+            if pt.jump || d.is_empty() {
+                let _ = write!(d, "M{at}");
+            } else if at != last {
+                // A turn on the spot draws nothing.
+                let _ = write!(d, "L{at}");
+            }
+            last = at;
         }
         let _ = writeln!(
             s,

@@ -21,8 +21,9 @@ pub struct PathPoint {
     pub jump: bool,
 }
 
-/// Records where a robot went. Straight stretches collapse to their ends,
-/// so a recorder stays small however often it is fed.
+/// Records where a robot went. Straight stretches and turns on the spot
+/// collapse to their ends, so a recorder stays small however often it is
+/// fed (a few points per cell walked).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PathRecorder {
     points: Vec<PathPoint>,
@@ -63,7 +64,11 @@ impl PathRecorder {
             }
             if n >= 2 && !last.jump {
                 let prev = self.points[n - 2].pose;
-                if continues_line(&prev, &last.pose, &pose) {
+                // A straight stretch, or a turn on the spot (only the
+                // heading changes): its ends are enough.
+                if continues_line(&prev, &last.pose, &pose)
+                    || (dist(&prev, &last.pose) <= SAME_CM && dist(&last.pose, &pose) <= SAME_CM)
+                {
                     self.points[n - 1] = PathPoint {
                         t,
                         pose,

@@ -37,6 +37,9 @@ fn the_recorder_keeps_vertices_only() {
         p.record(k * 100, at(25.0 + k as f64, 25.0, 90.0));
     }
     p.record(1100, at(35.0, 25.0, 90.0));
+    // A turn on the spot, fed step by step, keeps its two ends.
+    p.record(1120, at(35.0, 25.0, 120.0));
+    p.record(1150, at(35.0, 25.0, 150.0));
     p.record(1200, at(35.0, 25.0, 180.0));
     p.record(1300, at(35.0, 30.0, 180.0));
     p.record(1400, at(35.0, 40.0, 180.0));
