@@ -150,6 +150,10 @@ fn nxt_python_available() -> bool {
 }
 
 #[test]
+#[cfg_attr(
+    nxt_python_missing,
+    ignore = "nxt-python is not installed (python3 -m pip install nxt-python, then touch crates/cognav/build.rs); required in CI"
+)]
 fn nxt_python_drives_the_emulated_brick() {
     if !nxt_python_available() {
         return;
