@@ -58,7 +58,7 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
     }
     if args.time > navigation::MAX_TIME_S {
         return Err(bad_input(format!(
-            "--time {} is beyond the limit of {} s (a subject keeps about 0.4 KB per simulated second: docs/cli.md)",
+            "--time {} is beyond the limit of {} s (a subject keeps about 0.3 KB per simulated second: docs/cli.md)",
             args.time,
             navigation::MAX_TIME_S
         )));
