@@ -139,29 +139,27 @@ fn finish(
     human: Option<&HumanData>,
     meta: &ReportMeta,
 ) -> anyhow::Result<()> {
+    use std::fmt::Write as _;
     let summary = summarize(records);
-    outln!("{}", report::claims_table(&summary))?;
+    // Printed after the report is written: a closed or full standard
+    // output must not lose the report.
+    let mut shown = String::new();
+    let _ = writeln!(shown, "{}", report::claims_table(&summary));
     let fits: Vec<HumanFit> = human
         .map(|h| human::compare(&summary, h))
         .unwrap_or_default();
     if let Some(_h) = human {
-        outln!(
+        let _ = writeln!(
+            shown,
             "{:<16} {:<14} {:>4} {:>12} {:>15}",
-            "environment",
-            "strategy",
-            "runs",
-            "correlation",
-            "mean deviation"
-        )?;
+            "environment", "strategy", "runs", "correlation", "mean deviation"
+        );
         for f in &fits {
-            outln!(
+            let _ = writeln!(
+                shown,
                 "{:<16} {:<14} {:>4} {:>12.3} {:>15.3}",
-                f.env,
-                f.strategy,
-                f.n,
-                f.correlation,
-                f.mean_deviation
-            )?;
+                f.env, f.strategy, f.n, f.correlation, f.mean_deviation
+            );
         }
     }
     let mazes: Vec<(String, maze::Maze)> = summary
@@ -180,7 +178,8 @@ fn finish(
         human.map(|h| (h, fits.as_slice())),
         meta,
     )?;
-    outln!("report: {}", out.join("index.html").display())?;
+    let _ = writeln!(shown, "report: {}", out.join("index.html").display());
+    crate::out::out!("{shown}")?;
     Ok(())
 }
 

@@ -137,6 +137,45 @@ fn a_full_disk_is_an_error_with_status_1() {
 }
 
 #[test]
+fn replicate_writes_its_report_whatever_happens_to_stdout() {
+    for (name, closed) in [("full", false), ("closed", true)] {
+        let dir = tmp(&format!("rep-{name}"));
+        let report = dir.join("r");
+        let report_s = report.to_string_lossy().into_owned();
+        let args = [
+            "replicate",
+            "--subjects",
+            "1",
+            "--time",
+            "30",
+            "--env",
+            "maze1-edge",
+            "--strategy",
+            "random",
+            "--threads",
+            "1",
+            "--out",
+            &report_s,
+        ];
+        let out = if closed {
+            into_closed_pipe(&args)
+        } else {
+            into_dev_full(&args)
+        };
+        let want = if closed { 141 } else { 1 };
+        assert_eq!(
+            out.status.code(),
+            Some(want),
+            "{name}: {}",
+            text(&out.stderr)
+        );
+        for file in ["index.html", "summary.json", "runs.csv", "subjects.jsonl"] {
+            assert!(report.join(file).exists(), "{name}: {file} not written");
+        }
+    }
+}
+
+#[test]
 fn seeds_take_the_whole_u64_range() {
     let run = |seed: &str| {
         let out = cognav(&[
