@@ -84,6 +84,22 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
         }
     };
     crate::out::check(&written)?;
+    // The picture first: a closed or full stdout must not lose it.
+    if let Some(out) = &args.svg {
+        let first = "run 1".to_string();
+        let last = format!("run {}", result.runs.len());
+        let mut paths: Vec<(&maze::PathRecorder, &str, &str)> = Vec::new();
+        if let Some(p) = result.paths.first() {
+            paths.push((p, "#e15759", &first));
+        }
+        if result.paths.len() > 1 {
+            if let Some(p) = result.paths.last() {
+                paths.push((p, "#4e79a7", &last));
+            }
+        }
+        std::fs::write(out, maze::draw::svg_paths(&maze, &paths))
+            .with_context(|| format!("cannot write {}", out.display()))?;
+    }
     outln!(
         "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
         maze.name(),
@@ -111,21 +127,6 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
     }
     if result.runs.is_empty() {
         outln!("(no run reached the goal in the time given)")?;
-    }
-    if let Some(out) = &args.svg {
-        let first = "run 1".to_string();
-        let last = format!("run {}", result.runs.len());
-        let mut paths: Vec<(&maze::PathRecorder, &str, &str)> = Vec::new();
-        if let Some(p) = result.paths.first() {
-            paths.push((p, "#e15759", &first));
-        }
-        if result.paths.len() > 1 {
-            if let Some(p) = result.paths.last() {
-                paths.push((p, "#4e79a7", &last));
-            }
-        }
-        std::fs::write(out, maze::draw::svg_paths(&maze, &paths))
-            .with_context(|| format!("cannot write {}", out.display()))?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -137,7 +137,7 @@ fn a_full_disk_is_an_error_with_status_1() {
 }
 
 #[test]
-fn replicate_writes_its_report_whatever_happens_to_stdout() {
+fn results_are_written_whatever_happens_to_stdout() {
     for (name, closed) in [("full", false), ("closed", true)] {
         let dir = tmp(&format!("rep-{name}"));
         let report = dir.join("r");
@@ -172,6 +172,29 @@ fn replicate_writes_its_report_whatever_happens_to_stdout() {
         for file in ["index.html", "summary.json", "runs.csv", "subjects.jsonl"] {
             assert!(report.join(file).exists(), "{name}: {file} not written");
         }
+        let svg = dir.join("paths.svg");
+        let svg_s = svg.to_string_lossy().into_owned();
+        let args = [
+            "navigate",
+            "--maze",
+            "maze1-edge",
+            "--time",
+            "300",
+            "--svg",
+            &svg_s,
+        ];
+        let out = if closed {
+            into_closed_pipe(&args)
+        } else {
+            into_dev_full(&args)
+        };
+        assert_eq!(
+            out.status.code(),
+            Some(want),
+            "{name}: {}",
+            text(&out.stderr)
+        );
+        assert!(svg.exists(), "{name}: the --svg picture not written");
     }
 }
 
