@@ -187,7 +187,7 @@ fn probe(args: ProbeArgs) -> anyhow::Result<ExitCode> {
     let fw = b
         .firmware_version()
         .with_context(|| format!("no brick answering on {describe}"))?;
-    let mut out = std::io::stdout().lock();
+    let mut out = crate::out::stdout();
     match b.device_info() {
         Ok(d) => writeln!(
             out,
@@ -345,7 +345,7 @@ fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
     let stop = nxt::safety::interrupt_flag().context("installing the signal handler")?;
     let pty = Pty::open().context("creating a pseudo-terminal")?;
     {
-        let mut out = std::io::stdout().lock();
+        let mut out = crate::out::stdout();
         writeln!(out, "{}", pty.path().display())?;
         out.flush()?;
     }

@@ -10,8 +10,6 @@
 use std::fmt;
 use std::process::ExitCode;
 
-use crate::out::StdoutError;
-
 /// Marks an error as the user's input being wrong (exit status 2).
 #[derive(Debug)]
 pub struct BadInput(pub String);
@@ -41,7 +39,7 @@ pub fn report(result: anyhow::Result<ExitCode>) -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            if let Some(e) = err.chain().find_map(|c| c.downcast_ref::<StdoutError>()) {
+            if let Some(e) = crate::out::find(&err) {
                 if e.is_closed_pipe() {
                     return ExitCode::from(CLOSED_PIPE);
                 }

@@ -39,6 +39,40 @@ pub fn flush() -> Result<(), StdoutError> {
     std::io::stdout().flush().map_err(StdoutError)
 }
 
+/// Standard output as a writer, for code that writes with `writeln!(w, …)?`:
+/// its errors carry a [`StdoutError`] (inside the `io::Error`), so they end
+/// the command as those of [`outln!`] do.
+pub fn stdout() -> StdoutWriter {
+    StdoutWriter(std::io::stdout().lock())
+}
+
+pub struct StdoutWriter(std::io::StdoutLock<'static>);
+
+fn tagged(e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), StdoutError(e))
+}
+
+impl Write for StdoutWriter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf).map_err(tagged)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush().map_err(tagged)
+    }
+}
+
+/// The [`StdoutError`] of an error's chain, whether it is one or an
+/// `io::Error` from [`stdout`] carrying one.
+pub fn find(err: &anyhow::Error) -> Option<&StdoutError> {
+    err.chain().find_map(|c| {
+        c.downcast_ref::<StdoutError>().or_else(|| {
+            c.downcast_ref::<std::io::Error>()
+                .and_then(|e| e.get_ref())
+                .and_then(|inner| inner.downcast_ref::<StdoutError>())
+        })
+    })
+}
+
 /// The result of an engine's writes to standard output.
 pub fn check(status: &WriteStatus) -> Result<(), StdoutError> {
     status.take().map_or(Ok(()), |e| Err(StdoutError(e)))

@@ -117,6 +117,30 @@ fn a_closed_pipe_ends_every_command_quietly() {
 }
 
 #[test]
+fn the_emulator_stops_when_nobody_can_read_its_pty_path() {
+    // It prints the pseudo-terminal's path, then serves until stopped: with
+    // its standard output closed it must end at once, not serve unseen.
+    let mut child = bin()
+        .args(["nxt", "emulate", "--pty"])
+        .stdout(closed_pipe())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("nxt emulate went on serving with its stdout closed");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(status.code(), Some(141));
+}
+
+#[test]
 fn a_full_disk_is_an_error_with_status_1() {
     let gc = goal_chain();
     for args in [
