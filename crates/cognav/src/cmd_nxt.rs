@@ -349,15 +349,19 @@ fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
         writeln!(out, "{}", pty.path().display())?;
         out.flush()?;
     }
-    eprintln!(
+    crate::out::errln!(
         "emulated NXT brick on {} (Bluetooth framing); Ctrl-C to stop",
         pty.path().display()
     );
-    let stats = serve(&mut brick, &pty, &stop, |e| eprintln!("emulator: {e}"))
-        .context("serving the emulated brick")?;
-    eprintln!(
+    let stats = serve(&mut brick, &pty, &stop, |e| {
+        crate::out::errln!("emulator: {e}")
+    })
+    .context("serving the emulated brick")?;
+    crate::out::errln!(
         "emulator stopped: {} telegrams, {} replies, {} framing errors",
-        stats.telegrams, stats.replies, stats.framing_errors
+        stats.telegrams,
+        stats.replies,
+        stats.framing_errors
     );
     Ok(ExitCode::SUCCESS)
 }

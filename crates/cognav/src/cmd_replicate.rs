@@ -110,19 +110,19 @@ impl Progress {
                 .checked_div(total)
                 .unwrap_or(width)
                 .min(width);
-            eprint!(
+            crate::out::err!(
                 "\r[{}{}] {done}/{total} subjects, {elapsed:.1} s",
                 "#".repeat(filled),
                 ".".repeat(width - filled)
             );
             if done == total {
-                eprintln!();
+                crate::out::errln!();
             }
         } else {
             let decile = (done * 10).checked_div(total).unwrap_or(10);
             if decile != self.last_decile {
                 self.last_decile = decile;
-                eprintln!("{done}/{total} subjects, {elapsed:.1} s");
+                crate::out::errln!("{done}/{total} subjects, {elapsed:.1} s");
             }
         }
     }
@@ -249,7 +249,7 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
         threads,
     };
     finish(&records, &args.out, human.as_ref(), &meta)?;
-    eprintln!(
+    crate::out::errln!(
         "{} subjects in {elapsed:.1} s on {threads} threads",
         records.len()
     );
@@ -285,7 +285,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     records.dedup_by(|a, b| a.key() == b.key());
     let expected = config.jobs()?.len();
     if records.len() < expected {
-        eprintln!(
+        crate::out::errln!(
             "warning: {} of {expected} subjects are missing (a shard not run or not finished); the report covers the rest",
             expected - records.len()
         );

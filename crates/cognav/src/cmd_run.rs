@@ -93,7 +93,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
             .is_some_and(|h| RUN_COMMANDS.contains(&h))
     });
     if !runs && written.load(Ordering::Relaxed) == 0 {
-        eprintln!(
+        crate::out::errln!(
             "note: {} printed nothing: it has no (run SECONDS) form, and ACT-R runs a model only when told to",
             args.file.display()
         );

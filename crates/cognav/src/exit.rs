@@ -44,7 +44,7 @@ pub fn report(result: anyhow::Result<ExitCode>) -> ExitCode {
                     return ExitCode::from(CLOSED_PIPE);
                 }
             }
-            eprintln!("error: {}", displayed(&err));
+            crate::out::errln!("error: {}", displayed(&err));
             let bad = err.chain().any(|c| c.is::<BadInput>());
             ExitCode::from(if bad { 2 } else { 1 })
         }

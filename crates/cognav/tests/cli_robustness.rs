@@ -117,6 +117,47 @@ fn a_closed_pipe_ends_every_command_quietly() {
 }
 
 #[test]
+fn a_closed_stderr_is_no_panic() {
+    // `cognav replicate 2>&1 | head -1`: progress and errors on a closed
+    // pipe are lost, the command still does its work.
+    let dir = tmp("stderr");
+    let report = dir.join("r");
+    let report_s = report.to_string_lossy().into_owned();
+    let out = bin()
+        .args([
+            "replicate",
+            "--subjects",
+            "1",
+            "--time",
+            "30",
+            "--env",
+            "maze1-edge",
+            "--strategy",
+            "random",
+            "--threads",
+            "1",
+            "--out",
+            &report_s,
+        ])
+        .stdout(Stdio::null())
+        .stderr(closed_pipe())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(report.join("index.html").exists());
+    let out = bin()
+        .args(["maze", "show", "no-such-maze"])
+        .stderr(closed_pipe())
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "the error is lost, its status not"
+    );
+}
+
+#[test]
 fn the_emulator_stops_when_nobody_can_read_its_pty_path() {
     // It prints the pseudo-terminal's path, then serves until stopped: with
     // its standard output closed it must end at once, not serve unseen.
