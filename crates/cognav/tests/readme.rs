@@ -136,3 +136,37 @@ fn the_conformance_count_is_the_kit_and_its_pending_list() {
     let flat: String = readme().split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(flat.contains(&said), "README should say {said:?}");
 }
+
+#[test]
+fn the_engine_example_prints_what_the_readme_shows() {
+    let text = readme();
+    let section = text.split("### The engine").nth(1).unwrap();
+    let command = section
+        .split("```sh\n")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap();
+    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    let shown: Vec<&str> = section
+        .split("```text\n")
+        .nth(1)
+        .unwrap()
+        .split("```")
+        .next()
+        .unwrap()
+        .lines()
+        .filter(|l| l.trim() != "...")
+        .collect();
+    assert!(shown.len() >= 3);
+    let repo = repo();
+    let out = Command::new(env!("CARGO_BIN_EXE_cognav"))
+        .args(&args)
+        .current_dir(&repo)
+        .output()
+        .unwrap();
+    let printed = String::from_utf8(out.stdout).unwrap();
+    let first: Vec<&str> = printed.lines().take(shown.len()).collect();
+    assert_eq!(first, shown, "README's engine example (`{command}`)");
+}
