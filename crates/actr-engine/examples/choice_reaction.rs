@@ -121,8 +121,7 @@ pub fn run_experiment(trials: usize, output: Output) -> Result<Vec<Trial>, Engin
     engine.load_str(MODEL)?;
     let results = Arc::new(Mutex::new(Vec::new()));
     let model = engine
-        .model
-        .as_mut()
+        .model_mut()
         .ok_or_else(|| EngineError::Runtime("the model file defines no model".into()))?;
     model.add_task(Box::new(ChoiceTask::new(trials, Arc::clone(&results))));
     model.run(trials as f64 * 2.0);

@@ -62,6 +62,8 @@ struct SharedStreams {
     out: SharedWriter,
     warnings: SharedWriter,
     sequence: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    /// The first write error of the engine's own output, which they share.
+    status: crate::trace::WriteStatus,
 }
 
 impl Engine {
@@ -176,22 +178,26 @@ impl Engine {
         let shared = self.shared.get_or_insert_with(|| {
             let first = &mut self.models[0];
             let own = std::mem::replace(&mut first.k.output, Output::sink());
+            let status = own.status();
             let shared = SharedStreams {
+                status,
                 out: SharedWriter::new(own.out),
                 warnings: SharedWriter::new(own.warnings),
                 sequence: Default::default(),
             };
-            first.k.output = Output {
-                out: Box::new(shared.out.clone()),
-                warnings: Box::new(shared.warnings.clone()),
-            };
+            first.k.output = Output::with_status(
+                Box::new(shared.out.clone()),
+                Box::new(shared.warnings.clone()),
+                shared.status.clone(),
+            );
             first.k.queue.share_sequence(&shared.sequence);
             shared
         });
-        Output {
-            out: Box::new(shared.out.clone()),
-            warnings: Box::new(shared.warnings.clone()),
-        }
+        Output::with_status(
+            Box::new(shared.out.clone()),
+            Box::new(shared.warnings.clone()),
+            shared.status.clone(),
+        )
     }
 
     /// Every model knows whether it has company, and how wide the model
@@ -221,7 +227,7 @@ impl Engine {
                 if let (Some(out), Some(warnings)) =
                     (shared.out.into_inner(), shared.warnings.into_inner())
                 {
-                    self.output = Some(Output { out, warnings });
+                    self.output = Some(Output::with_status(out, warnings, shared.status));
                 }
             }
             None => {
@@ -335,6 +341,7 @@ impl Engine {
                 "no model is defined yet (use define-model first)",
             ));
         }
+        warn_if_beyond_clock(&mut self.models[0].k, what, x, secs);
         let ms = crate::time::seconds_to_ms(secs).max(0) as u64;
         let now = self.models[0].k.now;
         let limit = if head == "RUN-UNTIL-TIME" {
@@ -1503,6 +1510,19 @@ fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     };
     print_chunks(k, chunks);
     Ok(())
+}
+
+/// The longest time the clock can count to (integer ms), in seconds.
+const CLOCK_LIMIT_S: f64 = i64::MAX as f64 / 1000.0;
+
+/// A run time beyond what the clock can count is run as the clock's limit,
+/// said in a warning rather than silently.
+fn warn_if_beyond_clock(k: &mut Kernel, command: &str, arg: &Sexpr, secs: f64) {
+    if secs * 1000.0 >= i64::MAX as f64 || !secs.is_finite() {
+        k.warn(&format!(
+            "{command} time {arg} is beyond the clock's limit of {CLOCK_LIMIT_S:.0} seconds; running to that limit"
+        ));
+    }
 }
 
 fn print_chunks(k: &mut Kernel, chunks: Vec<ChunkId>) {

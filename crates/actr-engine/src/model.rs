@@ -337,6 +337,11 @@ impl Model {
                 self.end_run("a break event was reached");
                 return StopReason::Break;
             }
+            if self.k.output.failed() {
+                // Nobody can read the trace any more (a closed pipe, a
+                // full disk): the maker of the output reports it.
+                return StopReason::Break;
+            }
         }
     }
 

@@ -10,6 +10,7 @@ use anyhow::Context;
 use navigation::{Strategy, SubjectConfig};
 
 use crate::exit::bad_input;
+use crate::out::outln;
 
 #[derive(clap::Args)]
 pub struct NavigateArgs {
@@ -39,10 +40,7 @@ pub struct NavigateArgs {
 }
 
 pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
-    if let Some(m) = maze::environment(spec) {
-        return Ok(m);
-    }
-    maze::Maze::load(spec).map_err(bad_input)
+    Ok(crate::input::load_maze(spec)?.0)
 }
 
 pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
@@ -58,12 +56,21 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
             args.time
         )));
     }
+    if args.time > navigation::MAX_TIME_S {
+        return Err(bad_input(format!(
+            "--time {} is beyond the limit of {} s (a subject keeps about 0.3 KB per simulated second: docs/cli.md)",
+            args.time,
+            navigation::MAX_TIME_S
+        )));
+    }
     let maze = Arc::new(load_maze(&args.maze)?);
     let mut config = SubjectConfig::new(strategy, args.seed);
     config.time_s = args.time;
     config.trace = args.trace;
+    let output = Output::stdio();
+    let written = output.status();
     let result = match &args.nxt {
-        None => navigation::run_subject(maze.clone(), &config, Output::stdio())?,
+        None => navigation::run_subject(maze.clone(), &config, output)?,
         Some(device) => {
             config.real_time = true;
             let link = nxt::BtSerial::open(device)
@@ -73,29 +80,11 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
             nxt::safety::stop_on_interrupt(robot.stop_handle())
                 .context("cannot install the Ctrl-C handler")?;
             let shared: actr_robot::SharedRobot = Arc::new(Mutex::new(robot));
-            navigation::run_with_robot(maze.clone(), shared, None, &config, Output::stdio())?
+            navigation::run_with_robot(maze.clone(), shared, None, &config, output)?
         }
     };
-    println!(
-        "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
-        maze.name(),
-        strategy,
-        args.seed,
-        args.time
-    );
-    println!(
-        "{:>4} {:>12} {:>12} {:>10} {:>8}",
-        "run", "start (s)", "goal (s)", "walked cm", "PAO"
-    );
-    for r in &result.runs {
-        println!(
-            "{:>4} {:>12.3} {:>12.3} {:>10.0} {:>8.1}",
-            r.index, r.start_s, r.goal_s, r.walked_cm, r.pao
-        );
-    }
-    if result.runs.is_empty() {
-        println!("(no run reached the goal in the time given)");
-    }
+    crate::out::check(&written)?;
+    // The picture first: a closed or full stdout must not lose it.
     if let Some(out) = &args.svg {
         let first = "run 1".to_string();
         let last = format!("run {}", result.runs.len());
@@ -110,6 +99,34 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
         }
         std::fs::write(out, maze::draw::svg_paths(&maze, &paths))
             .with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    outln!(
+        "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
+        maze.name(),
+        strategy,
+        args.seed,
+        args.time
+    )?;
+    outln!(
+        "{:>4} {:>12} {:>12} {:>10} {:>8}",
+        "run",
+        "start (s)",
+        "goal (s)",
+        "walked cm",
+        "PAO"
+    )?;
+    for r in &result.runs {
+        outln!(
+            "{:>4} {:>12.3} {:>12.3} {:>10.0} {:>8.1}",
+            r.index,
+            r.start_s,
+            r.goal_s,
+            r.walked_cm,
+            r.pao
+        )?;
+    }
+    if result.runs.is_empty() {
+        outln!("(no run reached the goal in the time given)")?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -187,7 +187,7 @@ fn probe(args: ProbeArgs) -> anyhow::Result<ExitCode> {
     let fw = b
         .firmware_version()
         .with_context(|| format!("no brick answering on {describe}"))?;
-    let mut out = std::io::stdout().lock();
+    let mut out = crate::out::stdout();
     match b.device_info() {
         Ok(d) => writeln!(
             out,
@@ -345,19 +345,23 @@ fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
     let stop = nxt::safety::interrupt_flag().context("installing the signal handler")?;
     let pty = Pty::open().context("creating a pseudo-terminal")?;
     {
-        let mut out = std::io::stdout().lock();
+        let mut out = crate::out::stdout();
         writeln!(out, "{}", pty.path().display())?;
         out.flush()?;
     }
-    eprintln!(
+    crate::out::errln!(
         "emulated NXT brick on {} (Bluetooth framing); Ctrl-C to stop",
         pty.path().display()
     );
-    let stats = serve(&mut brick, &pty, &stop, |e| eprintln!("emulator: {e}"))
-        .context("serving the emulated brick")?;
-    eprintln!(
+    let stats = serve(&mut brick, &pty, &stop, |e| {
+        crate::out::errln!("emulator: {e}")
+    })
+    .context("serving the emulated brick")?;
+    crate::out::errln!(
         "emulator stopped: {} telegrams, {} replies, {} framing errors",
-        stats.telegrams, stats.replies, stats.framing_errors
+        stats.telegrams,
+        stats.replies,
+        stats.framing_errors
     );
     Ok(ExitCode::SUCCESS)
 }

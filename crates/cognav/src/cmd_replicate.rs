@@ -11,6 +11,7 @@ use replicate::runner::{self, ReplicateConfig};
 use replicate::{summarize, SubjectRecord};
 
 use crate::exit::bad_input;
+use crate::out::outln;
 
 #[derive(clap::Args)]
 pub struct ReplicateArgs {
@@ -109,19 +110,19 @@ impl Progress {
                 .checked_div(total)
                 .unwrap_or(width)
                 .min(width);
-            eprint!(
+            crate::out::err!(
                 "\r[{}{}] {done}/{total} subjects, {elapsed:.1} s",
                 "#".repeat(filled),
                 ".".repeat(width - filled)
             );
             if done == total {
-                eprintln!();
+                crate::out::errln!();
             }
         } else {
             let decile = (done * 10).checked_div(total).unwrap_or(10);
             if decile != self.last_decile {
                 self.last_decile = decile;
-                eprintln!("{done}/{total} subjects, {elapsed:.1} s");
+                crate::out::errln!("{done}/{total} subjects, {elapsed:.1} s");
             }
         }
     }
@@ -138,18 +139,24 @@ fn finish(
     human: Option<&HumanData>,
     meta: &ReportMeta,
 ) -> anyhow::Result<()> {
+    use std::fmt::Write as _;
     let summary = summarize(records);
-    println!("{}", report::claims_table(&summary));
+    // Printed after the report is written: a closed or full standard
+    // output must not lose the report.
+    let mut shown = String::new();
+    let _ = writeln!(shown, "{}", report::claims_table(&summary));
     let fits: Vec<HumanFit> = human
         .map(|h| human::compare(&summary, h))
         .unwrap_or_default();
     if let Some(_h) = human {
-        println!(
+        let _ = writeln!(
+            shown,
             "{:<16} {:<14} {:>4} {:>12} {:>15}",
             "environment", "strategy", "runs", "correlation", "mean deviation"
         );
         for f in &fits {
-            println!(
+            let _ = writeln!(
+                shown,
                 "{:<16} {:<14} {:>4} {:>12.3} {:>15.3}",
                 f.env, f.strategy, f.n, f.correlation, f.mean_deviation
             );
@@ -171,7 +178,8 @@ fn finish(
         human.map(|h| (h, fits.as_slice())),
         meta,
     )?;
-    println!("report: {}", out.join("index.html").display());
+    let _ = writeln!(shown, "report: {}", out.join("index.html").display());
+    crate::out::out!("{shown}")?;
     Ok(())
 }
 
@@ -226,11 +234,11 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
     let records = runner::run_all(&config, &args.out, threads, |d, t| progress.update(d, t))?;
     let elapsed = start.elapsed().as_secs_f64();
     if let Some((i, n)) = config.shard {
-        println!(
+        outln!(
             "shard {i}/{n}: {} subjects in {} ({elapsed:.1} s); merge the shards with `cognav merge DIR… --out report`",
             records.len(),
             args.out.display()
-        );
+        )?;
         return Ok(ExitCode::SUCCESS);
     }
     let meta = ReportMeta {
@@ -241,7 +249,7 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
         threads,
     };
     finish(&records, &args.out, human.as_ref(), &meta)?;
-    eprintln!(
+    crate::out::errln!(
         "{} subjects in {elapsed:.1} s on {threads} threads",
         records.len()
     );
@@ -277,7 +285,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     records.dedup_by(|a, b| a.key() == b.key());
     let expected = config.jobs()?.len();
     if records.len() < expected {
-        eprintln!(
+        crate::out::errln!(
             "warning: {} of {expected} subjects are missing (a shard not run or not finished); the report covers the rest",
             expected - records.len()
         );

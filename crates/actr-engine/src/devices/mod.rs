@@ -212,9 +212,8 @@ impl Kernel {
 
     /// A line of model output (not a trace line).
     pub(crate) fn output_line(&mut self, text: &str) {
-        use std::io::Write;
         if !self.quiet {
-            let _ = writeln!(self.output.out, "{text}");
+            self.output.print(format_args!("{text}\n"));
         }
     }
 }
