@@ -12,6 +12,12 @@
 //! command arrive one after the other at the same time, so the mapping is
 //! applied lazily, the next time the body is read or time moves on.
 //!
+//! Driving straight honours the motors' tacho limits as the firmware does
+//! (a new limit while one is pending is added to it, see
+//! [`crate::emulator::pending_limit_adds`]): when either drive motor has
+//! turned its limit, the simulated robot stops. Turns end when the
+//! simulated turn is complete.
+//!
 //! Tacho counts are worked out from the simulated pose (wheel geometry of
 //! [`DriveGeometry`]). When the simulated robot stops by itself (a turn is
 //! complete), the motors report that they have stopped, as the firmware
@@ -19,7 +25,7 @@
 
 use robot::{Millis, MotionCommand, MotionState, Pose, Robot};
 
-use crate::emulator::{EmulatedBody, MotorDrive, MotorReport, Physical};
+use crate::emulator::{pending_limit_adds, EmulatedBody, MotorDrive, MotorReport, Physical};
 use crate::robot::{DriveGeometry, PortMap};
 
 /// A simulated robot inside an emulated brick.
@@ -30,6 +36,11 @@ pub struct RobotBody<R> {
     drives: [MotorDrive; 3],
     running: [bool; 3],
     tacho: [f64; 3],
+    /// Degrees each motor may still turn under its tacho limit (`None`: no
+    /// limit pending).
+    pending: [Option<f64>; 3],
+    /// The motion last given to the carried robot.
+    motion: MotionCommand,
     dirty: bool,
     last_pose: Option<Pose>,
     last_error: Option<String>,
@@ -46,6 +57,8 @@ impl<R: Robot + Send> RobotBody<R> {
             drives: [MotorDrive::OFF; 3],
             running: [false; 3],
             tacho: [0.0; 3],
+            pending: [None; 3],
+            motion: MotionCommand::Stop,
             dirty: false,
             last_pose,
             last_error: None,
@@ -114,6 +127,7 @@ impl<R: Robot + Send> RobotBody<R> {
         if motion == MotionCommand::Stop {
             self.running[li] = false;
             self.running[ri] = false;
+            self.motion = MotionCommand::Stop;
             let m = self.robot.motion();
             if self.note(m) == Some(MotionState::Idle) {
                 return;
@@ -121,7 +135,13 @@ impl<R: Robot + Send> RobotBody<R> {
         } else {
             self.running[li] = true;
             self.running[ri] = true;
+            // A renewed drive (same motion, new limit) goes on as it was.
+            let m = self.robot.motion();
+            if motion == self.motion && self.note(m) == Some(MotionState::Driving) {
+                return;
+            }
         }
+        self.motion = motion;
         let now = self.robot.now();
         self.commands.push((now, motion));
         let r = self.robot.command(motion);
@@ -152,6 +172,36 @@ impl<R: Robot + Send> RobotBody<R> {
         let t = self.geometry.wheel_degrees_for_turn(dh);
         self.tacho[li] += f + t;
         self.tacho[ri] += f - t;
+        for (i, d) in [(li, f + t), (ri, f - t)] {
+            if let Some(left) = self.pending[i].as_mut() {
+                *left -= d.abs();
+            }
+        }
+    }
+
+    /// Driving straight: stop the carried robot once a drive motor has
+    /// turned its tacho limit.
+    fn enforce_limits(&mut self) {
+        let straight = matches!(
+            self.motion,
+            MotionCommand::Forward | MotionCommand::Backward
+        );
+        let Some((li, ri)) = self.drive_indices() else {
+            return;
+        };
+        let reached = |p: Option<f64>| p.is_some_and(|left| left <= 0.0);
+        if !straight || !(reached(self.pending[li]) || reached(self.pending[ri])) {
+            return;
+        }
+        for i in [li, ri] {
+            self.running[i] = false;
+            self.pending[i] = None;
+        }
+        self.motion = MotionCommand::Stop;
+        let now = self.robot.now();
+        self.commands.push((now, MotionCommand::Stop));
+        let r = self.robot.command(MotionCommand::Stop);
+        self.note(r);
     }
 }
 
@@ -160,6 +210,15 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
         if port >= 3 {
             return;
         }
+        let prev = self.drives[port];
+        let pending = self.pending[port].is_some_and(|left| left > 0.0);
+        self.pending[port] = if drive.power == 0 || drive.tacho_limit == 0 {
+            None
+        } else if pending_limit_adds(self.running[port], prev.power, u32::from(pending), drive) {
+            self.pending[port].map(|left| left + f64::from(drive.tacho_limit))
+        } else {
+            Some(f64::from(drive.tacho_limit))
+        };
         self.drives[port] = drive;
         if Some(port) == self.ports.left_motor.index()
             || Some(port) == self.ports.right_motor.index()
@@ -213,6 +272,7 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
             self.note(r);
         }
         self.update_tachos();
+        self.enforce_limits();
         let m = self.robot.motion();
         if self.note(m) == Some(MotionState::Idle) {
             if let Some((li, ri)) = self.drive_indices() {

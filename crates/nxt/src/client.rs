@@ -7,7 +7,7 @@ use std::time::Duration;
 use crate::error::{NxtError, Result};
 use crate::protocol::{
     decode_reply, Command, DeviceInfo, FirmwareVersion, InputPort, InputValues, OutputPort,
-    OutputSetting, OutputState, Reply, SensorMode, SensorType, Status,
+    OutputSetting, OutputState, Reply, RunState, SensorMode, SensorType, Status,
 };
 use crate::transport::Transport;
 
@@ -213,6 +213,30 @@ impl<T: Transport> Brick<T> {
         self.send(&Command::SetOutputState(OutputSetting::brake(
             OutputPort::ALL,
         )))
+    }
+
+    /// Ask the brick whether every motor is at power 0 (GETOUTPUTSTATE of A,
+    /// B and C). One try each, no retry: over a lost link this fails after
+    /// one timeout instead of several.
+    pub fn confirm_motors_stopped(&mut self) -> Result<()> {
+        let saved = self.policy;
+        self.policy.retries = 0;
+        self.policy.reconnects = 0;
+        let r = (|| {
+            for p in 0..3u8 {
+                let port = OutputPort(p);
+                let s = self.get_output_state(port)?;
+                if s.setting.power != 0 && s.setting.run_state != RunState::IDLE {
+                    return Err(NxtError::StillRunning {
+                        port: char::from(b'A' + p),
+                        power: s.setting.power,
+                    });
+                }
+            }
+            Ok(())
+        })();
+        self.policy = saved;
+        r
     }
 
     pub fn set_input_mode(

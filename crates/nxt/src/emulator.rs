@@ -96,6 +96,19 @@ impl<B: EmulatedBody + ?Sized> EmulatedBody for Box<B> {
     }
 }
 
+/// The firmware's tacho-limit rule (nxt-protocol.md §2.2: "a new limit is
+/// added to the one still pending"): a limited run still under way in the
+/// same direction gets the new limit added to what it has left; otherwise
+/// (stopped, run forever, other direction) the new limit counts from the
+/// moment the command arrives.
+pub fn pending_limit_adds(running: bool, power: i8, limit: u32, drive: MotorDrive) -> bool {
+    running
+        && limit > 0
+        && drive.tacho_limit > 0
+        && drive.power != 0
+        && power.signum() == drive.power.signum()
+}
+
 /// A body with sensors that read what they are set to and motors that turn
 /// at `deg_per_s_at_full` × power/100 degrees per second, stopping exactly at
 /// their tacho limit.
@@ -147,9 +160,14 @@ impl StaticBody {
 impl EmulatedBody for StaticBody {
     fn set_motor(&mut self, port: usize, drive: MotorDrive) {
         if let Some(m) = self.motors.get_mut(port) {
+            if pending_limit_adds(m.running, m.power, m.limit, drive) {
+                // The firmware adds a new limit to the one still pending.
+                m.limit = m.limit.saturating_add(drive.tacho_limit);
+            } else {
+                m.start = m.tacho;
+                m.limit = drive.tacho_limit;
+            }
             m.power = drive.power;
-            m.start = m.tacho;
-            m.limit = drive.tacho_limit;
             m.running = drive.power != 0;
         }
     }
@@ -271,7 +289,9 @@ pub struct EmulatedBrick<B> {
     now_ms: u64,
     last_keepalive_ms: u64,
     asleep: bool,
+    black_hole: bool,
     telegrams: u64,
+    dropped: u64,
 }
 
 /// How long the firmware keeps a port invalid after SETINPUTMODE (§2.4).
@@ -365,7 +385,9 @@ impl<B: EmulatedBody> EmulatedBrick<B> {
             now_ms: 0,
             last_keepalive_ms: 0,
             asleep: false,
+            black_hole: false,
             telegrams: 0,
+            dropped: 0,
         }
     }
 
@@ -393,6 +415,23 @@ impl<B: EmulatedBody> EmulatedBrick<B> {
     /// Telegrams received so far (answered or not).
     pub fn telegrams_received(&self) -> u64 {
         self.telegrams
+    }
+
+    /// Lose the link (`true`) or get it back: while the link is lost no
+    /// telegram reaches the firmware and none is answered, but the firmware
+    /// runs on — motors keep their setting until a tacho limit or the sleep
+    /// timer ends them. For testing what the brick does on its own.
+    pub fn set_black_hole(&mut self, lost: bool) {
+        self.black_hole = lost;
+    }
+
+    pub fn is_black_hole(&self) -> bool {
+        self.black_hole
+    }
+
+    /// Telegrams lost while the link was black-holed.
+    pub fn telegrams_dropped(&self) -> u64 {
+        self.dropped
     }
 
     /// The brick switched itself off (no KEEPALIVE within the sleep timeout).
@@ -519,6 +558,10 @@ impl<B: EmulatedBody> EmulatedBrick<B> {
     /// firmware would send one. Never panics.
     pub fn handle(&mut self, telegram: &[u8]) -> Option<Vec<u8>> {
         self.telegrams += 1;
+        if self.black_hole {
+            self.dropped += 1;
+            return None;
+        }
         if self.asleep {
             return None;
         }

@@ -65,6 +65,14 @@ pub enum NxtError {
     /// A low-speed (I2C) transaction did not complete.
     #[error("I2C on input port {port}: {what}")]
     I2c { port: u8, what: String },
+    /// An emergency stop that the brick did not confirm: it was sent (but
+    /// the brick did not answer, or still reported a motor running) or it
+    /// could not even be sent.
+    #[error("{}: {cause}", if *.sent { "the stop was sent but the brick did not confirm it" } else { "the stop could not be sent" })]
+    StopNotConfirmed { sent: bool, cause: Box<NxtError> },
+    /// A motor still has power after a stop.
+    #[error("motor {port} still at power {power} after the stop")]
+    StillRunning { port: char, power: i8 },
     /// The brick sent a value outside its documented range.
     #[error("unexpected value from brick: {0}")]
     Unexpected(String),

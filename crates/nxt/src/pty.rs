@@ -7,6 +7,7 @@ use std::io;
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use crate::emulator::{EmulatedBody, EmulatedBrick};
@@ -145,6 +146,68 @@ pub struct ServeStats {
     pub framing_errors: u64,
 }
 
+/// What one serving loop keeps between reads.
+struct Session {
+    start: Instant,
+    base: u64,
+    deframer: Deframer,
+    stats: ServeStats,
+    last_rx: Instant,
+}
+
+impl Session {
+    fn new(base: u64) -> Session {
+        Session {
+            start: Instant::now(),
+            base,
+            deframer: Deframer::new(),
+            stats: ServeStats::default(),
+            last_rx: Instant::now(),
+        }
+    }
+
+    /// Move the brick on to the wall clock and answer what `input` completes.
+    fn step<B: EmulatedBody>(
+        &mut self,
+        brick: &mut EmulatedBrick<B>,
+        pty: &Pty,
+        input: &[u8],
+        on_framing_error: &mut impl FnMut(&str),
+    ) -> io::Result<()> {
+        brick.advance(self.base + self.start.elapsed().as_millis() as u64);
+        if input.is_empty() {
+            // A partial frame that never completes is garbage: resynchronise.
+            if self.deframer.pending() > 0 && self.last_rx.elapsed() > RESYNC_AFTER {
+                self.stats.framing_errors += 1;
+                on_framing_error(&format!(
+                    "dropped {} bytes of an incomplete frame",
+                    self.deframer.pending()
+                ));
+                self.deframer.clear();
+            }
+            return Ok(());
+        }
+        self.last_rx = Instant::now();
+        self.deframer.push(input);
+        while let Some(t) = self.deframer.next_telegram() {
+            match t {
+                Ok(telegram) => {
+                    self.stats.telegrams += 1;
+                    if let Some(reply) = brick.handle(&telegram) {
+                        self.stats.replies += 1;
+                        pty.write_all(&frame_bt(&reply))?;
+                    }
+                }
+                Err(e) => {
+                    self.stats.framing_errors += 1;
+                    on_framing_error(&e.to_string());
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Serve `brick` on `pty` until `stop` is set, on the wall clock (the
 /// firmware and the body both advance with real time from the call).
 /// `on_framing_error` is told about garbage on the line (the buffered
@@ -155,44 +218,29 @@ pub fn serve<B: EmulatedBody>(
     stop: &AtomicBool,
     mut on_framing_error: impl FnMut(&str),
 ) -> io::Result<ServeStats> {
-    let start = Instant::now();
-    let base = brick.now_ms();
-    let mut deframer = Deframer::new();
-    let mut stats = ServeStats::default();
+    let mut session = Session::new(brick.now_ms());
     let mut buf = [0u8; 512];
-    let mut last_rx = Instant::now();
     while !stop.load(Ordering::Relaxed) {
         let n = pty.read_timeout(&mut buf, Duration::from_millis(20))?;
-        brick.advance(base + start.elapsed().as_millis() as u64);
-        if n == 0 {
-            // A partial frame that never completes is garbage: resynchronise.
-            if deframer.pending() > 0 && last_rx.elapsed() > RESYNC_AFTER {
-                stats.framing_errors += 1;
-                on_framing_error(&format!(
-                    "dropped {} bytes of an incomplete frame",
-                    deframer.pending()
-                ));
-                deframer.clear();
-            }
-            continue;
-        }
-        last_rx = Instant::now();
-        deframer.push(&buf[..n]);
-        while let Some(t) = deframer.next_telegram() {
-            match t {
-                Ok(telegram) => {
-                    stats.telegrams += 1;
-                    if let Some(reply) = brick.handle(&telegram) {
-                        stats.replies += 1;
-                        pty.write_all(&frame_bt(&reply))?;
-                    }
-                }
-                Err(e) => {
-                    stats.framing_errors += 1;
-                    on_framing_error(&e.to_string());
-                }
-            }
-        }
+        session.step(brick, pty, &buf[..n], &mut on_framing_error)?;
     }
-    Ok(stats)
+    Ok(session.stats)
+}
+
+/// Like [`serve`], for a brick that others look at (or black-hole) while it
+/// is served: the lock is taken only to move the brick on and to answer.
+pub fn serve_shared<B: EmulatedBody>(
+    brick: &Mutex<EmulatedBrick<B>>,
+    pty: &Pty,
+    stop: &AtomicBool,
+    mut on_framing_error: impl FnMut(&str),
+) -> io::Result<ServeStats> {
+    let lock = || brick.lock().unwrap_or_else(|p| p.into_inner());
+    let mut session = Session::new(lock().now_ms());
+    let mut buf = [0u8; 512];
+    while !stop.load(Ordering::Relaxed) {
+        let n = pty.read_timeout(&mut buf, Duration::from_millis(20))?;
+        session.step(&mut lock(), pty, &buf[..n], &mut on_framing_error)?;
+    }
+    Ok(session.stats)
 }

@@ -4,8 +4,21 @@
 //! * Drive motors on B (left) and C (right), touch sensors on 1 (left) and
 //!   2 (right), colour sensor on 3, ultrasonic on 4; all configurable with
 //!   [`PortMap`].
-//! * Forward/backward run both motors speed-regulated until told otherwise;
-//!   turns run them in opposite directions for a tacho limit computed from
+//! * Forward/backward run both motors speed-regulated until told otherwise,
+//!   but never on an open-ended command: each carries a tacho limit of
+//!   `drive_limit_deg` (the brick's own safety: with the link gone the
+//!   motors stop by themselves after at most that much wheel rotation).
+//!   While the link lives the limit is topped up: every `drive_check_ms` the
+//!   motors are read, and once a motor has used half its limit it gets the
+//!   degrees it used added back (the firmware adds a new limit to a pending
+//!   one, so what is left stays at `drive_limit_deg`; a brick that counted
+//!   the limit from the new command instead would have at least half of it
+//!   left). A motor found stopped at its limit is restarted with a full one.
+//!   Any new motion first brakes a motion under way, which ends its limit.
+//! * Odometry: the distance driven straight, from the two drive motors'
+//!   rotation counters, read at every command and drive check
+//!   ([`NxtRobot::odometer_cm`]).
+//! * Turns run them in opposite directions for a tacho limit computed from
 //!   [`DriveGeometry`], and end when both motors report the limit reached
 //!   (run state IDLE, or the rotation counter past the limit); a turn still
 //!   under way after `turn_timeout_ms` is stopped and reported.
@@ -30,7 +43,7 @@ use crate::error::{NxtError, Result};
 use crate::protocol::{
     FirmwareVersion, InputPort, OutputPort, OutputSetting, RunState, SensorMode, SensorType,
 };
-use crate::safety::StopHandle;
+use crate::safety::{stop_and_confirm, StopHandle};
 use crate::transport::Transport;
 
 /// Which port each part of the robot is plugged into.
@@ -109,6 +122,13 @@ pub struct NxtConfig {
     pub motor_poll_ms: Millis,
     /// Send KEEPALIVE when this much model time has passed since the last.
     pub keepalive_ms: Millis,
+    /// The tacho limit every drive command carries, in motor degrees: how
+    /// far the robot can go on if the link is lost (360° is one turn of the
+    /// wheel: 17.6 cm with the 5.6 cm wheel).
+    pub drive_limit_deg: u32,
+    /// While driving, read the motors (odometry, topping up the limit) when
+    /// this much model time has passed since the last reading.
+    pub drive_check_ms: Millis,
     /// A turn not finished after this much model time (a blocked wheel)
     /// is stopped and reported as an error.
     pub turn_timeout_ms: Millis,
@@ -128,6 +148,8 @@ impl Default for NxtConfig {
             color_poll_ms: 50,
             motor_poll_ms: 50,
             keepalive_ms: 60_000,
+            drive_limit_deg: 360,
+            drive_check_ms: 100,
             turn_timeout_ms: 10_000,
             confirm_motor_commands: false,
             link: LinkPolicy::default(),
@@ -138,7 +160,13 @@ impl Default for NxtConfig {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Drive {
     Idle,
-    Driving,
+    Driving {
+        power: i8,
+        /// Rotation counts when each motor's limit was last given or
+        /// topped up.
+        issued: (i32, i32),
+        last_check: Millis,
+    },
     Turning {
         start_left: i32,
         start_right: i32,
@@ -158,6 +186,9 @@ pub struct NxtRobot<T: Transport + 'static> {
     color_cache: Option<(Millis, Color)>,
     last_keepalive: Millis,
     keepalive_every: Millis,
+    /// The last rotation counts read, for odometry.
+    last_counts: Option<(i32, i32)>,
+    odometer_deg: f64,
 }
 
 fn link_err(e: NxtError) -> RobotError {
@@ -209,6 +240,8 @@ impl<T: Transport + 'static> NxtRobot<T> {
             color_cache: None,
             last_keepalive: 0,
             keepalive_every,
+            last_counts: None,
+            odometer_deg: 0.0,
         })
     }
 
@@ -231,19 +264,139 @@ impl<T: Transport + 'static> NxtRobot<T> {
         f(&mut lock(&self.brick))
     }
 
-    /// Run `f` on the brick; on any failure stop the motors (best effort)
-    /// and report the failure.
+    /// Run `f` on the brick; on any failure send the stop at once (the
+    /// robot must not drive on blind) and report the failure, saying if
+    /// even the stop could not be sent. Confirming the stop is
+    /// [`Robot::emergency_stop`]'s job.
     fn guarded<R>(&mut self, f: impl FnOnce(&mut Brick<T>) -> Result<R>) -> Result<R, RobotError> {
         let mut brick = lock(&self.brick);
         match f(&mut brick) {
             Ok(r) => Ok(r),
             Err(e) => {
-                // Whatever failed, the robot must not drive on blind.
-                let _ = brick.stop_all_motors();
                 self.drive = Drive::Idle;
-                Err(link_err(e))
+                let mut err = link_err(e);
+                if let Err(s) = brick.stop_all_motors() {
+                    let msg = format!("{err}; the stop could not be sent: {s}");
+                    err = match err {
+                        RobotError::Device(_) => RobotError::Device(msg),
+                        RobotError::Link(_) => RobotError::Link(msg),
+                    };
+                }
+                Err(err)
             }
         }
+    }
+
+    /// Distance driven straight so far (forward and back), from the
+    /// drive motors' rotation counters as last read.
+    pub fn odometer_cm(&self) -> f64 {
+        self.odometer_deg * std::f64::consts::PI * self.config.geometry.wheel_diameter_cm / 360.0
+    }
+
+    /// Read the drive motors now and return the distance driven straight.
+    pub fn read_odometer_cm(&mut self) -> Result<f64, RobotError> {
+        self.read_drive_motors()?;
+        Ok(self.odometer_cm())
+    }
+
+    /// Both drive motors' states; the counts go into the odometry (only
+    /// motion with both wheels the same way counts: turns on the spot
+    /// drive no distance).
+    fn read_drive_motors(
+        &mut self,
+    ) -> Result<(crate::protocol::OutputState, crate::protocol::OutputState), RobotError> {
+        let p = self.config.ports;
+        let (l, r) = self.guarded(|b| {
+            Ok((
+                b.get_output_state(p.left_motor)?,
+                b.get_output_state(p.right_motor)?,
+            ))
+        })?;
+        let now = (l.rotation_count, r.rotation_count);
+        if let Some((pl, pr)) = self.last_counts.replace(now) {
+            let (dl, dr) = (now.0.wrapping_sub(pl), now.1.wrapping_sub(pr));
+            if dl.signum() == dr.signum() {
+                self.odometer_deg += ((f64::from(dl) + f64::from(dr)) / 2.0).abs();
+            }
+        }
+        Ok((l, r))
+    }
+
+    /// Before a new motion: read the motors (odometry, the new motion's
+    /// starting counts) and brake a motion under way, which ends its tacho
+    /// limit so that the new limit counts from now.
+    fn begin_motion(&mut self) -> Result<(i32, i32), RobotError> {
+        let (l, r) = self.read_drive_motors()?;
+        if self.drive != Drive::Idle {
+            self.brake_both()?;
+            self.drive = Drive::Idle;
+        }
+        Ok((l.rotation_count, r.rotation_count))
+    }
+
+    fn drive(&mut self, power: i8) -> Result<(), RobotError> {
+        let issued = self.begin_motion()?;
+        let p = self.config.ports;
+        let limit = self.config.drive_limit_deg.max(1);
+        self.set_motors(
+            OutputSetting::run(p.left_motor, power, limit),
+            OutputSetting::run(p.right_motor, power, limit),
+        )?;
+        self.drive = Drive::Driving {
+            power,
+            issued,
+            last_check: self.now,
+        };
+        Ok(())
+    }
+
+    /// While driving: read the motors; top up a motor's tacho limit by the
+    /// degrees it used once it has used half, or give a full limit again
+    /// to a motor the firmware stopped at its limit.
+    fn check_drive(&mut self) -> Result<(), RobotError> {
+        let Drive::Driving {
+            power,
+            issued,
+            last_check,
+        } = self.drive
+        else {
+            return Ok(());
+        };
+        if self.now < last_check + self.config.drive_check_ms {
+            return Ok(());
+        }
+        let (l, r) = self.read_drive_motors()?;
+        let limit = self.config.drive_limit_deg.max(1);
+        let p = self.config.ports;
+        let mut new_issued = issued;
+        let mut settings = Vec::new();
+        for (state, start, port, slot) in [
+            (&l, issued.0, p.left_motor, &mut new_issued.0),
+            (&r, issued.1, p.right_motor, &mut new_issued.1),
+        ] {
+            let used = state.rotation_count.wrapping_sub(start).unsigned_abs();
+            let stopped = state.setting.run_state == RunState::IDLE || state.setting.power == 0;
+            if stopped {
+                settings.push(OutputSetting::run(port, power, limit));
+                *slot = state.rotation_count;
+            } else if used >= limit / 2 {
+                settings.push(OutputSetting::run(port, power, used));
+                *slot = state.rotation_count;
+            }
+        }
+        let confirm = self.config.confirm_motor_commands;
+        self.guarded(|b| {
+            for s in settings {
+                b.set_output_state(s, confirm)?;
+            }
+            Ok(())
+        })?;
+        self.drive = Drive::Driving {
+            power,
+            issued: new_issued,
+            last_check: self.now,
+        };
+        Ok(())
     }
 
     fn set_motors(&mut self, left: OutputSetting, right: OutputSetting) -> Result<(), RobotError> {
@@ -258,12 +411,7 @@ impl<T: Transport + 'static> NxtRobot<T> {
         let p = self.config.ports;
         // Progress is measured on the rotation counter, which only an
         // absolute RESETMOTORPOSITION clears.
-        let (l, r) = self.guarded(|b| {
-            Ok((
-                b.get_output_state(p.left_motor)?.rotation_count,
-                b.get_output_state(p.right_motor)?.rotation_count,
-            ))
-        })?;
+        let (l, r) = self.begin_motion()?;
         let limit = self.config.geometry.turn_limit(robot_deg);
         let power = self.config.turn_power.clamp(1, 100);
         let (lp, rp) = if left_forward {
@@ -296,22 +444,12 @@ impl<T: Transport + 'static> NxtRobot<T> {
 
 impl<T: Transport + 'static> Robot for NxtRobot<T> {
     fn command(&mut self, motion: MotionCommand) -> Result<(), RobotError> {
-        let p = self.config.ports;
         let power = self.config.drive_power.clamp(1, 100);
         match motion {
-            MotionCommand::Forward | MotionCommand::Backward => {
-                let power = if motion == MotionCommand::Forward {
-                    power
-                } else {
-                    -power
-                };
-                self.set_motors(
-                    OutputSetting::run(p.left_motor, power, 0),
-                    OutputSetting::run(p.right_motor, power, 0),
-                )?;
-                self.drive = Drive::Driving;
-            }
+            MotionCommand::Forward => self.drive(power)?,
+            MotionCommand::Backward => self.drive(-power)?,
             MotionCommand::Stop => {
+                self.read_drive_motors()?;
                 self.brake_both()?;
                 self.drive = Drive::Idle;
             }
@@ -325,7 +463,7 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
     fn motion(&mut self) -> Result<MotionState, RobotError> {
         match self.drive {
             Drive::Idle => Ok(MotionState::Idle),
-            Drive::Driving => Ok(MotionState::Driving),
+            Drive::Driving { .. } => Ok(MotionState::Driving),
             Drive::Turning {
                 start_left,
                 start_right,
@@ -340,13 +478,7 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
                     return Ok(MotionState::Turning { until: None });
                 }
                 self.last_motor_poll = Some(self.now);
-                let p = self.config.ports;
-                let (l, r) = self.guarded(|b| {
-                    Ok((
-                        b.get_output_state(p.left_motor)?,
-                        b.get_output_state(p.right_motor)?,
-                    ))
-                })?;
+                let (l, r) = self.read_drive_motors()?;
                 // The firmware ends a tacho-limited run with run state IDLE;
                 // the counter is a second witness.
                 let done = |s: &crate::protocol::OutputState, start: i32| {
@@ -358,10 +490,13 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
                     self.drive = Drive::Idle;
                     Ok(MotionState::Idle)
                 } else if self.now >= since + self.config.turn_timeout_ms {
-                    let _ = self.with_brick(|b| b.stop_all_motors());
+                    let stop = match self.with_brick(|b| stop_and_confirm(b)) {
+                        Ok(()) => "the motors were stopped (the brick confirmed it)".to_string(),
+                        Err(e) => e.to_string(),
+                    };
                     self.drive = Drive::Idle;
                     Err(RobotError::Device(format!(
-                        "turn not finished after {} ms (motors at {} and {} of {limit}°): stopped",
+                        "turn not finished after {} ms (motors at {} and {} of {limit}°); {stop}",
                         self.config.turn_timeout_ms,
                         l.rotation_count.wrapping_sub(start_left),
                         r.rotation_count.wrapping_sub(start_right),
@@ -429,21 +564,27 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
         if due {
             self.last_keepalive = t;
         }
-        Ok(())
+        self.check_drive()
     }
 
     fn now(&self) -> Millis {
         self.now
     }
 
+    /// Send the stop and ask the brick to confirm it: `Ok` only when the
+    /// brick reported every motor at power 0.
     fn emergency_stop(&mut self) -> Result<(), RobotError> {
         self.drive = Drive::Idle;
-        lock(&self.brick).stop_all_motors().map_err(link_err)
+        stop_and_confirm(&mut *lock(&self.brick)).map_err(link_err)
     }
 }
 
 impl<T: Transport + 'static> Drop for NxtRobot<T> {
+    /// The last chance to stop the motors; whoever needs the outcome calls
+    /// [`Robot::emergency_stop`] first.
     fn drop(&mut self) {
-        let _ = lock(&self.brick).stop_all_motors();
+        if let Err(e) = lock(&self.brick).stop_all_motors() {
+            eprintln!("warning: stopping the motors: {e}");
+        }
     }
 }

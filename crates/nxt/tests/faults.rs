@@ -196,8 +196,10 @@ fn a_motor_command_with_an_error_status_stops_the_motors() {
     let mut robot = NxtRobot::connect(l.clone(), config).unwrap();
     robot.command(MotionCommand::Forward).unwrap();
     l.lock().inject(Fault::Status(0xC0));
+    // The command's first request (reading the motors before the new
+    // motion) gets the error status.
     let e = robot.command(MotionCommand::Backward).unwrap_err();
-    assert!(e.to_string().contains("SETOUTPUTSTATE"), "{e}");
+    assert!(e.to_string().contains("status 0xC0"), "{e}");
     assert_motors_stopped(&l);
 }
 

@@ -77,7 +77,8 @@ fn drive_commands_set_both_motors() {
                 .mode
                 .contains(OutputMode::MOTOR_ON | OutputMode::REGULATED));
             assert_eq!(s.run_state, RunState::RUNNING);
-            assert_eq!(s.tacho_limit, 0);
+            // Never open-ended: the brick stops by itself if the link goes.
+            assert_eq!(s.tacho_limit, NxtConfig::default().drive_limit_deg);
         }
         assert_eq!(
             l.brick_mut().output_setting(0).unwrap().power,
@@ -86,7 +87,11 @@ fn drive_commands_set_both_motors() {
         );
     }
     assert_eq!(robot.motion().unwrap(), MotionState::Driving);
-    robot.advance_to(1000).unwrap();
+    // Model time in the pollers' 50 ms steps: the limit is topped up on the
+    // way, so the drive goes on past one limit's worth.
+    for t in (50..=1000).step_by(50) {
+        robot.advance_to(t).unwrap();
+    }
     let tacho = link.lock().brick_mut().body_mut().clone();
     let mut body = tacho;
     use nxt::EmulatedBody;
@@ -283,4 +288,83 @@ fn a_blocked_turn_is_stopped_and_reported() {
     assert_eq!(t, 10_000);
     assert_eq!(link.lock().brick_mut().output_setting(1).unwrap().power, 0);
     assert_eq!(robot.motion().unwrap(), MotionState::Idle);
+}
+
+/// The brick's own safety: with nobody talking to it (the link gone) a
+/// drive ends by itself at its tacho limit, as the firmware does.
+#[test]
+fn a_drive_ends_at_its_tacho_limit_when_nobody_renews_it() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    let limit = NxtConfig::default().drive_limit_deg as i32;
+    {
+        // Time passes on the brick alone: no telegram arrives.
+        let mut l = link.lock();
+        let b = l.brick_mut();
+        let start = b.body_mut().motor(1).tacho;
+        for t in (100..=10_000).step_by(100) {
+            b.advance(t);
+        }
+        use nxt::EmulatedBody;
+        for p in [1, 2] {
+            let m = b.body_mut().motor(p);
+            assert!(!m.running, "motor {p} still running after 10 s alone");
+            assert_eq!(m.tacho - start, limit, "motor {p} ran past its limit");
+            let s = b.output_setting(p).unwrap();
+            assert_eq!(s.power, 0);
+            assert_eq!(s.run_state, RunState::IDLE);
+        }
+    }
+}
+
+/// While the link lives the limit is topped up, never stacked: after a long
+/// drive a lost link still leaves at most one limit's worth to run.
+#[test]
+fn a_renewed_drive_keeps_at_most_one_limit_pending() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    for t in (50..=20_000).step_by(50) {
+        robot.advance_to(t).unwrap();
+    }
+    use nxt::EmulatedBody;
+    let limit = NxtConfig::default().drive_limit_deg as i32;
+    let mut l = link.lock();
+    let b = l.brick_mut();
+    let before = b.body_mut().motor(1).tacho;
+    assert!(before > 20 * limit, "the drive stalled at {before}°");
+    assert!(b.body_mut().motor(1).running);
+    for t in (20_100..=40_000).step_by(100) {
+        b.advance(t);
+    }
+    let ran = b.body_mut().motor(1).tacho - before;
+    assert!(!b.body_mut().motor(1).running);
+    assert!(
+        ran > 0 && ran <= limit,
+        "ran {ran}° after the link went (limit {limit}°)"
+    );
+}
+
+/// The odometer counts straight driving from the rotation counters and
+/// nothing for turns on the spot.
+#[test]
+fn odometry_counts_straight_driving_only() {
+    let (_link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    for t in (50..=2000).step_by(50) {
+        robot.advance_to(t).unwrap();
+    }
+    robot.command(MotionCommand::Stop).unwrap();
+    // 2 s at 450°/s = 900° of a 5.6 cm wheel.
+    let expected = 900.0 * std::f64::consts::PI * 5.6 / 360.0;
+    let cm = robot.read_odometer_cm().unwrap();
+    assert!((cm - expected).abs() < 1.0, "{cm} cm, expected {expected}");
+    robot.command(MotionCommand::TurnLeft).unwrap();
+    let mut t = 2000;
+    while robot.motion().unwrap() != MotionState::Idle {
+        t += 50;
+        robot.advance_to(t).unwrap();
+        assert!(t < 20_000, "the turn never ended");
+    }
+    let after = robot.read_odometer_cm().unwrap();
+    assert!((after - cm).abs() < 0.5, "a turn added {} cm", after - cm);
 }
