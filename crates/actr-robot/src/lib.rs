@@ -113,10 +113,15 @@ impl RobotLink {
     }
 }
 
-/// A robot failure: stop the motors, warn, and end the run.
+/// A robot failure: stop the motors, warn (saying whether the robot
+/// confirmed the stop), and end the run.
 fn robot_failed(k: &mut Kernel, link: &RobotLink, me: ModuleId, err: &robot::RobotError) {
-    let _ = link.lock().emergency_stop();
-    k.warn(&format!("{err}; the motors were stopped and the run ends"));
+    let stop = link.lock().emergency_stop();
+    let outcome = match stop {
+        Ok(()) => "the motors were stopped".to_string(),
+        Err(e) => format!("stopping the motors failed ({e})"),
+    };
+    k.warn(&format!("{err}; {outcome}; the run ends"));
     k.schedule_break(me, 0);
 }
 

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use actr_engine::Output;
 use anyhow::Context;
@@ -31,11 +31,12 @@ pub struct NavigateArgs {
     /// Draw the maze with the first and the last completed run's path.
     #[arg(long, value_name = "OUT")]
     pub svg: Option<PathBuf>,
-    /// Run on a real brick (or the emulator's pseudo-terminal) at this
-    /// serial device instead of the simulator; model time is paced to the
-    /// wall clock and the run ends at the goal.
+    /// Run on a real brick instead of the simulator: a serial device
+    /// (`/dev/rfcomm0`, the emulator's pseudo-terminal) or `usb` / `usb:N`,
+    /// as `nxt probe --port` takes; model time is paced to the wall clock
+    /// and the run ends at the goal (see docs/nxt.md).
     #[arg(long, value_name = "DEVICE")]
-    pub nxt: Option<PathBuf>,
+    pub nxt: Option<String>,
 }
 
 pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
@@ -62,20 +63,10 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
     let mut config = SubjectConfig::new(strategy, args.seed);
     config.time_s = args.time;
     config.trace = args.trace;
-    let result = match &args.nxt {
-        None => navigation::run_subject(maze.clone(), &config, Output::stdio())?,
-        Some(device) => {
-            config.real_time = true;
-            let link = nxt::BtSerial::open(device)
-                .with_context(|| format!("cannot open {}", device.display()))?;
-            let robot = nxt::NxtRobot::connect(link, nxt::NxtConfig::default())
-                .context("cannot connect to the brick")?;
-            nxt::safety::stop_on_interrupt(robot.stop_handle())
-                .context("cannot install the Ctrl-C handler")?;
-            let shared: actr_robot::SharedRobot = Arc::new(Mutex::new(robot));
-            navigation::run_with_robot(maze.clone(), shared, None, &config, Output::stdio())?
-        }
-    };
+    if args.nxt.is_some() {
+        return crate::cmd_navigate_nxt::run(&args, maze, config);
+    }
+    let result = navigation::run_subject(maze.clone(), &config, Output::stdio())?;
     println!(
         "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
         maze.name(),

@@ -138,19 +138,23 @@ pub fn run(cmd: NxtCmd) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn open_link(port: &str) -> anyhow::Result<Box<dyn Transport>> {
+/// Open the brick named on the command line by `flag` (`--port`, `--nxt`):
+/// a serial device (Bluetooth through `rfcomm bind`, or a pseudo-terminal),
+/// or `usb` / `usb:N` for the N-th brick on USB. The one way to name a brick
+/// in every command.
+pub(crate) fn open_link(flag: &str, port: &str) -> anyhow::Result<Box<dyn Transport>> {
     if port.is_empty() {
-        return Err(bad_input("--port: empty device name"));
+        return Err(bad_input(format!("{flag}: empty device name")));
     }
     if let Some(rest) = port.strip_prefix("usb") {
         let index = match rest.strip_prefix(':') {
             None if rest.is_empty() => 0,
             Some(n) => n
                 .parse()
-                .map_err(|_| bad_input(format!("--port: {port:?}: expected usb or usb:N")))?,
+                .map_err(|_| bad_input(format!("{flag}: {port:?}: expected usb or usb:N")))?,
             None => {
                 return Err(bad_input(format!(
-                    "--port: {port:?}: expected usb or usb:N"
+                    "{flag}: {port:?}: expected usb or usb:N"
                 )))
             }
         };
@@ -160,7 +164,7 @@ fn open_link(port: &str) -> anyhow::Result<Box<dyn Transport>> {
     }
     if !Path::new(port).exists() {
         return Err(bad_input(format!(
-            "--port: no such device {port} (for Bluetooth, run `rfcomm bind` first; see docs/nxt.md)"
+            "{flag}: no such device {port} (for Bluetooth, run `rfcomm bind` first; see docs/nxt.md)"
         )));
     }
     Ok(Box::new(
@@ -170,7 +174,7 @@ fn open_link(port: &str) -> anyhow::Result<Box<dyn Transport>> {
 
 fn probe(args: ProbeArgs) -> anyhow::Result<ExitCode> {
     let map = args.ports.port_map()?;
-    let link = open_link(&args.port)?;
+    let link = open_link("--port", &args.port)?;
     let policy = LinkPolicy {
         timeout: Duration::from_millis(args.timeout_ms.max(1)),
         ..LinkPolicy::default()
@@ -178,7 +182,7 @@ fn probe(args: ProbeArgs) -> anyhow::Result<ExitCode> {
     let brick = Arc::new(Mutex::new(Brick::with_policy(link, policy)));
     let stop: Arc<Mutex<dyn MotorStop>> = brick.clone();
     let handle = StopHandle::new(stop);
-    nxt::safety::stop_on_interrupt(handle.clone()).context("installing the Ctrl-C handler")?;
+    nxt::safety::stop_on_signals(handle.clone()).context("installing the Ctrl-C handler")?;
     // Whatever happens below, the motors are stopped on the way out.
     let _guard = StopGuard(handle);
     let mut b = brick.lock().unwrap_or_else(|p| p.into_inner());

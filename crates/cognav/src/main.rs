@@ -15,6 +15,7 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 mod cmd_bench;
 mod cmd_maze;
 mod cmd_navigate;
+mod cmd_navigate_nxt;
 mod cmd_nxt;
 mod cmd_replicate;
 mod cmd_run;

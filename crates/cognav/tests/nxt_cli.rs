@@ -124,6 +124,14 @@ fn run_guarded(cmd: &mut Command, guard: Duration) -> Output {
     }
 }
 
+/// Pseudo-terminal numbers are reused as soon as one is closed, so a client
+/// that reconnects by path after its brick went away could reach another
+/// test's brick. The tests that use ptys therefore take turns.
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static PTYS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    PTYS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
@@ -151,6 +159,7 @@ fn nxt_python_available() -> bool {
 
 #[test]
 fn nxt_python_drives_the_emulated_brick() {
+    let _turn = one_at_a_time();
     if !nxt_python_available() {
         return;
     }
@@ -189,6 +198,7 @@ fn nxt_python_drives_the_emulated_brick() {
 
 #[test]
 fn probe_reads_the_emulated_brick() {
+    let _turn = one_at_a_time();
     let emu = Emulator::start(&["--floor", "red", "--distance", "77", "--pressed", "right"]);
     let out = run_guarded(
         Command::new(BIN).args(["nxt", "probe", "--port", &emu.pty]),
@@ -212,6 +222,7 @@ fn probe_reads_the_emulated_brick() {
 
 #[test]
 fn probe_with_other_ports() {
+    let _turn = one_at_a_time();
     let emu = Emulator::start(&["--ultrasonic", "1", "--left-touch", "4", "--distance", "9"]);
     let out = run_guarded(
         Command::new(BIN).args([
@@ -234,6 +245,7 @@ fn probe_with_other_ports() {
 
 #[test]
 fn emulate_carries_a_maze() {
+    let _turn = one_at_a_time();
     let dir = std::env::temp_dir().join(format!("cognav-nxt-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("corridor.maze");
@@ -297,6 +309,7 @@ fn bad_input_exits_with_status_2() {
 
 #[test]
 fn probe_of_a_vanished_emulator_fails_cleanly() {
+    let _turn = one_at_a_time();
     // Once the emulator has exited its pseudo-terminal is gone. (A device
     // that exists but never answers is tested in crates/nxt/tests/pty.rs.)
     let emu = Emulator::start(&[]);
@@ -313,4 +326,395 @@ fn probe_of_a_vanished_emulator_fails_cleanly() {
         "{}",
         text(&out.stderr)
     );
+}
+
+// ----- navigate --nxt against an emulated brick served in this process -----
+//
+// The brick is served here (not by `cognav nxt emulate`) so that the test can
+// read its motors while `cognav navigate --nxt` drives it, and black-hole its
+// link. Every wait polls a condition, bounded by a guard time.
+
+mod served {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, Mutex, MutexGuard};
+    use std::thread::JoinHandle;
+    use std::time::{Duration, Instant};
+
+    use maze::SimRobot;
+    use nxt::pty::{serve_shared, Pty};
+    use nxt::{DriveGeometry, EmulatedBrick, PortMap, RobotBody};
+
+    pub type Brick = EmulatedBrick<RobotBody<SimRobot>>;
+
+    /// A brick carrying the maze's simulated robot, served on a pty.
+    pub struct Served {
+        pub path: String,
+        brick: Arc<Mutex<Brick>>,
+        stop: Arc<AtomicBool>,
+        thread: Option<JoinHandle<()>>,
+    }
+
+    impl Served {
+        pub fn start(maze_text: &str) -> Served {
+            let maze = Arc::new(maze::Maze::parse(maze_text).expect("maze"));
+            let sim = SimRobot::new(maze);
+            let geometry = DriveGeometry {
+                wheel_diameter_cm: sim.body().wheel_diameter_cm,
+                track_cm: sim.body().track_cm,
+            };
+            let brick = Arc::new(Mutex::new(EmulatedBrick::new(RobotBody::new(
+                sim,
+                PortMap::default(),
+                geometry,
+            ))));
+            let pty = Pty::open().expect("pty");
+            let path = pty.path().display().to_string();
+            let stop = Arc::new(AtomicBool::new(false));
+            let (b, s) = (brick.clone(), stop.clone());
+            let thread = std::thread::spawn(move || {
+                serve_shared(&b, &pty, &s, |_| {}).expect("serve");
+            });
+            Served {
+                path,
+                brick,
+                stop,
+                thread: Some(thread),
+            }
+        }
+
+        pub fn brick(&self) -> MutexGuard<'_, Brick> {
+            self.brick.lock().unwrap_or_else(|p| p.into_inner())
+        }
+
+        /// Power of the two drive motors (B, C) and of A.
+        pub fn powers(&self) -> [i8; 3] {
+            let mut b = self.brick();
+            [0, 1, 2].map(|p| b.output_setting(p).expect("port").power)
+        }
+
+        pub fn odometer_cm(&self) -> f64 {
+            self.brick().body().robot().odometer_cm()
+        }
+
+        /// Poll `cond` every 10 ms until it holds or `guard` has passed.
+        pub fn wait_for(&self, guard: Duration, mut cond: impl FnMut(&Served) -> bool) -> bool {
+            let deadline = Instant::now() + guard;
+            loop {
+                if cond(self) {
+                    return true;
+                }
+                if Instant::now() > deadline {
+                    return false;
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+        }
+
+        /// Wait until the robot is driving: the drive motors have power
+        /// and the simulated robot has moved.
+        pub fn wait_driving(&self) {
+            assert!(
+                self.wait_for(Duration::from_secs(60), |s| {
+                    s.powers()[1] != 0 && s.odometer_cm() > 2.0
+                }),
+                "the robot never started driving: motors {:?}",
+                self.powers()
+            );
+        }
+    }
+
+    impl Drop for Served {
+        fn drop(&mut self) {
+            self.stop.store(true, Ordering::Relaxed);
+            if let Some(t) = self.thread.take() {
+                let _ = t.join();
+            }
+        }
+    }
+}
+
+/// A straight corridor of `cells` cells, the robot at the west end facing
+/// east, the goal at the east end.
+fn corridor(cells: usize) -> String {
+    let wall = format!("+{}\n", "---+".repeat(cells));
+    let inner = "    ".repeat(cells - 2);
+    format!("name: corridor\ncell: 50\n\n{wall}| > {inner}  G |\n{wall}")
+}
+
+/// `cognav navigate --nxt PTY` in the corridor, its output piped.
+fn start_navigate(dir: &std::path::Path, maze_text: &str, pty: &str) -> Child {
+    std::fs::create_dir_all(dir).unwrap();
+    let file = dir.join("corridor.maze");
+    std::fs::write(&file, maze_text).unwrap();
+    Command::new(BIN)
+        .args([
+            "navigate",
+            "--maze",
+            file.to_str().unwrap(),
+            "--time",
+            "600",
+        ])
+        .args(["--nxt", pty])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start cognav navigate")
+}
+
+fn wait_exit(child: &mut Child, guard: Duration) -> Option<ExitStatus> {
+    let deadline = Instant::now() + guard;
+    loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            return Some(s);
+        }
+        if Instant::now() > deadline {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Its stdout and stderr once it has exited.
+fn outputs(child: &mut Child) -> (String, String) {
+    let (mut out, mut err) = (String::new(), String::new());
+    if let Some(mut o) = child.stdout.take() {
+        let _ = o.read_to_string(&mut out);
+    }
+    if let Some(mut e) = child.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    (out, err)
+}
+
+fn kill(pid: u32, signal: &str) {
+    let ok = Command::new("kill")
+        .args(["-s", signal, &pid.to_string()])
+        .status()
+        .expect("kill")
+        .success();
+    assert!(ok, "kill -s {signal} {pid}");
+}
+
+/// The process state letter from /proc (T: stopped).
+fn process_state(pid: u32) -> Option<char> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // "pid (comm) S …": the state follows the last ')'.
+    stat.rsplit_once(')')?.1.trim_start().chars().next()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("cognav-nxt-{name}-{}", std::process::id()))
+}
+
+/// Send `signal` (number `number`) to a driving `navigate --nxt`: it must
+/// stop the motors, say the brick confirmed it, and exit with 128 + number.
+fn signal_stops_the_motors(signal: &str, number: i32) {
+    let _turn = one_at_a_time();
+    let served = served::Served::start(&corridor(40));
+    let dir = scratch(signal);
+    let mut nav = start_navigate(&dir, &corridor(40), &served.path);
+    served.wait_driving();
+    kill(nav.id(), signal);
+    let status = wait_exit(&mut nav, Duration::from_secs(60));
+    let (out, err) = outputs(&mut nav);
+    let Some(status) = status else {
+        let _ = nav.kill();
+        panic!("navigate did not exit after SIG{signal}:\n{out}\n{err}");
+    };
+    assert_eq!(status.code(), Some(128 + number), "{out}\n{err}");
+    assert!(
+        err.contains("the brick confirmed it"),
+        "SIG{signal}: no confirmed stop in:\n{err}"
+    );
+    assert!(
+        served.wait_for(Duration::from_secs(10), |s| s.powers() == [0, 0, 0]),
+        "SIG{signal}: the brick's motors read {:?} after navigate ended",
+        served.powers()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sigint_stops_the_motors() {
+    signal_stops_the_motors("INT", 2);
+}
+
+#[test]
+fn sigterm_stops_the_motors() {
+    signal_stops_the_motors("TERM", 15);
+}
+
+#[test]
+fn sighup_stops_the_motors() {
+    signal_stops_the_motors("HUP", 1);
+}
+
+#[test]
+fn sigquit_stops_the_motors() {
+    signal_stops_the_motors("QUIT", 3);
+}
+
+#[test]
+fn sigusr1_stops_the_motors() {
+    signal_stops_the_motors("USR1", 10);
+}
+
+#[test]
+fn sigusr2_stops_the_motors() {
+    signal_stops_the_motors("USR2", 12);
+}
+
+#[test]
+fn sigalrm_stops_the_motors() {
+    signal_stops_the_motors("ALRM", 14);
+}
+
+#[test]
+fn sigpipe_stops_the_motors() {
+    signal_stops_the_motors("PIPE", 13);
+}
+
+/// Ctrl-Z: the motors stop before the process stops; continued, the run
+/// ends (it cannot resume: the model's clock ran on).
+#[test]
+fn sigtstp_stops_the_motors_before_the_process_stops() {
+    let _turn = one_at_a_time();
+    let served = served::Served::start(&corridor(40));
+    let dir = scratch("TSTP");
+    let mut nav = start_navigate(&dir, &corridor(40), &served.path);
+    served.wait_driving();
+    let pid = nav.id();
+    kill(pid, "TSTP");
+    let stopped = served.wait_for(Duration::from_secs(30), |_| process_state(pid) == Some('T'));
+    if !stopped {
+        let _ = nav.kill();
+        panic!("navigate did not stop after SIGTSTP");
+    }
+    // Stopped, it can send nothing: the brick must already read (or be
+    // about to read, from bytes already on the line) power 0.
+    let motors_off = served.wait_for(Duration::from_secs(10), |s| s.powers() == [0, 0, 0]);
+    let still_stopped = process_state(pid) == Some('T');
+    let powers = served.powers();
+    kill(pid, "CONT");
+    let status = wait_exit(&mut nav, Duration::from_secs(60));
+    let (out, err) = outputs(&mut nav);
+    assert!(
+        motors_off,
+        "motors at {powers:?} while navigate is stopped\n{err}"
+    );
+    assert!(still_stopped, "navigate ran on before the motors were off");
+    let Some(status) = status else {
+        let _ = nav.kill();
+        panic!("navigate did not end after SIGCONT:\n{out}\n{err}");
+    };
+    assert_eq!(status.code(), Some(128 + 20), "{out}\n{err}");
+    assert!(err.contains("the brick confirmed it"), "{err}");
+    assert!(err.contains("cannot resume"), "{err}");
+    assert_eq!(served.powers(), [0, 0, 0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The link black-holed while driving: navigate exits 1 and says the stop
+/// was not confirmed, and the brick's own safety (the tacho limit every
+/// drive command carries) stops the motors within one limit's distance.
+#[test]
+fn a_black_holed_link_ends_navigate_and_the_brick_stops_by_itself() {
+    let _turn = one_at_a_time();
+    let served = served::Served::start(&corridor(40));
+    let dir = scratch("blackhole");
+    let mut nav = start_navigate(&dir, &corridor(40), &served.path);
+    served.wait_driving();
+    let at_loss = {
+        let mut b = served.brick();
+        b.set_black_hole(true);
+        b.body().robot().odometer_cm()
+    };
+    // The brick alone: its motors must stop, with nothing reaching it.
+    let stopped = served.wait_for(Duration::from_secs(30), |s| s.powers() == [0, 0, 0]);
+    let after = served.odometer_cm();
+    let status = wait_exit(&mut nav, Duration::from_secs(60));
+    let (out, err) = outputs(&mut nav);
+    let Some(status) = status else {
+        let _ = nav.kill();
+        panic!("navigate did not end after the link was lost:\n{out}\n{err}");
+    };
+    assert!(stopped, "the brick's motors still at {:?}", served.powers());
+    // One limit: 360° of a 5.6 cm wheel is 17.6 cm (plus one emulator step).
+    let limit_cm = 360.0 * std::f64::consts::PI * 5.6 / 360.0;
+    assert!(
+        after - at_loss <= limit_cm + 1.0,
+        "the robot drove {:.1} cm on its own (limit {limit_cm:.1} cm)",
+        after - at_loss
+    );
+    assert!(
+        served.brick().telegrams_dropped() > 0,
+        "navigate never noticed"
+    );
+    assert_eq!(status.code(), Some(1), "{out}\n{err}");
+    assert!(err.contains("NOT confirmed"), "{err}");
+    assert!(!err.contains("the motors were stopped"), "{err}");
+    assert!(!out.contains("the motors were stopped"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The figures `navigate --nxt` prints are true: the distance driven is the
+/// simulated robot's, measured through the wheels' tachos; PAO is not made up.
+#[test]
+fn navigate_nxt_prints_true_figures() {
+    let _turn = one_at_a_time();
+    let maze = corridor(4);
+    let served = served::Served::start(&maze);
+    let dir = scratch("figures");
+    let mut nav = start_navigate(&dir, &maze, &served.path);
+    let status = wait_exit(&mut nav, Duration::from_secs(120));
+    let (out, err) = outputs(&mut nav);
+    let Some(status) = status else {
+        let _ = nav.kill();
+        panic!("navigate did not reach the goal:\n{out}\n{err}");
+    };
+    assert!(status.success(), "{out}\n{err}");
+    let row: Vec<&str> = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("1 "))
+        .unwrap_or_else(|| panic!("no run 1 in:\n{out}"))
+        .split_whitespace()
+        .collect();
+    assert_eq!(row.len(), 5, "{out}");
+    let (start, goal): (f64, f64) = (row[1].parse().unwrap(), row[2].parse().unwrap());
+    assert!(goal > start, "{out}");
+    let driven: f64 = row[3].parse().unwrap_or_else(|_| panic!("{out}"));
+    let truth = served.odometer_cm();
+    assert!(truth > 50.0, "the simulated robot drove {truth} cm");
+    assert!(
+        (driven - truth).abs() <= 3.0,
+        "navigate says {driven} cm, the robot drove {truth:.1} cm\n{out}"
+    );
+    assert_eq!(row[4], "–", "PAO cannot be known on a brick: {out}");
+    assert!(!out.contains("-100.0"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A brick is named as `nxt probe --port` names it, `usb` included.
+#[test]
+fn navigate_nxt_names_the_brick_as_probe_does() {
+    let base = ["navigate", "--maze", "maze1-edge", "--nxt"];
+    let out = run_guarded(
+        Command::new(BIN).args(base).arg("usb:x"),
+        Duration::from_secs(30),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("expected usb or usb:N"));
+    let out = run_guarded(
+        Command::new(BIN).args(base).arg("/nonexistent/rfcomm0"),
+        Duration::from_secs(30),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    // `usb` is taken as USB (no brick on USB here: a device error, exit 1).
+    let out = run_guarded(
+        Command::new(BIN).args(base).arg("usb"),
+        Duration::from_secs(30),
+    );
+    assert_ne!(out.status.code(), Some(0));
+    assert!(text(&out.stderr).contains("USB"), "{}", text(&out.stderr));
 }

@@ -1,0 +1,263 @@
+//! `cognav navigate --nxt DEVICE`: the navigation model on a brick (real,
+//! or the emulator's pseudo-terminal).
+//!
+//! * Safety: every catchable signal and any panic stop the motors first
+//!   (`nxt::safety`); every drive command carries a tacho limit, so a lost
+//!   link cannot leave the motors running (docs/nxt.md).
+//! * Truth: a robot failure (a lost link) ends the run with exit status 1
+//!   and says whether the brick confirmed the emergency stop. The figures
+//!   printed are what is known on a brick: the times, and the distance
+//!   driven as the wheels' rotation counters measure it (odometry). PAO
+//!   needs the path in maze cells, which a brick does not know: "–".
+//! * Progress: a line on standard error every few seconds (run, model
+//!   time, distance driven), when standard error is a terminal.
+
+use std::io::{IsTerminal, Write};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use actr_engine::Output;
+use anyhow::Context;
+use navigation::SubjectConfig;
+use nxt::{NxtConfig, NxtRobot, Transport};
+use robot::{Color, Millis, MotionCommand, MotionState, Robot, Touch};
+
+use crate::cmd_navigate::NavigateArgs;
+use crate::exit::bad_input;
+
+type Brick = NxtRobot<Box<dyn Transport>>;
+
+/// What the run has shown so far, for the progress line and the report.
+#[derive(Default)]
+struct Watch {
+    now_ms: Millis,
+    odometer_cm: f64,
+    /// The first robot failure.
+    failure: Option<String>,
+    /// The outcome of the emergency stop after a failure.
+    stop: Option<Result<(), String>>,
+}
+
+/// The brick as the model drives it, noting failures and stop outcomes.
+struct Watched {
+    robot: Brick,
+    watch: Arc<Mutex<Watch>>,
+}
+
+fn lock<T: ?Sized>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+impl Watched {
+    fn note<T>(&mut self, r: robot::Result<T>) -> robot::Result<T> {
+        let mut w = lock(&self.watch);
+        w.now_ms = self.robot.now();
+        w.odometer_cm = self.robot.odometer_cm();
+        if let Err(e) = &r {
+            w.failure.get_or_insert_with(|| e.to_string());
+        }
+        r
+    }
+}
+
+impl Robot for Watched {
+    fn command(&mut self, motion: MotionCommand) -> robot::Result<()> {
+        let r = self.robot.command(motion);
+        self.note(r)
+    }
+    fn motion(&mut self) -> robot::Result<MotionState> {
+        let r = self.robot.motion();
+        self.note(r)
+    }
+    fn touch(&mut self) -> robot::Result<Touch> {
+        let r = self.robot.touch();
+        self.note(r)
+    }
+    fn color(&mut self) -> robot::Result<Color> {
+        let r = self.robot.color();
+        self.note(r)
+    }
+    fn distance_cm(&mut self) -> robot::Result<u8> {
+        let r = self.robot.distance_cm();
+        self.note(r)
+    }
+    fn advance_to(&mut self, now: Millis) -> robot::Result<()> {
+        let r = self.robot.advance_to(now);
+        self.note(r)
+    }
+    fn now(&self) -> Millis {
+        self.robot.now()
+    }
+    fn emergency_stop(&mut self) -> robot::Result<()> {
+        let r = self.robot.emergency_stop();
+        lock(&self.watch).stop = Some(r.as_ref().map(|_| ()).map_err(|e| e.to_string()));
+        r
+    }
+}
+
+/// Prints a progress line on standard error every few seconds while the
+/// run goes on, if standard error is a terminal.
+struct Progress {
+    done: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Progress {
+    fn start(watch: Arc<Mutex<Watch>>) -> Progress {
+        let done = Arc::new(AtomicBool::new(false));
+        let thread = std::io::stderr().is_terminal().then(|| {
+            let done = done.clone();
+            std::thread::spawn(move || {
+                let mut ticks = 0u32;
+                while !done.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(100));
+                    ticks += 1;
+                    if ticks == 20 {
+                        ticks = 0;
+                        let (t, cm) = {
+                            let w = lock(&watch);
+                            (w.now_ms, w.odometer_cm)
+                        };
+                        // A brick subject has one run: it ends at the goal.
+                        eprint!(
+                            "\rrun 1  {:>8.1} s  driven {cm:>6.0} cm ",
+                            t as f64 / 1000.0
+                        );
+                        let _ = std::io::stderr().flush();
+                    }
+                }
+                eprint!("\r{:40}\r", "");
+            })
+        });
+        Progress { done, thread }
+    }
+
+    fn finish(mut self) {
+        self.done.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// How far the wheels may turn on their own once the link is gone.
+fn safety_note(config: &NxtConfig) -> String {
+    let deg = config.drive_limit_deg;
+    let cm = config.geometry.wheel_degrees_for_distance(1.0);
+    format!(
+        "the brick's own safety ends a drive after at most {deg}° of wheel rotation ({:.0} cm)",
+        f64::from(deg) / cm
+    )
+}
+
+pub fn run(
+    args: &NavigateArgs,
+    maze: Arc<maze::Maze>,
+    mut config: SubjectConfig,
+) -> anyhow::Result<ExitCode> {
+    let device = args.nxt.as_deref().unwrap_or_default();
+    if args.svg.is_some() {
+        return Err(bad_input(
+            "--svg draws the simulator's path; a brick's path in the maze is not known",
+        ));
+    }
+    config.real_time = true;
+    let link = crate::cmd_nxt::open_link("--nxt", device)?;
+    let describe = link.describe();
+    let nxt_config = NxtConfig::default();
+    let robot = NxtRobot::connect(link, nxt_config)
+        .with_context(|| format!("cannot connect to the brick on {describe}"))?;
+    let handle = robot.stop_handle();
+    nxt::safety::stop_on_signals(handle.clone()).context("cannot install the signal handler")?;
+    nxt::safety::stop_on_panic(handle);
+
+    let watch = Arc::new(Mutex::new(Watch::default()));
+    let watched = Arc::new(Mutex::new(Watched {
+        robot,
+        watch: watch.clone(),
+    }));
+    let shared: actr_robot::SharedRobot = watched.clone();
+    let progress = Progress::start(watch.clone());
+    let result = navigation::run_with_robot(maze.clone(), shared, None, &config, Output::stdio());
+    progress.finish();
+
+    // Whatever happened, the motors stop now; the brick must confirm it.
+    let mut w = lock(&watched);
+    let failed = lock(&watch).failure.clone();
+    let final_stop = w.robot.emergency_stop();
+    let odometer = if failed.is_none() && final_stop.is_ok() {
+        w.robot.read_odometer_cm().ok()
+    } else {
+        None
+    };
+    drop(w);
+    let result = result?;
+
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "# {} on the brick at {describe}, strategy {}, seed {}, at most {} s of ACT-R time \
+         paced to the wall clock",
+        maze.name(),
+        config.strategy,
+        config.seed,
+        config.time_s
+    )?;
+    writeln!(
+        out,
+        "{:>4} {:>12} {:>12} {:>10} {:>8}",
+        "run", "start (s)", "goal (s)", "driven cm", "PAO"
+    )?;
+    let single = result.runs.len() == 1;
+    for r in &result.runs {
+        let driven = match odometer {
+            Some(cm) if single => format!("{cm:.0}"),
+            _ => "–".to_string(),
+        };
+        writeln!(
+            out,
+            "{:>4} {:>12.3} {:>12.3} {:>10} {:>8}",
+            r.index, r.start_s, r.goal_s, driven, "–"
+        )?;
+    }
+    if result.runs.is_empty() {
+        writeln!(out, "(no run reached the goal in the time given)")?;
+    }
+    writeln!(
+        out,
+        "# driven cm: straight driving measured by the wheels' rotation counters (odometry); \
+         PAO needs the path in maze cells, which a brick does not know"
+    )?;
+    out.flush()?;
+    drop(out);
+
+    // Confirmed if the brick confirmed the stop after the failure or at the end
+    // (after a failure the run ends: no motor command follows the stop).
+    let earlier = lock(&watch).stop.clone();
+    let confirmed = final_stop.is_ok() || matches!(earlier, Some(Ok(())));
+    let stop_report = if confirmed {
+        "the brick confirmed that the motors are stopped".to_string()
+    } else {
+        let why = match (&final_stop, &earlier) {
+            (Err(e), _) => e.to_string(),
+            (Ok(()), Some(Err(e))) => e.clone(),
+            _ => String::new(),
+        };
+        format!(
+            "the stop was NOT confirmed ({why}); {}",
+            safety_note(&nxt_config)
+        )
+    };
+    if let Some(failure) = failed {
+        eprintln!("error: the run ended on a robot failure: {failure}");
+        eprintln!("{stop_report}");
+        return Ok(ExitCode::from(1));
+    }
+    if !confirmed {
+        eprintln!("error: {stop_report}");
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
