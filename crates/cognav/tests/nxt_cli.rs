@@ -640,6 +640,10 @@ fn a_black_holed_link_ends_navigate_and_the_brick_stops_by_itself() {
         panic!("navigate did not end after the link was lost:\n{out}\n{err}");
     };
     assert!(stopped, "the brick's motors still at {:?}", served.powers());
+    eprintln!(
+        "after the link was lost the robot drove {:.1} cm on its own",
+        after - at_loss
+    );
     // One limit: 360° of a 5.6 cm wheel is 17.6 cm (plus one emulator step).
     let limit_cm = 360.0 * std::f64::consts::PI * 5.6 / 360.0;
     assert!(
