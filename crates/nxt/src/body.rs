@@ -28,6 +28,9 @@ use robot::{Millis, MotionCommand, MotionState, Pose, Robot};
 use crate::emulator::{pending_limit_adds, EmulatedBody, MotorDrive, MotorReport, Physical};
 use crate::robot::{DriveGeometry, PortMap};
 
+/// The longest step the carried robot moves while a tacho limit is pending.
+const LIMIT_STEP_MS: Millis = 5;
+
 /// A simulated robot inside an emulated brick.
 pub struct RobotBody<R> {
     robot: R,
@@ -267,9 +270,25 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
 
     fn advance(&mut self, now_ms: u64) {
         self.commit();
-        if now_ms > self.robot.now() {
-            let r = self.robot.advance_to(now_ms);
-            self.note(r);
+        // Under a tacho limit, move in short steps so that the robot stops
+        // within LIMIT_STEP_MS of its limit however late the call comes.
+        loop {
+            let now = self.robot.now();
+            if now_ms <= now {
+                break;
+            }
+            let limited = self.pending.iter().any(Option::is_some);
+            let to = if limited {
+                now_ms.min(now + LIMIT_STEP_MS)
+            } else {
+                now_ms
+            };
+            let r = self.robot.advance_to(to);
+            if self.note(r).is_none() {
+                break;
+            }
+            self.update_tachos();
+            self.enforce_limits();
         }
         self.update_tachos();
         self.enforce_limits();

@@ -159,3 +159,36 @@ fn the_carried_robot_sensors_read_its_maze() {
         }
     }
 }
+
+/// The carried robot honours a drive's tacho limit: with no telegram after
+/// the forward command it stops after one limit's distance, however coarse
+/// the steps its world moves in.
+#[test]
+fn the_carried_robot_stops_at_the_drive_limit() {
+    let maze = Arc::new(Maze::parse(MAZE).unwrap());
+    let sim = SimRobot::new(maze);
+    let geometry = DriveGeometry {
+        wheel_diameter_cm: sim.body().wheel_diameter_cm,
+        track_cm: sim.body().track_cm,
+    };
+    let body = RobotBody::new(sim, PortMap::default(), geometry);
+    let brick = EmulatedBrick::with_config(body, BrickConfig::default());
+    let link = Shared::new(EmulatorLink::new(brick));
+    let mut robot = NxtRobot::connect(link.clone(), NxtConfig::default()).unwrap();
+    robot.command(MotionCommand::Forward).unwrap();
+    let mut l = link.lock();
+    let b = l.brick_mut();
+    let start = b.body().robot().odometer_cm();
+    for t in [1000, 2000, 5000] {
+        b.advance(t);
+    }
+    let driven = b.body().robot().odometer_cm() - start;
+    let limit_cm = f64::from(NxtConfig::default().drive_limit_deg) / 360.0
+        * std::f64::consts::PI
+        * geometry.wheel_diameter_cm;
+    assert!(
+        (driven - limit_cm).abs() < 0.5,
+        "drove {driven:.2} cm on one limit of {limit_cm:.2} cm"
+    );
+    assert_eq!(b.output_setting(1).unwrap().power, 0);
+}
