@@ -149,7 +149,7 @@ impl Default for NxtConfig {
             motor_poll_ms: 50,
             keepalive_ms: 60_000,
             drive_limit_deg: 360,
-            drive_check_ms: 100,
+            drive_check_ms: 200,
             turn_timeout_ms: 10_000,
             confirm_motor_commands: false,
             link: LinkPolicy::default(),
