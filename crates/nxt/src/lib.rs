@@ -17,8 +17,8 @@
 //!   physical world ([`EmulatedBody`]); [`body::RobotBody`] carries a
 //!   simulated robot; [`pty`] serves it over a pseudo-terminal.
 //! * [`robot`](mod@robot): [`NxtRobot`], the robot interface over the protocol.
-//! * [`safety`]: stopping every motor from anywhere ([`StopHandle`]) and on
-//!   Ctrl-C.
+//! * [`safety`]: stopping every motor from anywhere ([`StopHandle`]), on
+//!   every catchable signal and on a panic, confirmed by the brick.
 //!
 //! Typical use, on a Bluetooth brick:
 //!
@@ -28,7 +28,7 @@
 //!
 //! let link = BtSerial::open("/dev/rfcomm0")?;
 //! let mut robot = NxtRobot::connect(link, NxtConfig::default())?;
-//! nxt::safety::stop_on_interrupt(robot.stop_handle())?;
+//! nxt::safety::stop_on_signals(robot.stop_handle())?;
 //! robot.command(MotionCommand::Forward)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

@@ -207,11 +207,6 @@ pub fn stop_on_signals(handle: StopHandle) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The former name of [`stop_on_signals`].
-pub fn stop_on_interrupt(handle: StopHandle) -> std::io::Result<()> {
-    stop_on_signals(handle)
-}
-
 /// On a panic anywhere: stop the motors (waiting at most 2 s for the brick)
 /// before the usual panic report, and say whether the stop was confirmed.
 pub fn stop_on_panic(handle: StopHandle) {

@@ -1,5 +1,5 @@
 //! Ctrl-C stops the motors: a child process drives an emulated brick over a
-//! pseudo-terminal with `stop_on_interrupt` installed, gets SIGINT, and must
+//! pseudo-terminal with `stop_on_signals` installed, gets SIGINT, and must
 //! leave every motor stopped (power 0, brake) and exit with status 130.
 //! The timeouts only guard against a hang.
 
@@ -20,7 +20,7 @@ const CHILD_ENV: &str = "NXT_INTERRUPT_TEST_CHILD";
 fn child(path: &str) -> ! {
     let link = BtSerial::open(path).expect("open pty");
     let mut robot = NxtRobot::connect(link, NxtConfig::default()).expect("connect");
-    nxt::safety::stop_on_interrupt(robot.stop_handle()).expect("handler");
+    nxt::safety::stop_on_signals(robot.stop_handle()).expect("handler");
     robot.command(MotionCommand::Forward).unwrap();
     // Ready once the brick reports that motor B has turned (on a loaded
     // machine the brick could otherwise see the stop before any turning).
