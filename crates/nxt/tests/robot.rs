@@ -368,3 +368,39 @@ fn odometry_counts_straight_driving_only() {
     let after = robot.read_odometer_cm().unwrap();
     assert!((after - cm).abs() < 0.5, "a turn added {} cm", after - cm);
 }
+
+/// The firmware's tacho-limit rule in the emulator: a limit sent while a
+/// limited run in the same direction is under way is added to what it has
+/// left; after the run ended, or in the other direction, it counts afresh.
+#[test]
+fn a_pending_tacho_limit_is_added_to() {
+    use nxt::protocol::{Command, OutputPort, OutputSetting};
+    use nxt::EmulatedBody;
+    let mut b = EmulatedBrick::new(StaticBody::default());
+    let mut send = |b: &mut EmulatedBrick<StaticBody>, power: i8, limit: u32| {
+        let t = Command::SetOutputState(OutputSetting::run(OutputPort::B, power, limit))
+            .encode(false)
+            .unwrap();
+        assert!(b.handle(&t).is_none());
+    };
+    let tacho = |b: &mut EmulatedBrick<StaticBody>| b.body_mut().motor(1).tacho;
+    // 450°/s at power 50: 180° in 400 ms, then 100° more on top of 180 left.
+    send(&mut b, 50, 360);
+    b.advance(400);
+    assert_eq!(tacho(&mut b), 180);
+    send(&mut b, 50, 100);
+    b.advance(10_000);
+    assert_eq!(tacho(&mut b), 460, "180 left + 100 added");
+    assert_eq!(b.output_setting(1).unwrap().run_state, RunState::IDLE);
+    // Stopped at the limit: a new limit counts from here.
+    send(&mut b, 50, 100);
+    b.advance(20_000);
+    assert_eq!(tacho(&mut b), 560);
+    // The other direction while running: counts from now, too.
+    send(&mut b, 50, 360);
+    b.advance(20_200);
+    assert_eq!(tacho(&mut b), 650);
+    send(&mut b, -50, 90);
+    b.advance(30_000);
+    assert_eq!(tacho(&mut b), 560);
+}
