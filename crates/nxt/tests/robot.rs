@@ -377,7 +377,7 @@ fn a_pending_tacho_limit_is_added_to() {
     use nxt::protocol::{Command, OutputPort, OutputSetting};
     use nxt::EmulatedBody;
     let mut b = EmulatedBrick::new(StaticBody::default());
-    let mut send = |b: &mut EmulatedBrick<StaticBody>, power: i8, limit: u32| {
+    let send = |b: &mut EmulatedBrick<StaticBody>, power: i8, limit: u32| {
         let t = Command::SetOutputState(OutputSetting::run(OutputPort::B, power, limit))
             .encode(false)
             .unwrap();
