@@ -147,7 +147,7 @@ fn safety_note(config: &NxtConfig) -> String {
     let deg = config.drive_limit_deg;
     let cm = config.geometry.wheel_degrees_for_distance(1.0);
     format!(
-        "the brick's own safety ends a drive after at most {deg}° of wheel rotation ({:.0} cm)",
+        "the brick's own safety ends a drive after at most {deg}° of wheel rotation ({:.1} cm)",
         f64::from(deg) / cm
     )
 }
@@ -223,7 +223,12 @@ pub fn run(
         )?;
     }
     if result.runs.is_empty() {
-        writeln!(out, "(no run reached the goal in the time given)")?;
+        let why = if failed.is_some() {
+            "before the robot failed"
+        } else {
+            "in the time given"
+        };
+        writeln!(out, "(no run reached the goal {why})")?;
     }
     writeln!(
         out,

@@ -18,7 +18,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use nxt::protocol::{SensorMode, SensorType};
-use nxt::pty::{serve, Pty};
+use nxt::pty::{serve_shared, Pty};
 use nxt::safety::MotorStop;
 use nxt::{
     Brick, BtSerial, DriveGeometry, EmulatedBody, EmulatedBrick, InputPort, LinkPolicy, OutputPort,
@@ -127,6 +127,12 @@ pub struct EmulateArgs {
     /// The brick's sleep timeout in minutes (0: never sleeps).
     #[arg(long, default_value_t = 10, value_name = "MIN")]
     sleep_minutes: u32,
+    /// Lose the link this many ms after a motor first gets power: from then
+    /// on no telegram reaches the brick and none is answered, while the
+    /// firmware runs on (to see what the brick does on its own; when the
+    /// link went and when the motors stopped go to standard error).
+    #[arg(long, value_name = "MS")]
+    lose_link_after_ms: Option<u64>,
     #[command(flatten)]
     ports: PortArgs,
 }
@@ -345,7 +351,7 @@ fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
             .then(|| args.sleep_minutes.saturating_mul(60_000)),
         ..nxt::BrickConfig::default()
     };
-    let mut brick = EmulatedBrick::with_config(body, config);
+    let brick = Arc::new(Mutex::new(EmulatedBrick::with_config(body, config)));
     let stop = nxt::safety::interrupt_flag().context("installing the signal handler")?;
     let pty = Pty::open().context("creating a pseudo-terminal")?;
     {
@@ -357,11 +363,78 @@ fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
         "emulated NXT brick on {} (Bluetooth framing); Ctrl-C to stop",
         pty.path().display()
     );
-    let stats = serve(&mut brick, &pty, &stop, |e| eprintln!("emulator: {e}"))
+    let watcher = args
+        .lose_link_after_ms
+        .map(|ms| lose_link_later(brick.clone(), stop.clone(), Duration::from_millis(ms)));
+    let stats = serve_shared(&brick, &pty, &stop, |e| eprintln!("emulator: {e}"))
         .context("serving the emulated brick")?;
+    if let Some(w) = watcher {
+        let _ = w.join();
+    }
+    let mut b = brick.lock().unwrap_or_else(|p| p.into_inner());
     eprintln!(
-        "emulator stopped: {} telegrams, {} replies, {} framing errors",
-        stats.telegrams, stats.replies, stats.framing_errors
+        "emulator stopped: {} telegrams, {} replies, {} framing errors; motor power A {}, B {}, C {}",
+        stats.telegrams,
+        stats.replies,
+        stats.framing_errors,
+        motor_power(&mut b, 0),
+        motor_power(&mut b, 1),
+        motor_power(&mut b, 2),
     );
     Ok(ExitCode::SUCCESS)
+}
+
+fn motor_power<B: EmulatedBody>(b: &mut EmulatedBrick<B>, port: usize) -> i8 {
+    b.output_setting(port).map(|s| s.power).unwrap_or(0)
+}
+
+/// `after` a motor first got power, black-hole the brick's link; report
+/// when the motors have stopped by themselves.
+fn lose_link_later<B: EmulatedBody + 'static>(
+    brick: Arc<Mutex<EmulatedBrick<B>>>,
+    stop: Arc<std::sync::atomic::AtomicBool>,
+    after: Duration,
+) -> std::thread::JoinHandle<()> {
+    use std::sync::atomic::Ordering;
+    let start = std::time::Instant::now();
+    std::thread::spawn(move || {
+        let lock = || brick.lock().unwrap_or_else(|p| p.into_inner());
+        let powers = |b: &mut EmulatedBrick<B>| [0, 1, 2].map(|p| motor_power(b, p));
+        while powers(&mut lock()) == [0, 0, 0] {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let driving = std::time::Instant::now();
+        while driving.elapsed() < after {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let at = {
+            let mut b = lock();
+            b.set_black_hole(true);
+            powers(&mut b)
+        };
+        let lost = start.elapsed();
+        eprintln!(
+            "emulator: link lost at {:.3} s; motor power A {}, B {}, C {}",
+            lost.as_secs_f64(),
+            at[0],
+            at[1],
+            at[2]
+        );
+        while !stop.load(Ordering::Relaxed) {
+            if powers(&mut lock()) == [0, 0, 0] {
+                eprintln!(
+                    "emulator: every motor at power 0 {:.3} s after the link was lost",
+                    (start.elapsed() - lost).as_secs_f64()
+                );
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    })
 }

@@ -722,3 +722,35 @@ fn navigate_nxt_names_the_brick_as_probe_does() {
     assert_ne!(out.status.code(), Some(0));
     assert!(text(&out.stderr).contains("USB"), "{}", text(&out.stderr));
 }
+
+/// `nxt emulate --lose-link-after-ms`: the emulator loses its link while
+/// `navigate --nxt` drives; the brick stops its motors by itself and says
+/// so, navigate ends with status 1 and an unconfirmed stop.
+#[test]
+fn emulate_can_lose_the_link_under_navigate() {
+    let _turn = one_at_a_time();
+    let dir = scratch("lose-link");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("corridor.maze");
+    std::fs::write(&file, corridor(40)).unwrap();
+    let file = file.to_str().unwrap();
+    let emu = Emulator::start(&["--maze", file, "--lose-link-after-ms", "500"]);
+    let nav = run_guarded(
+        Command::new(BIN).args([
+            "navigate", "--maze", file, "--time", "600", "--nxt", &emu.pty,
+        ]),
+        Duration::from_secs(120),
+    );
+    let (status, emu_err) = emu.stop();
+    let err = text(&nav.stderr);
+    assert_eq!(nav.status.code(), Some(1), "{err}");
+    assert!(err.contains("NOT confirmed"), "{err}");
+    assert!(status.success(), "{emu_err}");
+    assert!(emu_err.contains("link lost at"), "{emu_err}");
+    assert!(
+        emu_err.contains("every motor at power 0"),
+        "the brick did not stop by itself:\n{emu_err}"
+    );
+    assert!(emu_err.contains("motor power A 0, B 0, C 0"), "{emu_err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
