@@ -192,7 +192,8 @@ pub trait Robot {
         None
     }
     /// Stop every motor at once (power 0, brake). Must be safe to call at
-    /// any time, including after a failure.
+    /// any time, including after a failure. `Ok` means the stop is known to
+    /// have taken effect (a brick confirmed it); the error says why not.
     fn emergency_stop(&mut self) -> Result<()> {
         self.command(MotionCommand::Stop)
     }
