@@ -63,6 +63,9 @@ pub struct RobotLink {
     robot: SharedRobot,
     wiring: Arc<Mutex<Wiring>>,
     config: RobotModulesConfig,
+    /// Set by the first robot failure: the motors were stopped then, and
+    /// the run is ending.
+    failed: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl RobotLink {
@@ -71,6 +74,7 @@ impl RobotLink {
             robot,
             wiring: Arc::new(Mutex::new(Wiring::default())),
             config,
+            failed: Arc::default(),
         }
     }
 
@@ -114,8 +118,13 @@ impl RobotLink {
 }
 
 /// A robot failure: stop the motors, warn (saying whether the robot
-/// confirmed the stop), and end the run.
+/// confirmed the stop), and end the run. Another module failing on the way
+/// out (the same lost link) only ends the run: the stop is done.
 fn robot_failed(k: &mut Kernel, link: &RobotLink, me: ModuleId, err: &robot::RobotError) {
+    if link.failed.swap(true, std::sync::atomic::Ordering::Relaxed) {
+        k.schedule_break(me, 0);
+        return;
+    }
     let stop = link.lock().emergency_stop();
     let outcome = match stop {
         Ok(()) => "the motors were stopped".to_string(),
