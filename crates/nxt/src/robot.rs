@@ -322,15 +322,15 @@ impl<T: Transport + 'static> NxtRobot<T> {
         Ok((l, r))
     }
 
-    /// Before a new motion: read the motors (odometry, the new motion's
-    /// starting counts) and brake a motion under way, which ends its tacho
-    /// limit so that the new limit counts from now.
+    /// Before a new motion: brake a motion under way (which ends its tacho
+    /// limit, so that the new limit counts from where the motor is), then
+    /// read the motors (odometry, the new motion's starting counts).
     fn begin_motion(&mut self) -> Result<(i32, i32), RobotError> {
-        let (l, r) = self.read_drive_motors()?;
         if self.drive != Drive::Idle {
             self.brake_both()?;
             self.drive = Drive::Idle;
         }
+        let (l, r) = self.read_drive_motors()?;
         Ok((l.rotation_count, r.rotation_count))
     }
 
@@ -449,9 +449,10 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
             MotionCommand::Forward => self.drive(power)?,
             MotionCommand::Backward => self.drive(-power)?,
             MotionCommand::Stop => {
-                self.read_drive_motors()?;
                 self.brake_both()?;
                 self.drive = Drive::Idle;
+                // After the brake, not before: stopping comes first.
+                self.read_drive_motors()?;
             }
             MotionCommand::TurnLeft => self.turn(90.0, false)?,
             MotionCommand::TurnRight => self.turn(90.0, true)?,

@@ -102,8 +102,19 @@ fn direct_and_through_the_protocol_end_at_the_same_pose() {
     let body = l.brick().body();
     assert_eq!(body.last_error(), None);
     // The carried robot was given exactly the script's motions, at the
-    // same times (the brake after each turn is no new motion).
-    assert_eq!(body.commands(), &direct_log[..]);
+    // same times (the brake after each turn is no new motion, and nor is the
+    // brake that ends a motion at the instant the next one starts).
+    let given: Vec<_> = body
+        .commands()
+        .iter()
+        .enumerate()
+        .filter(|&(i, &(t, c))| {
+            let next = body.commands().get(i + 1);
+            !(c == MotionCommand::Stop && next.is_some_and(|&(tn, _)| tn == t))
+        })
+        .map(|(_, &c)| c)
+        .collect();
+    assert_eq!(given, direct_log);
     let a = direct.pose().unwrap();
     let b = body.robot().pose().unwrap();
     assert_eq!(a, b, "same pose");
