@@ -754,3 +754,59 @@ fn emulate_can_lose_the_link_under_navigate() {
     assert!(emu_err.contains("motor power A 0, B 0, C 0"), "{emu_err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// On a terminal, `navigate --nxt` shows its progress: run, model time and
+/// distance driven, every few seconds.
+#[test]
+fn navigate_nxt_shows_progress_on_a_terminal() {
+    let _turn = one_at_a_time();
+    let maze = corridor(8);
+    let served = served::Served::start(&maze);
+    let dir = scratch("progress");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("corridor.maze");
+    std::fs::write(&file, &maze).unwrap();
+    // Standard error on a pseudo-terminal of its own.
+    let term = nxt::pty::Pty::open().expect("pty");
+    let stderr = std::fs::OpenOptions::new()
+        .write(true)
+        .open(term.path())
+        .expect("open the terminal");
+    let mut nav = Command::new(BIN)
+        .args([
+            "navigate",
+            "--maze",
+            file.to_str().unwrap(),
+            "--time",
+            "600",
+        ])
+        .args(["--nxt", &served.path])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::from(stderr))
+        .spawn()
+        .expect("start cognav navigate");
+    let mut seen = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let mut buf = [0u8; 256];
+    let status = loop {
+        if let Ok(n) = term.read_timeout(&mut buf, Duration::from_millis(50)) {
+            seen.extend_from_slice(&buf[..n]);
+        }
+        if let Some(s) = nav.try_wait().expect("wait") {
+            break s;
+        }
+        if Instant::now() > deadline {
+            let _ = nav.kill();
+            panic!("navigate did not finish:\n{}", text(&seen));
+        }
+    };
+    let seen = text(&seen);
+    assert!(status.success(), "{seen}");
+    let line = seen
+        .split('\r')
+        .find(|l| l.starts_with("run 1 "))
+        .unwrap_or_else(|| panic!("no progress line in {seen:?}"));
+    assert!(line.contains(" s ") && line.contains("driven"), "{line:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
