@@ -193,27 +193,54 @@ pub fn run(
         None
     };
     drop(w);
-    let result = result?;
-
-    let mut out = std::io::stdout().lock();
-    writeln!(
-        out,
+    let earlier = lock(&watch).stop.clone();
+    let stop = StopReport::new(&final_stop, earlier, &nxt_config);
+    let result = match result {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("{}", stop.text);
+            return Err(e.into());
+        }
+    };
+    let header = format!(
         "# {} on the brick at {describe}, strategy {}, seed {}, at most {} s of ACT-R time \
          paced to the wall clock",
         maze.name(),
         config.strategy,
         config.seed,
         config.time_s
-    )?;
+    );
+    print_runs(&header, &result.runs, odometer, failed.is_some())?;
+    if let Some(failure) = failed {
+        eprintln!("error: the run ended on a robot failure: {failure}");
+        eprintln!("{}", stop.text);
+        return Ok(ExitCode::from(1));
+    }
+    if !stop.confirmed {
+        eprintln!("error: {}", stop.text);
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What is known on a brick: the times, and the distance driven by odometry
+/// (a brick subject has one run, so the whole odometer is that run's).
+fn print_runs(
+    header: &str,
+    runs: &[navigation::RunRecord],
+    odometer: Option<f64>,
+    failed: bool,
+) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{header}")?;
     writeln!(
         out,
         "{:>4} {:>12} {:>12} {:>10} {:>8}",
         "run", "start (s)", "goal (s)", "driven cm", "PAO"
     )?;
-    let single = result.runs.len() == 1;
-    for r in &result.runs {
+    for r in runs {
         let driven = match odometer {
-            Some(cm) if single => format!("{cm:.0}"),
+            Some(cm) if runs.len() == 1 => format!("{cm:.0}"),
             _ => "–".to_string(),
         };
         writeln!(
@@ -222,8 +249,8 @@ pub fn run(
             r.index, r.start_s, r.goal_s, driven, "–"
         )?;
     }
-    if result.runs.is_empty() {
-        let why = if failed.is_some() {
+    if runs.is_empty() {
+        let why = if failed {
             "before the robot failed"
         } else {
             "in the time given"
@@ -235,34 +262,38 @@ pub fn run(
         "# driven cm: straight driving measured by the wheels' rotation counters (odometry); \
          PAO needs the path in maze cells, which a brick does not know"
     )?;
-    out.flush()?;
-    drop(out);
+    out.flush()
+}
 
-    // Confirmed if the brick confirmed the stop after the failure or at the end
-    // (after a failure the run ends: no motor command follows the stop).
-    let earlier = lock(&watch).stop.clone();
-    let confirmed = final_stop.is_ok() || matches!(earlier, Some(Ok(())));
-    let stop_report = if confirmed {
-        "the brick confirmed that the motors are stopped".to_string()
-    } else {
-        let why = match (&final_stop, &earlier) {
-            (Err(e), _) => e.to_string(),
-            (Ok(()), Some(Err(e))) => e.clone(),
-            _ => String::new(),
+/// Whether the brick confirmed that the motors are stopped, in words.
+struct StopReport {
+    confirmed: bool,
+    text: String,
+}
+
+impl StopReport {
+    /// Confirmed if the brick confirmed the stop after a failure
+    /// (`earlier`) or at the end: after a failure the run ends, so no motor
+    /// command follows that stop.
+    fn new(
+        last: &robot::Result<()>,
+        earlier: Option<Result<(), String>>,
+        config: &NxtConfig,
+    ) -> StopReport {
+        let confirmed = last.is_ok() || matches!(earlier, Some(Ok(())));
+        let text = if confirmed {
+            "the brick confirmed that the motors are stopped".to_string()
+        } else {
+            let why = match (last, &earlier) {
+                (Err(e), _) => e.to_string(),
+                (Ok(()), Some(Err(e))) => e.clone(),
+                _ => String::new(),
+            };
+            format!(
+                "the stop was NOT confirmed ({why}); {}",
+                safety_note(config)
+            )
         };
-        format!(
-            "the stop was NOT confirmed ({why}); {}",
-            safety_note(&nxt_config)
-        )
-    };
-    if let Some(failure) = failed {
-        eprintln!("error: the run ended on a robot failure: {failure}");
-        eprintln!("{stop_report}");
-        return Ok(ExitCode::from(1));
+        StopReport { confirmed, text }
     }
-    if !confirmed {
-        eprintln!("error: {stop_report}");
-        return Ok(ExitCode::from(1));
-    }
-    Ok(ExitCode::SUCCESS)
 }
