@@ -295,8 +295,11 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
         let m = self.robot.motion();
         if self.note(m) == Some(MotionState::Idle) {
             if let Some((li, ri)) = self.drive_indices() {
-                self.running[li] = false;
-                self.running[ri] = false;
+                // A finished motion: nothing left of its limit either.
+                for i in [li, ri] {
+                    self.running[i] = false;
+                    self.pending[i] = None;
+                }
             }
         }
     }
