@@ -810,3 +810,48 @@ fn navigate_nxt_shows_progress_on_a_terminal() {
     assert!(line.contains(" s ") && line.contains("driven"), "{line:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Standard output closed under a driving `navigate --nxt --trace` (as
+/// `| head` does): the run ends with the motors stopped, status 141.
+#[test]
+fn a_closed_output_pipe_stops_the_motors() {
+    let _turn = one_at_a_time();
+    let served = served::Served::start(&corridor(40));
+    let dir = scratch("closed-pipe");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("corridor.maze");
+    std::fs::write(&file, corridor(40)).unwrap();
+    let mut nav = Command::new(BIN)
+        .args([
+            "navigate",
+            "--maze",
+            file.to_str().unwrap(),
+            "--time",
+            "600",
+        ])
+        .args(["--trace", "--nxt", &served.path])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start cognav navigate");
+    let mut first = String::new();
+    let mut stdout = BufReader::new(nav.stdout.take().unwrap());
+    stdout.read_line(&mut first).expect("a trace line");
+    served.wait_driving();
+    drop(stdout);
+    let status = wait_exit(&mut nav, Duration::from_secs(60));
+    let (_, err) = outputs(&mut nav);
+    let Some(status) = status else {
+        let _ = nav.kill();
+        panic!("navigate did not end on a closed pipe:\n{err}");
+    };
+    assert_eq!(status.code(), Some(128 + 13), "{err}");
+    assert!(err.contains("the brick confirmed it"), "{err}");
+    assert!(
+        served.wait_for(Duration::from_secs(10), |s| s.powers() == [0, 0, 0]),
+        "motors at {:?}",
+        served.powers()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

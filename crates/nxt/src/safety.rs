@@ -122,9 +122,9 @@ impl Drop for StopGuard {
 }
 
 /// The signals that end the process by default and can be caught. SIGPIPE
-/// is among them: Rust ignores it at start-up (a closed pipe shows as a
-/// write error instead), so it only arrives when sent on purpose, and then
-/// it ends the run as it would end any Unix tool. SIGKILL and SIGSTOP
+/// is among them: Rust ignores it at start-up, but with this handler a
+/// write to a closed pipe raises it again, and the run ends (motors
+/// stopped) as a Unix tool ends on a closed pipe. SIGKILL and SIGSTOP
 /// cannot be caught; the fault signals (SIGSEGV, SIGBUS, SIGILL, SIGFPE)
 /// must not be — a panic hook covers Rust's own failures.
 pub const ENDING_SIGNALS: &[libc::c_int] = &[
