@@ -1,40 +1,45 @@
 //! `cognav replicate` and `cognav merge`: the paper's evaluation.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use replicate::human::{self, HumanData, HumanFit};
 use replicate::report::{self, ReportMeta};
-use replicate::runner::{self, ReplicateConfig};
+use replicate::runner::{self, ReplicateConfig, ReplicateError, Replication};
+use replicate::settings::{MAX_SUBJECTS, MAX_THREADS};
+use replicate::store::{self, OutLock, Source};
 use replicate::{summarize, SubjectRecord};
 
 use crate::exit::bad_input;
 
 #[derive(clap::Args)]
 pub struct ReplicateArgs {
-    /// Subjects per environment and strategy (the paper: 100).
+    /// Subjects per environment and strategy (the paper: 100; at most
+    /// 10 000).
     #[arg(long, default_value_t = 100)]
     pub subjects: usize,
     /// ACT-R time per subject in seconds (the paper: 4000).
     #[arg(long, default_value_t = 4000.0)]
     pub time: f64,
-    /// Only these environments (repeatable): maze1-edge, maze1-center,
-    /// maze2-edge, maze2-center.
+    /// Only these environments (repeatable; a repeat counts once):
+    /// maze1-edge, maze1-center, maze2-edge, maze2-center.
     #[arg(long = "env", value_name = "ENV")]
     pub envs: Vec<String>,
-    /// Only these strategies (repeatable): deterministic, random, gaussian.
+    /// Only these strategies (repeatable; a repeat counts once):
+    /// deterministic, random, gaussian.
     #[arg(long = "strategy", value_name = "STRATEGY")]
     pub strategies: Vec<String>,
     /// The base seed; every subject's seed is derived from it.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// The report folder (also holds the finished subjects, so a killed
-    /// run started again with the same --out continues).
+    /// run started again with the same --out continues; one process at a
+    /// time).
     #[arg(long, default_value = "report")]
     pub out: PathBuf,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default and 0: all cores; at most 256).
     #[arg(long)]
     pub threads: Option<usize>,
     /// Run only shard I of N (e.g. 3/10): every N-th subject. Merge the
@@ -132,29 +137,39 @@ fn load_human(path: Option<&Path>) -> anyhow::Result<Option<HumanData>> {
         .transpose()
 }
 
+/// A library error as the CLI reports it: bad input (exit 2) or a
+/// failure (exit 1), the message printed once.
+fn cli_error(e: ReplicateError) -> anyhow::Error {
+    if e.is_bad_input() {
+        bad_input(e)
+    } else {
+        anyhow::Error::msg(e.to_string())
+    }
+}
+
+/// Print to standard output; a closed pipe (`… | head`) ends the command
+/// quietly, as Unix tools do (everything is on disk by then).
+fn say(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => Err(anyhow::anyhow!("standard output: {e}")),
+    }
+}
+
+/// Write the report, then print the claims (so a closed pipe loses
+/// nothing).
 fn finish(
     records: &[SubjectRecord],
     out: &Path,
     human: Option<&HumanData>,
     meta: &ReportMeta,
 ) -> anyhow::Result<()> {
-    let summary = summarize(records);
-    println!("{}", report::claims_table(&summary));
+    let summary = summarize(records, meta.time_s);
     let fits: Vec<HumanFit> = human
         .map(|h| human::compare(&summary, h))
         .unwrap_or_default();
-    if let Some(_h) = human {
-        println!(
-            "{:<16} {:<14} {:>4} {:>12} {:>15}",
-            "environment", "strategy", "runs", "correlation", "mean deviation"
-        );
-        for f in &fits {
-            println!(
-                "{:<16} {:<14} {:>4} {:>12.3} {:>15.3}",
-                f.env, f.strategy, f.n, f.correlation, f.mean_deviation
-            );
-        }
-    }
     let mazes: Vec<(String, maze::Maze)> = summary
         .groups
         .iter()
@@ -170,14 +185,51 @@ fn finish(
         &mazes,
         human.map(|h| (h, fits.as_slice())),
         meta,
-    )?;
-    println!("report: {}", out.join("index.html").display());
-    Ok(())
+    )
+    .map_err(|e| anyhow::Error::msg(e.to_string()))?;
+    say(&report::claims_table(&summary))?;
+    if human.is_some() {
+        say(&format!(
+            "{:<16} {:<14} {:>4} {:>12} {:>15}",
+            "environment", "strategy", "runs", "correlation", "mean deviation"
+        ))?;
+        for f in &fits {
+            say(&format!(
+                "{:<16} {:<14} {:>4} {:>12.3} {:>15.3}",
+                f.env, f.strategy, f.n, f.correlation, f.mean_deviation
+            ))?;
+        }
+    }
+    for m in &meta.missing {
+        eprintln!(
+            "warning: {}/{}: {} of {} subjects missing",
+            m.env,
+            m.strategy,
+            m.expected - m.present,
+            m.expected
+        );
+    }
+    say(&format!("report: {}", out.join("index.html").display()))
 }
 
-pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
-    if args.subjects == 0 {
-        return Err(bad_input("--subjects must be at least 1"));
+/// Names given twice count once (`--strategy random --strategy
+/// random-walk` is one strategy), in the order first given.
+fn once<T: PartialEq>(items: Vec<T>) -> Vec<T> {
+    let mut out: Vec<T> = Vec::new();
+    for x in items {
+        if !out.contains(&x) {
+            out.push(x);
+        }
+    }
+    out
+}
+
+fn config_of(args: &ReplicateArgs) -> anyhow::Result<ReplicateConfig> {
+    if args.subjects == 0 || args.subjects > MAX_SUBJECTS {
+        return Err(bad_input(format!(
+            "--subjects {}: must be 1 to {MAX_SUBJECTS} (every subject's record is kept in memory for the report)",
+            args.subjects
+        )));
     }
     if !(args.time > 0.0 && args.time.is_finite()) {
         return Err(bad_input(format!(
@@ -185,8 +237,8 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
             args.time
         )));
     }
-    let human = load_human(args.human.as_deref())?;
     let mut config = ReplicateConfig {
+        program: env!("CARGO_PKG_VERSION").to_string(),
         subjects: args.subjects,
         time_s: args.time,
         base_seed: args.seed,
@@ -196,99 +248,144 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
     if !args.envs.is_empty() {
         for e in &args.envs {
             if maze::environment(e).is_none() {
-                return Err(bad_input(format!(
-                    "unknown environment {e} (maze1-edge, maze1-center, maze2-edge, maze2-center)"
-                )));
+                return Err(bad_input(ReplicateError::UnknownEnv(e.clone())));
             }
         }
-        config.envs = args.envs.clone();
+        config.envs = once(args.envs.clone());
     }
     if !args.strategies.is_empty() {
+        let mut ids = Vec::new();
         for s in &args.strategies {
-            if navigation::Strategy::from_name(s).is_none() {
-                return Err(bad_input(format!(
-                    "unknown strategy {s} (deterministic, random or gaussian)"
-                )));
-            }
+            ids.push(
+                navigation::Strategy::from_name(s)
+                    .ok_or_else(|| bad_input(ReplicateError::UnknownStrategy(s.clone())))?,
+            );
         }
-        config.strategies = args.strategies.clone();
+        config.strategies = once(ids)
+            .into_iter()
+            .map(|s| s.name().to_string())
+            .collect();
     }
-    let threads = args
-        .threads
-        .unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        })
-        .max(1);
-    let start = Instant::now();
+    config.validate().map_err(cli_error)?;
+    Ok(config)
+}
+
+pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
+    let config = config_of(&args)?;
+    let threads = match args.threads {
+        Some(n) if n > MAX_THREADS => {
+            return Err(bad_input(format!("--threads {n}: at most {MAX_THREADS}")))
+        }
+        Some(n) => n,
+        None => 0,
+    };
+    let threads = runner::resolve_threads(threads).map_err(cli_error)?;
+    let human = load_human(args.human.as_deref())?;
+    let mut replication = Replication::open(&config, &args.out).map_err(cli_error)?;
     let mut progress = Progress::new();
-    let records = runner::run_all(&config, &args.out, threads, |d, t| progress.update(d, t))?;
-    let elapsed = start.elapsed().as_secs_f64();
+    let outcome = replication
+        .run(threads, |d, t| progress.update(d, t))
+        .map_err(cli_error)?;
+    let (records, session) = (outcome.records, outcome.session);
     if let Some((i, n)) = config.shard {
-        println!(
-            "shard {i}/{n}: {} subjects in {} ({elapsed:.1} s); merge the shards with `cognav merge DIR… --out report`",
+        say(&format!(
+            "shard {i}/{n}: {} subjects in {} ({} computed now in {:.1} s); merge the shards with `cognav merge DIR… --out report`",
             records.len(),
-            args.out.display()
-        );
+            args.out.display(),
+            session.subjects_run,
+            session.wall_s
+        ))?;
         return Ok(ExitCode::SUCCESS);
     }
     let meta = ReportMeta {
+        program: config.program.clone(),
         base_seed: config.base_seed,
         time_s: config.time_s,
         subjects_per_group: config.subjects,
-        elapsed_s: elapsed,
-        threads,
+        expected_subjects: config.jobs().map_err(cli_error)?.len(),
+        missing: runner::missing_groups(&config, &records).map_err(cli_error)?,
+        sources: vec![Source {
+            dir: args.out.display().to_string(),
+            shard: None,
+            subjects: records.len(),
+            sessions: store::read_sessions(&args.out),
+        }],
     };
     finish(&records, &args.out, human.as_ref(), &meta)?;
     eprintln!(
-        "{} subjects in {elapsed:.1} s on {threads} threads",
-        records.len()
+        "{} subjects: {} computed now in {:.1} s on {} threads, {} found in {}",
+        records.len(),
+        session.subjects_run,
+        session.wall_s,
+        session.threads,
+        session.subjects_found,
+        args.out.display()
     );
     Ok(ExitCode::SUCCESS)
 }
 
 pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     let human = load_human(args.human.as_deref())?;
-    let mut base: Option<ReplicateConfig> = None;
-    let mut records: Vec<SubjectRecord> = Vec::new();
-    for dir in &args.dirs {
-        let cfg_path = dir.join("replication.json");
+    // One folder given twice counts once.
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    for d in &args.dirs {
+        let canon = std::fs::canonicalize(d).unwrap_or_else(|_| d.clone());
+        if !dirs
+            .iter()
+            .any(|x| std::fs::canonicalize(x).unwrap_or_else(|_| x.clone()) == canon)
+        {
+            dirs.push(d.clone());
+        }
+    }
+    let mut base: Option<(PathBuf, ReplicateConfig)> = None;
+    let mut parts = Vec::new();
+    let mut sources = Vec::new();
+    for dir in &dirs {
+        let cfg_path = store::config_file(dir);
         let text = std::fs::read_to_string(&cfg_path)
             .map_err(|e| bad_input(format!("{}: not a replication folder ({e})", dir.display())))?;
-        let mut cfg: ReplicateConfig = serde_json::from_str(&text)
+        let cfg: ReplicateConfig = serde_json::from_str(&text)
             .map_err(|e| bad_input(format!("{}: {e}", cfg_path.display())))?;
-        cfg.shard = None;
+        let shard = cfg.shard;
+        let whole = ReplicateConfig { shard: None, ..cfg };
         match &base {
-            None => base = Some(cfg),
-            Some(b) if *b != cfg => {
-                return Err(bad_input(format!(
-                    "{}: a replication with other settings than {}",
-                    dir.display(),
-                    args.dirs[0].display()
-                )))
+            None => base = Some((dir.clone(), whole)),
+            Some((first, b)) => {
+                let changes = replicate::settings::differences(
+                    &serde_json::to_value(b).unwrap_or_default(),
+                    &whole,
+                );
+                if !changes.is_empty() {
+                    return Err(bad_input(format!(
+                        "{}: a replication with other settings than {} ({})",
+                        dir.display(),
+                        first.display(),
+                        changes.join("; ")
+                    )));
+                }
             }
-            Some(_) => {}
         }
-        records.extend(runner::read_subjects(&runner::subjects_file(dir))?);
+        let records = runner::read_subjects(&runner::subjects_file(dir)).map_err(cli_error)?;
+        sources.push(Source {
+            dir: dir.display().to_string(),
+            shard,
+            subjects: records.len(),
+            sessions: store::read_sessions(dir),
+        });
+        parts.push((dir.display().to_string(), records));
     }
-    let config = base.ok_or_else(|| bad_input("no folders given"))?;
-    records.sort_by_key(|r| r.key());
-    records.dedup_by(|a, b| a.key() == b.key());
-    let expected = config.jobs()?.len();
-    if records.len() < expected {
-        eprintln!(
-            "warning: {} of {expected} subjects are missing (a shard not run or not finished); the report covers the rest",
-            expected - records.len()
-        );
-    }
+    let (_, config) = base.ok_or_else(|| bad_input("no folders given"))?;
+    let records = runner::merge_records(parts).map_err(cli_error)?;
     let meta = ReportMeta {
+        program: config.program.clone(),
         base_seed: config.base_seed,
         time_s: config.time_s,
         subjects_per_group: config.subjects,
-        elapsed_s: 0.0,
-        threads: 0,
+        expected_subjects: config.jobs().map_err(cli_error)?.len(),
+        missing: runner::missing_groups(&config, &records).map_err(cli_error)?,
+        sources,
     };
+    let _lock = OutLock::acquire(&args.out).map_err(cli_error)?;
     finish(&records, &args.out, human.as_ref(), &meta)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -500,6 +500,9 @@ mod tests {
             ],
             heat: vec![],
             claims: vec![],
+            perimeter: vec![],
+            sensitivity: vec![],
+            time_s: 4000.0,
         };
         // Test fixture, made up: human runs 1, 3, 4 (4 not in the model).
         let human = HumanData {

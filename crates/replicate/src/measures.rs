@@ -5,7 +5,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::record::SubjectRecord;
+use crate::record::{RunRow, SubjectRecord};
+use navigation::Strategy;
 
 /// The learning curve point of one consecutive solution (run index).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -70,12 +71,84 @@ pub struct Heat {
     pub visits: Vec<f64>,
 }
 
-/// One of the paper's claims beside this replication's figure.
+/// How a figure of ours compares with the paper's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    Reproduced,
+    NotReproduced,
+    NotComparable,
+}
+
+impl Verdict {
+    pub fn text(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::NotReproduced => "not reproduced",
+            Verdict::NotComparable => "not comparable",
+        }
+    }
+}
+
+/// One of the paper's claims beside this replication's figure, for one
+/// strategy (the figures are never pooled over strategies).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Claim {
     pub claim: String,
+    pub strategy: String,
     pub paper: String,
     pub ours: String,
+    /// The spread over subjects (an interval, quartiles or the range over
+    /// environments, as the claim says).
+    pub spread: String,
+    pub verdict: Verdict,
+    /// Why, in one line.
+    pub reason: String,
+    /// The section of docs/replication.md that defines the measure and the
+    /// verdict rule.
+    pub doc: String,
+}
+
+/// The perimeter share of one strategy in one maze under each reading.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PerimeterReadings {
+    pub strategy: String,
+    /// `maze1` or `maze2` (both goal positions together).
+    pub maze: String,
+    /// All decisions with a real choice: mean over subjects, and its
+    /// quartiles over subjects.
+    pub all_choices: Share,
+    /// Exploration decisions with a real choice only.
+    pub exploration_only: Share,
+    /// First runs classified as whole trajectories: the share of subjects
+    /// whose first run took the perimeter way at every real choice.
+    pub first_runs: Share,
+}
+
+/// A share over subjects: the mean of the subjects' shares, its 95 %
+/// interval, the quartiles over subjects and how many subjects had one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Share {
+    pub mean: f64,
+    pub lo95: f64,
+    pub hi95: f64,
+    pub q1: f64,
+    pub q3: f64,
+    pub n: usize,
+}
+
+/// The settled share of one strategy under other time budgets and other
+/// stability rules.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sensitivity {
+    pub strategy: String,
+    /// (budget in s, settled share with the runs that ended by then).
+    pub by_budget: Vec<(f64, f64)>,
+    /// (minimum length of the stable stretch, settled share).
+    pub by_min_runs: Vec<(usize, f64)>,
+    /// Settled share when "the same distance" is loosened to "within
+    /// 10 % of the last run's distance".
+    pub within_10_percent: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -85,12 +158,16 @@ pub struct Summary {
     pub curves: Vec<Curve>,
     pub heat: Vec<Heat>,
     pub claims: Vec<Claim>,
+    pub perimeter: Vec<PerimeterReadings>,
+    pub sensitivity: Vec<Sensitivity>,
+    /// The time budget the subjects ran for, s.
+    pub time_s: f64,
 }
 
 /// A stable solution must last at least this many runs.
 pub const STABLE_MIN_RUNS: usize = 3;
 
-fn mean(xs: &[f64]) -> f64 {
+pub(crate) fn mean(xs: &[f64]) -> f64 {
     if xs.is_empty() {
         f64::NAN
     } else {
@@ -98,7 +175,7 @@ fn mean(xs: &[f64]) -> f64 {
     }
 }
 
-fn sd(xs: &[f64]) -> f64 {
+pub(crate) fn sd(xs: &[f64]) -> f64 {
     if xs.len() < 2 {
         return 0.0;
     }
@@ -106,7 +183,7 @@ fn sd(xs: &[f64]) -> f64 {
     (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt()
 }
 
-fn quantile(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
@@ -117,13 +194,20 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 /// The run at which a subject's stable solution begins, if it settled.
 pub fn settled_at(r: &SubjectRecord) -> Option<usize> {
-    let runs = &r.runs;
+    settled_with(&r.runs, STABLE_MIN_RUNS, 0.0)
+}
+
+/// The stability rule with its two knobs: the final stretch of runs whose
+/// distance is within `tolerance` (a fraction) of the last run's must be
+/// at least `min_runs` long. Returns the stretch's first run (1-based).
+pub fn settled_with(runs: &[RunRow], min_runs: usize, tolerance: f64) -> Option<usize> {
     let last = runs.last()?;
+    let close = |w: f64| (w - last.walked_cm).abs() <= tolerance * last.walked_cm;
     let mut start = runs.len();
-    while start > 0 && runs[start - 1].walked_cm == last.walked_cm {
+    while start > 0 && close(runs[start - 1].walked_cm) {
         start -= 1;
     }
-    (runs.len() - start >= STABLE_MIN_RUNS).then_some(start + 1)
+    (runs.len() - start >= min_runs).then_some(start + 1)
 }
 
 fn repeats(r: &SubjectRecord) -> bool {
@@ -135,16 +219,9 @@ fn repeats(r: &SubjectRecord) -> bool {
         })
 }
 
-fn fmt_pct(x: f64) -> String {
-    if x.is_nan() {
-        "–".into()
-    } else {
-        format!("{:.0} %", x * 100.0)
-    }
-}
-
-/// Compute every measure from the records (in any order).
-pub fn summarize(records: &[SubjectRecord]) -> Summary {
+/// Compute every measure from the records (in any order) of subjects
+/// that ran for `time_s` of ACT-R time.
+pub fn summarize(records: &[SubjectRecord], time_s: f64) -> Summary {
     let mut by_group: BTreeMap<(String, String), Vec<&SubjectRecord>> = BTreeMap::new();
     for r in records {
         by_group
@@ -238,101 +315,129 @@ pub fn summarize(records: &[SubjectRecord]) -> Summary {
             });
         }
     }
-    let claims = claims(&groups);
+    let perimeter = perimeter_readings(records);
+    let sensitivity = sensitivity(records, time_s);
+    let claims = crate::claims::claims(records, &groups, &perimeter, time_s);
     Summary {
         subjects: records.len(),
         groups,
         curves,
         heat,
         claims,
+        perimeter,
+        sensitivity,
+        time_s,
     }
 }
 
-fn claims(groups: &[GroupStats]) -> Vec<Claim> {
-    let all_settled: Vec<f64> = groups
+/// The strategies of the records, in the order of `Strategy::ALL`, then
+/// any others by name.
+pub fn strategies_of(records: &[SubjectRecord]) -> Vec<String> {
+    let mut names: Vec<String> = Strategy::ALL.iter().map(|s| s.name().to_string()).collect();
+    let mut others: Vec<String> = records
         .iter()
-        .map(|g| g.settled_share * g.subjects as f64)
+        .map(|r| r.strategy.clone())
+        .filter(|s| !names.contains(s))
         .collect();
-    let subjects: usize = groups.iter().map(|g| g.subjects).sum();
-    let settled_share = all_settled.iter().sum::<f64>() / subjects.max(1) as f64;
-    let to_settle: Vec<f64> = groups
-        .iter()
-        .filter(|g| !g.mean_runs_to_settle.is_nan())
-        .map(|g| g.mean_runs_to_settle)
-        .collect();
-    let perimeter = |maze: &str| {
-        let gs: Vec<&GroupStats> = groups
-            .iter()
-            .filter(|g| g.strategy == "gaussian" && g.env.starts_with(maze))
-            .collect();
-        if gs.is_empty() {
-            "–".to_string()
-        } else {
-            fmt_pct(mean(
-                &gs.iter().map(|g| g.perimeter_share).collect::<Vec<_>>(),
-            ))
+    others.sort();
+    others.dedup();
+    names.extend(others);
+    names.retain(|n| records.iter().any(|r| &r.strategy == n));
+    names
+}
+
+/// The maze of an environment (`maze1-edge` → `maze1`): the paper gives
+/// its perimeter shares per maze.
+pub fn maze_of(env: &str) -> &str {
+    env.split('-').next().unwrap_or(env)
+}
+
+/// A share over subjects from each subject's value.
+pub fn share(xs: &[f64]) -> Share {
+    let mut sorted: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let m = mean(&sorted);
+    let half = if n >= 2 {
+        1.96 * sd(&sorted) / (n as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    Share {
+        mean: m,
+        lo95: (m - half).max(0.0),
+        hi95: (m + half).min(1.0),
+        q1: quantile(&sorted, 0.25),
+        q3: quantile(&sorted, 0.75),
+        n,
+    }
+}
+
+fn perimeter_readings(records: &[SubjectRecord]) -> Vec<PerimeterReadings> {
+    let mut mazes: Vec<&str> = records.iter().map(|r| maze_of(&r.env)).collect();
+    mazes.sort();
+    mazes.dedup();
+    let ratio = |a: usize, b: usize| (b > 0).then(|| a as f64 / b as f64);
+    let mut out = Vec::new();
+    for strategy in strategies_of(records) {
+        for &m in &mazes {
+            let rs: Vec<&SubjectRecord> = records
+                .iter()
+                .filter(|r| r.strategy == strategy && maze_of(&r.env) == m)
+                .collect();
+            if rs.is_empty() {
+                continue;
+            }
+            let of = |f: &dyn Fn(&SubjectRecord) -> Option<f64>| {
+                share(&rs.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
+            };
+            out.push(PerimeterReadings {
+                strategy: strategy.clone(),
+                maze: m.to_string(),
+                all_choices: of(&|r| ratio(r.perimeter_decisions, r.decisions)),
+                exploration_only: of(&|r| {
+                    ratio(r.explore_perimeter_decisions, r.explore_choice_decisions)
+                }),
+                first_runs: of(&|r| r.first_run_perimeter.map(|p| f64::from(u8::from(p)))),
+            });
         }
-    };
-    let det: Vec<&GroupStats> = groups
-        .iter()
-        .filter(|g| g.strategy == "deterministic")
-        .collect();
-    let det_text = if det.is_empty() {
-        "–".to_string()
-    } else {
-        let rep = mean(&det.iter().map(|g| g.repeating_share).collect::<Vec<_>>());
-        let same = det.iter().all(|g| g.identical_subjects);
-        format!(
-            "{} of subjects repeat one path from run 2 on; subjects {}",
-            fmt_pct(rep),
-            if same { "identical" } else { "differ" }
-        )
-    };
-    let random: Vec<&GroupStats> = groups.iter().filter(|g| g.strategy == "random").collect();
-    let random_text = if random.is_empty() {
-        "–".to_string()
-    } else {
-        random
-            .iter()
-            .map(|g| format!("{} {:.0}", g.env, g.first_pao))
-            .collect::<Vec<_>>()
-            .join(", ")
-            + " (mean PAO of run 1)"
-    };
-    vec![
-        Claim {
-            claim: "subjects that settle on a stable solution within 4000 s".into(),
-            paper: "84 %".into(),
-            ours: fmt_pct(settled_share),
-        },
-        Claim {
-            claim: "runs needed to settle (mean)".into(),
-            paper: "fewer than 4".into(),
-            ours: if to_settle.is_empty() {
-                "–".into()
-            } else {
-                format!("{:.1}", mean(&to_settle))
-            },
-        },
-        Claim {
-            claim: "perimeter strategy chosen, gaussian strategy, maze 1".into(),
-            paper: "47 %".into(),
-            ours: perimeter("maze1"),
-        },
-        Claim {
-            claim: "perimeter strategy chosen, gaussian strategy, maze 2".into(),
-            paper: "43 %".into(),
-            ours: perimeter("maze2"),
-        },
-        Claim {
-            claim: "deterministic strategy: every run takes the same path".into(),
-            paper: "yes".into(),
-            ours: det_text,
-        },
-        Claim {
-            claim: "random walk performs alike in all four environments".into(),
-            paper: "nearly identical".into(),
-            ours: random_text,
-        },
-    ]
+    }
+    out
+}
+
+/// The budgets of the sensitivity table: quarters of the run's time.
+fn budgets(time_s: f64) -> Vec<f64> {
+    [0.25, 0.5, 0.75, 1.0].iter().map(|f| f * time_s).collect()
+}
+
+fn sensitivity(records: &[SubjectRecord], time_s: f64) -> Vec<Sensitivity> {
+    strategies_of(records)
+        .into_iter()
+        .map(|strategy| {
+            let rs: Vec<&SubjectRecord> =
+                records.iter().filter(|r| r.strategy == strategy).collect();
+            let n = rs.len().max(1) as f64;
+            let settled = |f: &dyn Fn(&SubjectRecord) -> Option<usize>| {
+                rs.iter().filter(|r| f(r).is_some()).count() as f64 / n
+            };
+            Sensitivity {
+                by_budget: budgets(time_s)
+                    .into_iter()
+                    .map(|b| {
+                        let share = settled(&|r| {
+                            let k = r.runs.iter().take_while(|x| x.goal_s <= b + 1e-9).count();
+                            settled_with(&r.runs[..k], STABLE_MIN_RUNS, 0.0)
+                        });
+                        (b, share)
+                    })
+                    .collect(),
+                by_min_runs: [2, 3, 4, 5]
+                    .into_iter()
+                    .map(|k| (k, settled(&|r| settled_with(&r.runs, k, 0.0))))
+                    .collect(),
+                within_10_percent: settled(&|r| settled_with(&r.runs, STABLE_MIN_RUNS, 0.1)),
+                strategy,
+            }
+        })
+        .collect()
 }

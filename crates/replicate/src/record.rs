@@ -39,6 +39,15 @@ pub struct SubjectRecord {
     /// known way".
     pub explore_decisions: usize,
     pub exploit_decisions: usize,
+    /// Exploration decisions (the weighing said "explore") with a real
+    /// choice, and how many of them took the perimeter way: the perimeter
+    /// share among exploration decisions only.
+    pub explore_choice_decisions: usize,
+    pub explore_perimeter_decisions: usize,
+    /// The first run as a whole trajectory: whether every decision with a
+    /// real choice in it took the perimeter way (`None`: no first run, or
+    /// no real choice in it).
+    pub first_run_perimeter: Option<bool>,
     /// How often the robot was in each cell over all completed runs, row
     /// by row (`width × height` entries), for the heat maps.
     pub visits: Vec<u32>,

@@ -1,34 +1,46 @@
 //! Running the subjects: all cores, deterministic for a base seed whatever
 //! the number of threads (each subject's seed is derived from the base
 //! seed, its environment, its strategy and its index), resumable (every
-//! finished subject is appended to `subjects.jsonl` at once), and
-//! shardable (`--shard i/N` runs every N-th subject).
+//! finished subject is appended to `subjects.jsonl` at once, and a kill at
+//! any moment loses none: see [`crate::store`]), exclusive (one process per
+//! folder), and shardable (`--shard i/N` runs every N-th subject).
 
 use std::collections::HashSet;
-use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::io::Write;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc};
+use std::time::Instant;
 
 use actr_engine::Output;
 use maze::Maze;
 use navigation::{NavParams, Strategy, SubjectConfig};
-use serde::{Deserialize, Serialize};
 
 use crate::record::{RunRow, SubjectRecord};
+pub use crate::settings::ReplicateConfig;
+use crate::settings::{differences, MAX_THREADS};
+use crate::store::{self, OutLock, Session, SubjectsFile};
+pub use crate::store::{read_subjects, subjects_file};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReplicateError {
     #[error("unknown environment {0} (maze1-edge, maze1-center, maze2-edge, maze2-center)")]
     UnknownEnv(String),
+    #[error("unknown strategy {0} ({names})", names = strategy_names())]
+    UnknownStrategy(String),
+    #[error("{0}")]
+    Settings(String),
     #[error("{path}: {message}")]
     Data { path: String, message: String },
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    /// The OS error is part of the message, not a `source`: printed once.
+    #[error("{path}: {error}")]
+    Io { path: String, error: std::io::Error },
+    #[error("{path} is in use by {holder} (one replicate or merge per folder at a time)")]
+    Locked { path: String, holder: String },
+    #[error("{path} holds a replication with other settings ({}); choose another output folder, or delete it", changes.join("; "))]
+    Differs { path: String, changes: Vec<String> },
+    #[error("{path} holds subjects.jsonl but no replication.json: the settings its subjects were made with are unknown, so they are not adopted; choose another output folder, or delete it")]
+    NoSettings { path: String },
     #[error("subject {env}/{strategy}/{subject}: {message}")]
     Subject {
         env: String,
@@ -38,37 +50,25 @@ pub enum ReplicateError {
     },
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReplicateError + '_ {
-    move |source| ReplicateError::Io {
-        path: path.display().to_string(),
-        source,
+impl ReplicateError {
+    /// Whether the error is the user's input (arguments, a folder of
+    /// another replication, a folder in use), not a failure while running.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(
+            self,
+            ReplicateError::Io { .. } | ReplicateError::Subject { .. }
+        )
     }
 }
 
-/// What to replicate.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ReplicateConfig {
-    pub envs: Vec<String>,
-    pub strategies: Vec<String>,
-    /// Subjects per environment and strategy (the paper: 100).
-    pub subjects: usize,
-    /// ACT-R time per subject, s (the paper: 4000).
-    pub time_s: f64,
-    pub base_seed: u64,
-    /// Only every `n`-th job, starting at `i`: (i, n).
-    pub shard: Option<(usize, usize)>,
+fn strategy_names() -> String {
+    Strategy::ALL.map(|s| s.name()).join(", ")
 }
 
-impl Default for ReplicateConfig {
-    fn default() -> Self {
-        ReplicateConfig {
-            envs: maze::ENVIRONMENTS.iter().map(|s| s.to_string()).collect(),
-            strategies: Strategy::ALL.iter().map(|s| s.name().to_string()).collect(),
-            subjects: 100,
-            time_s: 4000.0,
-            base_seed: 1,
-            shard: None,
-        }
+pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReplicateError + '_ {
+    move |error| ReplicateError::Io {
+        path: path.display().to_string(),
+        error,
     }
 }
 
@@ -101,16 +101,11 @@ pub fn subject_seed(base: u64, env: &str, strategy: Strategy, subject: usize) ->
 impl ReplicateConfig {
     /// Every job of the replication, in a fixed order, then this shard's.
     pub fn jobs(&self) -> Result<Vec<Job>, ReplicateError> {
+        self.validate()?;
+        let strategies = self.strategy_ids()?;
         let mut all = Vec::new();
         for env in &self.envs {
-            if maze::environment(env).is_none() {
-                return Err(ReplicateError::UnknownEnv(env.clone()));
-            }
-            for s in &self.strategies {
-                let strategy = Strategy::from_name(s).ok_or_else(|| ReplicateError::Data {
-                    path: "--strategy".into(),
-                    message: format!("unknown strategy {s} (deterministic, random or gaussian)"),
-                })?;
+            for &strategy in &strategies {
                 for subject in 0..self.subjects {
                     all.push(Job {
                         env: env.clone(),
@@ -176,18 +171,32 @@ pub fn run_job(
         })
         .collect();
     let d = &result.decisions;
+    // Only decisions with a real choice (two or more of right, straight,
+    // left open) say anything about a perimeter preference. An
+    // exploration decision is one the weighing made "explore".
+    let real = |x: &&navigation::Decision| x.choices >= 2;
+    let explore = |x: &&navigation::Decision| x.choice == "EXPLORE";
+    let first: Vec<&navigation::Decision> = d.iter().filter(real).filter(|x| x.run == 1).collect();
+    let first_run_perimeter =
+        (!result.runs.is_empty() && !first.is_empty()).then(|| first.iter().all(|x| x.perimeter));
     Ok(SubjectRecord {
         env: job.env.clone(),
         strategy: job.strategy.name().to_string(),
         subject: job.subject,
         seed,
         runs,
-        // Only decisions with a real choice (two or more of right,
-        // straight, left open) say anything about a perimeter preference.
-        decisions: d.iter().filter(|x| x.choices >= 2).count(),
-        perimeter_decisions: d.iter().filter(|x| x.perimeter && x.choices >= 2).count(),
-        explore_decisions: d.iter().filter(|x| x.choice == "EXPLORE").count(),
+        decisions: d.iter().filter(real).count(),
+        perimeter_decisions: d.iter().filter(real).filter(|x| x.perimeter).count(),
+        explore_decisions: d.iter().filter(explore).count(),
         exploit_decisions: d.iter().filter(|x| x.choice == "EXPLOIT").count(),
+        explore_choice_decisions: d.iter().filter(real).filter(explore).count(),
+        explore_perimeter_decisions: d
+            .iter()
+            .filter(real)
+            .filter(explore)
+            .filter(|x| x.perimeter)
+            .count(),
+        first_run_perimeter,
         visits,
         width: w,
         height: h,
@@ -195,152 +204,444 @@ pub fn run_job(
     })
 }
 
-/// The file of finished subjects in an output folder.
-pub fn subjects_file(out: &Path) -> PathBuf {
-    out.join("subjects.jsonl")
+/// A replication folder opened for running: locked for this process,
+/// its settings checked against the config, its finished subjects read.
+/// The lock is held until this is dropped (so the report can be written
+/// under it too).
+pub struct Replication {
+    config: ReplicateConfig,
+    out: std::path::PathBuf,
+    _lock: OutLock,
+    subjects: SubjectsFile,
+    jobs: Vec<Job>,
 }
 
-fn config_file(out: &Path) -> PathBuf {
-    out.join("replication.json")
+/// What [`Replication::run`] did.
+#[derive(Debug)]
+pub struct Outcome {
+    /// Every record of this replication (or shard), sorted.
+    pub records: Vec<SubjectRecord>,
+    /// This run's session, as appended to `sessions.jsonl`.
+    pub session: Session,
 }
 
-/// Read the subjects finished so far (a line cut off by a kill is
-/// ignored; it will be run again).
-pub fn read_subjects(path: &Path) -> Result<Vec<SubjectRecord>, ReplicateError> {
-    let file = match File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(io(path)(e)),
-    };
-    let mut out = Vec::new();
-    let lines: Vec<String> = BufReader::new(file)
-        .lines()
-        .collect::<Result<_, _>>()
-        .map_err(io(path))?;
-    let n = lines.len();
-    for (i, line) in lines.into_iter().enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        match serde_json::from_str::<SubjectRecord>(&line) {
-            Ok(r) => out.push(r),
-            Err(_) if i + 1 == n => {} // the last line, cut off mid-write
-            Err(e) => {
-                return Err(ReplicateError::Data {
-                    path: format!("{}:{}", path.display(), i + 1),
-                    message: format!("not a subject record: {e}"),
-                })
+impl Replication {
+    /// Lock `out` (created if needed), check that it holds this
+    /// replication or nothing, and read its finished subjects.
+    pub fn open(config: &ReplicateConfig, out: &Path) -> Result<Replication, ReplicateError> {
+        let jobs = config.jobs()?;
+        let lock = OutLock::acquire(out)?;
+        let cfg_path = store::config_file(out);
+        let subjects_path = subjects_file(out);
+        match std::fs::read_to_string(&cfg_path) {
+            Ok(text) => {
+                let before: serde_json::Value =
+                    serde_json::from_str(&text).map_err(|e| ReplicateError::Data {
+                        path: cfg_path.display().to_string(),
+                        message: e.to_string(),
+                    })?;
+                let changes = differences(&before, config);
+                if !changes.is_empty() {
+                    return Err(ReplicateError::Differs {
+                        path: out.display().to_string(),
+                        changes,
+                    });
+                }
             }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                let has_rows = std::fs::metadata(&subjects_path).is_ok_and(|m| m.len() > 0);
+                if has_rows {
+                    return Err(ReplicateError::NoSettings {
+                        path: out.display().to_string(),
+                    });
+                }
+                let text = serde_json::to_string_pretty(config).unwrap_or_default() + "\n";
+                write_beside(&cfg_path, text.as_bytes())?;
+            }
+            Err(e) => return Err(io(&cfg_path)(e)),
         }
+        let subjects = SubjectsFile::open(out)?;
+        let wanted: HashSet<(String, String, usize)> = jobs
+            .iter()
+            .map(|j| (j.env.clone(), j.strategy.name().to_string(), j.subject))
+            .collect();
+        if let Some(r) = subjects
+            .recovered
+            .records
+            .iter()
+            .find(|r| !wanted.contains(&r.key()))
+        {
+            return Err(ReplicateError::Data {
+                path: subjects.path.display().to_string(),
+                message: format!(
+                    "subject {}/{}/{} is not part of this replication",
+                    r.env, r.strategy, r.subject
+                ),
+            });
+        }
+        Ok(Replication {
+            config: config.clone(),
+            out: out.to_path_buf(),
+            _lock: lock,
+            subjects,
+            jobs,
+        })
     }
-    Ok(out)
+
+    /// The subjects the folder already holds.
+    pub fn found(&self) -> &[SubjectRecord] {
+        &self.subjects.recovered.records
+    }
+
+    /// Run every job not yet finished on `threads` threads (0: all cores),
+    /// appending each finished subject at once. The first failed write
+    /// stops the workers and is returned; what was written stays.
+    pub fn run(
+        &mut self,
+        threads: usize,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<Outcome, ReplicateError> {
+        let start = Instant::now();
+        let threads = resolve_threads(threads)?;
+        let mut records = self.subjects.recovered.records.clone();
+        let found = records.len();
+        let done: HashSet<_> = records.iter().map(|r| r.key()).collect();
+        let todo: Vec<Job> = self
+            .jobs
+            .iter()
+            .filter(|j| !done.contains(&(j.env.clone(), j.strategy.name().to_string(), j.subject)))
+            .cloned()
+            .collect();
+        let total = found + todo.len();
+        progress(found, total);
+        let mut mazes: Vec<(String, Arc<Maze>)> = Vec::new();
+        for e in &self.config.envs {
+            let m = maze::environment(e).ok_or_else(|| ReplicateError::UnknownEnv(e.clone()))?;
+            mazes.push((e.clone(), Arc::new(m)));
+        }
+        let config = &self.config;
+        let compute = |job: &Job| {
+            let maze = mazes
+                .iter()
+                .find(|(n, _)| *n == job.env)
+                .map(|(_, m)| m.clone())
+                .ok_or_else(|| ReplicateError::UnknownEnv(job.env.clone()))?;
+            run_job(job, config, maze)
+        };
+        let path = self.subjects.path.clone();
+        let result = run_pool(
+            &todo,
+            threads,
+            compute,
+            &mut self.subjects.file,
+            &path,
+            |r| {
+                records.push(r);
+                progress(records.len(), total);
+            },
+        );
+        let session = Session {
+            subjects_run: records.len() - found,
+            subjects_found: found,
+            wall_s: start.elapsed().as_secs_f64(),
+            threads: threads.min(todo.len()).max(1),
+        };
+        result?;
+        self.subjects.file.sync_data().map_err(io(&path))?;
+        store::append_session(&self.out, &session)?;
+        records.sort_by_key(|r| r.key());
+        Ok(Outcome { records, session })
+    }
 }
 
-/// Run every job not yet in `out` on `threads` threads, appending each
-/// finished subject to `out/subjects.jsonl`. Returns all records of this
-/// replication (or shard), sorted.
-pub fn run_all(
-    config: &ReplicateConfig,
-    out: &Path,
+/// `threads` as asked: 0 means all cores; more than [`MAX_THREADS`] is
+/// refused.
+pub fn resolve_threads(threads: usize) -> Result<usize, ReplicateError> {
+    match threads {
+        0 => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+        n if n > MAX_THREADS => Err(ReplicateError::Settings(format!(
+            "{n} threads: at most {MAX_THREADS}"
+        ))),
+        n => Ok(n),
+    }
+}
+
+/// Run `compute` over the jobs on `threads` threads and append each
+/// result to `sink` as it arrives. The first failure (a failed write or a
+/// failed subject) stops the workers: they take no further job.
+pub(crate) fn run_pool<C>(
+    todo: &[Job],
     threads: usize,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<Vec<SubjectRecord>, ReplicateError> {
-    std::fs::create_dir_all(out).map_err(io(out))?;
-    // The folder belongs to one replication: refuse to mix two.
-    let cfg_path = config_file(out);
-    match std::fs::read_to_string(&cfg_path) {
-        Ok(text) => {
-            let old: ReplicateConfig =
-                serde_json::from_str(&text).map_err(|e| ReplicateError::Data {
-                    path: cfg_path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-            if &old != config {
-                return Err(ReplicateError::Data {
-                    path: out.display().to_string(),
-                    message: "holds a replication with other settings; choose another --out, or delete it".into(),
-                });
-            }
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            let text = serde_json::to_string_pretty(config).unwrap_or_default();
-            std::fs::write(&cfg_path, text).map_err(io(&cfg_path))?;
-        }
-        Err(e) => return Err(io(&cfg_path)(e)),
-    }
-    let jobs = config.jobs()?;
-    let path = subjects_file(out);
-    let mut records = read_subjects(&path)?;
-    let wanted: HashSet<(String, String, usize)> = jobs
-        .iter()
-        .map(|j| (j.env.clone(), j.strategy.name().to_string(), j.subject))
-        .collect();
-    records.retain(|r| wanted.contains(&r.key()));
-    let done: HashSet<_> = records.iter().map(|r| r.key()).collect();
-    let todo: Vec<Job> = jobs
-        .into_iter()
-        .filter(|j| !done.contains(&(j.env.clone(), j.strategy.name().to_string(), j.subject)))
-        .collect();
-    // Rewrite the file without a cut-off last line before appending.
-    {
-        let mut f = File::create(&path).map_err(io(&path))?;
-        for r in &records {
-            let line = serde_json::to_string(r).unwrap_or_default();
-            writeln!(f, "{line}").map_err(io(&path))?;
-        }
-        f.sync_all().map_err(io(&path))?;
-    }
-    let total = records.len() + todo.len();
-    progress(records.len(), total);
-    let mazes: Vec<(String, Arc<Maze>)> = config
-        .envs
-        .iter()
-        .filter_map(|e| maze::environment(e).map(|m| (e.clone(), Arc::new(m))))
-        .collect();
+    compute: C,
+    sink: &mut dyn Write,
+    path: &Path,
+    mut on_record: impl FnMut(SubjectRecord),
+) -> Result<(), ReplicateError>
+where
+    C: Fn(&Job) -> Result<SubjectRecord, ReplicateError> + Sync,
+{
     let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
     let (tx, rx) = mpsc::channel::<Result<SubjectRecord, ReplicateError>>();
-    let mut file = OpenOptions::new()
-        .append(true)
-        .open(&path)
-        .map_err(io(&path))?;
     let mut first_error = None;
     std::thread::scope(|scope| {
-        for _ in 0..threads.max(1) {
+        for _ in 0..threads.min(todo.len()).max(1) {
             let tx = tx.clone();
-            let (next, todo, mazes) = (&next, &todo, &mazes);
-            scope.spawn(move || loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(job) = todo.get(i) else { break };
-                let maze = mazes
-                    .iter()
-                    .find(|(n, _)| *n == job.env)
-                    .map(|(_, m)| m.clone())
-                    .expect("jobs only name known environments");
-                if tx.send(run_job(job, config, maze)).is_err() {
-                    break;
+            let (next, stop, compute) = (&next, &stop, &compute);
+            scope.spawn(move || {
+                while !stop.load(Ordering::Relaxed) {
+                    let Some(job) = todo.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                        break;
+                    };
+                    if tx.send(compute(job)).is_err() {
+                        break;
+                    }
                 }
             });
         }
         drop(tx);
-        for result in rx {
-            match result {
-                Ok(r) => {
-                    let line = serde_json::to_string(&r).unwrap_or_default();
-                    if let Err(e) = writeln!(file, "{line}").and_then(|_| file.flush()) {
-                        first_error.get_or_insert(io(&path)(e));
+        for result in rx.iter() {
+            let failure = match result {
+                Ok(r) => match store::append_record(sink, &r) {
+                    Ok(()) => {
+                        on_record(r);
+                        None
                     }
-                    records.push(r);
-                    progress(records.len(), total);
+                    Err(e) => Some(io(path)(e)),
+                },
+                Err(e) => Some(e),
+            };
+            if let Some(e) = failure {
+                stop.store(true, Ordering::Relaxed);
+                first_error = Some(e);
+                break;
+            }
+        }
+        drop(rx);
+    });
+    first_error.map_or(Ok(()), Err)
+}
+
+/// Write a file beside its final name and rename it into place, so a kill
+/// leaves the old file or the new one, never half of one.
+pub(crate) fn write_beside(path: &Path, bytes: &[u8]) -> Result<(), ReplicateError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp"));
+    let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+    f.write_all(bytes).map_err(io(&tmp))?;
+    f.sync_all().map_err(io(&tmp))?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(io(path))
+}
+
+/// Run every job not yet in `out` on `threads` threads (0: all cores),
+/// appending each finished subject to `out/subjects.jsonl`. Returns all
+/// records of this replication (or shard), sorted.
+pub fn run_all(
+    config: &ReplicateConfig,
+    out: &Path,
+    threads: usize,
+    progress: impl FnMut(usize, usize),
+) -> Result<Vec<SubjectRecord>, ReplicateError> {
+    Ok(Replication::open(config, out)?
+        .run(threads, progress)?
+        .records)
+}
+
+/// A group (environment and strategy) with fewer subjects than the
+/// replication asks for (a shard not run or not finished).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MissingGroup {
+    pub env: String,
+    pub strategy: String,
+    pub expected: usize,
+    pub present: usize,
+}
+
+/// The groups of the whole replication (all shards) that lack subjects.
+pub fn missing_groups(
+    config: &ReplicateConfig,
+    records: &[SubjectRecord],
+) -> Result<Vec<MissingGroup>, ReplicateError> {
+    let whole = ReplicateConfig {
+        shard: None,
+        ..config.clone()
+    };
+    let have: HashSet<_> = records.iter().map(|r| r.key()).collect();
+    let mut out: Vec<MissingGroup> = Vec::new();
+    for j in whole.jobs()? {
+        let (env, strategy) = (j.env.clone(), j.strategy.name().to_string());
+        let present = have.contains(&(env.clone(), strategy.clone(), j.subject));
+        match out.last_mut() {
+            Some(g) if g.env == env && g.strategy == strategy => {
+                g.expected += 1;
+                g.present += usize::from(present);
+            }
+            _ => out.push(MissingGroup {
+                env,
+                strategy,
+                expected: 1,
+                present: usize::from(present),
+            }),
+        }
+    }
+    out.retain(|g| g.present < g.expected);
+    Ok(out)
+}
+
+/// Put records from several folders together: a subject found twice with
+/// the same record counts once; with different records it is refused.
+pub fn merge_records(
+    parts: Vec<(String, Vec<SubjectRecord>)>,
+) -> Result<Vec<SubjectRecord>, ReplicateError> {
+    let mut all: std::collections::BTreeMap<(String, String, usize), (String, SubjectRecord)> =
+        std::collections::BTreeMap::new();
+    for (source, records) in parts {
+        for r in records {
+            match all.get(&r.key()) {
+                Some((_, old)) if *old == r => {}
+                Some((first, _)) => {
+                    return Err(ReplicateError::Data {
+                        path: source,
+                        message: format!(
+                            "subject {}/{}/{} differs from the one in {first}",
+                            r.env, r.strategy, r.subject
+                        ),
+                    })
                 }
-                Err(e) => {
-                    first_error.get_or_insert(e);
+                None => {
+                    all.insert(r.key(), (source.clone(), r));
                 }
             }
         }
-    });
-    if let Some(e) = first_error {
-        return Err(e);
     }
-    records.sort_by_key(|r| r.key());
-    Ok(records)
+    Ok(all.into_values().map(|(_, r)| r).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A writer that accepts `n` writes, then fails as a full disk does.
+    struct FullAfter {
+        n: usize,
+        lines: Vec<u8>,
+    }
+
+    impl Write for FullAfter {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.n == 0 {
+                return Err(std::io::Error::from_raw_os_error(28));
+            }
+            self.n -= 1;
+            self.lines.extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn jobs(n: usize) -> Vec<Job> {
+        (0..n)
+            .map(|subject| Job {
+                env: "maze1-edge".into(),
+                strategy: Strategy::Gaussian,
+                subject,
+            })
+            .collect()
+    }
+
+    fn fake(job: &Job) -> SubjectRecord {
+        SubjectRecord {
+            env: job.env.clone(),
+            strategy: job.strategy.name().into(),
+            subject: job.subject,
+            seed: job.subject as u64,
+            runs: vec![],
+            decisions: 0,
+            perimeter_decisions: 0,
+            explore_decisions: 0,
+            exploit_decisions: 0,
+            explore_choice_decisions: 0,
+            explore_perimeter_decisions: 0,
+            first_run_perimeter: None,
+            visits: vec![],
+            width: 0,
+            height: 0,
+            firings: 0,
+        }
+    }
+
+    #[test]
+    fn the_first_failed_write_stops_the_workers_and_is_reported_once() {
+        let todo = jobs(200);
+        let computed = AtomicUsize::new(0);
+        let mut sink = FullAfter {
+            n: 3,
+            lines: Vec::new(),
+        };
+        let mut kept = Vec::new();
+        let err = run_pool(
+            &todo,
+            2,
+            |j| {
+                computed.fetch_add(1, Ordering::Relaxed);
+                std::thread::sleep(std::time::Duration::from_millis(2));
+                Ok(fake(j))
+            },
+            &mut sink,
+            Path::new("out/subjects.jsonl"),
+            |r| kept.push(r),
+        )
+        .expect_err("the disk is full");
+        let text = err.to_string();
+        assert!(text.starts_with("out/subjects.jsonl: "), "{text}");
+        assert_eq!(text.matches("os error 28").count(), 1, "{text}");
+        assert!(std::error::Error::source(&err).is_none(), "printed once");
+        assert!(!err.is_bad_input());
+        // The three written records are the ones reported as finished…
+        assert_eq!(kept.len(), 3);
+        let written = String::from_utf8(sink.lines).unwrap();
+        assert_eq!(written.lines().count(), 3);
+        // …and the workers stopped at once instead of running all 200.
+        let n = computed.load(Ordering::Relaxed);
+        assert!(n < 20, "{n} subjects computed after the disk was full");
+    }
+
+    #[test]
+    fn a_failed_subject_stops_the_workers() {
+        let todo = jobs(100);
+        let computed = AtomicUsize::new(0);
+        let err = run_pool(
+            &todo,
+            2,
+            |j| {
+                computed.fetch_add(1, Ordering::Relaxed);
+                if j.subject == 5 {
+                    Err(ReplicateError::Settings("boom".into()))
+                } else {
+                    std::thread::sleep(std::time::Duration::from_millis(2));
+                    Ok(fake(j))
+                }
+            },
+            &mut Vec::new(),
+            Path::new("x"),
+            |_| {},
+        )
+        .expect_err("fails");
+        assert_eq!(err.to_string(), "boom");
+        assert!(computed.load(Ordering::Relaxed) < 30);
+    }
+
+    #[test]
+    fn threads_zero_means_all_cores_and_absurd_counts_are_refused() {
+        assert!(resolve_threads(0).unwrap() >= 1);
+        assert_eq!(resolve_threads(3).unwrap(), 3);
+        let e = resolve_threads(100_000).unwrap_err().to_string();
+        assert!(e.contains("at most 256"), "{e}");
+    }
 }
