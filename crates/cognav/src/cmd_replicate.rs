@@ -376,6 +376,13 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     }
     let (_, config) = base.ok_or_else(|| bad_input("no folders given"))?;
     let records = runner::merge_records(parts).map_err(cli_error)?;
+    // The merged folder is a replication folder of its own: its records
+    // and settings beside the report (a replicate into it fills in what
+    // is missing).
+    let _lock = OutLock::acquire(&args.out).map_err(cli_error)?;
+    let shard_sessions: Vec<_> = sources.iter().flat_map(|s| s.sessions.clone()).collect();
+    let records =
+        runner::write_merged(&args.out, &config, records, &shard_sessions).map_err(cli_error)?;
     let meta = ReportMeta {
         program: config.program.clone(),
         base_seed: config.base_seed,
@@ -385,7 +392,6 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
         missing: runner::missing_groups(&config, &records).map_err(cli_error)?,
         sources,
     };
-    let _lock = OutLock::acquire(&args.out).map_err(cli_error)?;
     finish(&records, &args.out, human.as_ref(), &meta)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -521,6 +521,76 @@ pub fn merge_records(
     Ok(all.into_values().map(|(_, r)| r).collect())
 }
 
+/// Make `out` the folder of the merged replication: its settings (the
+/// whole replication, no shard), the union of its records with what it
+/// already holds, and the sessions of the shards. Each file is written
+/// beside and renamed (a kill leaves the old file or the new one), and
+/// only ever grows: nothing `out` held is dropped. A folder of another
+/// replication is refused. Returns every record `out` now holds, sorted.
+pub fn write_merged(
+    out: &Path,
+    config: &ReplicateConfig,
+    records: Vec<SubjectRecord>,
+    sessions: &[Session],
+) -> Result<Vec<SubjectRecord>, ReplicateError> {
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let cfg_path = store::config_file(out);
+    let subjects_path = subjects_file(out);
+    match std::fs::read_to_string(&cfg_path) {
+        Ok(text) => {
+            let before: serde_json::Value =
+                serde_json::from_str(&text).map_err(|e| ReplicateError::Data {
+                    path: cfg_path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            let changes = differences(&before, config);
+            if !changes.is_empty() {
+                return Err(ReplicateError::Differs {
+                    path: out.display().to_string(),
+                    changes,
+                });
+            }
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if std::fs::metadata(&subjects_path).is_ok_and(|m| m.len() > 0) {
+                return Err(ReplicateError::NoSettings {
+                    path: out.display().to_string(),
+                });
+            }
+        }
+        Err(e) => return Err(io(&cfg_path)(e)),
+    }
+    let held = read_subjects(&subjects_path)?;
+    let all = merge_records(vec![
+        (subjects_path.display().to_string(), held),
+        ("the shards".to_string(), records),
+    ])?;
+    let mut old_sessions = store::read_sessions(out);
+    for s in sessions {
+        if !old_sessions.contains(s) {
+            old_sessions.push(s.clone());
+        }
+    }
+    let lines = |items: &mut dyn Iterator<Item = Result<String, serde_json::Error>>| {
+        let mut text = String::new();
+        for line in items {
+            text.push_str(&line.map_err(|e| ReplicateError::Data {
+                path: out.display().to_string(),
+                message: e.to_string(),
+            })?);
+            text.push('\n');
+        }
+        Ok::<String, ReplicateError>(text)
+    };
+    let cfg_text = serde_json::to_string_pretty(config).unwrap_or_default() + "\n";
+    write_beside(&cfg_path, cfg_text.as_bytes())?;
+    let subjects = lines(&mut all.iter().map(serde_json::to_string))?;
+    write_beside(&subjects_path, subjects.as_bytes())?;
+    let sessions = lines(&mut old_sessions.iter().map(serde_json::to_string))?;
+    write_beside(&store::sessions_file(out), sessions.as_bytes())?;
+    Ok(all)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

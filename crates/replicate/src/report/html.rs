@@ -79,7 +79,7 @@ pub(crate) fn index_html(
     for (file, what) in RAW_FILES {
         let _ = writeln!(s, "<li><a href=\"{file}\">{file}</a>: {}</li>", esc(what));
     }
-    let _ = writeln!(s, "</ul>\n<p><code>runs.csv</code> columns: <code>{RUNS_HEADER}</code>. A merged report's <code>subjects.jsonl</code> and <code>sessions.jsonl</code> are in the shards' folders: {}.</p>", sources_list(meta));
+    let _ = writeln!(s, "</ul>\n<p><code>runs.csv</code> columns: <code>{RUNS_HEADER}</code>. The records come from {}.</p>", sources_list(meta));
     s.push_str("</body>\n</html>\n");
     s
 }

@@ -1,4 +1,3 @@
-
 use super::svg::*;
 use super::*;
 use crate::human::{compare, parse_human};
