@@ -232,33 +232,9 @@ impl Replication {
         let jobs = config.jobs()?;
         let lock = OutLock::acquire(out)?;
         let cfg_path = store::config_file(out);
-        let subjects_path = subjects_file(out);
-        match std::fs::read_to_string(&cfg_path) {
-            Ok(text) => {
-                let before: serde_json::Value =
-                    serde_json::from_str(&text).map_err(|e| ReplicateError::Data {
-                        path: cfg_path.display().to_string(),
-                        message: e.to_string(),
-                    })?;
-                let changes = differences(&before, config);
-                if !changes.is_empty() {
-                    return Err(ReplicateError::Differs {
-                        path: out.display().to_string(),
-                        changes,
-                    });
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                let has_rows = std::fs::metadata(&subjects_path).is_ok_and(|m| m.len() > 0);
-                if has_rows {
-                    return Err(ReplicateError::NoSettings {
-                        path: out.display().to_string(),
-                    });
-                }
-                let text = serde_json::to_string_pretty(config).unwrap_or_default() + "\n";
-                write_beside(&cfg_path, text.as_bytes())?;
-            }
-            Err(e) => return Err(io(&cfg_path)(e)),
+        if !check_settings(out, config)? {
+            let text = serde_json::to_string_pretty(config).unwrap_or_default() + "\n";
+            write_beside(&cfg_path, text.as_bytes())?;
         }
         let subjects = SubjectsFile::open(out)?;
         let wanted: HashSet<(String, String, usize)> = jobs
@@ -363,6 +339,37 @@ pub fn resolve_threads(threads: usize) -> Result<usize, ReplicateError> {
             "{n} threads: at most {MAX_THREADS}"
         ))),
         n => Ok(n),
+    }
+}
+
+/// Whether `out` holds this replication's settings (`true`) or none and
+/// no records (`false`); other settings, or records without settings,
+/// are refused, naming what differs.
+fn check_settings(out: &Path, config: &ReplicateConfig) -> Result<bool, ReplicateError> {
+    let cfg_path = store::config_file(out);
+    match store::read_bounded(&cfg_path)? {
+        Some(bytes) => {
+            let before: serde_json::Value =
+                serde_json::from_slice(&bytes).map_err(|e| ReplicateError::Data {
+                    path: cfg_path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            let changes = differences(&before, config);
+            if changes.is_empty() {
+                Ok(true)
+            } else {
+                Err(ReplicateError::Differs {
+                    path: out.display().to_string(),
+                    changes,
+                })
+            }
+        }
+        None if std::fs::metadata(subjects_file(out)).is_ok_and(|m| m.len() > 0) => {
+            Err(ReplicateError::NoSettings {
+                path: out.display().to_string(),
+            })
+        }
+        None => Ok(false),
     }
 }
 
@@ -536,30 +543,7 @@ pub fn write_merged(
     std::fs::create_dir_all(out).map_err(io(out))?;
     let cfg_path = store::config_file(out);
     let subjects_path = subjects_file(out);
-    match std::fs::read_to_string(&cfg_path) {
-        Ok(text) => {
-            let before: serde_json::Value =
-                serde_json::from_str(&text).map_err(|e| ReplicateError::Data {
-                    path: cfg_path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-            let changes = differences(&before, config);
-            if !changes.is_empty() {
-                return Err(ReplicateError::Differs {
-                    path: out.display().to_string(),
-                    changes,
-                });
-            }
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            if std::fs::metadata(&subjects_path).is_ok_and(|m| m.len() > 0) {
-                return Err(ReplicateError::NoSettings {
-                    path: out.display().to_string(),
-                });
-            }
-        }
-        Err(e) => return Err(io(&cfg_path)(e)),
-    }
+    check_settings(out, config)?;
     let held = read_subjects(&subjects_path)?;
     let all = merge_records(vec![
         (subjects_path.display().to_string(), held),

@@ -85,8 +85,8 @@ impl OutLock {
 }
 
 /// Read a file that must be a regular file of bounded size (not a
-/// device, not a pipe).
-fn read_bounded(path: &Path) -> Result<Option<Vec<u8>>, ReplicateError> {
+/// device, not a pipe); `None` when it does not exist.
+pub(crate) fn read_bounded(path: &Path) -> Result<Option<Vec<u8>>, ReplicateError> {
     let mut file = match File::open(path) {
         Ok(f) => f,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
