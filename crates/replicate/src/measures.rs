@@ -441,3 +441,101 @@ fn sensitivity(records: &[SubjectRecord], time_s: f64) -> Vec<Sensitivity> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A synthetic subject (a test fixture, not a simulation result): runs
+    /// of the given distances, each 100 s long.
+    fn subject(strategy: &str, i: usize, walked: &[f64]) -> SubjectRecord {
+        let runs = walked
+            .iter()
+            .enumerate()
+            .map(|(k, &w)| RunRow {
+                run: k + 1,
+                start_s: k as f64 * 100.0,
+                goal_s: (k + 1) as f64 * 100.0,
+                walked_cm: w,
+                shortest_cm: 100.0,
+                pao: w - 100.0,
+            })
+            .collect();
+        SubjectRecord {
+            env: "maze1-edge".into(),
+            strategy: strategy.into(),
+            subject: i,
+            seed: i as u64,
+            runs,
+            decisions: 10,
+            perimeter_decisions: 2 * i,
+            explore_decisions: 4,
+            exploit_decisions: 6,
+            explore_choice_decisions: 4,
+            explore_perimeter_decisions: i,
+            first_run_perimeter: Some(i == 0),
+            visits: vec![],
+            width: 0,
+            height: 0,
+            firings: 0,
+        }
+    }
+
+    #[test]
+    fn the_stability_rule_and_its_knobs() {
+        let r = subject("gaussian", 0, &[500.0, 300.0, 200.0, 200.0, 200.0]);
+        assert_eq!(settled_at(&r), Some(3));
+        assert_eq!(settled_with(&r.runs, 4, 0.0), None);
+        assert_eq!(settled_with(&r.runs[..4], 3, 0.0), None);
+        // 300 is within 50 % of 200, 500 is not.
+        assert_eq!(settled_with(&r.runs, 3, 0.5), Some(2));
+    }
+
+    #[test]
+    fn perimeter_readings_and_sensitivity_per_strategy() {
+        let records = vec![
+            subject("gaussian", 0, &[500.0, 200.0, 200.0, 200.0]),
+            subject("gaussian", 1, &[500.0, 300.0, 200.0, 200.0, 200.0]),
+            subject("random", 0, &[500.0, 400.0, 300.0, 200.0]),
+        ];
+        let s = summarize(&records, 500.0);
+        let g = s
+            .perimeter
+            .iter()
+            .find(|p| p.strategy == "gaussian" && p.maze == "maze1")
+            .unwrap();
+        // Subjects' shares 0/10 and 2/10; 0/4 and 1/4; first runs yes, no.
+        assert!((g.all_choices.mean - 0.1).abs() < 1e-12);
+        assert!((g.exploration_only.mean - 0.125).abs() < 1e-12);
+        assert!((g.first_runs.mean - 0.5).abs() < 1e-12);
+        assert_eq!(g.all_choices.n, 2);
+        let gs = s
+            .sensitivity
+            .iter()
+            .find(|x| x.strategy == "gaussian")
+            .unwrap();
+        // Budgets 125, 250, 375, 500 s: runs end at 100, 200, …
+        let by: Vec<f64> = gs.by_budget.iter().map(|b| b.1).collect();
+        assert_eq!(by, vec![0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(gs.by_min_runs[0], (2, 1.0));
+        assert_eq!(gs.by_min_runs[2], (4, 0.0));
+        let rs = s
+            .sensitivity
+            .iter()
+            .find(|x| x.strategy == "random")
+            .unwrap();
+        assert_eq!(rs.by_budget[3].1, 0.0, "the random subject never settled");
+        // Claims are per strategy, in Strategy::ALL's order.
+        let strategies: Vec<&str> = s
+            .claims
+            .iter()
+            .filter(|c| c.paper == "84 %")
+            .map(|c| c.strategy.as_str())
+            .collect();
+        assert_eq!(strategies, vec!["random", "gaussian"]);
+        assert!(s
+            .claims
+            .iter()
+            .all(|c| c.verdict == Verdict::NotComparable || c.doc == "perimeter-share"));
+    }
+}

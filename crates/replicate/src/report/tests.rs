@@ -325,6 +325,49 @@ fn empty_summary_still_writes_a_page() {
 }
 
 #[test]
+fn heat_maps_share_one_scale_and_show_unvisited_cells() {
+    let (_, summary, mazes) = fixture();
+    let input = PlotInput {
+        summary: &summary,
+        mazes: &mazes,
+        human: None,
+    };
+    let figs = super::plot_heat::figures(&input);
+    assert_eq!(figs.len(), summary.heat.len());
+    let vmax = summary
+        .heat
+        .iter()
+        .flat_map(|h| h.visits.iter().copied())
+        .fold(0.0, f64::max);
+    let top = format!(">{}</text>", num(vmax, 1));
+    for f in &figs {
+        assert!(
+            f.svg.contains(&top),
+            "{} lacks the shared top {top}",
+            f.file
+        );
+        assert!(f.svg.contains("not visited"), "{}", f.file);
+    }
+    // The fixture's visits are (k + i) % 5: some cells are 0.
+    assert!(figs[0]
+        .svg
+        .contains(&format!("fill=\"{}\"", super::plot_heat::UNVISITED)));
+}
+
+#[test]
+fn learning_curves_have_a_zoomed_panel_for_runs_2_on() {
+    let (_, summary, _) = fixture();
+    let svg = super::plot_curves::curve_svg("maze1-edge", &summary, None);
+    assert!(svg.contains("every run") && svg.contains("runs 2 on (zoomed)"));
+    // Run 1 is drawn only in the first panel, later runs in both.
+    assert_eq!(svg.matches("gaussian run 1:").count(), 1);
+    assert_eq!(svg.matches("gaussian run 2:").count(), 2);
+    // Bands in both panels for gaussian (5 runs); random's 2 runs give a
+    // band on the left only (one point on the right).
+    assert_eq!(svg.matches("<polygon").count(), 3);
+}
+
+#[test]
 fn helpers() {
     assert_eq!(nice_axis(87.0), (100.0, 20.0));
     assert_eq!(nice_axis(230.0), (250.0, 50.0));
