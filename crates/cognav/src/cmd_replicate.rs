@@ -8,7 +8,7 @@ use std::time::Instant;
 use replicate::human::{self, HumanData, HumanFit};
 use replicate::report::{self, ReportMeta};
 use replicate::runner::{self, ReplicateConfig, ReplicateError, Replication};
-use replicate::settings::{MAX_SUBJECTS, MAX_THREADS};
+use replicate::settings::{MAX_SUBJECTS, MAX_THREADS, MAX_TIME_S};
 use replicate::store::{self, OutLock, Source};
 use replicate::{summarize, SubjectRecord};
 
@@ -20,7 +20,8 @@ pub struct ReplicateArgs {
     /// 10 000).
     #[arg(long, default_value_t = 100)]
     pub subjects: usize,
-    /// ACT-R time per subject in seconds (the paper: 4000).
+    /// ACT-R time per subject in seconds (the paper: 4000; at most
+    /// 100 000).
     #[arg(long, default_value_t = 4000.0)]
     pub time: f64,
     /// Only these environments (repeatable; a repeat counts once):
@@ -231,9 +232,9 @@ fn config_of(args: &ReplicateArgs) -> anyhow::Result<ReplicateConfig> {
             args.subjects
         )));
     }
-    if !(args.time > 0.0 && args.time.is_finite()) {
+    if !(args.time > 0.0 && args.time <= MAX_TIME_S) {
         return Err(bad_input(format!(
-            "--time must be a positive number of seconds, not {}",
+            "--time {}: must be more than 0 and at most {MAX_TIME_S} s (a running subject keeps its history in memory)",
             args.time
         )));
     }

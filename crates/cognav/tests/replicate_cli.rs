@@ -383,6 +383,11 @@ fn absurd_sizes_are_refused_naming_the_limit() {
     for (args, limit) in [
         (&["replicate", "--subjects", "1000000000"][..], "10000"),
         (&["replicate", "--threads", "100000"][..], "at most 256"),
+        (&["replicate", "--time", "1e12"][..], "at most 100000 s"),
+        (
+            &["replicate", "--subjects", "10000", "--time", "8000"][..],
+            "subject-seconds",
+        ),
     ] {
         let out = cognav(args);
         let err = String::from_utf8_lossy(&out.stderr);

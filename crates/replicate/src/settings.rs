@@ -16,6 +16,16 @@ use crate::runner::ReplicateError;
 /// hundred MB.
 pub const MAX_SUBJECTS: usize = 10_000;
 
+/// At most this much ACT-R time per subject, s (25 × the paper's): a
+/// running subject keeps its history in memory (docs/replication.md,
+/// "Limits").
+pub const MAX_TIME_S: f64 = 100_000.0;
+
+/// At most this many subject-seconds in one replication (all groups, all
+/// shards): 100 × the paper's 1 200 subjects × 4000 s, which bounds the
+/// records kept for the report to a few hundred MB.
+pub const MAX_SUBJECT_SECONDS: f64 = 4.8e8;
+
 /// At most this many worker threads (more only costs memory and
 /// switching: each subject runs on one core).
 pub const MAX_THREADS: usize = 256;
@@ -73,9 +83,17 @@ impl ReplicateConfig {
                 self.subjects
             ));
         }
-        if !(self.time_s > 0.0 && self.time_s.is_finite()) {
+        if !(self.time_s > 0.0 && self.time_s <= MAX_TIME_S) {
             return bad(format!(
-                "time {} s: must be a positive number of seconds",
+                "time {} s: must be more than 0 and at most {MAX_TIME_S} s",
+                self.time_s
+            ));
+        }
+        let total = (self.envs.len() * self.strategies.len() * self.subjects) as f64 * self.time_s;
+        if total > MAX_SUBJECT_SECONDS {
+            return bad(format!(
+                "{} subjects × {} s = {total:e} subject-seconds: at most {MAX_SUBJECT_SECONDS:e} (100 × the paper's replication)",
+                self.envs.len() * self.strategies.len() * self.subjects,
                 self.time_s
             ));
         }
@@ -179,7 +197,15 @@ mod tests {
                     time_s: f64::INFINITY,
                     ..Default::default()
                 },
-                "positive",
+                "at most 100000 s",
+            ),
+            (
+                ReplicateConfig {
+                    subjects: MAX_SUBJECTS,
+                    time_s: 8000.0,
+                    ..Default::default()
+                },
+                "subject-seconds",
             ),
         ] {
             let e = c.validate().expect_err(what).to_string();
