@@ -14,6 +14,19 @@ use replicate::{summarize, SubjectRecord};
 
 use crate::exit::bad_input;
 
+/// Standard error for progress and notes: a closed or full stderr is no
+/// reason to stop a replication (nor to panic).
+macro_rules! note {
+    ($($t:tt)*) => {{
+        let _ = write!(std::io::stderr(), $($t)*);
+    }};
+}
+macro_rules! noteln {
+    ($($t:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 #[derive(clap::Args)]
 pub struct ReplicateArgs {
     /// Subjects per environment and strategy (the paper: 100; at most
@@ -115,19 +128,19 @@ impl Progress {
                 .checked_div(total)
                 .unwrap_or(width)
                 .min(width);
-            eprint!(
+            note!(
                 "\r[{}{}] {done}/{total} subjects, {elapsed:.1} s",
                 "#".repeat(filled),
                 ".".repeat(width - filled)
             );
             if done == total {
-                eprintln!();
+                note!("\n");
             }
         } else {
             let decile = (done * 10).checked_div(total).unwrap_or(10);
             if decile != self.last_decile {
                 self.last_decile = decile;
-                eprintln!("{done}/{total} subjects, {elapsed:.1} s");
+                noteln!("{done}/{total} subjects, {elapsed:.1} s");
             }
         }
     }
@@ -202,7 +215,7 @@ fn finish(
         }
     }
     for m in &meta.missing {
-        eprintln!(
+        noteln!(
             "warning: {}/{}: {} of {} subjects missing",
             m.env,
             m.strategy,
@@ -313,7 +326,7 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
         }],
     };
     finish(&records, &args.out, human.as_ref(), &meta)?;
-    eprintln!(
+    noteln!(
         "{} subjects: {} computed now in {:.1} s on {} threads, {} found in {}",
         records.len(),
         session.subjects_run,
