@@ -507,6 +507,16 @@ fn stdout_closed_or_full_is_handled() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(!err.contains("failed printing"), "{err}");
+    // Standard error closed: progress is dropped, the run completes.
+    let _ = std::fs::remove_dir_all(&d);
+    let mut child = cognav_in(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take());
+    assert_eq!(child.wait().unwrap().code(), Some(0));
+    assert!(d.join("index.html").is_file());
     // > /dev/full: an error exit, once.
     if let Ok(full) = std::fs::File::create("/dev/full") {
         let out = cognav_in(&args).stdout(full).output().unwrap();
