@@ -322,10 +322,12 @@ impl Replication {
             wall_s: start.elapsed().as_secs_f64(),
             threads: threads.min(todo.len()).max(1),
         };
+        records.sort_by_key(|r| r.key());
+        // What the folder holds now (a second `run` runs only what is left).
+        self.subjects.recovered.records = records.clone();
         result?;
         self.subjects.file.sync_data().map_err(io(&path))?;
         store::append_session(&self.out, &session)?;
-        records.sort_by_key(|r| r.key());
         Ok(Outcome { records, session })
     }
 }

@@ -106,3 +106,33 @@ fn a_folder_of_another_replication_is_refused() {
         read_subjects(&subjects_file(&d)).expect_err("a broken line in the middle is an error");
     assert!(err.to_string().contains("subjects.jsonl:"), "{err}");
 }
+
+#[test]
+fn a_replication_runs_each_subject_once_and_holds_its_folder() {
+    let d = dir("once");
+    let config = ReplicateConfig {
+        subjects: 2,
+        time_s: 200.0,
+        envs: vec!["maze1-edge".into()],
+        strategies: vec!["gaussian".into()],
+        ..small()
+    };
+    let mut rep = replicate::Replication::open(&config, &d).expect("opens");
+    let err = replicate::Replication::open(&config, &d)
+        .err()
+        .expect("the folder is held");
+    assert!(
+        err.is_bad_input() && err.to_string().contains("in use by process"),
+        "{err}"
+    );
+    let first = rep.run(1, |_, _| {}).expect("runs");
+    assert_eq!(first.session.subjects_run, 2);
+    let again = rep.run(1, |_, _| {}).expect("runs");
+    assert_eq!(again.session.subjects_run, 0, "nothing run twice");
+    assert_eq!(again.records, first.records);
+    drop(rep);
+    assert_eq!(read_subjects(&subjects_file(&d)).unwrap().len(), 2);
+    let sessions = replicate::store::read_sessions(&d);
+    assert_eq!(sessions.len(), 2);
+    let _ = std::fs::remove_dir_all(&d);
+}
