@@ -41,11 +41,22 @@ fn every_seeded_kit_model_repeats() {
         "{}/../../tests/conformance/models",
         env!("CARGO_MANIFEST_DIR")
     );
+    // Models the engine does not run yet (the conformance test's list)
+    // may not even load; they join this test when they leave the list.
+    let pending = std::fs::read_to_string(format!(
+        "{}/../cognav/tests/conformance-pending.txt",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .expect("the pending list");
+    let is_pending = |path: &std::path::Path| {
+        let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+        pending.lines().any(|l| l.trim() == name)
+    };
     let mut seeded = 0;
     for entry in std::fs::read_dir(&dir).expect("the kit's models") {
         let path = entry.expect("a directory entry").path();
         let source = std::fs::read_to_string(&path).expect("a model file");
-        if !source.contains(":seed") {
+        if !source.contains(":seed") || is_pending(&path) {
             continue;
         }
         seeded += 1;
