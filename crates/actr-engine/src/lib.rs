@@ -22,6 +22,7 @@ pub mod kernel;
 pub mod loader;
 pub mod model;
 pub mod module;
+pub mod modules;
 pub mod params;
 pub mod procedural;
 pub mod production;

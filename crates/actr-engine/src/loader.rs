@@ -180,7 +180,10 @@ impl Engine {
         let args = &items[1..];
         let has_cmd: Vec<String> = self.host_factories.iter().map(|(n, _)| n.clone()).collect();
         let span = form.span;
-        if !KNOWN_COMMANDS.contains(&head.as_str()) {
+        if !KNOWN_COMMANDS.contains(&head.as_str())
+            && !crate::modules::audio::COMMANDS.contains(&head.as_str())
+            && !crate::modules::speech::COMMANDS.contains(&head.as_str())
+        {
             return Err(err(
                 span,
                 format!("{} is not a command cognav knows", head.to_lowercase()),
@@ -311,6 +314,12 @@ impl Engine {
             | "MODIFY-VISICON-FEATURES"
             | "DELETE-VISICON-FEATURES"
             | "DELETE-ALL-VISICON-FEATURES" => crate::vision::command(m, &head, args, span),
+            h if crate::modules::audio::COMMANDS.contains(&h) => {
+                crate::modules::audio::command(m, h, args, span)
+            }
+            h if crate::modules::speech::COMMANDS.contains(&h) => {
+                crate::modules::speech::command(m, h, args, span)
+            }
             _ => Err(err(
                 span,
                 format!("{} is not a command cognav knows", head.to_lowercase()),
@@ -423,7 +432,7 @@ fn chunk_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> 
 
 /// A slot value in a search specification: like [`chunk_value`], but a
 /// symbol that names no chunk stays a symbol (a search creates nothing).
-fn spec_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
+pub(crate) fn spec_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
     match x.as_symbol() {
         Some(s) if s != "NIL" && s != "T" => Ok(Some(
             match k.names.find_symbol(s).and_then(|sym| k.chunks.find(sym)) {

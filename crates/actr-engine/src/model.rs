@@ -157,7 +157,10 @@ impl Model {
             .iter()
             .flat_map(|m| m.buffers().into_iter().map(|b| b.name))
             .collect();
-        for stub in crate::stubs::UnmodelledModule::standard() {
+        let stubs = crate::stubs::UnmodelledModule::standard()
+            .into_iter()
+            .map(|s| Box::new(s) as Box<dyn Module + Send>);
+        for stub in crate::modules::standard().into_iter().chain(stubs) {
             if stub
                 .buffers()
                 .iter()
@@ -166,7 +169,7 @@ impl Model {
                 continue;
             }
             k.module_names.push(stub.name().to_string());
-            modules.push(Some(Box::new(stub)));
+            modules.push(Some(stub));
         }
         for m in user_modules {
             k.module_names.push(m.name().to_ascii_uppercase());

@@ -1,5 +1,4 @@
-//! Buffers of ACT-R modules cognav does not model yet (motor, speech,
-//! audio, temporal). They exist so that models written for ACT-R load; a
+//! Buffers of ACT-R modules cognav does not model yet (motor). They exist so that models written for ACT-R load; a
 //! request to them is ignored with a warning that says so.
 
 use crate::buffer::BufferId;
@@ -25,12 +24,7 @@ impl UnmodelledModule {
 
     /// The modules of the standard ACT-R build that cognav leaves out.
     pub fn standard() -> Vec<UnmodelledModule> {
-        vec![
-            UnmodelledModule::new("MOTOR", &["manual"]),
-            UnmodelledModule::new("SPEECH", &["vocal"]),
-            UnmodelledModule::new("AUDIO", &["aural", "aural-location"]),
-            UnmodelledModule::new("TEMPORAL", &["temporal"]),
-        ]
+        vec![UnmodelledModule::new("MOTOR", &["manual"])]
     }
 }
 

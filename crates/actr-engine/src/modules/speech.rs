@@ -1,0 +1,658 @@
+//! The speech module (PM spec §1 and §7): `+vocal> cmd speak string "…"`
+//! and `cmd subvocalize`, with feature preparation (3 features for a first
+//! utterance or a change of style, 2 for another text, none for the same
+//! one), initiation and articulation; the `?vocal>` preparation,
+//! processor, execution and last-command queries; the microphone device,
+//! which reports speech (`output-speech`) to the task's speech monitors.
+//! Every utterance is also a sound the model itself hears (location SELF,
+//! or INTERNAL when subvocalized).
+
+use std::collections::VecDeque;
+
+use actr_reader::{Sexpr, Span};
+
+use crate::buffer::BufferId;
+use crate::error::EngineError;
+use crate::kernel::Kernel;
+use crate::model::Model;
+use crate::module::{BufferDef, Module, ModuleId, Request};
+use crate::modules::audio::{randomize_ms, randomize_seconds, word_recode_ms, NewSound};
+use crate::sched::Priority;
+use crate::symbols::StrId;
+use crate::time::{seconds_to_ms, Ms};
+use crate::trace::Level;
+use crate::value::Value;
+
+const STYLE: u32 = 1;
+const PREPARATION_COMPLETE: u32 = 2;
+const INITIATION_COMPLETE: u32 = 3;
+const FINISH_MOVEMENT: u32 = 4;
+const SPEECH_START: u32 = 5;
+const SPEECH_END: u32 = 6;
+const CLEAR: u32 = 7;
+const CHANGE_STATE: u32 = 8;
+const DEFAULT_SPEECH_ACTION: u32 = 9;
+
+/// The shared PM timing, fixed for speech: feature preparation and
+/// initiation, in ms.
+const FEATURE_PREP_MS: i64 = 50;
+const INITIATION_MS: Ms = 50;
+
+/// How an utterance is made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    Speak,
+    Subvocalize,
+}
+
+/// One utterance on its way through preparation and execution.
+#[derive(Clone, Debug)]
+struct Utterance {
+    style: Style,
+    text: StrId,
+    /// When it was requested (printed in the PREPARATION-COMPLETE etc. lines).
+    request_ms: Ms,
+}
+
+/// The features to prepare for `next` after `last`: 3 for a first
+/// utterance or a change of style, 0 for the same text, 2 for another.
+pub(crate) fn features_to_prepare(last: Option<(Style, &str)>, next: (Style, &str)) -> i64 {
+    match last {
+        Some((style, text)) if style == next.0 => {
+            if text.eq_ignore_ascii_case(next.1) {
+                0
+            } else {
+                2
+            }
+        }
+        _ => 3,
+    }
+}
+
+/// The articulation time of a text without a registered time:
+/// max(rate, rate × characters / chars-per-syllable), in whole ms.
+pub(crate) fn default_articulation_ms(
+    text: &str,
+    syllable_rate: f32,
+    char_per_syllable: f32,
+) -> Ms {
+    let len = text.chars().count() as f32;
+    let secs = syllable_rate.max(syllable_rate * len / char_per_syllable);
+    seconds_to_ms(f64::from(secs)).max(0) as Ms
+}
+
+/// What a task hears of the model's speech: (model name, text). Called at
+/// the microphone's `output-speech` event; the kernel lets it schedule
+/// events or change the model's world.
+pub type SpeechMonitor = Box<dyn FnMut(&mut Kernel, &str, &str) + Send>;
+
+#[derive(Clone, Debug)]
+struct SpeechParams {
+    syllable_rate: f32,
+    char_per_syllable: f32,
+    subvocalize_detect_delay: f32,
+}
+
+impl Default for SpeechParams {
+    fn default() -> Self {
+        SpeechParams {
+            syllable_rate: 0.15,
+            char_per_syllable: 3.0,
+            subvocalize_detect_delay: 0.3,
+        }
+    }
+}
+
+/// The speech module's state.
+#[derive(Default)]
+pub struct SpeechModule {
+    params: SpeechParams,
+    preparation_busy: bool,
+    processor_busy: bool,
+    execution_busy: bool,
+    last_command: Option<String>,
+    last_prep: Option<Utterance>,
+    exec_queue: VecDeque<Utterance>,
+    /// Requests waiting for their style event.
+    incoming: VecDeque<Utterance>,
+    /// Registered articulation times (lower-case text, ms).
+    articulation: Vec<(String, Ms)>,
+    /// A microphone is installed: speech goes to it (and its monitors).
+    microphone: bool,
+    microphone_id: Option<ModuleId>,
+}
+
+impl SpeechModule {
+    /// Install the microphone device (`install-device '("speech" "microphone")`).
+    pub fn install_microphone(&mut self) {
+        self.microphone = true;
+    }
+
+    pub fn microphone_installed(&self) -> bool {
+        self.microphone
+    }
+
+    /// The articulation time of a text in ms: its registered time, else
+    /// from `:syllable-rate` and `:char-per-syllable`.
+    pub fn articulation_ms(&self, text: &str) -> Ms {
+        let lower = text.to_lowercase();
+        self.articulation
+            .iter()
+            .find(|(t, _)| *t == lower)
+            .map(|&(_, ms)| ms)
+            .unwrap_or_else(|| {
+                default_articulation_ms(
+                    text,
+                    self.params.syllable_rate,
+                    self.params.char_per_syllable,
+                )
+            })
+    }
+
+    /// `register-articulation-time`.
+    pub fn register_articulation_time(&mut self, text: &str, ms: Ms) {
+        let lower = text.to_lowercase();
+        self.articulation.retain(|(t, _)| *t != lower);
+        self.articulation.push((lower, ms));
+    }
+
+    fn request_time(u: &Utterance) -> String {
+        crate::value::format_float(f64::from(u.request_ms as f32 / 1000.0))
+    }
+
+    fn style_event(&mut self, k: &mut Kernel, me: ModuleId) {
+        let Some(u) = self.incoming.pop_front() else {
+            return;
+        };
+        if self.preparation_busy {
+            let t = crate::value::format_float(f64::from(k.now as f32 / 1000.0));
+            k.warn(&format!("Module :SPEECH jammed at time {t}"));
+            return;
+        }
+        self.preparation_busy = true;
+        self.processor_busy = true;
+        let features = {
+            let last = self
+                .last_prep
+                .as_ref()
+                .map(|l| (l.style, k.names.string_text(l.text)));
+            features_to_prepare(last, (u.style, k.names.string_text(u.text)))
+        };
+        let prep = randomize_ms(k, features * FEATURE_PREP_MS);
+        let rt = Self::request_time(&u);
+        self.last_prep = Some(u);
+        k.schedule_module_event(
+            me,
+            prep,
+            Priority::num(0),
+            PREPARATION_COMPLETE,
+            0,
+            Level::High,
+            || format!("PREPARATION-COMPLETE {rt}"),
+        );
+    }
+
+    fn try_execute(&mut self, k: &mut Kernel, me: ModuleId) {
+        if self.execution_busy {
+            return;
+        }
+        if let Some(u) = self.exec_queue.pop_front() {
+            self.perform(k, me, u);
+        }
+    }
+
+    fn perform(&mut self, k: &mut Kernel, me: ModuleId, u: Utterance) {
+        let rt = Self::request_time(&u);
+        let init = INITIATION_MS;
+        k.schedule_module_event(
+            me,
+            init,
+            Priority::num(0),
+            INITIATION_COMPLETE,
+            0,
+            Level::High,
+            || format!("INITIATION-COMPLETE {rt}"),
+        );
+        self.processor_busy = true;
+        self.execution_busy = true;
+        let text = k.names.string_text(u.text).to_string();
+        let articulation = self.articulation_ms(&text);
+        let finish = init + articulation;
+        // The model hears itself: a word sound from the end of initiation.
+        let duration = randomize_ms(k, articulation as i64);
+        let (location, delay, recode) = match u.style {
+            Style::Speak => (
+                "SELF",
+                randomize_seconds(k, k.audicon.params.digit_detect_delay),
+                word_recode_ms(duration),
+            ),
+            Style::Subvocalize => (
+                "INTERNAL",
+                randomize_seconds(k, self.params.subvocalize_detect_delay),
+                0.0,
+            ),
+        };
+        k.add_sound(NewSound {
+            kind: "WORD".into(),
+            content: Value::Str(u.text),
+            onset: k.now + init,
+            duration,
+            delay,
+            recode,
+            location: location.into(),
+            pitch: "MIDDLE".into(),
+        });
+        // The microphone does not hear subvocalization.
+        if u.style == Style::Speak {
+            k.schedule_silent(me, init, SPEECH_START, u64::from(u.text.0));
+            k.schedule_silent(me, finish, SPEECH_END, u64::from(u.text.0));
+        }
+        k.schedule_module_event(
+            me,
+            finish,
+            Priority::num(0),
+            FINISH_MOVEMENT,
+            0,
+            Level::High,
+            || format!("FINISH-MOVEMENT {rt}"),
+        );
+    }
+
+    fn parse_request(
+        &self,
+        k: &mut Kernel,
+        request: &Request,
+    ) -> Result<(String, Option<Value>), String> {
+        let slot_name = |k: &Kernel, s: crate::symbols::SlotId| k.names.slot_name(s).to_string();
+        let mut cmd = None;
+        let mut string = None;
+        for s in &request.slots {
+            match slot_name(k, s.slot).as_str() {
+                "CMD" => {
+                    cmd = s
+                        .value
+                        .and_then(Value::as_chunk)
+                        .map(|c| k.chunk_name(c).to_string())
+                }
+                "STRING" => string = s.value,
+                "SPEAK" | "SUBVOCALIZE" if cmd.is_none() => {
+                    cmd = Some(slot_name(k, s.slot));
+                    string = s.value;
+                }
+                "CLEAR" if cmd.is_none() && s.value.is_some() => cmd = Some("CLEAR".into()),
+                _ => {}
+            }
+        }
+        if cmd.is_none() {
+            cmd = request
+                .chunk_type
+                .map(|t| k.names.symbol_name(k.chunks.chunk_type(t).name).to_string());
+        }
+        cmd.map(|c| (c, string))
+            .ok_or_else(|| "Invalid request made to the VOCAL buffer.".to_string())
+    }
+}
+
+/// The articulation time of a text for the model's speech module (the
+/// defaults if it has none).
+pub fn articulation_ms(m: &Model, text: &str) -> Ms {
+    match m.module::<SpeechModule>() {
+        Some(s) => s.articulation_ms(text),
+        None => {
+            let p = SpeechParams::default();
+            default_articulation_ms(text, p.syllable_rate, p.char_per_syllable)
+        }
+    }
+}
+
+fn free_busy(busy: bool, value: Option<Value>, k: &Kernel) -> bool {
+    let want = match value {
+        Some(Value::Symbol(s)) => k.names.symbol_name(s),
+        Some(Value::Chunk(c)) => k.chunk_name(c),
+        _ => "",
+    };
+    if busy {
+        want == "BUSY"
+    } else {
+        want == "FREE"
+    }
+}
+
+impl Module for SpeechModule {
+    fn name(&self) -> &str {
+        "SPEECH"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        vec![BufferDef::new("vocal")]
+    }
+    fn reset(&mut self, k: &mut Kernel, _me: ModuleId) {
+        *self = SpeechModule {
+            microphone_id: k
+                .module_names
+                .iter()
+                .position(|n| n == "MICROPHONE")
+                .map(|i| ModuleId(i as u32)),
+            ..SpeechModule::default()
+        };
+        crate::modules::audio::define_types(
+            k,
+            &[
+                ("SPEAK", &[("CMD", None), ("STRING", None)]),
+                ("SUBVOCALIZE", &[("CMD", None), ("STRING", None)]),
+            ],
+        );
+    }
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        _buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        let (cmd, string) = match self.parse_request(k, request) {
+            Ok(x) => x,
+            Err(w) => {
+                k.warn(&w);
+                return Ok(());
+            }
+        };
+        match cmd.as_str() {
+            "SPEAK" | "SUBVOCALIZE" => {
+                self.last_command = Some(cmd.clone());
+                let Some(Value::Str(text)) = string else {
+                    k.warn("String slot in a speak request must be a string.");
+                    return Ok(());
+                };
+                let style = if cmd == "SPEAK" {
+                    Style::Speak
+                } else {
+                    Style::Subvocalize
+                };
+                self.incoming.push_back(Utterance {
+                    style,
+                    text,
+                    request_ms: k.now,
+                });
+                let shown = k.names.string_text(text).to_string();
+                k.schedule_module_event(me, 0, Priority::num(0), STYLE, 0, Level::Low, || {
+                    format!("{cmd} TEXT {shown}")
+                });
+            }
+            "CLEAR" => {
+                self.last_command = Some(cmd);
+                k.schedule_module_event(me, 0, Priority::num(0), CLEAR, 0, Level::Low, || {
+                    "CLEAR".into()
+                });
+            }
+            other => {
+                k.warn(&format!(
+                    "Invalid command {other} sent to the VOCAL buffer."
+                ));
+            }
+        }
+        Ok(())
+    }
+    fn busy(&self) -> bool {
+        self.preparation_busy || self.processor_busy || self.execution_busy
+    }
+    fn query_items(&self) -> &[&str] {
+        &[
+            "PREPARATION",
+            "PROCESSOR",
+            "EXECUTION",
+            "MODALITY",
+            "LAST-COMMAND",
+        ]
+    }
+    fn query(
+        &self,
+        k: &Kernel,
+        _buffer: BufferId,
+        item: &str,
+        value: Option<Value>,
+    ) -> Option<bool> {
+        Some(match item {
+            "PREPARATION" => free_busy(self.preparation_busy, value, k),
+            "PROCESSOR" => free_busy(self.processor_busy, value, k),
+            "EXECUTION" => free_busy(self.execution_busy, value, k),
+            "MODALITY" => free_busy(self.busy(), value, k),
+            "LAST-COMMAND" => {
+                let want = match value {
+                    Some(Value::Symbol(s)) => k.names.symbol_name(s).to_string(),
+                    Some(Value::Chunk(c)) => k.chunk_name(c).to_string(),
+                    _ => "NIL".into(),
+                };
+                want == self.last_command.as_deref().unwrap_or("NONE")
+            }
+            _ => false,
+        })
+    }
+    fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, arg: u64) {
+        match code {
+            STYLE => self.style_event(k, me),
+            PREPARATION_COMPLETE => {
+                self.preparation_busy = false;
+                if let Some(u) = self.last_prep.clone() {
+                    self.exec_queue.push_back(u);
+                }
+                self.try_execute(k, me);
+            }
+            INITIATION_COMPLETE => self.processor_busy = false,
+            FINISH_MOVEMENT => {
+                self.execution_busy = false;
+                self.try_execute(k, me);
+            }
+            SPEECH_START => {
+                let text = k.names.string_text(StrId(arg as u32)).to_string();
+                match (self.microphone, self.microphone_id) {
+                    (true, Some(mic)) => {
+                        let model = k.model_name.to_ascii_uppercase();
+                        k.schedule_module_event(
+                            mic,
+                            0,
+                            Priority::num(0),
+                            OUTPUT_SPEECH,
+                            arg,
+                            Level::High,
+                            || format!("output-speech {model} {text}"),
+                        );
+                    }
+                    _ => {
+                        k.schedule_module_event(
+                            me,
+                            0,
+                            Priority::num(0),
+                            DEFAULT_SPEECH_ACTION,
+                            arg,
+                            Level::Medium,
+                            || format!("default-speech-action speak {text}"),
+                        );
+                    }
+                }
+            }
+            SPEECH_END | DEFAULT_SPEECH_ACTION => {}
+            CLEAR => {
+                self.preparation_busy = true;
+                self.last_prep = None;
+                self.exec_queue.clear();
+                k.schedule_module_event(
+                    me,
+                    FEATURE_PREP_MS as Ms,
+                    Priority::num(0),
+                    CHANGE_STATE,
+                    0,
+                    Level::High,
+                    || "CHANGE-STATE LAST NONE PREP FREE PROC FREE".into(),
+                );
+            }
+            CHANGE_STATE => {
+                self.last_command = Some("NONE".into());
+                self.preparation_busy = false;
+                self.processor_busy = false;
+            }
+            _ => {}
+        }
+    }
+    fn set_param(&mut self, _k: &mut Kernel, name: &str, v: &Sexpr) -> Option<Result<(), String>> {
+        let p = &mut self.params;
+        let field = match name {
+            "SYLLABLE-RATE" => &mut p.syllable_rate,
+            "CHAR-PER-SYLLABLE" => &mut p.char_per_syllable,
+            "SUBVOCALIZE-DETECT-DELAY" => &mut p.subvocalize_detect_delay,
+            _ => return None,
+        };
+        Some(match v.as_number().map(|n| n.as_f32()) {
+            Some(x) if x > 0.0 || (x == 0.0 && name == "SUBVOCALIZE-DETECT-DELAY") => {
+                *field = x;
+                Ok(())
+            }
+            _ => Err("must be a positive number".into()),
+        })
+    }
+    fn get_param(&self, name: &str) -> Option<String> {
+        let p = &self.params;
+        let x = match name {
+            "SYLLABLE-RATE" => p.syllable_rate,
+            "CHAR-PER-SYLLABLE" => p.char_per_syllable,
+            "SUBVOCALIZE-DETECT-DELAY" => p.subvocalize_detect_delay,
+            _ => return None,
+        };
+        Some(crate::value::format_f32(x))
+    }
+    crate::module_any!();
+}
+
+const OUTPUT_SPEECH: u32 = 1;
+
+/// The microphone device: a module without buffers whose `output-speech`
+/// events (trace column MICROPHONE) hand the model's speech to the
+/// monitors a task registered.
+#[derive(Default)]
+pub struct Microphone {
+    monitors: Vec<SpeechMonitor>,
+}
+
+impl Microphone {
+    /// Hear the model's speech: `f(kernel, model name, text)` is called at
+    /// each `output-speech`. Monitors stay for the model's life.
+    pub fn add_speech_monitor(&mut self, f: SpeechMonitor) {
+        self.monitors.push(f);
+    }
+}
+
+impl Module for Microphone {
+    fn name(&self) -> &str {
+        "MICROPHONE"
+    }
+    fn event(&mut self, k: &mut Kernel, _me: ModuleId, code: u32, arg: u64) {
+        if code == OUTPUT_SPEECH {
+            let text = k.names.string_text(StrId(arg as u32)).to_string();
+            let model = k.model_name.to_ascii_uppercase();
+            for f in &mut self.monitors {
+                f(k, &model, &text);
+            }
+        }
+    }
+    crate::module_any!();
+}
+
+// ----- commands ------------------------------------------------------------
+
+/// The device named by an `install-device` argument, as upper-case names:
+/// `'("speech" "microphone")` gives `["SPEECH", "MICROPHONE"]`.
+fn device_names(x: &Sexpr) -> Option<Vec<String>> {
+    let list = match x.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") => inner.as_list()?,
+        Some(l) if l.first().is_some_and(|h| h.is_symbol("LIST")) => &l[1..],
+        other => other?,
+    };
+    list.iter()
+        .map(|x| {
+            x.as_str()
+                .map(str::to_ascii_uppercase)
+                .or_else(|| x.as_symbol().map(str::to_string))
+        })
+        .collect()
+}
+
+/// The speech commands: `install-device` of the microphone,
+/// `register-articulation-time`.
+pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    match head {
+        "INSTALL-DEVICE" => {
+            let x = args
+                .first()
+                .ok_or_else(|| EngineError::load(span, "install-device needs a device list"))?;
+            let names = device_names(x).unwrap_or_default();
+            if names != ["SPEECH", "MICROPHONE"] {
+                return Err(EngineError::load(
+                    x.span,
+                    format!("install-device: {x} is not a device cognav provides"),
+                ));
+            }
+            match m.module_mut::<SpeechModule>() {
+                Some(s) => s.install_microphone(),
+                None => {
+                    m.k.warn("install-device of a microphone needs the speech module")
+                }
+            }
+            Ok(())
+        }
+        "REGISTER-ARTICULATION-TIME" => {
+            let (Some(text), Some(secs)) = (
+                args.first().and_then(Sexpr::as_str),
+                args.get(1).and_then(Sexpr::as_f64),
+            ) else {
+                m.k.warn("register-articulation-time needs a string and a non-negative number");
+                return Ok(());
+            };
+            if secs < 0.0 {
+                m.k.warn("register-articulation-time needs a string and a non-negative number");
+                return Ok(());
+            }
+            let ms = seconds_to_ms(secs).max(0) as Ms;
+            if let Some(s) = m.module_mut::<SpeechModule>() {
+                s.register_articulation_time(text, ms);
+            }
+            Ok(())
+        }
+        _ => Err(EngineError::load(
+            span,
+            format!("{} is not a speech command", head.to_lowercase()),
+        )),
+    }
+}
+
+/// The commands [`command`] handles.
+pub const COMMANDS: &[&str] = &["INSTALL-DEVICE", "REGISTER-ARTICULATION-TIME"];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn preparation_features() {
+        assert_eq!(features_to_prepare(None, (Style::Speak, "hello")), 3);
+        assert_eq!(
+            features_to_prepare(Some((Style::Speak, "hello")), (Style::Speak, "HELLO")),
+            0
+        );
+        assert_eq!(
+            features_to_prepare(Some((Style::Speak, "hello")), (Style::Speak, "bye")),
+            2
+        );
+        assert_eq!(
+            features_to_prepare(Some((Style::Speak, "a")), (Style::Subvocalize, "a")),
+            3
+        );
+    }
+
+    #[test]
+    fn articulation_from_syllables() {
+        assert_eq!(default_articulation_ms("hello", 0.15, 3.0), 250);
+        assert_eq!(default_articulation_ms("seventeen", 0.15, 3.0), 450);
+        assert_eq!(default_articulation_ms("hello world", 0.15, 3.0), 550);
+        // Never shorter than one syllable.
+        assert_eq!(default_articulation_ms("a", 0.15, 3.0), 150);
+    }
+}

@@ -1,0 +1,322 @@
+//! The temporal module (PM spec §9): `+temporal> isa time` starts a count
+//! of ticks whose spacing grows by `:time-mult` with logistic noise
+//! (act-r-noise, so `:seed` decides the ticks); each tick adds one to the
+//! `ticks` slot of the chunk in the temporal buffer. The buffer is neither
+//! strictly harvested nor implicitly queried (the default `:do-not-harvest`
+//! and `:do-not-query` lists name it).
+
+use actr_reader::Sexpr;
+
+use crate::buffer::BufferId;
+use crate::error::EngineError;
+use crate::kernel::{Action, Event, Kernel};
+use crate::module::{BufferDef, Module, ModuleId, Request, SlotSpec};
+use crate::random::ActrRandom;
+use crate::sched::{EventId, Priority};
+use crate::time::{seconds_to_ms, Ms};
+use crate::trace::Level;
+use crate::value::Value;
+
+const TICK: u32 = 1;
+
+/// The temporal module's parameters (ACT-R's defaults).
+#[derive(Clone, Debug)]
+struct TemporalParams {
+    /// `:time-master-start-increment`, in ms (0.011 s is stored as 11).
+    master_start_ms: f32,
+    master_start_seconds: f32,
+    time_mult: f32,
+    time_noise: f32,
+    record_ticks: bool,
+}
+
+impl Default for TemporalParams {
+    fn default() -> Self {
+        TemporalParams {
+            master_start_ms: 11.0,
+            master_start_seconds: 0.011,
+            time_mult: 1.1,
+            time_noise: 0.015,
+            record_ticks: true,
+        }
+    }
+}
+
+#[derive(Default)]
+pub struct TemporalModule {
+    params: TemporalParams,
+    buffer: Option<BufferId>,
+    /// The noisy start increment, drawn at the first request after a reset
+    /// (or after the master increment is set).
+    start_increment: Option<f32>,
+    /// The current tick length in ms (before rounding).
+    tick: f32,
+    pending: Option<EventId>,
+}
+
+/// The first start increment: `max(1, master + noise(master × 5 × noise))`.
+pub(crate) fn start_increment(rng: &mut ActrRandom, master_ms: f32, noise: f32) -> f32 {
+    (master_ms + rng.noise(master_ms * 5.0 * noise)).max(1.0)
+}
+
+/// A tick of length `tick` after its noise: `max(1, tick + noise(noise × tick))`.
+pub(crate) fn noisy_tick(rng: &mut ActrRandom, tick: f32, noise: f32) -> f32 {
+    (tick + rng.noise(noise * tick)).max(1.0)
+}
+
+/// The next tick's length: the last one times `mult`, then its noise.
+pub(crate) fn next_tick(rng: &mut ActrRandom, tick: f32, mult: f32, noise: f32) -> f32 {
+    noisy_tick(rng, tick * mult, noise)
+}
+
+/// A tick length in whole ms (Lisp's round, halves to even).
+fn tick_ms(tick: f32) -> Ms {
+    tick.round_ties_even().max(0.0) as Ms
+}
+
+impl TemporalModule {
+    fn schedule_tick(&mut self, k: &mut Kernel, me: ModuleId, next: i64) {
+        let delay = tick_ms(self.tick);
+        self.pending =
+            Some(
+                k.schedule_module_event(me, delay, Priority::MIN, TICK, 0, Level::High, || {
+                    format!("Incrementing time ticks to {next}")
+                }),
+            );
+    }
+
+    fn cancel_tick(&mut self, k: &mut Kernel) {
+        if let Some(e) = self.pending.take() {
+            k.cancel(e);
+        }
+    }
+
+    fn is_clear(&mut self, k: &mut Kernel, request: &Request) -> bool {
+        let cmd = k.names.slot("CMD");
+        let clear = k.names.slot("CLEAR");
+        let named_clear =
+            |v: Option<Value>| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == "CLEAR");
+        request.slots.iter().any(|s| {
+            (s.slot == cmd && named_clear(s.value)) || (s.slot == clear && s.value.is_some())
+        })
+    }
+
+    fn start(&mut self, k: &mut Kernel, me: ModuleId, buffer: BufferId, request: &Request) {
+        self.cancel_tick(k);
+        let p = self.params.clone();
+        let start = match self.start_increment {
+            Some(s) => s,
+            None => *self.start_increment.insert(start_increment(
+                &mut k.rng,
+                p.master_start_ms,
+                p.time_noise,
+            )),
+        };
+        let ticks = k.names.slot("TICKS");
+        let mut slots = k.spare_slot_vec();
+        slots.extend(request.slots.iter().filter(|s| s.slot != ticks).cloned());
+        slots.push(SlotSpec {
+            modifier: crate::module::Modifier::Eq,
+            slot: ticks,
+            value: Some(Value::Int(0)),
+        });
+        let spec = k.store_spec(Request {
+            slots,
+            ..Request::default()
+        });
+        k.schedule(
+            0,
+            Priority::num(-1000),
+            Event {
+                module: me,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::SetBufferFromSpec { buffer, spec },
+                detail: None,
+            },
+        );
+        self.tick = noisy_tick(&mut k.rng, start, p.time_noise);
+        self.schedule_tick(k, me, 1);
+    }
+
+    /// A tick: count it in the buffer's chunk and schedule the next one;
+    /// with the buffer empty (or its chunk without a numeric `ticks`) the
+    /// timer stops.
+    fn tick_event(&mut self, k: &mut Kernel, me: ModuleId) {
+        self.pending = None;
+        let Some(buffer) = self.buffer else { return };
+        let ticks_slot = k.names.slot("TICKS");
+        let Some(count) = k
+            .buffer_chunk(buffer)
+            .and_then(|c| k.chunks.chunk(c).get(ticks_slot))
+            .and_then(|v| match v {
+                Value::Int(i) => Some(i),
+                Value::Float(f) => Some(f as i64),
+                _ => None,
+            })
+        else {
+            return;
+        };
+        let count = count + 1;
+        let p = self.params.clone();
+        self.tick = next_tick(&mut k.rng, self.tick, p.time_mult, p.time_noise);
+        let mut slots = k.spare_slot_vec();
+        slots.push(SlotSpec {
+            modifier: crate::module::Modifier::Eq,
+            slot: ticks_slot,
+            value: Some(Value::Int(count)),
+        });
+        let spec = k.store_spec(Request {
+            slots,
+            ..Request::default()
+        });
+        let (level, action) = if p.record_ticks {
+            (Level::High, Action::ModRequest { buffer, spec })
+        } else {
+            (Level::Medium, Action::ModuleModBuffer { buffer, spec })
+        };
+        k.schedule(
+            0,
+            Priority::num(0),
+            Event {
+                module: me,
+                level,
+                maintenance: false,
+                action,
+                detail: None,
+            },
+        );
+        self.schedule_tick(k, me, count + 1);
+    }
+}
+
+fn seconds(v: &Sexpr) -> Result<f32, String> {
+    match v.as_number().map(|n| n.as_f32()) {
+        Some(x) if x >= 0.0 => Ok(x),
+        _ => Err("must be a non-negative number".into()),
+    }
+}
+
+impl Module for TemporalModule {
+    fn name(&self) -> &str {
+        "TEMPORAL"
+    }
+    fn buffers(&self) -> Vec<BufferDef> {
+        let mut b = BufferDef::new("temporal");
+        b.harvest = false;
+        b.implicit_query = false;
+        vec![b]
+    }
+    fn reset(&mut self, k: &mut Kernel, _me: ModuleId) {
+        *self = TemporalModule {
+            buffer: k.find_buffer("TEMPORAL"),
+            ..TemporalModule::default()
+        };
+        crate::modules::audio::define_types(k, &[("TIME", &[("TICKS", Some(0))])]);
+    }
+    fn request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        if self.is_clear(k, request) {
+            self.cancel_tick(k);
+            k.schedule_module_event(me, 0, Priority::num(0), 0, 0, Level::High, || {
+                "Clear".into()
+            });
+            return Ok(());
+        }
+        self.start(k, me, buffer, request);
+        Ok(())
+    }
+    /// The tick's own modification (`:record-ticks t`): made at once.
+    fn mod_request(
+        &mut self,
+        k: &mut Kernel,
+        me: ModuleId,
+        buffer: BufferId,
+        request: &Request,
+    ) -> Result<(), EngineError> {
+        let spec = k.store_spec(request.clone());
+        k.schedule(
+            0,
+            Priority::num(0),
+            Event {
+                module: me,
+                level: Level::High,
+                maintenance: false,
+                action: Action::ModuleModBuffer { buffer, spec },
+                detail: None,
+            },
+        );
+        Ok(())
+    }
+    fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, _arg: u64) {
+        if code == TICK {
+            self.tick_event(k, me);
+        }
+    }
+    fn set_param(&mut self, _k: &mut Kernel, name: &str, v: &Sexpr) -> Option<Result<(), String>> {
+        let p = &mut self.params;
+        let r = match name {
+            "TIME-MASTER-START-INCREMENT" => seconds(v).map(|x| {
+                p.master_start_seconds = x;
+                p.master_start_ms = seconds_to_ms(f64::from(x)) as f32;
+                self.start_increment = None;
+            }),
+            "TIME-MULT" => seconds(v).map(|x| p.time_mult = x),
+            "TIME-NOISE" => seconds(v).map(|x| p.time_noise = x),
+            "RECORD-TICKS" => {
+                p.record_ticks = !v.is_nil();
+                Ok(())
+            }
+            _ => return None,
+        };
+        Some(r)
+    }
+    fn get_param(&self, name: &str) -> Option<String> {
+        let p = &self.params;
+        Some(match name {
+            "TIME-MASTER-START-INCREMENT" => crate::value::format_f32(p.master_start_seconds),
+            "TIME-MULT" => crate::value::format_f32(p.time_mult),
+            "TIME-NOISE" => crate::value::format_f32(p.time_noise),
+            "RECORD-TICKS" => if p.record_ticks { "T" } else { "NIL" }.into(),
+            _ => return None,
+        })
+    }
+    crate::module_any!();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_grow_by_the_multiplier_without_noise() {
+        let mut rng = ActrRandom::new(1, 0);
+        // With no noise the start is the master increment and each tick is
+        // the last times the multiplier.
+        let start = start_increment(&mut rng, 11.0, 0.0);
+        assert_eq!(start, 11.0);
+        let t1 = noisy_tick(&mut rng, start, 0.0);
+        let t2 = next_tick(&mut rng, t1, 1.1, 0.0);
+        let t3 = next_tick(&mut rng, t2, 1.1, 0.0);
+        assert_eq!([tick_ms(t1), tick_ms(t2), tick_ms(t3)], [11, 12, 13]);
+    }
+
+    #[test]
+    fn ticks_are_at_least_one_ms() {
+        let mut rng = ActrRandom::new(1, 0);
+        assert_eq!(noisy_tick(&mut rng, 0.1, 0.0), 1.0);
+        assert_eq!(start_increment(&mut rng, 0.0, 0.0), 1.0);
+    }
+
+    #[test]
+    fn tick_lengths_round_half_to_even() {
+        assert_eq!(tick_ms(12.5), 12);
+        assert_eq!(tick_ms(13.5), 14);
+        assert_eq!(tick_ms(13.4), 13);
+    }
+}
