@@ -146,6 +146,11 @@ pub(crate) fn randomize_ms(k: &mut Kernel, ms: i64) -> Ms {
     }
 }
 
+/// A time in ms as Lisp prints the seconds (single-float): `1.4`, `0.05`.
+pub(crate) fn seconds_text(ms: Ms) -> String {
+    crate::value::format_float(f64::from(ms as f32 / 1000.0))
+}
+
 /// Seconds (a parameter) to ms through `randomize-time`.
 pub(crate) fn randomize_seconds(k: &mut Kernel, seconds: f32) -> Ms {
     randomize_ms(k, seconds_to_ms(f64::from(seconds)))
@@ -260,6 +265,8 @@ pub struct AudioModule {
     default_spec: Option<Request>,
     /// Pending find-sound requests, by the arg of their event.
     finds: Vec<Option<Request>>,
+    /// A copy of the audicon's parameters, for `get_param`.
+    params: AudioParams,
 }
 
 impl AudioModule {
@@ -422,7 +429,7 @@ impl AudioModule {
 
     fn attend(&mut self, k: &mut Kernel, me: ModuleId, location: ChunkId) {
         if self.busy {
-            let t = crate::value::format_float(k.now as f64 / 1000.0);
+            let t = seconds_text(k.now);
             k.warn(&format!(
                 "Auditory attention shift requested at {t} while one was already in progress."
             ));
@@ -736,7 +743,33 @@ impl Module for AudioModule {
         }
     }
     fn set_param(&mut self, k: &mut Kernel, name: &str, v: &Sexpr) -> Option<Result<(), String>> {
-        let p = &mut k.audicon.params;
+        let r = Self::set_audio_param(&mut k.audicon.params, name, v);
+        self.params = k.audicon.params.clone();
+        r
+    }
+    fn get_param(&self, name: &str) -> Option<String> {
+        let p = &self.params;
+        let x = match name {
+            "DIGIT-DETECT-DELAY" => p.digit_detect_delay,
+            "DIGIT-RECODE-DELAY" => p.digit_recode_delay,
+            "DIGIT-DURATION" => p.digit_duration,
+            "TONE-DETECT-DELAY" => p.tone_detect_delay,
+            "TONE-RECODE-DELAY" => p.tone_recode_delay,
+            "SOUND-DECAY-TIME" => p.sound_decay_time,
+            "UNSTUFF-AURAL-LOCATION" => return Some(p.unstuff.clone().unwrap_or("NIL".into())),
+            "OVERSTUFF-AURAL-LOCATION" => {
+                return Some(if p.overstuff { "T" } else { "NIL" }.into())
+            }
+            "AURAL-ENCODING-HOOK" | "AURAL-LOC-HOOK" => return Some("NIL".into()),
+            _ => return None,
+        };
+        Some(crate::value::format_f32(x))
+    }
+    crate::module_any!();
+}
+
+impl AudioModule {
+    fn set_audio_param(p: &mut AudioParams, name: &str, v: &Sexpr) -> Option<Result<(), String>> {
         let field = match name {
             "DIGIT-DETECT-DELAY" => &mut p.digit_detect_delay,
             "DIGIT-RECODE-DELAY" => &mut p.digit_recode_delay,
@@ -745,6 +778,10 @@ impl Module for AudioModule {
             "TONE-RECODE-DELAY" => &mut p.tone_recode_delay,
             "SOUND-DECAY-TIME" => &mut p.sound_decay_time,
             "UNSTUFF-AURAL-LOCATION" => {
+                let ok = v.is_nil() || v.is_symbol("T") || v.as_f64().is_some_and(|x| x > 0.0);
+                if !ok {
+                    return Some(Err("must be t, nil or a positive number".into()));
+                }
                 p.unstuff = (!v.is_nil()).then(|| v.to_string());
                 return Some(Ok(()));
             }
@@ -769,7 +806,6 @@ impl Module for AudioModule {
             _ => Err("must be a non-negative number".into()),
         })
     }
-    crate::module_any!();
 }
 
 // ----- commands ------------------------------------------------------------
@@ -978,6 +1014,23 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
             None => m.k.warn("set-audloc-default needs the audio module"),
         }
         return Ok(());
+    }
+    // Lisp itself stops the load on a wrong number of arguments.
+    let (min, max) = match head {
+        "NEW-TONE-SOUND" => (2, 4),
+        "NEW-DIGIT-SOUND" => (1, 3),
+        "NEW-WORD-SOUND" => (1, 4),
+        _ => (4, 8),
+    };
+    if args.len() < min || args.len() > max {
+        return Err(EngineError::load(
+            span,
+            format!(
+                "{} takes {min} to {max} arguments, not {}",
+                head.to_lowercase(),
+                args.len()
+            ),
+        ));
     }
     match new_sound(m, head, args) {
         Ok(sound) => {

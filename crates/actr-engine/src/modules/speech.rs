@@ -157,7 +157,7 @@ impl SpeechModule {
     }
 
     fn request_time(u: &Utterance) -> String {
-        crate::value::format_float(f64::from(u.request_ms as f32 / 1000.0))
+        crate::modules::audio::seconds_text(u.request_ms)
     }
 
     fn style_event(&mut self, k: &mut Kernel, me: ModuleId) {
@@ -165,7 +165,7 @@ impl SpeechModule {
             return;
         };
         if self.preparation_busy {
-            let t = crate::value::format_float(f64::from(k.now as f32 / 1000.0));
+            let t = crate::modules::audio::seconds_text(k.now);
             k.warn(&format!("Module :SPEECH jammed at time {t}"));
             return;
         }

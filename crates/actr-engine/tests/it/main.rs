@@ -21,6 +21,7 @@ mod choices;
 mod determinism;
 mod grouped;
 mod host;
+mod pm_sound;
 mod printing;
 mod reset;
 mod user_module;
