@@ -341,9 +341,9 @@ impl AudioModule {
             };
             if matches.iter().any(|&i| value_of(i).is_none()) {
                 let slot = k.names.slot_name(t.slot).to_string();
+                let test = if lowest { "LOWEST" } else { "HIGHEST" };
                 k.warn(&format!(
-                    "Cannot apply {} constraint to the {slot} slot because not all values are numbers",
-                    if lowest { "lowest" } else { "highest" }
+                    "Cannot apply (= {slot} {test}) constraint because not all chunks have a numerical value."
                 ));
                 continue;
             }
@@ -647,8 +647,8 @@ impl Module for AudioModule {
                 });
             }
             _ => {
-                let b = k.buffer(buffer).name.clone();
-                k.warn(&format!("Invalid request made to the {b} buffer."));
+                let _ = buffer;
+                k.warn("Invalid command to the aural buffer does not describe a valid action");
             }
         }
         Ok(())
@@ -814,103 +814,113 @@ fn number_arg(x: Option<&Sexpr>) -> Option<f64> {
     x.and_then(Sexpr::as_f64)
 }
 
+/// `'x` read as `(quote x)`: the quoted form.
+fn unquote(x: &Sexpr) -> &Sexpr {
+    match x.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") => inner,
+        _ => x,
+    }
+}
+
 /// An onset argument (seconds, or ms when `time-in-ms` is true); absent or
-/// nil: now.
-fn onset_arg(m: &Model, onset: Option<&Sexpr>, in_ms: Option<&Sexpr>) -> Result<Ms, String> {
+/// nil: now. None: not a number.
+fn onset_arg(m: &Model, onset: Option<&Sexpr>, in_ms: Option<&Sexpr>) -> Option<Ms> {
     let Some(x) = onset.filter(|x| !x.is_nil()) else {
-        return Ok(m.k.now);
+        return Some(m.k.now);
     };
-    let t = x
-        .as_f64()
-        .ok_or_else(|| format!("onset {x} is not a number"))?;
+    let t = x.as_f64()?;
     let ms = if in_ms.is_some_and(|x| !x.is_nil()) {
         t.round_ties_even() as i64
     } else {
         seconds_to_ms(t)
     };
-    if ms < 0 {
-        return Err(format!("onset {x} is negative"));
-    }
-    Ok(ms as Ms)
+    Some(ms.max(0) as Ms)
 }
 
-fn symbol_arg(x: Option<&Sexpr>, default: &str) -> Result<String, String> {
-    match x {
-        None => Ok(default.to_string()),
-        Some(x) if x.is_nil() => Ok(default.to_string()),
-        Some(x) => x
+/// A location or kind argument: a (quoted) name or a string.
+fn name_arg(x: Option<&Sexpr>, default: &str) -> String {
+    match x.map(unquote) {
+        Some(x) if !x.is_nil() => x
             .as_symbol()
             .map(str::to_string)
-            .ok_or_else(|| format!("{x} is not a name")),
+            .or_else(|| x.as_str().map(str::to_ascii_uppercase))
+            .unwrap_or_else(|| x.to_string()),
+        _ => default.to_string(),
     }
 }
 
 fn content_value(m: &mut Model, x: &Sexpr) -> Value {
+    let x = unquote(x);
     match &x.kind {
         SexprKind::Number(n) => crate::production::number_value(n),
         SexprKind::String(s) => Value::Str(m.k.names.string(s)),
+        SexprKind::Symbol(s) if s == "T" => Value::Symbol(m.k.sym_t),
         SexprKind::Symbol(s) => Value::Chunk(m.k.chunk_for_name(s)),
         _ => Value::Str(m.k.names.string(&x.to_string())),
     }
 }
 
-/// The sound a `new-…-sound` command describes, or the warning why not.
+/// The sound a `new-…-sound` command describes, or ACT-R's warning why
+/// not. Only a digit's duration and the detect delays of digits, tones
+/// and words go through `randomize-time`, as in the reference.
 fn new_sound(m: &mut Model, head: &str, args: &[Sexpr]) -> Result<NewSound, String> {
     let p = m.k.audicon.params.clone();
-    let secs = |x: f64| seconds_to_ms(x).max(0);
+    let ms = |x: f64| seconds_to_ms(x).max(0) as Ms;
+    let recode_of = |x: f32| seconds_to_ms(f64::from(x)).max(0) as f64;
     match head {
         "NEW-TONE-SOUND" => {
-            let (Some(freq), Some(dur)) = (number_arg(args.first()), number_arg(args.get(1)))
-            else {
-                return Err(
-                    "new-tone-sound needs a number for the frequency and the duration".into(),
-                );
-            };
-            let onset = onset_arg(m, args.get(2), args.get(3))?;
-            let duration = randomize_ms(&mut m.k, secs(dur));
+            let no = "No new tone sound created.";
+            let freq =
+                number_arg(args.first()).ok_or_else(|| format!("Freq must be a number.  {no}"))?;
+            let dur = number_arg(args.get(1))
+                .ok_or_else(|| format!("Duration must be a number.  {no}"))?;
+            let onset = onset_arg(m, args.get(2), args.get(3))
+                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
             let delay = randomize_seconds(&mut m.k, p.tone_detect_delay);
             let content = content_value(m, &args[0]);
             Ok(NewSound {
                 kind: "TONE".into(),
                 content,
                 onset,
-                duration,
+                duration: ms(dur),
                 delay,
-                recode: seconds_to_ms(f64::from(p.tone_recode_delay)) as f64,
+                recode: recode_of(p.tone_recode_delay),
                 location: "EXTERNAL".into(),
                 pitch: tone_pitch(freq).into(),
             })
         }
         "NEW-DIGIT-SOUND" => {
-            let digit = args.first().ok_or("new-digit-sound needs a digit")?;
-            if digit.as_number().is_none() {
-                return Err(format!("new-digit-sound needs a number, not {digit}"));
+            let no = "No new digit sound created.";
+            if number_arg(args.first()).is_none() {
+                return Err(format!("Digit must be a number.  {no}"));
             }
-            let onset = onset_arg(m, args.get(1), args.get(2))?;
+            let onset = onset_arg(m, args.get(1), args.get(2))
+                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
             let duration = randomize_seconds(&mut m.k, p.digit_duration);
             let delay = randomize_seconds(&mut m.k, p.digit_detect_delay);
-            let content = content_value(m, digit);
+            let content = content_value(m, &args[0]);
             Ok(NewSound {
                 kind: "DIGIT".into(),
                 content,
                 onset,
                 duration,
                 delay,
-                recode: seconds_to_ms(f64::from(p.digit_recode_delay)) as f64,
+                recode: recode_of(p.digit_recode_delay),
                 location: "EXTERNAL".into(),
                 pitch: "MIDDLE".into(),
             })
         }
         "NEW-WORD-SOUND" => {
+            let no = "No new word sound created.";
             let word = args
                 .first()
                 .and_then(Sexpr::as_str)
-                .ok_or("new-word-sound needs a string")?
+                .ok_or_else(|| format!("Word must be a string.  {no}"))?
                 .to_string();
-            let onset = onset_arg(m, args.get(1), args.get(3))?;
-            let location = symbol_arg(args.get(2), "EXTERNAL")?;
-            let articulation = crate::modules::speech::articulation_ms(m, &word);
-            let duration = randomize_ms(&mut m.k, articulation as i64);
+            let onset = onset_arg(m, args.get(1), args.get(3))
+                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
+            let location = name_arg(args.get(2), "EXTERNAL");
+            let duration = crate::modules::speech::articulation_ms(m, &word);
             let delay = randomize_seconds(&mut m.k, p.digit_detect_delay);
             let content = Value::Str(m.k.names.string(&word));
             Ok(NewSound {
@@ -926,30 +936,24 @@ fn new_sound(m: &mut Model, head: &str, args: &[Sexpr]) -> Result<NewSound, Stri
         }
         _ => {
             // new-other-sound content duration delay recode {onset location kind time-in-ms}
-            let content = args.first().ok_or("new-other-sound needs a content")?;
-            let (Some(dur), Some(delay), Some(recode)) = (
-                number_arg(args.get(1)),
-                number_arg(args.get(2)),
-                number_arg(args.get(3)),
-            ) else {
-                return Err(
-                    "new-other-sound needs numbers for the duration, delay and recode time".into(),
-                );
-            };
-            let onset = onset_arg(m, args.get(4), args.get(7))?;
-            let location = symbol_arg(args.get(5), "EXTERNAL")?;
-            let kind = symbol_arg(args.get(6), "SPEECH")?;
-            let duration = randomize_ms(&mut m.k, secs(dur));
-            let delay = randomize_ms(&mut m.k, secs(delay));
-            let content = content_value(m, content);
+            let no = "No new sound created.";
+            let dur = number_arg(args.get(1))
+                .ok_or_else(|| format!("Duration must be a number.  {no}"))?;
+            let delay =
+                number_arg(args.get(2)).ok_or_else(|| format!("Delay must be a number.  {no}"))?;
+            let recode =
+                number_arg(args.get(3)).ok_or_else(|| format!("Recode must be a number.  {no}"))?;
+            let onset = onset_arg(m, args.get(4), args.get(7))
+                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
+            let content = content_value(m, &args[0]);
             Ok(NewSound {
-                kind,
+                kind: name_arg(args.get(6), "SPEECH"),
                 content,
                 onset,
-                duration,
-                delay,
-                recode: secs(recode) as f64,
-                location,
+                duration: ms(dur),
+                delay: ms(delay),
+                recode: ms(recode) as f64,
+                location: name_arg(args.get(5), "EXTERNAL"),
                 pitch: "MIDDLE".into(),
             })
         }
@@ -1011,7 +1015,9 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
         let spec = audloc_spec(m, args, span)?;
         match m.module_mut::<AudioModule>() {
             Some(a) => a.default_spec = Some(spec),
-            None => m.k.warn("set-audloc-default needs the audio module"),
+            None => {
+                m.k.warn("No audio module found.  Cannot set audloc defaults.")
+            }
         }
         return Ok(());
     }
@@ -1035,7 +1041,7 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
     match new_sound(m, head, args) {
         Ok(sound) => {
             if m.k.add_sound(sound).is_none() {
-                m.k.warn(&format!("{} needs the audio module", head.to_lowercase()));
+                m.k.warn("No Audio module found.  Cannot create a new sound.");
             }
         }
         Err(why) => m.k.warn(&why),

@@ -219,7 +219,7 @@ impl SpeechModule {
         let articulation = self.articulation_ms(&text);
         let finish = init + articulation;
         // The model hears itself: a word sound from the end of initiation.
-        let duration = randomize_ms(k, articulation as i64);
+        let duration = articulation;
         let (location, delay, recode) = match u.style {
             Style::Speak => (
                 "SELF",
@@ -228,7 +228,7 @@ impl SpeechModule {
             ),
             Style::Subvocalize => (
                 "INTERNAL",
-                randomize_seconds(k, self.params.subvocalize_detect_delay),
+                seconds_to_ms(f64::from(self.params.subvocalize_detect_delay)).max(0) as Ms,
                 0.0,
             ),
         };
@@ -288,8 +288,9 @@ impl SpeechModule {
                 .chunk_type
                 .map(|t| k.names.symbol_name(k.chunks.chunk_type(t).name).to_string());
         }
-        cmd.map(|c| (c, string))
-            .ok_or_else(|| "Invalid request made to the VOCAL buffer.".to_string())
+        cmd.map(|c| (c, string)).ok_or_else(|| {
+            "Invalid command to speech module does not specify a valid action.".to_string()
+        })
     }
 }
 
@@ -360,7 +361,7 @@ impl Module for SpeechModule {
             "SPEAK" | "SUBVOCALIZE" => {
                 self.last_command = Some(cmd.clone());
                 let Some(Value::Str(text)) = string else {
-                    k.warn("String slot in a speak request must be a string.");
+                    k.warn(&format!("String slot in a {cmd} request must be a string."));
                     return Ok(());
                 };
                 let style = if cmd == "SPEAK" {
@@ -465,7 +466,7 @@ impl Module for SpeechModule {
                             DEFAULT_SPEECH_ACTION,
                             arg,
                             Level::Medium,
-                            || format!("default-speech-action speak {text}"),
+                            || format!("SPEAK {text}"),
                         );
                     }
                 }
@@ -603,11 +604,17 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
                 args.first().and_then(Sexpr::as_str),
                 args.get(1).and_then(Sexpr::as_f64),
             ) else {
-                m.k.warn("register-articulation-time needs a string and a non-negative number");
+                m.k.warn(
+                    if args.get(1).and_then(Sexpr::as_f64).is_none_or(|t| t < 0.0) {
+                        "Articulation time must be a non-negative number."
+                    } else {
+                        "Must specify a string for which the articulation time is to be set."
+                    },
+                );
                 return Ok(());
             };
             if secs < 0.0 {
-                m.k.warn("register-articulation-time needs a string and a non-negative number");
+                m.k.warn("Articulation time must be a non-negative number.");
                 return Ok(());
             }
             let ms = seconds_to_ms(secs).max(0) as Ms;

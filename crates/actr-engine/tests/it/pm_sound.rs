@@ -225,8 +225,14 @@ fn bad_sound_commands() {
     );
     let r = run("(clear-all)\n(define-model m)\n(new-tone-sound \"loud\" 0.5)\n(new-word-sound 7)\n(run 1)\n");
     let w = r.warnings.text();
-    assert!(w.contains("new-tone-sound needs a number"), "{w}");
-    assert!(w.contains("new-word-sound needs a string"), "{w}");
+    assert!(
+        w.contains("#|Warning: Freq must be a number.  No new tone sound created. |#"),
+        "{w}"
+    );
+    assert!(
+        w.contains("#|Warning: Word must be a string.  No new word sound created. |#"),
+        "{w}"
+    );
     assert!(!r.text().contains("new-sound"), "{}", r.text());
 }
 
