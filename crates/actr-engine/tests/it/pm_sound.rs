@@ -5,6 +5,7 @@
 
 use std::sync::{Arc, Mutex};
 
+use actr_engine::modules::audio::NewSound;
 use actr_engine::modules::speech::Microphone;
 
 use crate::{assert_lines_in_order, engine, line, position_of, run};
@@ -267,4 +268,46 @@ fn ticks_without_recording_modify_the_buffer_directly() {
     let fired = text.find("PRODUCTION-FIRED STOP").expect("STOP fired");
     let after = text[fired..].matches("Incrementing time ticks to").count();
     assert_eq!(after, 1, "{text}");
+}
+
+#[test]
+fn a_task_answers_the_models_speech_with_a_sound() {
+    // The example of docs/engine.md: the monitor answers with a tone 100 ms
+    // after hearing the model; the model hears the tone.
+    let (mut e, trace, _warnings) = engine();
+    e.load_str(TALKER).expect("the model loads");
+    let m = e.model.as_mut().expect("a model");
+    m.module_mut::<Microphone>()
+        .expect("a microphone module")
+        .add_speech_monitor(Box::new(|k, _model, _text| {
+            let onset = k.now + 100;
+            k.add_sound(NewSound {
+                kind: "TONE".into(),
+                content: actr_engine::Value::Int(1000),
+                onset,
+                duration: 200,
+                delay: 50,
+                recode: 285.0,
+                location: "EXTERNAL".into(),
+                pitch: "MIDDLE".into(),
+            });
+        }));
+    m.run(3.0);
+    let text = trace.text();
+    // Heard at 0.25: the tone starts at 0.35; the model's own speech
+    // ("hi there", onset 0.25) is detectable at 0.55 and finds the buffer
+    // already holding the tone's location from 0.4.
+    assert_lines_in_order(
+        &text,
+        &[
+            line(250, "MICROPHONE", "output-speech TALKER hi there"),
+            line(350, "AUDIO", "new-sound"),
+            line(
+                400,
+                "AUDIO",
+                "SET-BUFFER-CHUNK AURAL-LOCATION AUDIO-EVENT1 NIL",
+            ),
+        ],
+    );
+    assert!(!text.contains("AURAL-LOCATION AUDIO-EVENT0"), "{text}");
 }
