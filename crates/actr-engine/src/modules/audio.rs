@@ -137,12 +137,27 @@ impl AudioSlots {
     }
 }
 
+/// The longest delay a module schedules (about 35 years): absurd
+/// parameter values stay absurd but cannot overflow the clock.
+pub(crate) const MAX_DELAY_MS: Ms = 1 << 40;
+
+/// A time in ms, never negative nor beyond [`MAX_DELAY_MS`].
+pub(crate) fn clamp_ms(ms: i64) -> Ms {
+    ms.clamp(0, MAX_DELAY_MS as i64) as Ms
+}
+
+/// Seconds to ms as the reference converts them, clamped by [`clamp_ms`].
+pub(crate) fn seconds_ms(seconds: f64) -> Ms {
+    clamp_ms(seconds_to_ms(seconds))
+}
+
 /// A time in ms through `randomize-time` (the identity unless
 /// `:randomize-time` is set).
 pub(crate) fn randomize_ms(k: &mut Kernel, ms: i64) -> Ms {
+    let ms = clamp_ms(ms) as i64;
     match k.params.randomize_time {
-        Some(n) => k.rng.randomize_time_ms(ms, i64::from(n)).max(0) as Ms,
-        None => ms.max(0) as Ms,
+        Some(n) => clamp_ms(k.rng.randomize_time_ms(ms, i64::from(n))),
+        None => ms as Ms,
     }
 }
 
@@ -225,7 +240,7 @@ impl Kernel {
             event,
             sound,
             onset: s.onset,
-            offset: s.onset + s.duration,
+            offset: s.onset.saturating_add(s.duration),
             delay: s.delay,
             recode: s.recode,
             content: s.content,
@@ -234,7 +249,7 @@ impl Kernel {
         });
         let now = self.now;
         let at = |t: Ms| t.saturating_sub(now);
-        self.schedule_silent(module, at(s.onset + s.delay), STUFF, id);
+        self.schedule_silent(module, at(s.onset.saturating_add(s.delay)), STUFF, id);
         self.schedule_module_event(
             module,
             at(s.onset),
@@ -279,9 +294,11 @@ impl AudioModule {
     /// Bring the event chunks of finished sounds up to date and forget
     /// sounds that have decayed.
     fn refresh(k: &mut Kernel) {
-        let decay = seconds_to_ms(f64::from(k.audicon.params.sound_decay_time)).max(0) as Ms;
+        let decay = seconds_ms(f64::from(k.audicon.params.sound_decay_time));
         let now = k.now;
-        k.audicon.sounds.retain(|s| s.offset + decay >= now);
+        k.audicon
+            .sounds
+            .retain(|s| s.offset.saturating_add(decay) >= now);
         let slots = AudioSlots::get(k);
         for i in 0..k.audicon.sounds.len() {
             let s = &k.audicon.sounds[i];
@@ -312,7 +329,7 @@ impl AudioModule {
         let mut matches: Vec<usize> = (0..k.audicon.sounds.len())
             .filter(|&i| {
                 let s = &k.audicon.sounds[i];
-                if now < s.onset + s.delay {
+                if now < s.onset.saturating_add(s.delay) {
                     return false;
                 }
                 if attended.is_some_and(|a| a != s.attended)
@@ -834,7 +851,7 @@ fn onset_arg(m: &Model, onset: Option<&Sexpr>, in_ms: Option<&Sexpr>) -> Option<
     } else {
         seconds_to_ms(t)
     };
-    Some(ms.max(0) as Ms)
+    Some(clamp_ms(ms))
 }
 
 /// A location or kind argument: a (quoted) name or a string.
@@ -865,8 +882,8 @@ fn content_value(m: &mut Model, x: &Sexpr) -> Value {
 /// and words go through `randomize-time`, as in the reference.
 fn new_sound(m: &mut Model, head: &str, args: &[Sexpr]) -> Result<NewSound, String> {
     let p = m.k.audicon.params.clone();
-    let ms = |x: f64| seconds_to_ms(x).max(0) as Ms;
-    let recode_of = |x: f32| seconds_to_ms(f64::from(x)).max(0) as f64;
+    let ms = seconds_ms;
+    let recode_of = |x: f32| seconds_ms(f64::from(x)) as f64;
     match head {
         "NEW-TONE-SOUND" => {
             let no = "No new tone sound created.";
@@ -1012,7 +1029,10 @@ fn audloc_spec(m: &mut Model, args: &[Sexpr], span: Span) -> Result<Request, Eng
 /// `new-word-sound`, `new-other-sound` and `set-audloc-default`.
 pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     if head == "SET-AUDLOC-DEFAULT" {
-        let spec = audloc_spec(m, args, span)?;
+        let Ok(spec) = audloc_spec(m, args, span) else {
+            m.k.warn("Invalid chunk specification.  Default audloc not changed.");
+            return Ok(());
+        };
         match m.module_mut::<AudioModule>() {
             Some(a) => a.default_spec = Some(spec),
             None => {

@@ -19,7 +19,7 @@ use crate::module::{BufferDef, Module, ModuleId, Request};
 use crate::modules::audio::{randomize_ms, randomize_seconds, word_recode_ms, NewSound};
 use crate::sched::Priority;
 use crate::symbols::StrId;
-use crate::time::{seconds_to_ms, Ms};
+use crate::time::Ms;
 use crate::trace::Level;
 use crate::value::Value;
 
@@ -78,7 +78,7 @@ pub(crate) fn default_articulation_ms(
 ) -> Ms {
     let len = text.chars().count() as f32;
     let secs = syllable_rate.max(syllable_rate * len / char_per_syllable);
-    seconds_to_ms(f64::from(secs)).max(0) as Ms
+    crate::modules::audio::seconds_ms(f64::from(secs))
 }
 
 /// What a task hears of the model's speech: (model name, text). Called at
@@ -228,7 +228,7 @@ impl SpeechModule {
             ),
             Style::Subvocalize => (
                 "INTERNAL",
-                seconds_to_ms(f64::from(self.params.subvocalize_detect_delay)).max(0) as Ms,
+                crate::modules::audio::seconds_ms(f64::from(self.params.subvocalize_detect_delay)),
                 0.0,
             ),
         };
@@ -617,7 +617,7 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
                 m.k.warn("Articulation time must be a non-negative number.");
                 return Ok(());
             }
-            let ms = seconds_to_ms(secs).max(0) as Ms;
+            let ms = crate::modules::audio::seconds_ms(secs);
             if let Some(s) = m.module_mut::<SpeechModule>() {
                 s.register_articulation_time(text, ms);
             }

@@ -71,7 +71,7 @@ pub(crate) fn next_tick(rng: &mut ActrRandom, tick: f32, mult: f32, noise: f32) 
 
 /// A tick length in whole ms (Lisp's round, halves to even).
 fn tick_ms(tick: f32) -> Ms {
-    tick.round_ties_even().max(0.0) as Ms
+    (tick.round_ties_even().max(0.0) as Ms).min(crate::modules::audio::MAX_DELAY_MS)
 }
 
 impl TemporalModule {
@@ -157,7 +157,7 @@ impl TemporalModule {
         else {
             return;
         };
-        let count = count + 1;
+        let count = count.saturating_add(1);
         let p = self.params.clone();
         self.tick = next_tick(&mut k.rng, self.tick, p.time_mult, p.time_noise);
         let mut slots = k.spare_slot_vec();
@@ -186,7 +186,7 @@ impl TemporalModule {
                 detail: None,
             },
         );
-        self.schedule_tick(k, me, count + 1);
+        self.schedule_tick(k, me, count.saturating_add(1));
     }
 }
 

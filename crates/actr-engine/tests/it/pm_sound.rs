@@ -311,3 +311,33 @@ fn a_task_answers_the_models_speech_with_a_sound() {
     );
     assert!(!text.contains("AURAL-LOCATION AUDIO-EVENT0"), "{text}");
 }
+
+#[test]
+fn absurd_times_and_bad_specs_neither_panic_nor_stop() {
+    let r = run(r#"
+(clear-all)
+(define-model m
+  (sgp :tone-recode-delay 1e30 :time-mult 1e30 :digit-duration 1e30 :sound-decay-time 1e30 :syllable-rate 1e30)
+  (chunk-type s step)
+  (define-chunks (g isa s step 1))
+  (p a =goal> step 1 =aural-location> ?aural> state free ==>
+     =goal> step 2 +aural> event =aural-location +temporal> isa time +vocal> cmd speak string "x")
+  (p b =goal> step 2 =temporal> ticks =t ==> =temporal> ticks 9223372036854775807 =goal> step 3)
+  (goal-focus g))
+(new-tone-sound 440 1e30 0.1)
+(new-digit-sound 3 -5)
+(new-word-sound "hey" 1e30 'self t)
+(register-articulation-time "x" 1e30)
+(set-audloc-default kind)
+(install-device '("speech" "microphone"))
+(run 10)
+"#);
+    assert!(
+        r.warnings
+            .text()
+            .contains("Invalid chunk specification.  Default audloc not changed."),
+        "{}",
+        r.warnings.text()
+    );
+    assert!(r.text().contains("PRODUCTION-FIRED B"), "{}", r.text());
+}
