@@ -285,10 +285,17 @@ pub struct AudioModule {
 }
 
 impl AudioModule {
-    fn attended_param(k: &Kernel, request: &Request, name: &str) -> Option<bool> {
+    /// A `:attended` or `:finished` request parameter: None when absent;
+    /// Some(Some(b)) for t or nil; Some(None) for any other value, which
+    /// (as the reference's `eq` test) no sound has.
+    fn flag_param(k: &Kernel, request: &Request, name: &str) -> Option<Option<bool>> {
         let sym = k.names.find_symbol(name)?;
         let v = request.param(sym)?;
-        Some(!matches!(v, Value::Symbol(s) if k.names.symbol_name(s) == "NIL"))
+        Some(match v {
+            Value::Symbol(s) if k.names.symbol_name(s) == "NIL" => Some(false),
+            Value::Symbol(s) if s == k.sym_t => Some(true),
+            _ => None,
+        })
     }
 
     /// Bring the event chunks of finished sounds up to date and forget
@@ -319,11 +326,11 @@ impl AudioModule {
         // No spec: the default stuffing spec, `:attended nil`.
         let default = Request::default();
         let attended = match request {
-            None => Some(false),
-            Some(r) => Self::attended_param(k, r, ":ATTENDED"),
+            None => Some(Some(false)),
+            Some(r) => Self::flag_param(k, r, ":ATTENDED"),
         };
         let request = request.unwrap_or(&default);
-        let finished = Self::attended_param(k, request, ":FINISHED");
+        let finished = Self::flag_param(k, request, ":FINISHED");
         let is_named = |k: &Kernel, v: Option<Value>, n: &str| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == n);
         let now = k.now;
         let mut matches: Vec<usize> = (0..k.audicon.sounds.len())
@@ -332,8 +339,8 @@ impl AudioModule {
                 if now < s.onset.saturating_add(s.delay) {
                     return false;
                 }
-                if attended.is_some_and(|a| a != s.attended)
-                    || finished.is_some_and(|f| f != (now >= s.offset))
+                if attended.is_some_and(|a| a != Some(s.attended))
+                    || finished.is_some_and(|f| f != Some(now >= s.offset))
                 {
                     return false;
                 }
@@ -545,6 +552,10 @@ impl AudioModule {
     }
 
     fn command_name(k: &mut Kernel, request: &Request) -> Option<String> {
+        let clear = k.names.slot("CLEAR");
+        if request.slot_value(clear).is_some_and(|s| s.value.is_some()) {
+            return Some("CLEAR".into());
+        }
         let cmd = k.names.slot("CMD");
         let from_slot = request
             .slot_value(cmd)

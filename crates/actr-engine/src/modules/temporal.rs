@@ -190,10 +190,11 @@ impl TemporalModule {
     }
 }
 
-fn seconds(v: &Sexpr) -> Result<f32, String> {
+/// The temporal parameters are positive numbers (ACT-R's `posnum`).
+fn positive(v: &Sexpr) -> Result<f32, String> {
     match v.as_number().map(|n| n.as_f32()) {
-        Some(x) if x >= 0.0 => Ok(x),
-        _ => Err("must be a non-negative number".into()),
+        Some(x) if x > 0.0 => Ok(x),
+        _ => Err("must be a positive number".into()),
     }
 }
 
@@ -261,16 +262,20 @@ impl Module for TemporalModule {
     fn set_param(&mut self, _k: &mut Kernel, name: &str, v: &Sexpr) -> Option<Result<(), String>> {
         let p = &mut self.params;
         let r = match name {
-            "TIME-MASTER-START-INCREMENT" => seconds(v).map(|x| {
+            "TIME-MASTER-START-INCREMENT" => positive(v).map(|x| {
                 p.master_start_seconds = x;
                 p.master_start_ms = seconds_to_ms(f64::from(x)) as f32;
                 self.start_increment = None;
             }),
-            "TIME-MULT" => seconds(v).map(|x| p.time_mult = x),
-            "TIME-NOISE" => seconds(v).map(|x| p.time_noise = x),
+            "TIME-MULT" => positive(v).map(|x| p.time_mult = x),
+            "TIME-NOISE" => positive(v).map(|x| p.time_noise = x),
             "RECORD-TICKS" => {
-                p.record_ticks = !v.is_nil();
-                Ok(())
+                if v.is_nil() || v.is_symbol("T") {
+                    p.record_ticks = !v.is_nil();
+                    Ok(())
+                } else {
+                    Err("must be t or nil".into())
+                }
             }
             _ => return None,
         };

@@ -242,7 +242,7 @@ fn ticks_without_recording_modify_the_buffer_directly() {
     let r = run(r#"
 (clear-all)
 (define-model t
-  (sgp :trace-detail high :seed (1 0) :record-ticks nil :time-noise 0)
+  (sgp :trace-detail high :seed (1 0) :record-ticks nil :time-noise 1e-9)
   (chunk-type wait step)
   (define-chunks (w1 isa wait step 1))
   (p start =goal> step 1 ==> =goal> step 2 +temporal> isa time)
@@ -252,7 +252,7 @@ fn ticks_without_recording_modify_the_buffer_directly() {
 "#);
     let text = r.text();
     assert!(!text.contains("MODULE-MOD-REQUEST TEMPORAL"), "{text}");
-    // Without noise: 11 ms, then 12.1 and 13.31 (rounded to 12 and 13).
+    // With next to no noise: 11 ms, then 12.1 and 13.31 (rounded to 12 and 13).
     assert_lines_in_order(
         &text,
         &[
