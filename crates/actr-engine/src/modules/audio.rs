@@ -430,7 +430,10 @@ impl AudioModule {
         let Some(buffer) = self.location_buffer else {
             return;
         };
-        if k.buffer(buffer).chunk.is_some() && !k.audicon.params.overstuff {
+        // A full buffer is stuffed again only under :overstuff-aural-location,
+        // and only over a chunk that was itself stuffed.
+        let b = k.buffer(buffer);
+        if b.chunk.is_some() && (!k.audicon.params.overstuff || b.requested) {
             return;
         }
         let spec = self.default_spec.clone();
@@ -892,100 +895,112 @@ fn content_value(m: &mut Model, x: &Sexpr) -> Value {
 /// not. Only a digit's duration and the detect delays of digits, tones
 /// and words go through `randomize-time`, as in the reference.
 fn new_sound(m: &mut Model, head: &str, args: &[Sexpr]) -> Result<NewSound, String> {
+    match head {
+        "NEW-TONE-SOUND" => tone_sound(m, args),
+        "NEW-DIGIT-SOUND" => digit_sound(m, args),
+        "NEW-WORD-SOUND" => word_sound(m, args),
+        _ => other_sound(m, args),
+    }
+}
+
+/// `new-tone-sound frequency duration {onset {time-in-ms}}`.
+fn tone_sound(m: &mut Model, args: &[Sexpr]) -> Result<NewSound, String> {
     let p = m.k.audicon.params.clone();
     let ms = seconds_ms;
     let recode_of = |x: f32| seconds_ms(f64::from(x)) as f64;
-    match head {
-        "NEW-TONE-SOUND" => {
-            let no = "No new tone sound created.";
-            let freq =
-                number_arg(args.first()).ok_or_else(|| format!("Freq must be a number.  {no}"))?;
-            let dur = number_arg(args.get(1))
-                .ok_or_else(|| format!("Duration must be a number.  {no}"))?;
-            let onset = onset_arg(m, args.get(2), args.get(3))
-                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
-            let delay = randomize_seconds(&mut m.k, p.tone_detect_delay);
-            let content = content_value(m, &args[0]);
-            Ok(NewSound {
-                kind: "TONE".into(),
-                content,
-                onset,
-                duration: ms(dur),
-                delay,
-                recode: recode_of(p.tone_recode_delay),
-                location: "EXTERNAL".into(),
-                pitch: tone_pitch(freq).into(),
-            })
-        }
-        "NEW-DIGIT-SOUND" => {
-            let no = "No new digit sound created.";
-            if number_arg(args.first()).is_none() {
-                return Err(format!("Digit must be a number.  {no}"));
-            }
-            let onset = onset_arg(m, args.get(1), args.get(2))
-                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
-            let duration = randomize_seconds(&mut m.k, p.digit_duration);
-            let delay = randomize_seconds(&mut m.k, p.digit_detect_delay);
-            let content = content_value(m, &args[0]);
-            Ok(NewSound {
-                kind: "DIGIT".into(),
-                content,
-                onset,
-                duration,
-                delay,
-                recode: recode_of(p.digit_recode_delay),
-                location: "EXTERNAL".into(),
-                pitch: "MIDDLE".into(),
-            })
-        }
-        "NEW-WORD-SOUND" => {
-            let no = "No new word sound created.";
-            let word = args
-                .first()
-                .and_then(Sexpr::as_str)
-                .ok_or_else(|| format!("Word must be a string.  {no}"))?
-                .to_string();
-            let onset = onset_arg(m, args.get(1), args.get(3))
-                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
-            let location = name_arg(args.get(2), "EXTERNAL");
-            let duration = crate::modules::speech::articulation_ms(m, &word);
-            let delay = randomize_seconds(&mut m.k, p.digit_detect_delay);
-            let content = Value::Str(m.k.names.string(&word));
-            Ok(NewSound {
-                kind: "WORD".into(),
-                content,
-                onset,
-                duration,
-                delay,
-                recode: word_recode_ms(duration),
-                location,
-                pitch: "MIDDLE".into(),
-            })
-        }
-        _ => {
-            // new-other-sound content duration delay recode {onset location kind time-in-ms}
-            let no = "No new sound created.";
-            let dur = number_arg(args.get(1))
-                .ok_or_else(|| format!("Duration must be a number.  {no}"))?;
-            let delay =
-                number_arg(args.get(2)).ok_or_else(|| format!("Delay must be a number.  {no}"))?;
-            let recode =
-                number_arg(args.get(3)).ok_or_else(|| format!("Recode must be a number.  {no}"))?;
-            let onset = onset_arg(m, args.get(4), args.get(7))
-                .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
-            let content = content_value(m, &args[0]);
-            Ok(NewSound {
-                kind: name_arg(args.get(6), "SPEECH"),
-                content,
-                onset,
-                duration: ms(dur),
-                delay: ms(delay),
-                recode: ms(recode) as f64,
-                location: name_arg(args.get(5), "EXTERNAL"),
-                pitch: "MIDDLE".into(),
-            })
-        }
+    let no = "No new tone sound created.";
+    let freq = number_arg(args.first()).ok_or_else(|| format!("Freq must be a number.  {no}"))?;
+    let dur = number_arg(args.get(1)).ok_or_else(|| format!("Duration must be a number.  {no}"))?;
+    let onset = onset_arg(m, args.get(2), args.get(3))
+        .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
+    let delay = randomize_seconds(&mut m.k, p.tone_detect_delay);
+    let content = content_value(m, &args[0]);
+    Ok(NewSound {
+        kind: "TONE".into(),
+        content,
+        onset,
+        duration: ms(dur),
+        delay,
+        recode: recode_of(p.tone_recode_delay),
+        location: "EXTERNAL".into(),
+        pitch: tone_pitch(freq).into(),
+    })
+}
+
+/// `new-digit-sound digit {onset {time-in-ms}}`.
+fn digit_sound(m: &mut Model, args: &[Sexpr]) -> Result<NewSound, String> {
+    let p = m.k.audicon.params.clone();
+    let recode_of = |x: f32| seconds_ms(f64::from(x)) as f64;
+    let no = "No new digit sound created.";
+    if number_arg(args.first()).is_none() {
+        return Err(format!("Digit must be a number.  {no}"));
     }
+    let onset = onset_arg(m, args.get(1), args.get(2))
+        .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
+    let duration = randomize_seconds(&mut m.k, p.digit_duration);
+    let delay = randomize_seconds(&mut m.k, p.digit_detect_delay);
+    let content = content_value(m, &args[0]);
+    Ok(NewSound {
+        kind: "DIGIT".into(),
+        content,
+        onset,
+        duration,
+        delay,
+        recode: recode_of(p.digit_recode_delay),
+        location: "EXTERNAL".into(),
+        pitch: "MIDDLE".into(),
+    })
+}
+
+/// `new-word-sound word {onset {location {time-in-ms}}}`.
+fn word_sound(m: &mut Model, args: &[Sexpr]) -> Result<NewSound, String> {
+    let p = m.k.audicon.params.clone();
+    let no = "No new word sound created.";
+    let word = args
+        .first()
+        .and_then(Sexpr::as_str)
+        .ok_or_else(|| format!("Word must be a string.  {no}"))?
+        .to_string();
+    let onset = onset_arg(m, args.get(1), args.get(3))
+        .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
+    let location = name_arg(args.get(2), "EXTERNAL");
+    let duration = crate::modules::speech::articulation_ms(m, &word);
+    let delay = randomize_seconds(&mut m.k, p.digit_detect_delay);
+    let content = Value::Str(m.k.names.string(&word));
+    Ok(NewSound {
+        kind: "WORD".into(),
+        content,
+        onset,
+        duration,
+        delay,
+        recode: word_recode_ms(duration),
+        location,
+        pitch: "MIDDLE".into(),
+    })
+}
+
+/// `new-other-sound content duration delay recode {onset location kind time-in-ms}`.
+fn other_sound(m: &mut Model, args: &[Sexpr]) -> Result<NewSound, String> {
+    let ms = seconds_ms;
+    // new-other-sound content duration delay recode {onset location kind time-in-ms}
+    let no = "No new sound created.";
+    let dur = number_arg(args.get(1)).ok_or_else(|| format!("Duration must be a number.  {no}"))?;
+    let delay = number_arg(args.get(2)).ok_or_else(|| format!("Delay must be a number.  {no}"))?;
+    let recode =
+        number_arg(args.get(3)).ok_or_else(|| format!("Recode must be a number.  {no}"))?;
+    let onset = onset_arg(m, args.get(4), args.get(7))
+        .ok_or_else(|| format!("Onset must be a number.  {no}"))?;
+    let content = content_value(m, &args[0]);
+    Ok(NewSound {
+        kind: name_arg(args.get(6), "SPEECH"),
+        content,
+        onset,
+        duration: ms(dur),
+        delay: ms(delay),
+        recode: ms(recode) as f64,
+        location: name_arg(args.get(5), "EXTERNAL"),
+        pitch: "MIDDLE".into(),
+    })
 }
 
 /// `set-audloc-default [isa type] {[modifier] slot value | :param value}*`.
