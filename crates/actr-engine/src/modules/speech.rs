@@ -69,16 +69,40 @@ pub(crate) fn features_to_prepare(last: Option<(Style, &str)>, next: (Style, &st
     }
 }
 
-/// The articulation time of a text without a registered time:
-/// max(rate, rate × characters / chars-per-syllable), in whole ms.
-pub(crate) fn default_articulation_ms(
-    text: &str,
-    syllable_rate: f32,
-    char_per_syllable: f32,
-) -> Ms {
-    let len = text.chars().count() as f32;
-    let secs = syllable_rate.max(syllable_rate * len / char_per_syllable);
-    crate::modules::audio::seconds_ms(f64::from(secs))
+/// `:char-per-syllable`: an integer keeps the reference's arithmetic exact
+/// (Lisp rationals), a float makes it single-float.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum CharsPerSyllable {
+    Int(i64),
+    Float(f32),
+}
+
+/// The articulation time of a text without a registered time, in ms:
+/// round(max(rate, rate × characters / chars-per-syllable)) with the rate
+/// in whole ms, rounding halves to even.
+pub(crate) fn default_articulation_ms(text: &str, rate_ms: Ms, cps: CharsPerSyllable) -> Ms {
+    let len = text.chars().count() as i64;
+    let rate = rate_ms as i64;
+    match cps {
+        CharsPerSyllable::Int(d) if d > 0 => {
+            let num = rate.saturating_mul(len);
+            if num <= rate.saturating_mul(d) {
+                return rate_ms;
+            }
+            let (q, r) = (num / d, num % d);
+            let up = match (2 * r).cmp(&d) {
+                std::cmp::Ordering::Greater => true,
+                std::cmp::Ordering::Equal => q % 2 == 1,
+                std::cmp::Ordering::Less => false,
+            };
+            crate::modules::audio::clamp_ms(q + i64::from(up))
+        }
+        CharsPerSyllable::Int(_) => rate_ms,
+        CharsPerSyllable::Float(c) => {
+            let t = (rate as f32).max(rate as f32 * (len as f32 / c));
+            crate::modules::audio::clamp_ms(t.round_ties_even() as i64)
+        }
+    }
 }
 
 /// What a task hears of the model's speech: (model name, text). Called at
@@ -89,7 +113,7 @@ pub type SpeechMonitor = Box<dyn FnMut(&mut Kernel, &str, &str) + Send>;
 #[derive(Clone, Debug)]
 struct SpeechParams {
     syllable_rate: f32,
-    char_per_syllable: f32,
+    char_per_syllable: CharsPerSyllable,
     subvocalize_detect_delay: f32,
 }
 
@@ -97,9 +121,16 @@ impl Default for SpeechParams {
     fn default() -> Self {
         SpeechParams {
             syllable_rate: 0.15,
-            char_per_syllable: 3.0,
+            char_per_syllable: CharsPerSyllable::Int(3),
             subvocalize_detect_delay: 0.3,
         }
+    }
+}
+
+impl SpeechParams {
+    fn articulation_ms(&self, text: &str) -> Ms {
+        let rate = crate::modules::audio::seconds_ms(f64::from(self.syllable_rate));
+        default_articulation_ms(text, rate, self.char_per_syllable)
     }
 }
 
@@ -140,13 +171,7 @@ impl SpeechModule {
             .iter()
             .find(|(t, _)| *t == lower)
             .map(|&(_, ms)| ms)
-            .unwrap_or_else(|| {
-                default_articulation_ms(
-                    text,
-                    self.params.syllable_rate,
-                    self.params.char_per_syllable,
-                )
-            })
+            .unwrap_or_else(|| self.params.articulation_ms(text))
     }
 
     /// `register-articulation-time`.
@@ -299,10 +324,7 @@ impl SpeechModule {
 pub fn articulation_ms(m: &Model, text: &str) -> Ms {
     match m.module::<SpeechModule>() {
         Some(s) => s.articulation_ms(text),
-        None => {
-            let p = SpeechParams::default();
-            default_articulation_ms(text, p.syllable_rate, p.char_per_syllable)
-        }
+        None => SpeechParams::default().articulation_ms(text),
     }
 }
 
@@ -496,29 +518,47 @@ impl Module for SpeechModule {
     }
     fn set_param(&mut self, _k: &mut Kernel, name: &str, v: &Sexpr) -> Option<Result<(), String>> {
         let p = &mut self.params;
-        let field = match name {
-            "SYLLABLE-RATE" => &mut p.syllable_rate,
-            "CHAR-PER-SYLLABLE" => &mut p.char_per_syllable,
-            "SUBVOCALIZE-DETECT-DELAY" => &mut p.subvocalize_detect_delay,
+        let number = v.as_number();
+        let x = number.map(|n| n.as_f32());
+        let r = match name {
+            "SYLLABLE-RATE" | "SUBVOCALIZE-DETECT-DELAY" => match x {
+                Some(x) if x >= 0.0 => {
+                    if name == "SYLLABLE-RATE" {
+                        p.syllable_rate = x;
+                    } else {
+                        p.subvocalize_detect_delay = x;
+                    }
+                    Ok(())
+                }
+                _ => Err("must be a non-negative number".into()),
+            },
+            "CHAR-PER-SYLLABLE" => match (number.and_then(|n| n.as_i64()), x) {
+                (Some(i), _) if i > 0 && number.is_some_and(|n| !n.is_float()) => {
+                    p.char_per_syllable = CharsPerSyllable::Int(i);
+                    Ok(())
+                }
+                (_, Some(x)) if x > 0.0 => {
+                    p.char_per_syllable = CharsPerSyllable::Float(x);
+                    Ok(())
+                }
+                _ => Err("must be a positive number".into()),
+            },
             _ => return None,
         };
-        Some(match v.as_number().map(|n| n.as_f32()) {
-            Some(x) if x > 0.0 || (x == 0.0 && name == "SUBVOCALIZE-DETECT-DELAY") => {
-                *field = x;
-                Ok(())
-            }
-            _ => Err("must be a positive number".into()),
-        })
+        Some(r)
     }
     fn get_param(&self, name: &str) -> Option<String> {
         let p = &self.params;
-        let x = match name {
-            "SYLLABLE-RATE" => p.syllable_rate,
-            "CHAR-PER-SYLLABLE" => p.char_per_syllable,
-            "SUBVOCALIZE-DETECT-DELAY" => p.subvocalize_detect_delay,
+        let f = crate::value::format_f32;
+        Some(match name {
+            "SYLLABLE-RATE" => f(p.syllable_rate),
+            "CHAR-PER-SYLLABLE" => match p.char_per_syllable {
+                CharsPerSyllable::Int(i) => i.to_string(),
+                CharsPerSyllable::Float(x) => f(x),
+            },
+            "SUBVOCALIZE-DETECT-DELAY" => f(p.subvocalize_detect_delay),
             _ => return None,
-        };
-        Some(crate::value::format_f32(x))
+        })
     }
     crate::module_any!();
 }
@@ -656,10 +696,21 @@ mod tests {
 
     #[test]
     fn articulation_from_syllables() {
-        assert_eq!(default_articulation_ms("hello", 0.15, 3.0), 250);
-        assert_eq!(default_articulation_ms("seventeen", 0.15, 3.0), 450);
-        assert_eq!(default_articulation_ms("hello world", 0.15, 3.0), 550);
+        let three = CharsPerSyllable::Int(3);
+        assert_eq!(default_articulation_ms("hello", 150, three), 250);
+        assert_eq!(default_articulation_ms("seventeen", 150, three), 450);
+        assert_eq!(default_articulation_ms("hello world", 150, three), 550);
         // Never shorter than one syllable.
-        assert_eq!(default_articulation_ms("a", 0.15, 3.0), 150);
+        assert_eq!(default_articulation_ms("a", 150, three), 150);
+        // Exact rationals, halves to even: 150 × 5/4 = 187.5 → 188, and
+        // 150 × 7/4 = 262.5 → 262.
+        let four = CharsPerSyllable::Int(4);
+        assert_eq!(default_articulation_ms("abcde", 150, four), 188);
+        assert_eq!(default_articulation_ms("abcdefg", 150, four), 262);
+        // A float count: single-float arithmetic.
+        assert_eq!(
+            default_articulation_ms("hello", 150, CharsPerSyllable::Float(3.0)),
+            250
+        );
     }
 }
