@@ -232,7 +232,9 @@ impl Module for TemporalModule {
         self.start(k, me, buffer, request);
         Ok(())
     }
-    /// The tick's own modification (`:record-ticks t`): made at once.
+    /// A modification request (the tick's own under `:record-ticks t`, or
+    /// a production's `*temporal>`): made at once, as the goal module does,
+    /// at a priority above the production's clears (10).
     fn mod_request(
         &mut self,
         k: &mut Kernel,
@@ -243,7 +245,7 @@ impl Module for TemporalModule {
         let spec = k.store_spec(request.clone());
         k.schedule(
             0,
-            Priority::num(0),
+            Priority::num(20),
             Event {
                 module: me,
                 level: Level::High,
