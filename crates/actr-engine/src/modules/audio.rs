@@ -190,8 +190,8 @@ pub fn tone_pitch(frequency: f64) -> &'static str {
 }
 
 /// A chunk type a module defines: its name and its slots with their
-/// integer defaults.
-pub(crate) type TypeSpec<'a> = (&'a str, &'a [(&'a str, Option<i64>)]);
+/// defaults, written as in a model file (`0`, `t`, or a chunk name).
+pub(crate) type TypeSpec<'a> = (&'a str, &'a [(&'a str, Option<&'a str>)]);
 
 /// Define chunk types a module needs.
 pub(crate) fn define_types(k: &mut Kernel, types: &[TypeSpec]) {
@@ -199,7 +199,14 @@ pub(crate) fn define_types(k: &mut Kernel, types: &[TypeSpec]) {
         let name = k.names.symbol(name);
         let slots = slots
             .iter()
-            .map(|(s, d)| (k.names.slot(s), d.map(Value::Int)))
+            .map(|&(s, d)| {
+                let default = d.map(|d| match d.parse::<i64>() {
+                    Ok(i) => Value::Int(i),
+                    Err(_) if d == "T" => Value::Symbol(k.sym_t),
+                    Err(_) => Value::Chunk(k.chunk_for_name(d)),
+                });
+                (k.names.slot(s), default)
+            })
             .collect();
         k.chunks.define_type(ChunkType { name, slots });
     }
@@ -592,26 +599,26 @@ impl Module for AudioModule {
             module: Some(me),
             ..Audicon::default()
         };
+        const EVENT_SLOTS: [(&str, Option<&str>); 7] = [
+            ("ONSET", None),
+            ("OFFSET", None),
+            ("DURATION", None),
+            ("PITCH", None),
+            ("KIND", None),
+            ("LOCATION", None),
+            ("ID", None),
+        ];
+        let mut set_default = EVENT_SLOTS.to_vec();
+        set_default.push(("SET-AUDLOC-DEFAULT", Some("T")));
         define_types(
             k,
             &[
-                (
-                    "AUDIO-EVENT",
-                    &[
-                        ("ONSET", None),
-                        ("OFFSET", None),
-                        ("DURATION", None),
-                        ("PITCH", None),
-                        ("KIND", None),
-                        ("LOCATION", None),
-                        ("ID", None),
-                    ],
-                ),
+                ("AUDIO-EVENT", &EVENT_SLOTS),
+                ("SET-AUDLOC-DEFAULT", &set_default),
                 (
                     "SOUND",
                     &[("KIND", None), ("CONTENT", None), ("EVENT", None)],
                 ),
-                ("AUDIO-COMMAND", &[("CMD", None)]),
             ],
         );
     }
@@ -1051,9 +1058,61 @@ fn audloc_spec(m: &mut Model, args: &[Sexpr], span: Span) -> Result<Request, Eng
     Ok(request)
 }
 
+/// `print-audicon`: the sounds whose onset has come, by onset, in the
+/// reference's columns.
+fn print_audicon(k: &mut Kernel) {
+    AudioModule::refresh(k);
+    let now = k.now;
+    let mut sounds: Vec<Sound> = k
+        .audicon
+        .sounds
+        .iter()
+        .filter(|s| s.onset <= now)
+        .cloned()
+        .collect();
+    sounds.sort_by_key(|s| s.onset);
+    let mut text = String::from(
+        "Sound event    Att  Detectable  Kind           Content           location     onset     offset  Sound ID\n\
+         -----------    ---  ----------  -------------  ----------------  --------     -----     ------  --------",
+    );
+    let flag = |b: bool| if b { "T" } else { "NIL" };
+    let slot = |k: &Kernel, c: ChunkId, name: &str| {
+        k.names
+            .find_slot(name)
+            .and_then(|s| k.chunks.chunk(c).get(s))
+            .map(|v| k.prin1(v))
+            .unwrap_or_else(|| "NIL".into())
+    };
+    for s in &sounds {
+        let detectable = now >= s.onset.saturating_add(s.delay);
+        text.push_str(&format!(
+            "\n{:<15}{:<5}{:<12}{:<15}{:<18}{:<10}{:>8}   {:>8}  {}",
+            k.chunk_name(s.event),
+            flag(s.attended),
+            flag(detectable),
+            k.chunk_name(s.kind),
+            k.prin1(s.content),
+            slot(k, s.event, "LOCATION"),
+            s.onset,
+            s.offset,
+            k.chunk_name(s.sound),
+        ));
+    }
+    k.command_output(&text);
+}
+
 /// The audio commands: `new-tone-sound`, `new-digit-sound`,
-/// `new-word-sound`, `new-other-sound` and `set-audloc-default`.
+/// `new-word-sound`, `new-other-sound`, `set-audloc-default` and
+/// `print-audicon`.
 pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    if head == "PRINT-AUDICON" {
+        if m.module::<AudioModule>().is_some() {
+            print_audicon(&mut m.k);
+        } else {
+            m.k.warn("No audio module found");
+        }
+        return Ok(());
+    }
     if head == "SET-AUDLOC-DEFAULT" {
         let Ok(spec) = audloc_spec(m, args, span) else {
             m.k.warn("Invalid chunk specification.  Default audloc not changed.");
@@ -1102,6 +1161,7 @@ pub const COMMANDS: &[&str] = &[
     "NEW-WORD-SOUND",
     "NEW-OTHER-SOUND",
     "SET-AUDLOC-DEFAULT",
+    "PRINT-AUDICON",
 ];
 
 #[cfg(test)]

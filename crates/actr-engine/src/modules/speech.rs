@@ -360,8 +360,19 @@ impl Module for SpeechModule {
         crate::modules::audio::define_types(
             k,
             &[
-                ("SPEAK", &[("CMD", None), ("STRING", None)]),
-                ("SUBVOCALIZE", &[("CMD", None), ("STRING", None)]),
+                ("SPEECH-COMMAND", &[("CMD", None)]),
+                (
+                    "SPEAK",
+                    &[("CMD", Some("SPEAK")), ("STRING", None), ("SPEAK", None)],
+                ),
+                (
+                    "SUBVOCALIZE",
+                    &[
+                        ("CMD", Some("SUBVOCALIZE")),
+                        ("STRING", None),
+                        ("SUBVOCALIZE", None),
+                    ],
+                ),
             ],
         );
     }

@@ -213,7 +213,7 @@ impl Module for TemporalModule {
             buffer: k.find_buffer("TEMPORAL"),
             ..TemporalModule::default()
         };
-        crate::modules::audio::define_types(k, &[("TIME", &[("TICKS", Some(0))])]);
+        crate::modules::audio::define_types(k, &[("TIME", &[("TICKS", Some("0"))])]);
     }
     fn request(
         &mut self,

@@ -341,3 +341,23 @@ fn absurd_times_and_bad_specs_neither_panic_nor_stop() {
     );
     assert!(r.text().contains("PRODUCTION-FIRED B"), "{}", r.text());
 }
+
+#[test]
+fn print_audicon_lists_the_sounds_that_have_begun_by_onset() {
+    let r = run(r#"
+(clear-all)
+(define-model m (sgp :v nil))
+(new-tone-sound 440 0.5 0.2)
+(new-word-sound "apple" 0.1)
+(new-tone-sound 900 0.5 5)
+(run 0.2)
+(print-audicon)
+"#);
+    assert_eq!(
+        r.text(),
+        "Sound event    Att  Detectable  Kind           Content           location     onset     offset  Sound ID\n\
+         -----------    ---  ----------  -------------  ----------------  --------     -----     ------  --------\n\
+         AUDIO-EVENT1   NIL  NIL         WORD           \"apple\"           EXTERNAL       100        350  WORD0\n\
+         AUDIO-EVENT0   NIL  NIL         TONE           440               EXTERNAL       200        700  TONE0\n"
+    );
+}
