@@ -399,6 +399,8 @@ impl AudioModule {
             return;
         };
         let matches = self.find_matches(k, request);
+        // Every search, stuffing too, starts by clearing the error.
+        self.location_error = false;
         if matches.is_empty() {
             k.schedule_module_event(
                 me,
@@ -413,7 +415,6 @@ impl AudioModule {
         }
         let pick = k.rng.random_int(matches.len() as u64) as usize;
         let s = k.audicon.sounds[matches[pick]].clone();
-        self.location_error = false;
         k.schedule_set_buffer_chunk(me, 0, Priority::num(10), buffer, s.event, requested);
         if k.now < s.offset {
             k.schedule(
@@ -757,7 +758,8 @@ impl Module for AudioModule {
             FIND_FAILURE => {
                 self.location_error = true;
                 if let Some(b) = self.location_buffer {
-                    if k.buffer(b).chunk.is_none() || arg == 1 {
+                    // A chunk that arrived meanwhile stays (ignore-if-full).
+                    if k.buffer(b).chunk.is_none() {
                         k.set_buffer_failure(b, arg == 1);
                     }
                 }
