@@ -419,9 +419,8 @@ impl Module for SpeechModule {
                 });
             }
             other => {
-                k.warn(&format!(
-                    "Invalid command {other} sent to the VOCAL buffer."
-                ));
+                k.warn(&format!("Invalid command {other} sent to the vocal buffer"));
+                self.last_command = Some(cmd.clone());
             }
         }
         Ok(())
