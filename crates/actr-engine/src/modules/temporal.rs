@@ -51,6 +51,8 @@ pub struct TemporalModule {
     start_increment: Option<f32>,
     /// The current tick length in ms (before rounding).
     tick: f32,
+    /// Ticks counted since the last start.
+    ticks: i64,
     pending: Option<EventId>,
 }
 
@@ -101,20 +103,21 @@ impl TemporalModule {
         })
     }
 
-    fn start(&mut self, k: &mut Kernel, me: ModuleId, buffer: BufferId, request: &Request) {
-        self.cancel_tick(k);
-        let p = self.params.clone();
-        let start = match self.start_increment {
-            Some(s) => s,
-            None => *self.start_increment.insert(start_increment(
-                &mut k.rng,
-                p.master_start_ms,
-                p.time_noise,
-            )),
-        };
+    /// Draw the start increment if it is not drawn yet (at the first
+    /// request after a reset, whatever the request is).
+    fn ensure_start(&mut self, k: &mut Kernel) -> f32 {
+        let p = &self.params;
+        let (master, noise) = (p.master_start_ms, p.time_noise);
+        *self
+            .start_increment
+            .get_or_insert_with(|| start_increment(&mut k.rng, master, noise))
+    }
+
+    /// Start counting: the buffer gets a `time` chunk with ticks 0 (whatever
+    /// the request said) and the first tick is scheduled.
+    fn start(&mut self, k: &mut Kernel, me: ModuleId, buffer: BufferId, start: f32) {
         let ticks = k.names.slot("TICKS");
         let mut slots = k.spare_slot_vec();
-        slots.extend(request.slots.iter().filter(|s| s.slot != ticks).cloned());
         slots.push(SlotSpec {
             modifier: crate::module::Modifier::Eq,
             slot: ticks,
@@ -135,7 +138,8 @@ impl TemporalModule {
                 detail: None,
             },
         );
-        self.tick = noisy_tick(&mut k.rng, start, p.time_noise);
+        self.tick = noisy_tick(&mut k.rng, start, self.params.time_noise);
+        self.ticks = 0;
         self.schedule_tick(k, me, 1);
     }
 
@@ -146,18 +150,16 @@ impl TemporalModule {
         self.pending = None;
         let Some(buffer) = self.buffer else { return };
         let ticks_slot = k.names.slot("TICKS");
-        let Some(count) = k
+        let counting = k
             .buffer_chunk(buffer)
             .and_then(|c| k.chunks.chunk(c).get(ticks_slot))
-            .and_then(|v| match v {
-                Value::Int(i) => Some(i),
-                Value::Float(f) => Some(f as i64),
-                _ => None,
-            })
-        else {
+            .is_some_and(Value::is_number);
+        if !counting {
             return;
-        };
-        let count = count.saturating_add(1);
+        }
+        // The module counts; the chunk only shows the count.
+        self.ticks = self.ticks.saturating_add(1);
+        let count = self.ticks;
         let p = self.params.clone();
         self.tick = next_tick(&mut k.rng, self.tick, p.time_mult, p.time_noise);
         let mut slots = k.spare_slot_vec();
@@ -170,17 +172,19 @@ impl TemporalModule {
             slots,
             ..Request::default()
         });
-        let (level, action) = if p.record_ticks {
-            (Level::High, Action::ModRequest { buffer, spec })
+        // Both ways print at medium (a module-mod-request's default, and
+        // the level the module gives its own modifications).
+        let action = if p.record_ticks {
+            Action::ModRequest { buffer, spec }
         } else {
-            (Level::Medium, Action::ModuleModBuffer { buffer, spec })
+            Action::ModuleModBuffer { buffer, spec }
         };
         k.schedule(
             0,
             Priority::num(0),
             Event {
                 module: me,
-                level,
+                level: Level::Medium,
                 maintenance: false,
                 action,
                 detail: None,
@@ -222,19 +226,28 @@ impl Module for TemporalModule {
         buffer: BufferId,
         request: &Request,
     ) -> Result<(), EngineError> {
+        self.cancel_tick(k);
+        let start = self.ensure_start(k);
+        let ticks = k.names.slot("TICKS");
+        let tick_specs: Vec<_> = request.slots.iter().filter(|s| s.slot == ticks).collect();
         if self.is_clear(k, request) {
-            self.cancel_tick(k);
             k.schedule_module_event(me, 0, Priority::num(0), 0, 0, Level::High, || {
                 "Clear".into()
             });
-            return Ok(());
+        } else if tick_specs.is_empty() {
+            k.warn("Invalid request made to the temporal module.");
+        } else if tick_specs.len() > 1
+            || tick_specs[0].modifier != crate::module::Modifier::Eq
+            || tick_specs[0].value.is_none()
+        {
+            k.warn("Invalid time request made to the temporal module.");
+        } else {
+            self.start(k, me, buffer, start);
         }
-        self.start(k, me, buffer, request);
         Ok(())
     }
     /// A modification request (the tick's own under `:record-ticks t`, or
-    /// a production's `*temporal>`): made at once, as the goal module does,
-    /// at a priority above the production's clears (10).
+    /// a production's `*temporal>`): made at once, printed at medium.
     fn mod_request(
         &mut self,
         k: &mut Kernel,
@@ -245,10 +258,10 @@ impl Module for TemporalModule {
         let spec = k.store_spec(request.clone());
         k.schedule(
             0,
-            Priority::num(20),
+            Priority::num(0),
             Event {
                 module: me,
-                level: Level::High,
+                level: Level::Medium,
                 maintenance: false,
                 action: Action::ModuleModBuffer { buffer, spec },
                 detail: None,

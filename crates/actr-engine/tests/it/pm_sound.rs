@@ -361,3 +361,47 @@ fn print_audicon_lists_the_sounds_that_have_begun_by_onset() {
          AUDIO-EVENT0   NIL  NIL         TONE           440               EXTERNAL       200        700  TONE0\n"
     );
 }
+
+#[test]
+fn tick_modifications_show_at_medium_and_bad_temporal_requests_warn() {
+    let r = run(r#"
+(clear-all)
+(define-model t
+  (sgp :trace-detail medium :seed (3 0))
+  (chunk-type wait step)
+  (define-chunks (w1 isa wait step 1))
+  (p bad =goal> step 1 ==> =goal> step 2 +temporal> color red)
+  (p start =goal> step 2 ==> =goal> step 3 +temporal> isa time)
+  (p stop =goal> step 3 =temporal> >= ticks 2 ==> =goal> step 4 -temporal>)
+  (goal-focus w1))
+(run 1)
+"#);
+    assert!(
+        r.warnings
+            .text()
+            .contains("#|Warning: Invalid request made to the temporal module. |#"),
+        "{}",
+        r.warnings.text()
+    );
+    let text = r.text();
+    // The ticks themselves are high-detail events; the modification each
+    // makes shows at medium: ticks at 0.111 and 0.123 (STOP is selected),
+    // and three more before it fires at 0.173.
+    assert!(!text.contains("Incrementing"), "{text}");
+    assert!(
+        text.contains(&line(168, "TEMPORAL", "MOD-BUFFER-CHUNK TEMPORAL")),
+        "{text}"
+    );
+    assert_eq!(
+        text.matches("TEMPORAL               MODULE-MOD-REQUEST TEMPORAL")
+            .count(),
+        5,
+        "{text}"
+    );
+    assert_eq!(
+        text.matches("TEMPORAL               MOD-BUFFER-CHUNK TEMPORAL")
+            .count(),
+        5,
+        "{text}"
+    );
+}
