@@ -283,39 +283,52 @@ impl SpeechModule {
         );
     }
 
+    /// What a vocal request asks for, as the reference reads it: a clear;
+    /// one `cmd` (with its `string`); or a lone `speak "…"` or
+    /// `subvocalize "…"` slot. Err: ACT-R's warning.
     fn parse_request(
         &self,
         k: &mut Kernel,
         request: &Request,
     ) -> Result<(String, Option<Value>), String> {
-        let slot_name = |k: &Kernel, s: crate::symbols::SlotId| k.names.slot_name(s).to_string();
-        let mut cmd = None;
-        let mut string = None;
-        for s in &request.slots {
-            match slot_name(k, s.slot).as_str() {
-                "CMD" => {
-                    cmd = s
-                        .value
-                        .and_then(Value::as_chunk)
-                        .map(|c| k.chunk_name(c).to_string())
-                }
-                "STRING" => string = s.value,
-                "SPEAK" | "SUBVOCALIZE" if cmd.is_none() => {
-                    cmd = Some(slot_name(k, s.slot));
-                    string = s.value;
-                }
-                "CLEAR" if cmd.is_none() && s.value.is_some() => cmd = Some("CLEAR".into()),
-                _ => {}
+        let named = |k: &Kernel, v: Option<Value>| match v {
+            Some(Value::Chunk(c)) => k.chunk_name(c).to_string(),
+            Some(v) => k.prin1(v),
+            None => "NIL".into(),
+        };
+        let slot_values = |k: &mut Kernel, name: &str| -> Vec<Option<Value>> {
+            let slot = k.names.slot(name);
+            request
+                .slots
+                .iter()
+                .filter(|s| s.slot == slot)
+                .map(|s| s.value)
+                .collect()
+        };
+        let cmds = slot_values(k, "CMD");
+        let clear = slot_values(k, "CLEAR");
+        if cmds.iter().any(|&v| named(k, v) == "CLEAR") || clear.iter().any(Option::is_some) {
+            return Ok(("CLEAR".into(), None));
+        }
+        match cmds.as_slice() {
+            [cmd] => {
+                let string = slot_values(k, "STRING").first().copied().flatten();
+                return Ok((named(k, *cmd), string));
+            }
+            [] => {}
+            _ => {
+                return Err(
+                    "Invalid command to speech module specifies the cmd slot multiple times."
+                        .into(),
+                )
             }
         }
-        if cmd.is_none() {
-            cmd = request
-                .chunk_type
-                .map(|t| k.names.symbol_name(k.chunks.chunk_type(t).name).to_string());
+        for style in ["SPEAK", "SUBVOCALIZE"] {
+            if let [v @ Some(Value::Str(_))] = slot_values(k, style).as_slice() {
+                return Ok((style.to_string(), *v));
+            }
         }
-        cmd.map(|c| (c, string)).ok_or_else(|| {
-            "Invalid command to speech module does not specify a valid action.".to_string()
-        })
+        Err("Invalid command to speech module does not specify a valid action.".into())
     }
 }
 
