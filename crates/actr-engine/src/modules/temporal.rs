@@ -333,6 +333,33 @@ mod tests {
         assert_eq!(start_increment(&mut rng, 0.0, 0.0), 1.0);
     }
 
+    /// The reference's ticks for `:seed (42 0)` with the default
+    /// parameters (the conformance kit's tick-timer): a request at 0.050
+    /// ticks after 11, 12, 13, 14, 15, 17, 18 and 21 ms; a second request
+    /// after the eighth tick (whose draw already made the ninth) restarts
+    /// from the same start increment: 12, 13, 15, 17, 18, 20, 22 ms.
+    #[test]
+    fn seeded_ticks_match_the_reference() {
+        let p = TemporalParams::default();
+        let mut rng = ActrRandom::new(42, 0);
+        let start = start_increment(&mut rng, p.master_start_ms, p.time_noise);
+        let mut tick = noisy_tick(&mut rng, start, p.time_noise);
+        let mut first = vec![tick_ms(tick)];
+        for _ in 0..8 {
+            tick = next_tick(&mut rng, tick, p.time_mult, p.time_noise);
+            first.push(tick_ms(tick));
+        }
+        first.pop(); // the ninth tick never happens
+        assert_eq!(first, [11, 12, 13, 14, 15, 17, 18, 21]);
+        tick = noisy_tick(&mut rng, start, p.time_noise);
+        let mut second = vec![tick_ms(tick)];
+        for _ in 0..6 {
+            tick = next_tick(&mut rng, tick, p.time_mult, p.time_noise);
+            second.push(tick_ms(tick));
+        }
+        assert_eq!(second, [12, 13, 15, 17, 18, 20, 22]);
+    }
+
     #[test]
     fn tick_lengths_round_half_to_even() {
         assert_eq!(tick_ms(12.5), 12);
