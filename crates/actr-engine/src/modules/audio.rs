@@ -472,7 +472,12 @@ impl AudioModule {
         }
         self.busy = true;
         self.aural_error = false;
-        match Self::sound_of_location(k, location) {
+        // Only a sound whose onset has come (and that has not decayed) can
+        // be attended.
+        Self::refresh(k);
+        let found =
+            Self::sound_of_location(k, location).filter(|&i| k.audicon.sounds[i].onset <= k.now);
+        match found {
             Some(i) => {
                 let s = k.audicon.sounds[i].clone();
                 let recode = randomize_ms(k, s.recode.round_ties_even() as i64);
@@ -737,6 +742,8 @@ impl Module for AudioModule {
                 };
                 Some(holds == truthy)
             }
+            // Attending is execution: preparation and processor stay free.
+            "PREPARATION" | "PROCESSOR" => Some(named("FREE")),
             _ => {
                 let busy = self.buffer_busy(buffer);
                 Some(if busy { named("BUSY") } else { named("FREE") })
