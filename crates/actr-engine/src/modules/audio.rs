@@ -559,7 +559,8 @@ impl AudioModule {
             Priority::MAX,
             Event {
                 module: me,
-                level: Level::High,
+                // schedule-mod-buffer-chunk's default output.
+                level: Level::Low,
                 maintenance: false,
                 action: Action::ModuleModBuffer { buffer, spec },
                 detail: None,
@@ -666,12 +667,25 @@ impl Module for AudioModule {
             );
             return Ok(());
         }
+        if Self::command_name(k, request).as_deref() == Some("CLEAR") {
+            k.schedule_module_event(me, 0, Priority::num(0), CLEAR, 0, Level::Medium, || {
+                "CLEAR".into()
+            });
+            return Ok(());
+        }
         let event_slot = k.names.slot("EVENT");
-        if let Some(loc) = request
-            .slot_value(event_slot)
-            .and_then(|s| s.value)
-            .and_then(Value::as_chunk)
+        let events: Vec<_> = request
+            .slots
+            .iter()
+            .filter(|s| s.slot == event_slot)
+            .collect();
+        if let [SlotSpec {
+            modifier: Modifier::Eq,
+            value: Some(Value::Chunk(loc)),
+            ..
+        }] = events.as_slice()
         {
+            let loc = *loc;
             let name = k.names.symbol_name(k.chunks.own_name(loc)).to_string();
             k.schedule_module_event(
                 me,
@@ -684,17 +698,7 @@ impl Module for AudioModule {
             );
             return Ok(());
         }
-        match Self::command_name(k, request).as_deref() {
-            Some("CLEAR") => {
-                k.schedule_module_event(me, 0, Priority::num(0), CLEAR, 0, Level::Medium, || {
-                    "CLEAR".into()
-                });
-            }
-            _ => {
-                let _ = buffer;
-                k.warn("Invalid command to the aural buffer does not describe a valid action");
-            }
-        }
+        k.warn("Invalid command to the aural buffer does not describe a valid action");
         Ok(())
     }
     fn buffer_busy(&self, buffer: BufferId) -> bool {

@@ -405,3 +405,39 @@ fn tick_modifications_show_at_medium_and_bad_temporal_requests_warn() {
         "{text}"
     );
 }
+
+#[test]
+fn a_sound_that_ends_in_the_buffer_gets_its_offset_and_duration() {
+    let r = run(r#"
+(clear-all)
+(define-model m
+  (sgp :trace-detail high)
+  (chunk-type ear step)
+  (define-chunks (e1 isa ear step 1))
+  (p ended
+     =goal> step 1
+     =aural-location> offset =o duration =d
+     ?aural-location> finished t
+     ==>
+     !output! (ended at =o after =d)
+     =goal> step 2)
+  (goal-focus e1))
+(new-tone-sound 440 0.5 0)
+(run 1)
+"#);
+    let text = r.text();
+    assert_lines_in_order(
+        &text,
+        &[
+            line(
+                50,
+                "AUDIO",
+                "SET-BUFFER-CHUNK AURAL-LOCATION AUDIO-EVENT0 NIL",
+            ),
+            line(500, "AUDIO", "AUDIO-EVENT-ENDED AUDIO-EVENT0"),
+            line(500, "AUDIO", "MOD-BUFFER-CHUNK AURAL-LOCATION"),
+            line(500, "PROCEDURAL", "PRODUCTION-SELECTED ENDED"),
+            "ENDED AT 500 AFTER 0.5 ".to_string(),
+        ],
+    );
+}
