@@ -113,6 +113,7 @@ pub struct Kernel {
     pub visicon: crate::vision::Visicon,
     /// The model's devices (keyboard, mouse, windows) and tasks.
     pub devices: crate::devices::Devices,
+    pub audicon: crate::modules::audio::Audicon,
     pub buffers: Vec<Buffer>,
     buffer_by_name: HashMap<String, BufferId>,
     pub queue: Queue<Event>,
@@ -153,6 +154,7 @@ impl Kernel {
             dm: Dm::default(),
             visicon: Default::default(),
             devices: Default::default(),
+            audicon: Default::default(),
             buffers: Vec::new(),
             buffer_by_name: HashMap::default(),
             queue: Queue::default(),

@@ -776,7 +776,7 @@ fn chunk_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> 
 
 /// A slot value in a search specification: like [`chunk_value`], but a
 /// symbol that names no chunk stays a symbol (a search creates nothing).
-fn spec_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
+pub(crate) fn spec_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
     match x.as_symbol() {
         Some(s) if s != "NIL" && s != "T" => Ok(Some(
             match k.names.find_symbol(s).and_then(|sym| k.chunks.find(sym)) {

@@ -1,5 +1,4 @@
-//! Buffers of ACT-R modules cognav does not model yet (motor, speech,
-//! audio, temporal). They exist so that models written for ACT-R load; a
+//! Buffers of ACT-R modules cognav does not model yet (motor). They exist so that models written for ACT-R load; a
 //! request to them is ignored with a warning that says so.
 
 use crate::buffer::BufferId;

@@ -40,6 +40,8 @@ pub struct Devices {
     pub(crate) cursor: Option<Cursor>,
     /// `:needs-mouse`: installing a window installs a mouse too.
     pub(crate) needs_mouse: bool,
+    /// The microphone: the model's speech reaches the tasks' monitors.
+    pub(crate) microphone: bool,
     pub(crate) windows: window::Windows,
     tasks: Vec<Option<Box<dyn Task>>>,
 }
@@ -50,6 +52,9 @@ impl Devices {
     }
     pub fn cursor(&self) -> Option<Cursor> {
         self.cursor
+    }
+    pub fn microphone_installed(&self) -> bool {
+        self.microphone
     }
 }
 

@@ -408,6 +408,8 @@ pub(crate) fn install(k: &mut Kernel, id: WindowId) {
     let spec = w.spec.clone();
     let mut items = std::mem::take(&mut w.items);
     super::keyboard::install(k);
+    // A window comes with a keyboard and a microphone for the model.
+    k.devices.microphone = true;
     if k.devices.needs_mouse && k.devices.cursor.is_none() {
         k.devices.cursor = Some(Cursor {
             x: spec.x as f64,
@@ -1054,6 +1056,7 @@ fn device(m: &mut Model, d: &[String], install: bool, span: Span) -> Result<(), 
                 m.k.devices.cursor = None;
             }
         }
+        ["speech", "microphone"] => m.k.devices.microphone = install,
         ["vision", "exp-window", title] => match m.k.devices.windows.by_title(title) {
             Some(w) if install => self::install(&mut m.k, w),
             Some(w) => uninstall(&mut m.k, w),

@@ -9,7 +9,10 @@
 //! Modules here may use the kernel ([`crate::kernel`]), the module contract
 //! ([`crate::module`]) and the devices; they never reach into the loader.
 
+pub mod audio;
 pub(crate) mod motor;
+pub mod speech;
+pub mod temporal;
 
 use actr_reader::{Sexpr, Span};
 
@@ -88,20 +91,17 @@ fn mouse() -> Box<dyn Module + Send> {
 fn task() -> Box<dyn Module + Send> {
     Box::new(crate::devices::TaskRunner)
 }
-fn speech_stub() -> Box<dyn Module + Send> {
-    Box::new(crate::stubs::UnmodelledModule::new("SPEECH", &["vocal"]))
+fn speech() -> Box<dyn Module + Send> {
+    Box::new(speech::SpeechModule::default())
 }
-fn audio_stub() -> Box<dyn Module + Send> {
-    Box::new(crate::stubs::UnmodelledModule::new(
-        "AUDIO",
-        &["aural", "aural-location"],
-    ))
+fn microphone() -> Box<dyn Module + Send> {
+    Box::new(speech::Microphone::default())
 }
-fn temporal_stub() -> Box<dyn Module + Send> {
-    Box::new(crate::stubs::UnmodelledModule::new(
-        "TEMPORAL",
-        &["temporal"],
-    ))
+fn audio() -> Box<dyn Module + Send> {
+    Box::new(audio::AudioModule::default())
+}
+fn temporal() -> Box<dyn Module + Send> {
+    Box::new(temporal::TemporalModule::default())
 }
 
 /// Every built-in module, in the order of their ids. The first seven rows
@@ -147,17 +147,26 @@ pub(crate) const BUILTIN_MODULES: &[BuiltinModule] = &[
         ..BuiltinModule::column("MOTOR")
     },
     BuiltinModule {
-        make: Some(speech_stub),
+        make: Some(speech),
         replaceable: true,
+        commands: speech::COMMANDS,
+        command: Some(speech::command),
         ..BuiltinModule::column("SPEECH")
     },
+    // The device that hears the model's speech (its output-speech events).
     BuiltinModule {
-        make: Some(audio_stub),
+        make: Some(microphone),
+        ..BuiltinModule::column("MICROPHONE")
+    },
+    BuiltinModule {
+        make: Some(audio),
         replaceable: true,
+        commands: audio::COMMANDS,
+        command: Some(audio::command),
         ..BuiltinModule::column("AUDIO")
     },
     BuiltinModule {
-        make: Some(temporal_stub),
+        make: Some(temporal),
         replaceable: true,
         ..BuiltinModule::column("TEMPORAL")
     },

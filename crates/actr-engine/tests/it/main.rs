@@ -26,6 +26,7 @@ mod host;
 mod limits;
 mod mechanisms;
 mod models;
+mod pm_sound;
 mod printing;
 mod reset;
 mod tasks;
