@@ -323,7 +323,14 @@ impl Kernel {
         b.failure = false;
         let chunk = b.chunk.take()?;
         let reuse = !b.copies();
-        self.dm_store_cleared(chunk, reuse);
+        let ignored = !self.params.ignore_buffers.is_empty()
+            && self
+                .params
+                .ignore_buffers
+                .contains(&self.buffer(buffer).name);
+        if !ignored {
+            self.dm_store_cleared(chunk, reuse);
+        }
         self.cleared.push((buffer, chunk));
         Some(chunk)
     }

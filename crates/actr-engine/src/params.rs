@@ -52,6 +52,8 @@ pub struct Params {
     /// `:sim-hook`: the command that gives similarities before `:ms`/`:md`.
     pub sim_hook: Option<SimHook>,
     pub cache_sim_hook_results: bool,
+    /// `:ignore-buffers`: buffers whose cleared chunks do not enter DM.
+    pub ignore_buffers: Vec<String>,
     // trace
     pub trace_detail: Level,
     pub v: bool,
@@ -111,6 +113,7 @@ impl Default for Params {
             dcnn: true,
             sim_hook: None,
             cache_sim_hook_results: false,
+            ignore_buffers: Vec::new(),
             trace_detail: Level::Medium,
             v: true,
             dat: 0.05,
@@ -320,6 +323,7 @@ impl Params {
             "DCNN" => self.dcnn = boolean(v)?,
             "SIM-HOOK" => self.sim_hook = SimHook::parse(v)?,
             "CACHE-SIM-HOOK-RESULTS" => self.cache_sim_hook_results = boolean(v)?,
+            "IGNORE-BUFFERS" => self.ignore_buffers = name_list(v)?,
             "TRACE-DETAIL" => {
                 self.trace_detail = v
                     .as_symbol()

@@ -47,3 +47,25 @@ fn buffer_chunk_shows_the_copy_and_its_original() {
         "GOAL: GOAL-CHUNK0 [G]\nGOAL-CHUNK0\n   START  2\n   END  3\n   COUNT  2\n\nRETRIEVAL: NIL \n"
     );
 }
+
+/// `:ignore-buffers`: a cleared goal does not enter declarative memory.
+#[test]
+fn ignored_buffers_keep_their_cleared_chunks_out_of_dm() {
+    let model = |param: &str| {
+        format!(
+            "(clear-all)
+(define-model m
+  (sgp :v nil {param})
+  (chunk-type task step)
+  (define-chunks (g isa task step 1))
+  (p done =goal> step 1 ==> =goal> step 2 -goal>)
+  (goal-focus g))
+(run 1)
+(dm)"
+        )
+    };
+    let kept = crate::run(&model("")).text();
+    assert!(kept.contains("GOAL-CHUNK0-0"), "{kept}");
+    let ignored = crate::run(&model(":ignore-buffers (goal)")).text();
+    assert!(!ignored.contains("GOAL-CHUNK0"), "{ignored}");
+}
