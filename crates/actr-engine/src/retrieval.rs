@@ -50,7 +50,7 @@ impl Kernel {
 
     /// What the `:sim-hook` says of a requested value and a chunk's value:
     /// a number, or `None` (nil: the usual similarity applies).
-    pub fn hooked_similarity(&self, want: Value, have: Value) -> Option<f32> {
+    pub fn hooked_similarity(&self, want: Value, have: Value) -> Option<Value> {
         match self.params.sim_hook? {
             crate::params::SimHook::ChunkSlotValue => {
                 let chunk = want.as_chunk()?;
@@ -61,7 +61,7 @@ impl Kernel {
                 };
                 let slot = self.names.find_slot(slot_name)?;
                 let v = self.chunks.chunk(self.chunks.resolve(chunk)).get(slot)?;
-                v.as_number().map(|x| x as f32)
+                v.is_number().then_some(v)
             }
         }
     }
@@ -287,15 +287,16 @@ impl Kernel {
                 (Some(w), Some(h)) => self.hooked_similarity(w, h),
                 _ => None,
             };
-            let sim = match (hooked, want, have) {
-                (Some(s), _, _) => s,
+            let sim = match (hooked.and_then(Value::as_number), want, have) {
+                (Some(s), _, _) => s as f32,
                 (None, Some(w), Some(h)) => self.similarity(w, h),
                 (None, None, None) => self.params.ms,
                 _ => self.params.md,
             };
-            if hooked.is_some() {
+            if let Some(returned) = hooked {
+                // The hook's value as it returned it (an integer stays one).
                 say(trace, &|| {
-                    format!("  similarity hook returns: {}", format_f32(sim))
+                    format!("  similarity hook returns: {}", self.prin1(returned))
                 });
             } else {
                 say(trace, &|| format!("  similarity: {}", format_f32(sim)));
