@@ -163,6 +163,72 @@ impl Kernel {
     }
 }
 
+/// A point on the screen with its distance: screen-x, screen-y, distance.
+type Point = (f64, f64, f64);
+
+/// What a find-location's `:nearest` measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Nearest {
+    Current,
+    CurrentX,
+    CurrentY,
+    CurrentDistance,
+    Clockwise,
+    Counterclockwise,
+    /// The nearest to a location chunk's coordinates.
+    Location(Point),
+}
+
+impl Nearest {
+    fn of_request(k: &Kernel, request: &Request) -> Option<Nearest> {
+        let value = k
+            .names
+            .find_symbol(":NEAREST")
+            .and_then(|s| request.param(s))?;
+        let name = match value {
+            Value::Chunk(c) => k.chunk_name(c),
+            Value::Symbol(s) => k.names.symbol_name(s),
+            _ => return None,
+        };
+        Some(match name {
+            "CURRENT" => Nearest::Current,
+            "CURRENT-X" => Nearest::CurrentX,
+            "CURRENT-Y" => Nearest::CurrentY,
+            "CURRENT-DISTANCE" => Nearest::CurrentDistance,
+            "CLOCKWISE" => Nearest::Clockwise,
+            "COUNTERCLOCKWISE" => Nearest::Counterclockwise,
+            _ => Nearest::Location(VisionModule::coordinates(k, value.as_chunk()?)?),
+        })
+    }
+
+    /// How far `p` is by this measure (smaller is nearer).
+    fn measure(self, p: Point, current: Point, center: (f64, f64)) -> f64 {
+        let euclid =
+            |q: Point| ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2) + (p.2 - q.2).powi(2)).sqrt();
+        // The turn from the current location to p around the centre, in
+        // [0, 2π); on the screen (y grows downwards) clockwise is the
+        // largest turn.
+        let turn = || {
+            let angle = |x: f64, y: f64| (y - center.1).atan2(x - center.0);
+            let a = angle(current.0, current.1) - angle(p.0, p.1);
+            if a < 0.0 {
+                a + std::f64::consts::TAU
+            } else {
+                a
+            }
+        };
+        match self {
+            Nearest::Current => euclid(current),
+            Nearest::CurrentX => (p.0 - current.0).abs(),
+            Nearest::CurrentY => (p.1 - current.1).abs(),
+            Nearest::CurrentDistance => (p.2 - current.2).abs(),
+            Nearest::Clockwise => -turn(),
+            Nearest::Counterclockwise => turn(),
+            Nearest::Location(q) => euclid(q),
+        }
+    }
+}
+
 /// The vision module's state.
 #[derive(Default)]
 pub struct VisionModule {
@@ -293,7 +359,7 @@ impl VisionModule {
 
     /// A location's screen-x, screen-y and distance (the viewing distance
     /// when it has none).
-    fn coordinates(k: &Kernel, loc: ChunkId) -> Option<(f64, f64, f64)> {
+    fn coordinates(k: &Kernel, loc: ChunkId) -> Option<Point> {
         let c = k.chunks.chunk(k.chunks.resolve(loc));
         let get = |name: &str| {
             k.names
@@ -312,30 +378,34 @@ impl VisionModule {
     /// `:nearest` (pm spec §6.2): keep the matches closest to the attended
     /// location (or a given location) by the measure named.
     fn keep_nearest(&self, k: &Kernel, request: &Request, matches: &mut Vec<usize>) {
-        let Some(nearest) = k
-            .names
-            .find_symbol(":NEAREST")
-            .and_then(|s| request.param(s))
-        else {
+        let Some(nearest) = Nearest::of_request(k, request) else {
             return;
-        };
-        let how = match nearest {
-            Value::Chunk(c) => k.chunk_name(c).to_string(),
-            Value::Symbol(s) => k.names.symbol_name(s).to_string(),
-            _ => return,
         };
         let default_z = f64::from(k.params.viewing_distance) * f64::from(k.params.pixels_per_inch);
         let current = self
             .attended
             .and_then(|(_, l)| Self::coordinates(k, l))
             .unwrap_or((0.0, 0.0, default_z));
-        let center = k
-            .names
+        let center = self.center_of(k, request);
+        let measure = |i: usize| {
+            Self::coordinates(k, k.visicon.features[i].location)
+                .map(|p| nearest.measure(p, current, center))
+        };
+        let best = matches.iter().filter_map(|&i| measure(i)).reduce(f64::min);
+        if let Some(b) = best {
+            matches.retain(|&i| measure(i) == Some(b));
+        }
+    }
+
+    /// The centre for clockwise and counterclockwise: the request's
+    /// `:center` (a location, or an object's screen-pos), else the visual
+    /// center point.
+    fn center_of(&self, k: &Kernel, request: &Request) -> (f64, f64) {
+        k.names
             .find_symbol(":CENTER")
             .and_then(|s| request.param(s))
             .and_then(Value::as_chunk)
             .and_then(|c| {
-                // An object chunk stands for its screen-pos.
                 let pos = k.names.find_slot("SCREEN-POS");
                 let loc = pos
                     .and_then(|p| k.chunks.chunk(k.chunks.resolve(c)).get(p))
@@ -343,56 +413,7 @@ impl VisionModule {
                     .unwrap_or(c);
                 Self::coordinates(k, loc)
             })
-            .map_or(self.center, |(x, y, _)| (x, y));
-        let angle = |(x, y): (f64, f64)| (y - center.1).atan2(x - center.0);
-        let from_current = |p: (f64, f64, f64)| -> f64 {
-            let turn = || {
-                let a = angle((current.0, current.1)) - angle((p.0, p.1));
-                if a < 0.0 {
-                    a + std::f64::consts::TAU
-                } else {
-                    a
-                }
-            };
-            match how.as_str() {
-                "CURRENT" => ((p.0 - current.0).powi(2)
-                    + (p.1 - current.1).powi(2)
-                    + (p.2 - current.2).powi(2))
-                .sqrt(),
-                "CURRENT-X" => (p.0 - current.0).abs(),
-                "CURRENT-Y" => (p.1 - current.1).abs(),
-                "CURRENT-DISTANCE" => (p.2 - current.2).abs(),
-                // Clockwise on the screen (y grows downwards) is the
-                // largest turn.
-                "CLOCKWISE" => -turn(),
-                "COUNTERCLOCKWISE" => turn(),
-                _ => f64::NAN,
-            }
-        };
-        let target = match (how.as_str(), nearest) {
-            (
-                "CURRENT" | "CURRENT-X" | "CURRENT-Y" | "CURRENT-DISTANCE" | "CLOCKWISE"
-                | "COUNTERCLOCKWISE",
-                _,
-            ) => None,
-            (_, Value::Chunk(c)) => Self::coordinates(k, c),
-            _ => return,
-        };
-        let measure = |i: usize| -> Option<f64> {
-            let p = Self::coordinates(k, k.visicon.features[i].location)?;
-            Some(match target {
-                Some(t) => ((p.0 - t.0).powi(2) + (p.1 - t.1).powi(2) + (p.2 - t.2).powi(2)).sqrt(),
-                None => from_current(p),
-            })
-        };
-        let best = matches
-            .iter()
-            .filter_map(|&i| measure(i))
-            .filter(|d| !d.is_nan())
-            .reduce(f64::min);
-        if let Some(b) = best {
-            matches.retain(|&i| measure(i) == Some(b));
-        }
+            .map_or(self.center, |(x, y, _)| (x, y))
     }
 
     /// The features passing the `:attended` filter, the slot tests and the
@@ -1057,5 +1078,33 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
             span,
             format!("{} is not a visicon command", head.to_lowercase()),
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clockwise_is_the_largest_turn_on_the_screen() {
+        // Around (100, 100), from the west point: on the screen (y down)
+        // going clockwise meets the top-right point before east and south.
+        let (west, center) = ((40.0, 100.0, 1080.0), (100.0, 100.0));
+        let south = (100.0, 150.0, 1080.0);
+        let east = (170.0, 100.0, 1080.0);
+        let far = (300.0, 20.0, 1080.0);
+        let cw = |p| Nearest::Clockwise.measure(p, west, center);
+        assert!(cw(far) < cw(east) && cw(east) < cw(south));
+        let ccw = |p| Nearest::Counterclockwise.measure(p, west, center);
+        assert!(ccw(south) < ccw(east) && ccw(east) < ccw(far));
+    }
+
+    #[test]
+    fn nearest_current_x_ignores_the_other_coordinates() {
+        let current = (40.0, 100.0, 1080.0);
+        let m = |p| Nearest::CurrentX.measure(p, current, (0.0, 0.0));
+        assert_eq!(m((100.0, 150.0, 1080.0)), 60.0);
+        assert_eq!(m((100.0, -500.0, 10.0)), 60.0);
+        assert!(Nearest::Current.measure((43.0, 104.0, 1080.0), current, (0.0, 0.0)) == 5.0);
     }
 }
