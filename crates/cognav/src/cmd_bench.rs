@@ -8,12 +8,16 @@
 //! * W2 — W1 at N = 1 000 with `:bll 0.5 :ans 0.25 :rt -1 :ol nil`, each fact
 //!   given 20 past references (reference: about 3 000 firings/s).
 //! * R — one retrieval among 1 000 matching candidates with noise.
+//! * PM — perceptual-motor: a task in Rust shows a word in an experiment
+//!   window, the model attends it, reads it and presses its key; 10 000
+//!   trials. ACT-R spends about 60–100 µs per production firing on the
+//!   tutorial models; the target is 100 times its speed at 60 µs.
 
 use std::fmt::Write as _;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use actr_engine::{Engine, Output};
+use actr_engine::{Engine, ItemId, Output, Signal, Task, TaskContext, WindowId, WindowSpec};
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
@@ -158,6 +162,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         "-",
         "-"
     );
+    perceptual_motor_row(10_000)?;
     if !args.skip_replicate {
         let out =
             std::env::temp_dir().join(format!("cognav-bench-replicate-{}", std::process::id()));
@@ -195,4 +200,125 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The PM workload's model: attend the word, press `f` for "cat" and `j`
+/// for "dog".
+const PM_MODEL: &str = r#"
+(clear-all)
+(define-model reader
+  (sgp :v nil)
+  (chunk-type trial state)
+  (define-chunks (g isa trial state attend))
+  (p attend
+     =goal> state attend
+     =visual-location> kind text
+     ?visual> state free
+     ==>
+     =goal> state read
+     +visual> cmd move-attention screen-pos =visual-location)
+  (p cat
+     =goal> state read
+     =visual> value "cat"
+     ?manual> state free
+     ==>
+     =goal> state attend
+     +manual> cmd press-key key "f")
+  (p dog
+     =goal> state read
+     =visual> value "dog"
+     ?manual> state free
+     ==>
+     =goal> state attend
+     +manual> cmd press-key key "j")
+  (goal-focus g))
+"#;
+
+/// Shows "cat" and "dog" in turn; a key press ends the trial and the next
+/// word appears at once.
+struct WordTask {
+    window: Option<WindowId>,
+    word: Option<ItemId>,
+    left: usize,
+    done: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl WordTask {
+    fn show(&mut self, task: &mut TaskContext) {
+        if let Some(w) = self.window {
+            let word = if self.left.is_multiple_of(2) {
+                "cat"
+            } else {
+                "dog"
+            };
+            self.word = Some(task.add_text(w, word, 100, 100, "black"));
+        }
+    }
+}
+
+impl Task for WordTask {
+    fn start(&mut self, task: &mut TaskContext) {
+        self.window = Some(task.open_window(&WindowSpec::default()));
+        self.show(task);
+    }
+    fn signal(&mut self, task: &mut TaskContext, signal: Signal) {
+        if let (Signal::Key(_), Some(w), Some(item)) = (signal, self.window, self.word.take()) {
+            task.remove_items(w, &[item]);
+            self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            self.left -= 1;
+            if self.left > 0 {
+                self.show(task);
+            }
+        }
+    }
+}
+
+/// The PM row: trials per second beside ACT-R's cost for the same firings.
+fn perceptual_motor_row(trials: usize) -> anyhow::Result<()> {
+    let mut engine = Engine::new(Output::sink());
+    engine.options.quiet = true;
+    engine
+        .load_str(PM_MODEL)
+        .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
+    let model = engine
+        .model
+        .as_mut()
+        .ok_or_else(|| anyhow::anyhow!("benchmark model defines no model"))?;
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let t = Instant::now();
+    model.add_task(Box::new(WordTask {
+        window: None,
+        word: None,
+        left: trials,
+        done: std::sync::Arc::clone(&done),
+    }));
+    model.run(trials as f64 * 2.0);
+    let wall = t.elapsed().as_secs_f64();
+    let completed = done.load(std::sync::atomic::Ordering::Relaxed);
+    if completed != trials {
+        anyhow::bail!("PM workload: the model completed {completed} of {trials} trials");
+    }
+    let firings_per_trial = model.procedural.firings as f64 / trials as f64;
+    // ACT-R at its fastest on the tutorial models: 60 µs per firing.
+    let reference = 1.0 / (firings_per_trial * 60e-6);
+    let rate = trials as f64 / wall;
+    let target = 100.0 * reference;
+    println!(
+        "{:<52} {:>16.0} {:>12.0} {:>10.0}{}",
+        format!("PM read a word, press a key: {trials} trials (trials/s)"),
+        rate,
+        reference,
+        target,
+        if rate < target {
+            "  (below target)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "  ({firings_per_trial:.1} firings and {:.1} events per trial; {:.2} µs per trial)",
+        model.events as f64 / trials as f64,
+        1e6 * wall / trials as f64
+    );
+    Ok(())
 }

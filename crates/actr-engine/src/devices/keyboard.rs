@@ -256,7 +256,12 @@ impl Kernel {
         match key_at(x, y) {
             Some(key) => {
                 let index = KEYS.iter().position(|k| k.2[0] == key).unwrap_or(0) as u64;
-                let model = self.model_name.to_ascii_uppercase();
+                // Only a line that prints needs the name.
+        let model = if self.would_trace(crate::trace::Level::High) {
+            self.model_name.to_ascii_uppercase()
+        } else {
+            String::new()
+        };
                 self.schedule_device_event(
                     crate::modules::column_id("KEYBOARD"),
                     delay,

@@ -55,7 +55,12 @@ fn shown(c: Cursor) -> String {
 impl Kernel {
     /// The motor module moved the cursor to `to` (now).
     pub(crate) fn mouse_move(&mut self, delay: u64, to: Cursor) {
-        let model = self.model_name.to_ascii_uppercase();
+        // Only a line that prints needs the name.
+        let model = if self.would_trace(crate::trace::Level::High) {
+            self.model_name.to_ascii_uppercase()
+        } else {
+            String::new()
+        };
         self.schedule_device_event(
             crate::modules::column_id("MOUSE"),
             delay,
@@ -70,7 +75,12 @@ impl Kernel {
         let Some(at) = self.devices.cursor else {
             return;
         };
-        let model = self.model_name.to_ascii_uppercase();
+        // Only a line that prints needs the name.
+        let model = if self.would_trace(crate::trace::Level::High) {
+            self.model_name.to_ascii_uppercase()
+        } else {
+            String::new()
+        };
         self.schedule_device_event(
             crate::modules::column_id("MOUSE"),
             delay,
