@@ -233,6 +233,14 @@ pub(crate) fn stroke_for(name: &str) -> Option<(Stroke, Home)> {
         .and_then(|k| k.4)
 }
 
+/// The cell a key's name finds (case-insensitive).
+pub(crate) fn location_of(name: &str) -> Option<(f64, f64)> {
+    KEYS.iter()
+        .filter(|k| k.3)
+        .find(|k| k.2.iter().any(|n| n.eq_ignore_ascii_case(name)))
+        .map(|k| (f64::from(k.0), f64::from(k.1)))
+}
+
 /// The key at a cell, as the keyboard prints it.
 pub(crate) fn key_at(x: f64, y: f64) -> Option<&'static str> {
     let (x, y) = (x.round_ties_even(), y.round_ties_even());

@@ -562,6 +562,58 @@ impl MotorModule {
                     }
                 }
             }
+            "HAND-TO-KEYPAD" | "POINT-HAND-AT-KEY" => {
+                let (hand, to, offsets, width) = if cmd == "HAND-TO-KEYPAD" {
+                    (
+                        Hand::Right,
+                        keyboard::KEYPAD.at,
+                        keyboard::KEYPAD.offsets,
+                        4.0,
+                    )
+                } else {
+                    let hand = slots.name("HAND").and_then(|h| Hand::from_name(&h));
+                    let key = slots.one("TO-KEY").map(|v| k.princ(v)).unwrap_or_default();
+                    let Some(hand) = hand else {
+                        return Err("POINT-HAND-AT-KEY needs a hand (left or right).".into());
+                    };
+                    let Some(at) = keyboard::location_of(&key) else {
+                        return Err(format!(
+                            "No key mapping available for key {}. Point-hand-at-key action ignored.",
+                            key.to_ascii_uppercase()
+                        ));
+                    };
+                    let home = match hand {
+                        Hand::Left => keyboard::LEFT_HOME,
+                        Hand::Right => keyboard::RIGHT_HOME,
+                    };
+                    (hand, at, home.offsets, f64::from(self.params.default_width))
+                };
+                let state = self.hand(hand);
+                if !k.devices.keyboard_installed() {
+                    Err(format!(
+                        "Keyboard device is not installed. Cannot perform {cmd}."
+                    ))
+                } else if state.at == to
+                    && state.offsets == offsets
+                    && state.on(k) == Some(HandDevice::Keyboard)
+                {
+                    Err(format!("{cmd} requested but hand already is (or will be) at the requested position."))
+                } else {
+                    let (r, theta) = polar(state.at, to);
+                    Ok(mv(
+                        Style::HandPly {
+                            to,
+                            offsets,
+                            device: HandDevice::Keyboard,
+                            width,
+                        },
+                        hand,
+                        None,
+                        r,
+                        theta,
+                    ))
+                }
+            }
             "CLICK-MOUSE" => {
                 if k.devices.cursor().is_none() {
                     Err("CLICK-MOUSE requested but no mouse device available.".into())
@@ -955,7 +1007,7 @@ impl MotorModule {
                 Level::Low,
                 slots.details(cmd, &["CMD"]),
             ),
-            "CLICK-MOUSE" | "HAND-TO-MOUSE" => {
+            "CLICK-MOUSE" | "HAND-TO-MOUSE" | "HAND-TO-KEYPAD" => {
                 (Command::Move(req.clone()), Level::Low, cmd.to_string())
             }
             other => return Err(format!("Invalid command {other} sent to the manual buffer")),

@@ -19,6 +19,7 @@
 
 mod choices;
 mod determinism;
+mod devices;
 mod grouped;
 mod host;
 mod printing;
