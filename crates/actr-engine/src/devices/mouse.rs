@@ -91,9 +91,12 @@ impl Kernel {
     }
 }
 
-/// The module of the MOUSE column: carries out moves and clicks.
+/// The module of the MOUSE column: carries out moves and clicks, and owns
+/// `:needs-mouse` (kept here too, for `sgp` to print).
 #[derive(Default)]
-pub(crate) struct MouseDevice;
+pub(crate) struct MouseDevice {
+    needs_mouse: bool,
+}
 
 impl Module for MouseDevice {
     fn name(&self) -> &str {
@@ -137,14 +140,15 @@ impl Module for MouseDevice {
     ) -> Option<Result<(), String>> {
         match name {
             "NEEDS-MOUSE" => {
-                k.devices.needs_mouse = !value.is_nil();
+                self.needs_mouse = !value.is_nil();
+                k.devices.needs_mouse = self.needs_mouse;
                 Some(Ok(()))
             }
             _ => None,
         }
     }
-    fn get_param(&self, _name: &str) -> Option<String> {
-        None
+    fn get_param(&self, name: &str) -> Option<String> {
+        (name == "NEEDS-MOUSE").then(|| if self.needs_mouse { "T" } else { "NIL" }.to_string())
     }
     crate::module_any!();
 }

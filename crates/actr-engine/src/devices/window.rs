@@ -857,183 +857,243 @@ fn eval_command(
     args: &[Sexpr],
     span: Span,
 ) -> Result<Returned, EngineError> {
-    let lower = head.to_lowercase();
     match head {
-        "OPEN-EXP-WINDOW" => {
-            let title = args
-                .first()
-                .ok_or_else(|| err(span, "open-exp-window needs a title"))?;
-            let SexprKind::String(title) = &unquote(title).kind else {
-                return Err(err(
-                    title.span,
-                    format!("the title of a window must be a string, not {title}"),
-                ));
-            };
-            let keys = Keys::parse(
-                &args[1..],
-                &["VISIBLE", "X", "Y", "WIDTH", "HEIGHT"],
-                span,
-                head,
-            )?;
-            let visible = keys.get("VISIBLE").is_none_or(|v| !v.is_nil());
-            if visible {
-                m.k.warn("No handler available for displaying a visible window.  Using a virtual window instead.");
-            }
-            let d = WindowSpec::default();
-            let spec = WindowSpec {
-                title: title.clone(),
-                x: keys.int("X", d.x)?,
-                y: keys.int("Y", d.y)?,
-                width: keys.int("WIDTH", d.width)?,
-                height: keys.int("HEIGHT", d.height)?,
-            };
-            Ok(Returned::Window(open(&mut m.k, &spec)))
-        }
-        "INSTALL-DEVICE" | "REMOVE-DEVICE" => {
-            let x = match args {
-                [x] => x,
-                _ => return Err(err(span, format!("{lower} needs one device"))),
-            };
-            let install = head == "INSTALL-DEVICE";
-            match eval_arg(m, x)? {
-                Returned::Window(w) => {
-                    if install {
-                        self::install(&mut m.k, w)
-                    } else {
-                        uninstall(&mut m.k, w)
-                    }
-                }
-                Returned::Device(d) => device(m, &d, install, x.span)?,
-                _ => return Err(err(x.span, format!("{x} is not a device"))),
-            }
-            Ok(Returned::Nil)
-        }
-        "ADD-TEXT-TO-EXP-WINDOW" => {
-            let w = window_arg(m, args.first(), "adding a text item")?;
-            let text = args
-                .get(1)
-                .ok_or_else(|| err(span, "add-text-to-exp-window needs a window and a text"))?;
-            let SexprKind::String(text) = &unquote(text).kind else {
-                m.k.warn(&format!(
-                    "Text must be a string in add-text-to-exp-window cannot add {text}."
-                ));
-                return Ok(Returned::Nil);
-            };
-            let keys = Keys::parse(
-                &args[2..],
-                &["X", "Y", "COLOR", "HEIGHT", "WIDTH", "FONT-SIZE"],
-                span,
-                head,
-            )?;
-            let Some(w) = w else { return Ok(Returned::Nil) };
-            let font_size = keys.int("FONT-SIZE", 12)?;
-            let item = add_item(
-                &mut m.k,
-                w,
-                ItemKind::Text {
-                    text: text.clone(),
-                    x: keys.int("X", 0)?,
-                    y: keys.int("Y", 0)?,
-                    color: keys.text("COLOR", "black")?,
-                    font_size,
-                },
-            );
-            Ok(Returned::Item(item))
-        }
-        "ADD-BUTTON-TO-EXP-WINDOW" => {
-            let w = window_arg(m, args.first(), "adding a button item")?;
-            let keys = Keys::parse(
-                args.get(1..).unwrap_or(&[]),
-                &["TEXT", "X", "Y", "ACTION", "HEIGHT", "WIDTH", "COLOR"],
-                span,
-                head,
-            )?;
-            let Some(w) = w else { return Ok(Returned::Nil) };
-            let d = ButtonSpec::default();
-            let b = ButtonSpec {
-                text: keys.text("TEXT", "")?,
-                x: keys.int("X", 0)?,
-                y: keys.int("Y", 0)?,
-                width: keys.int("WIDTH", d.width)?,
-                height: keys.int("HEIGHT", d.height)?,
-                color: keys.text("COLOR", "gray")?,
-                notify: false,
-            };
-            Ok(Returned::Item(add_button(&mut m.k, w, &b)))
-        }
-        "ADD-LINE-TO-EXP-WINDOW" => {
-            let w = window_arg(m, args.first(), "adding a line item")?;
-            let (from, to) = match (args.get(1), args.get(2)) {
-                (Some(a), Some(b)) => (point(a)?, point(b)?),
-                _ => {
-                    return Err(err(
-                        span,
-                        "add-line-to-exp-window needs a window and two points",
-                    ))
-                }
-            };
-            let color = match args.get(3) {
-                Some(c) => text_arg(c)?,
-                None => "black".into(),
-            };
-            if args.len() > 4 {
-                return Err(err(
-                    args[4].span,
-                    "add-line-to-exp-window takes a window, two points and a colour",
-                ));
-            }
-            let Some(w) = w else { return Ok(Returned::Nil) };
-            Ok(Returned::Item(add_line(&mut m.k, w, from, to, &color)))
-        }
-        "MODIFY-TEXT-FOR-EXP-WINDOW" => {
-            let x = args
-                .first()
-                .ok_or_else(|| err(span, "modify-text-for-exp-window needs an item"))?;
-            let Returned::Item(item) = eval_arg(m, x)? else {
-                return Err(err(x.span, format!("{x} is not a window item")));
-            };
-            let keys = Keys::parse(
-                &args[1..],
-                &["TEXT", "X", "Y", "COLOR", "HEIGHT", "WIDTH", "FONT-SIZE"],
-                span,
-                head,
-            )?;
-            let text = keys.get("TEXT").map(text_arg).transpose()?;
-            let color = keys.get("COLOR").map(text_arg).transpose()?;
-            let x = keys.get("X").map(|_| keys.int("X", 0)).transpose()?;
-            let y = keys.get("Y").map(|_| keys.int("Y", 0)).transpose()?;
-            modify_text(&mut m.k, item, text.as_deref(), x, y, color.as_deref());
-            Ok(Returned::Item(item))
-        }
-        "REMOVE-ITEMS-FROM-EXP-WINDOW" => {
-            let w = window_arg(m, args.first(), "remove-items-from-exp-window")?;
-            let mut items = Vec::new();
-            for x in args.iter().skip(1) {
-                match eval_arg(m, x)? {
-                    Returned::Item(i) => items.push(i),
-                    _ => return Err(err(x.span, format!("{x} is not a window item"))),
-                }
-            }
-            if let Some(w) = w {
-                remove_items(&mut m.k, w, &items);
-            }
-            Ok(Returned::Nil)
-        }
-        "CLEAR-EXP-WINDOW" | "CLOSE-EXP-WINDOW" => {
-            if args.len() > 1 {
-                return Err(err(args[1].span, format!("{lower} takes at most a window")));
-            }
-            if let Some(w) = window_arg(m, args.first(), &lower)? {
-                if head == "CLEAR-EXP-WINDOW" {
-                    clear(&mut m.k, w);
-                } else {
-                    close(&mut m.k, w);
-                }
-            }
-            Ok(Returned::Nil)
-        }
-        _ => Err(err(span, format!("{lower} is not a window command"))),
+        "OPEN-EXP-WINDOW" => open_form(m, head, args, span),
+        "INSTALL-DEVICE" | "REMOVE-DEVICE" => device_form(m, head, args, span),
+        "ADD-TEXT-TO-EXP-WINDOW" => add_text_form(m, head, args, span),
+        "ADD-BUTTON-TO-EXP-WINDOW" => add_button_form(m, head, args, span),
+        "ADD-LINE-TO-EXP-WINDOW" => add_line_form(m, head, args, span),
+        "MODIFY-TEXT-FOR-EXP-WINDOW" => modify_text_form(m, head, args, span),
+        "REMOVE-ITEMS-FROM-EXP-WINDOW" => remove_items_form(m, head, args, span),
+        "CLEAR-EXP-WINDOW" | "CLOSE-EXP-WINDOW" => clear_form(m, head, args, span),
+        _ => Err(err(
+            span,
+            format!("{} is not a window command", head.to_lowercase()),
+        )),
     }
+}
+
+fn open_form(
+    m: &mut Model,
+    head: &str,
+    args: &[Sexpr],
+    span: Span,
+) -> Result<Returned, EngineError> {
+    let title = args
+        .first()
+        .ok_or_else(|| err(span, "open-exp-window needs a title"))?;
+    let SexprKind::String(title) = &unquote(title).kind else {
+        return Err(err(
+            title.span,
+            format!("the title of a window must be a string, not {title}"),
+        ));
+    };
+    let keys = Keys::parse(
+        &args[1..],
+        &["VISIBLE", "X", "Y", "WIDTH", "HEIGHT"],
+        span,
+        head,
+    )?;
+    let visible = keys.get("VISIBLE").is_none_or(|v| !v.is_nil());
+    if visible {
+        m.k.warn("No handler available for displaying a visible window.  Using a virtual window instead.");
+    }
+    let d = WindowSpec::default();
+    let spec = WindowSpec {
+        title: title.clone(),
+        x: keys.int("X", d.x)?,
+        y: keys.int("Y", d.y)?,
+        width: keys.int("WIDTH", d.width)?,
+        height: keys.int("HEIGHT", d.height)?,
+    };
+    Ok(Returned::Window(open(&mut m.k, &spec)))
+}
+
+fn device_form(
+    m: &mut Model,
+    head: &str,
+    args: &[Sexpr],
+    span: Span,
+) -> Result<Returned, EngineError> {
+    let lower = head.to_lowercase();
+    let x = match args {
+        [x] => x,
+        _ => return Err(err(span, format!("{lower} needs one device"))),
+    };
+    let install = head == "INSTALL-DEVICE";
+    match eval_arg(m, x)? {
+        Returned::Window(w) => {
+            if install {
+                self::install(&mut m.k, w)
+            } else {
+                uninstall(&mut m.k, w)
+            }
+        }
+        Returned::Device(d) => device(m, &d, install, x.span)?,
+        _ => return Err(err(x.span, format!("{x} is not a device"))),
+    }
+    Ok(Returned::Nil)
+}
+
+fn add_text_form(
+    m: &mut Model,
+    head: &str,
+    args: &[Sexpr],
+    span: Span,
+) -> Result<Returned, EngineError> {
+    let w = window_arg(m, args.first(), "adding a text item")?;
+    let text = args
+        .get(1)
+        .ok_or_else(|| err(span, "add-text-to-exp-window needs a window and a text"))?;
+    let SexprKind::String(text) = &unquote(text).kind else {
+        m.k.warn(&format!(
+            "Text must be a string in add-text-to-exp-window cannot add {text}."
+        ));
+        return Ok(Returned::Nil);
+    };
+    let keys = Keys::parse(
+        &args[2..],
+        &["X", "Y", "COLOR", "HEIGHT", "WIDTH", "FONT-SIZE"],
+        span,
+        head,
+    )?;
+    let Some(w) = w else { return Ok(Returned::Nil) };
+    let font_size = keys.int("FONT-SIZE", 12)?;
+    let item = add_item(
+        &mut m.k,
+        w,
+        ItemKind::Text {
+            text: text.clone(),
+            x: keys.int("X", 0)?,
+            y: keys.int("Y", 0)?,
+            color: keys.text("COLOR", "black")?,
+            font_size,
+        },
+    );
+    Ok(Returned::Item(item))
+}
+
+fn add_button_form(
+    m: &mut Model,
+    head: &str,
+    args: &[Sexpr],
+    span: Span,
+) -> Result<Returned, EngineError> {
+    let w = window_arg(m, args.first(), "adding a button item")?;
+    let keys = Keys::parse(
+        args.get(1..).unwrap_or(&[]),
+        &["TEXT", "X", "Y", "ACTION", "HEIGHT", "WIDTH", "COLOR"],
+        span,
+        head,
+    )?;
+    let Some(w) = w else { return Ok(Returned::Nil) };
+    let d = ButtonSpec::default();
+    let b = ButtonSpec {
+        text: keys.text("TEXT", "")?,
+        x: keys.int("X", 0)?,
+        y: keys.int("Y", 0)?,
+        width: keys.int("WIDTH", d.width)?,
+        height: keys.int("HEIGHT", d.height)?,
+        color: keys.text("COLOR", "gray")?,
+        notify: false,
+    };
+    Ok(Returned::Item(add_button(&mut m.k, w, &b)))
+}
+
+fn add_line_form(
+    m: &mut Model,
+    _head: &str,
+    args: &[Sexpr],
+    span: Span,
+) -> Result<Returned, EngineError> {
+    let w = window_arg(m, args.first(), "adding a line item")?;
+    let (from, to) = match (args.get(1), args.get(2)) {
+        (Some(a), Some(b)) => (point(a)?, point(b)?),
+        _ => {
+            return Err(err(
+                span,
+                "add-line-to-exp-window needs a window and two points",
+            ))
+        }
+    };
+    let color = match args.get(3) {
+        Some(c) => text_arg(c)?,
+        None => "black".into(),
+    };
+    if args.len() > 4 {
+        return Err(err(
+            args[4].span,
+            "add-line-to-exp-window takes a window, two points and a colour",
+        ));
+    }
+    let Some(w) = w else { return Ok(Returned::Nil) };
+    Ok(Returned::Item(add_line(&mut m.k, w, from, to, &color)))
+}
+
+fn modify_text_form(
+    m: &mut Model,
+    head: &str,
+    args: &[Sexpr],
+    span: Span,
+) -> Result<Returned, EngineError> {
+    let x = args
+        .first()
+        .ok_or_else(|| err(span, "modify-text-for-exp-window needs an item"))?;
+    let Returned::Item(item) = eval_arg(m, x)? else {
+        return Err(err(x.span, format!("{x} is not a window item")));
+    };
+    let keys = Keys::parse(
+        &args[1..],
+        &["TEXT", "X", "Y", "COLOR", "HEIGHT", "WIDTH", "FONT-SIZE"],
+        span,
+        head,
+    )?;
+    let text = keys.get("TEXT").map(text_arg).transpose()?;
+    let color = keys.get("COLOR").map(text_arg).transpose()?;
+    let x = keys.get("X").map(|_| keys.int("X", 0)).transpose()?;
+    let y = keys.get("Y").map(|_| keys.int("Y", 0)).transpose()?;
+    modify_text(&mut m.k, item, text.as_deref(), x, y, color.as_deref());
+    Ok(Returned::Item(item))
+}
+
+fn remove_items_form(
+    m: &mut Model,
+    _head: &str,
+    args: &[Sexpr],
+    _span: Span,
+) -> Result<Returned, EngineError> {
+    let w = window_arg(m, args.first(), "remove-items-from-exp-window")?;
+    let mut items = Vec::new();
+    for x in args.iter().skip(1) {
+        match eval_arg(m, x)? {
+            Returned::Item(i) => items.push(i),
+            _ => return Err(err(x.span, format!("{x} is not a window item"))),
+        }
+    }
+    if let Some(w) = w {
+        remove_items(&mut m.k, w, &items);
+    }
+    Ok(Returned::Nil)
+}
+
+fn clear_form(
+    m: &mut Model,
+    head: &str,
+    args: &[Sexpr],
+    _span: Span,
+) -> Result<Returned, EngineError> {
+    let lower = head.to_lowercase();
+    if args.len() > 1 {
+        return Err(err(args[1].span, format!("{lower} takes at most a window")));
+    }
+    if let Some(w) = window_arg(m, args.first(), &lower)? {
+        if head == "CLEAR-EXP-WINDOW" {
+            clear(&mut m.k, w);
+        } else {
+            close(&mut m.k, w);
+        }
+    }
+    Ok(Returned::Nil)
 }
 
 /// `install-device` / `remove-device` of a device list.

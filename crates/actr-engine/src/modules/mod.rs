@@ -83,7 +83,7 @@ fn keyboard() -> Box<dyn Module + Send> {
     Box::new(crate::devices::keyboard::KeyboardDevice)
 }
 fn mouse() -> Box<dyn Module + Send> {
-    Box::new(crate::devices::mouse::MouseDevice)
+    Box::new(crate::devices::mouse::MouseDevice::default())
 }
 fn task() -> Box<dyn Module + Send> {
     Box::new(crate::devices::TaskRunner)

@@ -242,6 +242,9 @@ impl Movement {
     }
 }
 
+/// A movement's style, hand, finger, r and theta.
+type Features = (Style, Hand, Option<Finger>, f64, f64);
+
 /// A request waiting for its style event.
 #[derive(Clone, Debug)]
 enum Command {
@@ -415,8 +418,8 @@ impl MotorModule {
         (t as f32).max(self.params.min_fitts)
     }
 
-    /// Build the movement of a request (at its style event); `None` after
-    /// ACT-R's warning.
+    /// Build the movement of a request (at its style event); `Err` is
+    /// ACT-R's warning, `warnings` those it gives on the way.
     fn movement(
         &self,
         k: &Kernel,
@@ -425,209 +428,182 @@ impl MotorModule {
         warnings: &mut Vec<String>,
     ) -> Result<Movement, String> {
         let slots = Slots { k, req };
-        let now = k.now;
-        let mv = |style, hand, finger, r, theta| Movement {
+        let (style, hand, finger, r, theta) = match cmd {
+            "PUNCH" | "PECK" | "PECK-RECOIL" => Self::styled(&slots, cmd)?,
+            "PRESS-KEY" => self.press_key(&slots, warnings)?,
+            "HAND-TO-MOUSE" => self.hand_to_mouse(k)?,
+            "HAND-TO-HOME" | "HAND-TO-KEYPAD" | "POINT-HAND-AT-KEY" => {
+                self.hand_on_keyboard(&slots, cmd)?
+            }
+            "CLICK-MOUSE" => {
+                if k.devices.cursor().is_none() {
+                    return Err("CLICK-MOUSE requested but no mouse device available.".into());
+                }
+                if self.hand(Hand::Right).on(k) != Some(HandDevice::Mouse) {
+                    return Err("CLICK-MOUSE requested when hand not at mouse!".into());
+                }
+                (Style::Punch, Hand::Right, Some(Finger::Index), 0.0, 0.0)
+            }
+            "MOVE-CURSOR" => {
+                let (style, r, theta) = self.cursor_movement(k, req)?;
+                (style, Hand::Right, None, r, theta)
+            }
+            other => return Err(format!("Invalid command {other} sent to the manual buffer")),
+        };
+        Ok(Movement {
             style,
             hand,
             finger,
             r,
             theta,
-            request_time: now,
+            request_time: k.now,
             exec_immediate: true,
-        };
-        let features = |names: &[&str]| -> Result<(), String> {
-            for f in names {
-                if slots.all(f).len() != 1 {
-                    return Err(format!(
-                        "{cmd} request aborted because feature {f} is missing or specified multiple times"
-                    ));
-                }
-            }
-            Ok(())
-        };
-        let hand_finger = || {
-            let hand = slots.name("HAND").and_then(|h| Hand::from_name(&h));
-            let finger = slots.name("FINGER").and_then(|f| Finger::from_name(&f));
-            (hand, finger)
-        };
-        match cmd {
-            "PUNCH" | "PECK" | "PECK-RECOIL" => {
-                let names: &[&str] = if cmd == "PUNCH" {
-                    &["HAND", "FINGER"]
-                } else {
-                    &["HAND", "FINGER", "R", "THETA"]
-                };
-                features(names).and_then(|()| {
-                    let (hand, finger) = hand_finger();
-                    let (Some(hand), Some(finger)) = (hand, finger) else {
-                        return Err(format!("{cmd} needs a hand (left or right) and a finger"));
-                    };
-                    let style = match cmd {
-                        "PUNCH" => Style::Punch,
-                        "PECK" => Style::Peck,
-                        _ => Style::PeckRecoil,
-                    };
-                    let (r, theta) = if cmd == "PUNCH" {
-                        (0.0, 0.0)
-                    } else {
-                        match (slots.number("R"), slots.number("THETA")) {
-                            (Some(r), Some(t)) => (r, t),
-                            _ => return Err(format!("{cmd} needs numbers for r and theta")),
-                        }
-                    };
-                    Ok(mv(style, hand, Some(finger), r, theta))
-                })
-            }
-            "PRESS-KEY" => features(&["KEY"]).and_then(|()| {
-                let key = slots.one("KEY").map(|v| k.princ(v)).unwrap_or_default();
-                if !k.devices.keyboard_installed() {
-                    return Err(
-                        "No keyboard device installed for motor module.  Press-key action ignored."
-                            .into(),
-                    );
-                }
-                let Some((stroke, home)) = keyboard::stroke_for(&key) else {
-                    return Err(format!("No press-key mapping available for key {key:?}."));
-                };
-                let (hand, finger, style, r, theta) = match stroke {
-                    Stroke::Punch(h, f) => (h, f, Style::Punch, 0.0, 0.0),
-                    Stroke::PeckRecoil(h, f, r, t) => (h, f, Style::PeckRecoil, r, t),
-                };
-                let state = self.hand(hand);
-                if state.at != home.at || state.offsets != home.offsets {
-                    warnings
-                        .push("Hand not at correct starting position for press-key action.".into());
-                }
-                Ok(mv(style, hand, Some(finger), r, theta))
-            }),
-            "HAND-TO-MOUSE" => {
-                if k.devices.cursor().is_none() {
-                    Err("HAND-TO-mouse requested but no mouse device available.".into())
-                } else {
-                    let state = self.hand(Hand::Right);
-                    if state.at == MOUSE_AT && state.on(k) == Some(HandDevice::Mouse) {
-                        Err("HAND-TO-MOUSE requested but hand already is (or will be) at the mouse device.".into())
-                    } else {
-                        let (r, theta) = polar(state.at, MOUSE_AT);
-                        Ok(mv(
-                            Style::HandPly {
-                                to: MOUSE_AT,
-                                offsets: keyboard::RIGHT_HOME.offsets,
-                                device: HandDevice::Mouse,
-                                width: 4.0,
-                            },
-                            Hand::Right,
-                            None,
-                            r,
-                            theta,
-                        ))
-                    }
-                }
-            }
-            "HAND-TO-HOME" => {
-                let hand = slots
-                    .name("HAND")
-                    .and_then(|h| Hand::from_name(&h))
-                    .unwrap_or(Hand::Right);
-                if !k.devices.keyboard_installed() {
-                    Err(
-                        "Keyboard device is not installed. Cannot move hand to home position."
-                            .into(),
-                    )
-                } else {
-                    let home = match hand {
-                        Hand::Left => keyboard::LEFT_HOME,
-                        Hand::Right => keyboard::RIGHT_HOME,
-                    };
-                    let state = self.hand(hand);
-                    if state.at == home.at
-                        && state.offsets == home.offsets
-                        && state.on(k) == Some(HandDevice::Keyboard)
-                    {
-                        Err("HAND-TO-HOME requested but hand already is (or will be) at the home position.".into())
-                    } else {
-                        let (r, theta) = polar(state.at, home.at);
-                        Ok(mv(
-                            Style::HandPly {
-                                to: home.at,
-                                offsets: home.offsets,
-                                device: HandDevice::Keyboard,
-                                width: 4.0,
-                            },
-                            hand,
-                            None,
-                            r,
-                            theta,
-                        ))
-                    }
-                }
-            }
-            "HAND-TO-KEYPAD" | "POINT-HAND-AT-KEY" => {
-                let (hand, to, offsets, width) = if cmd == "HAND-TO-KEYPAD" {
-                    (
-                        Hand::Right,
-                        keyboard::KEYPAD.at,
-                        keyboard::KEYPAD.offsets,
-                        4.0,
-                    )
-                } else {
-                    let hand = slots.name("HAND").and_then(|h| Hand::from_name(&h));
-                    let key = slots.one("TO-KEY").map(|v| k.princ(v)).unwrap_or_default();
-                    let Some(hand) = hand else {
-                        return Err("POINT-HAND-AT-KEY needs a hand (left or right).".into());
-                    };
-                    let Some(at) = keyboard::location_of(&key) else {
-                        return Err(format!(
-                            "No key mapping available for key {}. Point-hand-at-key action ignored.",
-                            key.to_ascii_uppercase()
-                        ));
-                    };
-                    let home = match hand {
-                        Hand::Left => keyboard::LEFT_HOME,
-                        Hand::Right => keyboard::RIGHT_HOME,
-                    };
-                    (hand, at, home.offsets, f64::from(self.params.default_width))
-                };
-                let state = self.hand(hand);
-                if !k.devices.keyboard_installed() {
-                    Err(format!(
-                        "Keyboard device is not installed. Cannot perform {cmd}."
-                    ))
-                } else if state.at == to
-                    && state.offsets == offsets
-                    && state.on(k) == Some(HandDevice::Keyboard)
-                {
-                    Err(format!("{cmd} requested but hand already is (or will be) at the requested position."))
-                } else {
-                    let (r, theta) = polar(state.at, to);
-                    Ok(mv(
-                        Style::HandPly {
-                            to,
-                            offsets,
-                            device: HandDevice::Keyboard,
-                            width,
-                        },
-                        hand,
-                        None,
-                        r,
-                        theta,
-                    ))
-                }
-            }
-            "CLICK-MOUSE" => {
-                if k.devices.cursor().is_none() {
-                    Err("CLICK-MOUSE requested but no mouse device available.".into())
-                } else if self.hand(Hand::Right).on(k) != Some(HandDevice::Mouse) {
-                    Err("CLICK-MOUSE requested when hand not at mouse!".into())
-                } else {
-                    Ok(mv(Style::Punch, Hand::Right, Some(Finger::Index), 0.0, 0.0))
-                }
-            }
-            "MOVE-CURSOR" => self
-                .cursor_movement(k, req)
-                .map(|(style, r, theta)| mv(style, Hand::Right, None, r, theta)),
-            other => Err(format!("Invalid command {other} sent to the manual buffer")),
+        })
+    }
+
+    /// Every feature of a full style, given once.
+    fn features_given(slots: &Slots, cmd: &str, names: &[&str]) -> Result<(), String> {
+        match names.iter().find(|f| slots.all(f).len() != 1) {
+            Some(f) => Err(format!(
+                "{cmd} request aborted because feature {f} is missing or specified multiple times"
+            )),
+            None => Ok(()),
         }
+    }
+
+    /// `punch`, `peck`, `peck-recoil` with their features.
+    fn styled(slots: &Slots, cmd: &str) -> Result<Features, String> {
+        let punch = cmd == "PUNCH";
+        let names: &[&str] = if punch {
+            &["HAND", "FINGER"]
+        } else {
+            &["HAND", "FINGER", "R", "THETA"]
+        };
+        Self::features_given(slots, cmd, names)?;
+        let hand = slots.name("HAND").and_then(|h| Hand::from_name(&h));
+        let finger = slots.name("FINGER").and_then(|f| Finger::from_name(&f));
+        let (Some(hand), Some(finger)) = (hand, finger) else {
+            return Err(format!("{cmd} needs a hand (left or right) and a finger"));
+        };
+        let style = match cmd {
+            "PUNCH" => Style::Punch,
+            "PECK" => Style::Peck,
+            _ => Style::PeckRecoil,
+        };
+        let (r, theta) = if punch {
+            (0.0, 0.0)
+        } else {
+            match (slots.number("R"), slots.number("THETA")) {
+                (Some(r), Some(t)) => (r, t),
+                _ => return Err(format!("{cmd} needs numbers for r and theta")),
+            }
+        };
+        Ok((style, hand, Some(finger), r, theta))
+    }
+
+    /// `press-key`: the key's stroke from its home position.
+    fn press_key(&self, slots: &Slots, warnings: &mut Vec<String>) -> Result<Features, String> {
+        let k = slots.k;
+        Self::features_given(slots, "PRESS-KEY", &["KEY"])?;
+        let key = slots.one("KEY").map(|v| k.princ(v)).unwrap_or_default();
+        if !k.devices.keyboard_installed() {
+            return Err(
+                "No keyboard device installed for motor module.  Press-key action ignored.".into(),
+            );
+        }
+        let Some((stroke, home)) = keyboard::stroke_for(&key) else {
+            return Err(format!("No press-key mapping available for key {key:?}."));
+        };
+        let (hand, finger, style, r, theta) = match stroke {
+            Stroke::Punch(h, f) => (h, f, Style::Punch, 0.0, 0.0),
+            Stroke::PeckRecoil(h, f, r, t) => (h, f, Style::PeckRecoil, r, t),
+        };
+        let state = self.hand(hand);
+        if state.at != home.at || state.offsets != home.offsets {
+            warnings.push("Hand not at correct starting position for press-key action.".into());
+        }
+        Ok((style, hand, Some(finger), r, theta))
+    }
+
+    /// A hand movement (a ply) from where the hand is to `to`.
+    fn hand_ply(&self, hand: Hand, to: Home, device: HandDevice, width: f64) -> Features {
+        let (r, theta) = polar(self.hand(hand).at, to.at);
+        let style = Style::HandPly {
+            to: to.at,
+            offsets: to.offsets,
+            device,
+            width,
+        };
+        (style, hand, None, r, theta)
+    }
+
+    fn hand_to_mouse(&self, k: &Kernel) -> Result<Features, String> {
+        if k.devices.cursor().is_none() {
+            return Err("HAND-TO-mouse requested but no mouse device available.".into());
+        }
+        let state = self.hand(Hand::Right);
+        if state.at == MOUSE_AT && state.on(k) == Some(HandDevice::Mouse) {
+            return Err(
+                "HAND-TO-MOUSE requested but hand already is (or will be) at the mouse device."
+                    .into(),
+            );
+        }
+        let mouse = Home {
+            at: MOUSE_AT,
+            offsets: keyboard::RIGHT_HOME.offsets,
+        };
+        Ok(self.hand_ply(Hand::Right, mouse, HandDevice::Mouse, 4.0))
+    }
+
+    /// `hand-to-home`, `hand-to-keypad` and `point-hand-at-key`.
+    fn hand_on_keyboard(&self, slots: &Slots, cmd: &str) -> Result<Features, String> {
+        let k = slots.k;
+        let hand = slots.name("HAND").and_then(|h| Hand::from_name(&h));
+        let home_of = |h: Hand| match h {
+            Hand::Left => keyboard::LEFT_HOME,
+            Hand::Right => keyboard::RIGHT_HOME,
+        };
+        let (hand, to, width, already) = match cmd {
+            "HAND-TO-HOME" => {
+                let hand = hand.unwrap_or(Hand::Right);
+                (hand, home_of(hand), 4.0, "the home position")
+            }
+            "HAND-TO-KEYPAD" => (Hand::Right, keyboard::KEYPAD, 4.0, "the keypad"),
+            _ => {
+                let Some(hand) = hand else {
+                    return Err("POINT-HAND-AT-KEY needs a hand (left or right).".into());
+                };
+                let key = slots.one("TO-KEY").map(|v| k.princ(v)).unwrap_or_default();
+                let Some(at) = keyboard::location_of(&key) else {
+                    return Err(format!(
+                        "No key mapping available for key {}. Point-hand-at-key action ignored.",
+                        key.to_ascii_uppercase()
+                    ));
+                };
+                let to = Home {
+                    at,
+                    offsets: home_of(hand).offsets,
+                };
+                (hand, to, f64::from(self.params.default_width), "the key")
+            }
+        };
+        if !k.devices.keyboard_installed() {
+            return Err(if cmd == "HAND-TO-HOME" {
+                "Keyboard device is not installed. Cannot move hand to home position.".into()
+            } else {
+                format!("Keyboard device is not installed. Cannot perform {cmd}.")
+            });
+        }
+        let state = self.hand(hand);
+        if state.at == to.at
+            && state.offsets == to.offsets
+            && state.on(k) == Some(HandDevice::Keyboard)
+        {
+            return Err(format!(
+                "{cmd} requested but hand already is (or will be) at {already}."
+            ));
+        }
+        Ok(self.hand_ply(hand, to, HandDevice::Keyboard, width))
     }
 
     /// [`Self::movement`] with its warnings printed.
@@ -799,6 +775,29 @@ impl MotorModule {
         }
     }
 
+    /// The cursor's moves of a cursor ply: under `:incremental-mouse-moves`
+    /// a position every step along a minimum-jerk path, then the target at
+    /// the execution time.
+    fn move_cursor(&self, k: &mut Kernel, mv: &Movement, from: Cursor, to: Cursor, exec_ms: Ms) {
+        if let Some(step) = self.params.mouse_step.filter(|&s| s > 0) {
+            let steps = ((exec_ms as f64 / step as f64).round_ties_even() as u64).max(1);
+            let theta = polar((from.x, from.y), (to.x, to.y)).1;
+            for i in 1..steps {
+                let tau = (i * step) as f64 / exec_ms as f64;
+                let s = 10.0 * tau.powi(3) - 15.0 * tau.powi(4) + 6.0 * tau.powi(5);
+                // The reference rounds the distance to whole pixels.
+                let d = degrees_to_pixels(mv.r * s).round_ties_even();
+                let at = Cursor {
+                    x: from.x + d * theta.cos(),
+                    y: from.y + d * theta.sin(),
+                    z: to.z,
+                };
+                k.mouse_move(i * step, at);
+            }
+        }
+        k.mouse_move(exec_ms, to);
+    }
+
     /// Execute a movement: initiation, its device output, its finish.
     fn perform(&mut self, k: &mut Kernel, me: ModuleId, mv: Movement) {
         let t = mv.request_time;
@@ -816,13 +815,14 @@ impl MotorModule {
         self.execution = true;
         self.init_stamp = k.now as i64;
         let state = *self.hand(mv.hand);
-        let (exec, finish) = match mv.style {
+        // Outputs happen at the execution time; the match gives the finish.
+        let finish = match mv.style {
             Style::Punch => {
                 let exec = p.initiation + p.key_closure;
                 if let Some(f) = mv.finger {
                     self.strike(k, ms(exec), mv.hand, state.finger_at(f), f);
                 }
-                (exec, p.initiation + 2.0 * p.burst)
+                p.initiation + 2.0 * p.burst
             }
             Style::Peck | Style::PeckRecoil => {
                 let recoil = mv.style == Style::PeckRecoil;
@@ -837,12 +837,13 @@ impl MotorModule {
                 if let Some(f) = mv.finger {
                     let mut at = state.finger_at(f);
                     if recoil {
-                        // The finger returns: it is where it started.
+                        // The finger strikes one move away and comes back
+                        // (a peck's finger has moved already, at commit).
                         at = (at.0 + mv.r * mv.theta.cos(), at.1 + mv.r * mv.theta.sin());
                     }
                     self.strike(k, ms(exec), mv.hand, at, f);
                 }
-                (exec, finish)
+                finish
             }
             Style::HandPly { width, .. } => {
                 let exec = p.initiation + Self::rt(k, self.fitts(p.cursor_fitts, mv.r, width));
@@ -858,33 +859,14 @@ impl MotorModule {
                     Level::High,
                     || format!("MOVE-A-HAND {hand} {} {}", format_f32(r), format_f32(theta)),
                 );
-                (exec, exec + p.burst)
+                exec + p.burst
             }
             Style::CursorPly { from, to, width } => {
                 let exec = p.initiation + Self::rt(k, self.fitts(p.cursor_fitts, mv.r, width));
-                let exec_ms = ms(exec);
-                if let Some(step) = p.mouse_step.filter(|&s| s > 0) {
-                    let steps = ((exec_ms as f64 / step as f64).round_ties_even() as u64).max(1);
-                    let (r_px, theta) = polar((from.x, from.y), (to.x, to.y));
-                    let _ = r_px;
-                    for i in 1..steps {
-                        let tau = (i * step) as f64 / exec_ms as f64;
-                        let s = 10.0 * tau.powi(3) - 15.0 * tau.powi(4) + 6.0 * tau.powi(5);
-                        // The reference rounds the distance to whole pixels.
-                        let d = degrees_to_pixels(mv.r * s).round_ties_even();
-                        let at = Cursor {
-                            x: from.x + d * theta.cos(),
-                            y: from.y + d * theta.sin(),
-                            z: to.z,
-                        };
-                        k.mouse_move(i * step, at);
-                    }
-                }
-                k.mouse_move(exec_ms, to);
-                (exec, exec + p.burst)
+                self.move_cursor(k, &mv, from, to, ms(exec));
+                exec + p.burst
             }
         };
-        let _ = exec;
         k.schedule_module_event(
             me,
             ms(finish),
