@@ -4,8 +4,12 @@
 //!
 //! * [`Engine`] executes a model file's forms (`define-model`, `sgp`, `p`,
 //!   `run`, …); [`Model`] is one model: a [`Kernel`] plus modules.
-//! * Modules implement [`Module`]; the goal, imaginal, declarative and
-//!   vision modules are built in, the robot's modules come from outside.
+//! * Modules implement [`Module`]; the goal, imaginal, declarative, vision
+//!   and motor modules are built in (one table, `modules/mod.rs`), the
+//!   robot's modules come from outside.
+//! * Devices (keyboard, mouse, experiment windows) live in the model's
+//!   kernel; a [`Task`] written in Rust hears the model's key presses and
+//!   clicks and changes its window while it runs.
 //! * The engine does no I/O of its own: trace and warnings go to an
 //!   [`Output`] the caller gives.
 
