@@ -233,6 +233,14 @@ pub(crate) fn stroke_for(name: &str) -> Option<(Stroke, Home)> {
         .and_then(|k| k.4)
 }
 
+/// The cell a key's name finds (case-insensitive).
+pub(crate) fn location_of(name: &str) -> Option<(f64, f64)> {
+    KEYS.iter()
+        .filter(|k| k.3)
+        .find(|k| k.2.iter().any(|n| n.eq_ignore_ascii_case(name)))
+        .map(|k| (f64::from(k.0), f64::from(k.1)))
+}
+
 /// The key at a cell, as the keyboard prints it.
 pub(crate) fn key_at(x: f64, y: f64) -> Option<&'static str> {
     let (x, y) = (x.round_ties_even(), y.round_ties_even());
@@ -256,7 +264,12 @@ impl Kernel {
         match key_at(x, y) {
             Some(key) => {
                 let index = KEYS.iter().position(|k| k.2[0] == key).unwrap_or(0) as u64;
-                let model = self.model_name.to_ascii_uppercase();
+                // Only a line that prints needs the name.
+        let model = if self.would_trace(crate::trace::Level::High) {
+            self.model_name.to_ascii_uppercase()
+        } else {
+            String::new()
+        };
                 self.schedule_device_event(
                     crate::modules::column_id("KEYBOARD"),
                     delay,

@@ -21,6 +21,7 @@
 
 mod choices;
 mod determinism;
+mod devices;
 mod grouped;
 mod host;
 mod limits;
