@@ -644,8 +644,9 @@ fn a_black_holed_link_ends_navigate_and_the_brick_stops_by_itself() {
         "after the link was lost the robot drove {:.1} cm on its own",
         after - at_loss
     );
-    // One limit: 360° of a 5.6 cm wheel is 17.6 cm (plus one emulator step).
-    let limit_cm = 360.0 * std::f64::consts::PI * 5.6 / 360.0;
+    // One drive limit of a 5.6 cm wheel (plus one emulator step).
+    let limit_deg = f64::from(nxt::NxtConfig::default().drive_limit_deg);
+    let limit_cm = limit_deg * std::f64::consts::PI * 5.6 / 360.0;
     assert!(
         after - at_loss <= limit_cm + 1.0,
         "the robot drove {:.1} cm on its own (limit {limit_cm:.1} cm)",

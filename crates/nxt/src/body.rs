@@ -12,11 +12,11 @@
 //! command arrive one after the other at the same time, so the mapping is
 //! applied lazily, the next time the body is read or time moves on.
 //!
-//! Driving straight honours the motors' tacho limits as the firmware does
-//! (a new limit while one is pending is added to it, see
-//! [`crate::emulator::pending_limit_adds`]): when either drive motor has
-//! turned its limit, the simulated robot stops. Turns end when the
-//! simulated turn is complete.
+//! Each motor keeps the firmware's tacho target ([`TachoTarget`]). Driving
+//! straight, the simulated robot stops when either drive motor reaches its
+//! target; a turn's size (quarter or half) is read from how far the targets
+//! are from the counts, and the turn ends when the simulated turn is
+//! complete.
 //!
 //! Tacho counts are worked out from the simulated pose (wheel geometry of
 //! [`DriveGeometry`]). When the simulated robot stops by itself (a turn is
@@ -25,7 +25,7 @@
 
 use robot::{Millis, MotionCommand, MotionState, Pose, Robot};
 
-use crate::emulator::{pending_limit_adds, EmulatedBody, MotorDrive, MotorReport, Physical};
+use crate::emulator::{EmulatedBody, MotorDrive, MotorReport, Physical, TachoTarget};
 use crate::robot::{DriveGeometry, PortMap};
 
 /// The longest step the carried robot moves while a tacho limit is pending.
@@ -39,9 +39,8 @@ pub struct RobotBody<R> {
     drives: [MotorDrive; 3],
     running: [bool; 3],
     tacho: [f64; 3],
-    /// Degrees each motor may still turn under its tacho limit (`None`: no
-    /// limit pending).
-    pending: [Option<f64>; 3],
+    /// Each motor's tacho target, as the firmware keeps it.
+    targets: [TachoTarget; 3],
     /// The motion last given to the carried robot.
     motion: MotionCommand,
     dirty: bool,
@@ -60,7 +59,7 @@ impl<R: Robot + Send> RobotBody<R> {
             drives: [MotorDrive::OFF; 3],
             running: [false; 3],
             tacho: [0.0; 3],
-            pending: [None; 3],
+            targets: [TachoTarget::default(); 3],
             motion: MotionCommand::Stop,
             dirty: false,
             last_pose,
@@ -115,8 +114,14 @@ impl<R: Robot + Send> RobotBody<R> {
             return;
         };
         let (l, r) = (self.drives[li], self.drives[ri]);
-        let limit = l.tacho_limit.max(r.tacho_limit);
-        let turn_deg = f64::from(limit) * self.geometry.wheel_diameter_cm / self.geometry.track_cm;
+        // How far each wheel is to turn: from its count to its target.
+        let travel = |i: usize| {
+            self.targets[i]
+                .target()
+                .map_or(0.0, |t| (t - self.tacho[i]).abs())
+        };
+        let limit = travel(li).max(travel(ri));
+        let turn_deg = limit * self.geometry.wheel_diameter_cm / self.geometry.track_cm;
         let around = turn_deg >= 135.0;
         let motion = match (l.power.signum(), r.power.signum()) {
             (1, 1) => MotionCommand::Forward,
@@ -175,30 +180,33 @@ impl<R: Robot + Send> RobotBody<R> {
         let t = self.geometry.wheel_degrees_for_turn(dh);
         self.tacho[li] += f + t;
         self.tacho[ri] += f - t;
-        for (i, d) in [(li, f + t), (ri, f - t)] {
-            if let Some(left) = self.pending[i].as_mut() {
-                *left -= d.abs();
-            }
-        }
     }
 
-    /// Driving straight: stop the carried robot once a drive motor has
-    /// turned its tacho limit.
+    /// Keep the targets (running forever, they follow the counts); driving
+    /// straight, stop the carried robot once a drive motor has reached its
+    /// target.
     fn enforce_limits(&mut self) {
+        let Some((li, ri)) = self.drive_indices() else {
+            return;
+        };
+        let mut reached = false;
+        for i in [li, ri] {
+            let power = if self.running[i] {
+                self.drives[i].power
+            } else {
+                0
+            };
+            reached |= self.targets[i].reached(power, self.tacho[i]);
+        }
         let straight = matches!(
             self.motion,
             MotionCommand::Forward | MotionCommand::Backward
         );
-        let Some((li, ri)) = self.drive_indices() else {
-            return;
-        };
-        let reached = |p: Option<f64>| p.is_some_and(|left| left <= 0.0);
-        if !straight || !(reached(self.pending[li]) || reached(self.pending[ri])) {
+        if !straight || !reached {
             return;
         }
         for i in [li, ri] {
             self.running[i] = false;
-            self.pending[i] = None;
         }
         self.motion = MotionCommand::Stop;
         let now = self.robot.now();
@@ -213,15 +221,7 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
         if port >= 3 {
             return;
         }
-        let prev = self.drives[port];
-        let pending = self.pending[port].is_some_and(|left| left > 0.0);
-        self.pending[port] = if drive.power == 0 || drive.tacho_limit == 0 {
-            None
-        } else if pending_limit_adds(self.running[port], prev.power, u32::from(pending), drive) {
-            self.pending[port].map(|left| left + f64::from(drive.tacho_limit))
-        } else {
-            Some(f64::from(drive.tacho_limit))
-        };
+        self.targets[port].command(drive);
         self.drives[port] = drive;
         if Some(port) == self.ports.left_motor.index()
             || Some(port) == self.ports.right_motor.index()
@@ -277,7 +277,11 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
             if now_ms <= now {
                 break;
             }
-            let limited = self.pending.iter().any(Option::is_some);
+            let limited = self.drive_indices().is_some_and(|(li, ri)| {
+                [li, ri]
+                    .iter()
+                    .any(|&i| self.running[i] && self.targets[i].target().is_some())
+            });
             let to = if limited {
                 now_ms.min(now + LIMIT_STEP_MS)
             } else {
@@ -295,10 +299,8 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
         let m = self.robot.motion();
         if self.note(m) == Some(MotionState::Idle) {
             if let Some((li, ri)) = self.drive_indices() {
-                // A finished motion: nothing left of its limit either.
                 for i in [li, ri] {
                     self.running[i] = false;
-                    self.pending[i] = None;
                 }
             }
         }

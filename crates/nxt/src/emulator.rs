@@ -96,22 +96,64 @@ impl<B: EmulatedBody + ?Sized> EmulatedBody for Box<B> {
     }
 }
 
-/// The firmware's tacho-limit rule (nxt-protocol.md §2.2: "a new limit is
-/// added to the one still pending"): a limited run still under way in the
-/// same direction gets the new limit added to what it has left; otherwise
-/// (stopped, run forever, other direction) the new limit counts from the
-/// moment the command arrives.
-pub fn pending_limit_adds(running: bool, power: i8, limit: u32, drive: MotorDrive) -> bool {
-    running
-        && limit > 0
-        && drive.tacho_limit > 0
-        && drive.power != 0
-        && power.signum() == drive.power.signum()
+/// The firmware's tacho-limit bookkeeping for one motor, as the LEGO
+/// firmware keeps it (nxt-protocol.md §2.2: "a new limit is added to the one
+/// still pending"): the motor has a *target* on its tacho count. A command
+/// with a tacho limit moves the target by the limit in the direction of its
+/// power (so a limit sent while a limited run is under way adds to what it
+/// has left) and the motor stops when its count reaches the target; a
+/// command with limit 0 runs "forever", and while it turns the target
+/// follows the count. A stop (power 0) leaves the target where it is: what a
+/// braked limited run had left still counts for the next limited command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TachoTarget {
+    target: f64,
+    forever: bool,
+}
+
+impl Default for TachoTarget {
+    /// At power-on: the target is the count (0), running forever.
+    fn default() -> Self {
+        TachoTarget {
+            target: 0.0,
+            forever: true,
+        }
+    }
+}
+
+impl TachoTarget {
+    /// A motor command arrived.
+    pub fn command(&mut self, drive: MotorDrive) {
+        if drive.tacho_limit == 0 {
+            self.forever = true;
+        } else {
+            self.forever = false;
+            self.target += f64::from(drive.power.signum()) * f64::from(drive.tacho_limit);
+        }
+    }
+
+    /// The motor, at `power`, is at `tacho`: whether its limited run has
+    /// reached the target (and must stop there). Running forever, the
+    /// target follows the count.
+    pub fn reached(&mut self, power: i8, tacho: f64) -> bool {
+        if self.forever {
+            if power != 0 {
+                self.target = tacho;
+            }
+            return false;
+        }
+        (power > 0 && tacho >= self.target) || (power < 0 && tacho <= self.target)
+    }
+
+    /// The target, for a limited run (`None` when running forever).
+    pub fn target(&self) -> Option<f64> {
+        (!self.forever).then_some(self.target)
+    }
 }
 
 /// A body with sensors that read what they are set to and motors that turn
 /// at `deg_per_s_at_full` × power/100 degrees per second, stopping exactly at
-/// their tacho limit.
+/// their tacho target ([`TachoTarget`]).
 #[derive(Clone, Debug)]
 pub struct StaticBody {
     pub sensors: [Physical; 4],
@@ -125,8 +167,7 @@ pub struct StaticBody {
 struct SimpleMotor {
     power: i8,
     tacho: f64,
-    start: f64,
-    limit: u32,
+    target: TachoTarget,
     running: bool,
 }
 
@@ -160,15 +201,13 @@ impl StaticBody {
 impl EmulatedBody for StaticBody {
     fn set_motor(&mut self, port: usize, drive: MotorDrive) {
         if let Some(m) = self.motors.get_mut(port) {
-            if pending_limit_adds(m.running, m.power, m.limit, drive) {
-                // The firmware adds a new limit to the one still pending.
-                m.limit = m.limit.saturating_add(drive.tacho_limit);
-            } else {
-                m.start = m.tacho;
-                m.limit = drive.tacho_limit;
-            }
+            m.target.command(drive);
             m.power = drive.power;
-            m.running = drive.power != 0;
+            // A target already reached ends the run at once.
+            m.running = drive.power != 0 && !m.target.reached(drive.power, m.tacho);
+            if !m.running {
+                m.power = 0;
+            }
         }
     }
 
@@ -196,10 +235,10 @@ impl EmulatedBody for StaticBody {
             if !m.running {
                 continue;
             }
-            let step = self.deg_per_s_at_full * f64::from(m.power) / 100.0 * dt;
-            m.tacho += step;
-            if m.limit > 0 && (m.tacho - m.start).abs() >= f64::from(m.limit) {
-                m.tacho = m.start + f64::from(m.limit) * f64::from(m.power.signum());
+            m.tacho += self.deg_per_s_at_full * f64::from(m.power) / 100.0 * dt;
+            if m.target.reached(m.power, m.tacho) {
+                // Stop exactly at the target.
+                m.tacho = m.target.target().unwrap_or(m.tacho);
                 m.running = false;
                 m.power = 0;
             }

@@ -47,6 +47,7 @@ pub use body::RobotBody;
 pub use client::{Brick, LinkPolicy};
 pub use emulator::{
     BrickConfig, EmulatedBody, EmulatedBrick, MotorDrive, MotorReport, Physical, StaticBody,
+    TachoTarget,
 };
 pub use error::{NxtError, Result};
 pub use protocol::{Command, InputPort, OutputPort, Reply, Status};

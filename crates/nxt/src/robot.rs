@@ -5,16 +5,23 @@
 //!   2 (right), colour sensor on 3, ultrasonic on 4; all configurable with
 //!   [`PortMap`].
 //! * Forward/backward run both motors speed-regulated until told otherwise,
-//!   but never on an open-ended command: each carries a tacho limit of
-//!   `drive_limit_deg` (the brick's own safety: with the link gone the
-//!   motors stop by themselves after at most that much wheel rotation).
-//!   While the link lives the limit is topped up: every `drive_check_ms` the
-//!   motors are read, and once a motor has used half its limit it gets the
-//!   degrees it used added back (the firmware adds a new limit to a pending
-//!   one, so what is left stays at `drive_limit_deg`; a brick that counted
-//!   the limit from the new command instead would have at least half of it
-//!   left). A motor found stopped at its limit is restarted with a full one.
-//!   Any new motion first brakes a motion under way, which ends its limit.
+//!   but never on an open-ended command: the brick's own safety is a tacho
+//!   limit on every drive command, so that with the link gone the motors
+//!   stop by themselves within `drive_limit_deg` of wheel rotation.
+//! * The firmware keeps a *target* on each motor's tacho count: a limit moves
+//!   the target by that many degrees in the direction of the power (adding
+//!   to what a limited run still has left — also after a brake, which leaves
+//!   the target where it is), and the motor stops at the target
+//!   ([`crate::emulator::TachoTarget`] is the emulator's copy). The robot
+//!   keeps its own copy of both drive motors' targets and sends each limit
+//!   as "from the target to where this motion should end": a drive's target
+//!   is `drive_limit_deg` ahead of the count, a turn's is the turn's travel
+//!   from the count, whatever a braked drive left. While driving, every
+//!   `drive_check_ms` the motors are read and the target is brought back to
+//!   `drive_limit_deg` ahead (a motor the firmware already stopped at its
+//!   target is restarted the same way). The copy starts, at `connect`, from
+//!   the assumption that the target is the count (true after power-on and
+//!   after any run without a limit).
 //! * Odometry: the distance driven straight, from the two drive motors'
 //!   rotation counters, read at every command and drive check
 //!   ([`NxtRobot::odometer_cm`]).
@@ -41,7 +48,8 @@ use robot::{Color, Millis, MotionCommand, MotionState, Robot, RobotError, Touch}
 use crate::client::{Brick, LinkPolicy};
 use crate::error::{NxtError, Result};
 use crate::protocol::{
-    FirmwareVersion, InputPort, OutputPort, OutputSetting, RunState, SensorMode, SensorType,
+    FirmwareVersion, InputPort, OutputPort, OutputSetting, OutputState, RunState, SensorMode,
+    SensorType,
 };
 use crate::safety::{stop_and_confirm, StopHandle};
 use crate::transport::Transport;
@@ -122,9 +130,11 @@ pub struct NxtConfig {
     pub motor_poll_ms: Millis,
     /// Send KEEPALIVE when this much model time has passed since the last.
     pub keepalive_ms: Millis,
-    /// The tacho limit every drive command carries, in motor degrees: how
-    /// far the robot can go on if the link is lost (360° is one turn of the
-    /// wheel: 17.6 cm with the 5.6 cm wheel).
+    /// How far ahead of the count a drive's tacho target is kept, in motor
+    /// degrees: how far the robot can go on if the link is lost (180° is half
+    /// a turn of the wheel: 8.8 cm with the 5.6 cm wheel). Kept below a
+    /// quarter turn's wheel travel, so that what a braked drive leaves can
+    /// always be taken off the next turn's limit.
     pub drive_limit_deg: u32,
     /// While driving, read the motors (odometry, topping up the limit) when
     /// this much model time has passed since the last reading.
@@ -148,7 +158,7 @@ impl Default for NxtConfig {
             color_poll_ms: 50,
             motor_poll_ms: 50,
             keepalive_ms: 60_000,
-            drive_limit_deg: 360,
+            drive_limit_deg: 180,
             drive_check_ms: 200,
             turn_timeout_ms: 10_000,
             confirm_motor_commands: false,
@@ -162,15 +172,14 @@ enum Drive {
     Idle,
     Driving {
         power: i8,
-        /// Rotation counts when each motor's limit was last given or
-        /// topped up.
-        issued: (i32, i32),
         last_check: Millis,
     },
     Turning {
+        /// Tacho counts at the start.
         start_left: i32,
         start_right: i32,
-        limit: u32,
+        /// Degrees each wheel is to turn.
+        travel: u32,
         since: Millis,
     },
 }
@@ -189,6 +198,9 @@ pub struct NxtRobot<T: Transport + 'static> {
     /// The last rotation counts read, for odometry.
     last_counts: Option<(i32, i32)>,
     odometer_deg: f64,
+    /// Our copy of the firmware's tacho targets of the left and right drive
+    /// motors (tacho-count degrees).
+    targets: (i64, i64),
 }
 
 fn link_err(e: NxtError) -> RobotError {
@@ -224,6 +236,11 @@ impl<T: Transport + 'static> NxtRobot<T> {
             brick.get_valid_input(port, 20, interval)?;
         }
         brick.sonar_continuous(p.ultrasonic)?;
+        // Our copy of the targets starts at the counts (see the module docs).
+        let targets = (
+            i64::from(brick.get_output_state(p.left_motor)?.tacho_count),
+            i64::from(brick.get_output_state(p.right_motor)?.tacho_count),
+        );
         let timeout = brick.keep_alive()?;
         let keepalive_every = if timeout == 0 {
             config.keepalive_ms
@@ -242,6 +259,7 @@ impl<T: Transport + 'static> NxtRobot<T> {
             keepalive_every,
             last_counts: None,
             odometer_deg: 0.0,
+            targets,
         })
     }
 
@@ -302,9 +320,7 @@ impl<T: Transport + 'static> NxtRobot<T> {
     /// Both drive motors' states; the counts go into the odometry (only
     /// motion with both wheels the same way counts: turns on the spot
     /// drive no distance).
-    fn read_drive_motors(
-        &mut self,
-    ) -> Result<(crate::protocol::OutputState, crate::protocol::OutputState), RobotError> {
+    fn read_drive_motors(&mut self) -> Result<(OutputState, OutputState), RobotError> {
         let p = self.config.ports;
         let (l, r) = self.guarded(|b| {
             Ok((
@@ -322,78 +338,103 @@ impl<T: Transport + 'static> NxtRobot<T> {
         Ok((l, r))
     }
 
-    /// Before a new motion: brake a motion under way (which ends its tacho
-    /// limit, so that the new limit counts from where the motor is), then
-    /// read the motors (odometry, the new motion's starting counts).
-    fn begin_motion(&mut self) -> Result<(i32, i32), RobotError> {
+    /// Before a new motion: brake a motion under way (the firmware keeps its
+    /// target; the next limits are worked out from our copy), then read the
+    /// motors (odometry, the new motion's starting counts).
+    fn begin_motion(&mut self) -> Result<(OutputState, OutputState), RobotError> {
         if self.drive != Drive::Idle {
             self.brake_both()?;
             self.drive = Drive::Idle;
         }
-        let (l, r) = self.read_drive_motors()?;
-        Ok((l.rotation_count, r.rotation_count))
+        self.read_drive_motors()
     }
 
-    fn drive(&mut self, power: i8) -> Result<(), RobotError> {
-        let issued = self.begin_motion()?;
-        let p = self.config.ports;
-        let limit = self.config.drive_limit_deg.max(1);
-        self.set_motors(
-            OutputSetting::run(p.left_motor, power, limit),
-            OutputSetting::run(p.right_motor, power, limit),
-        )?;
-        self.drive = Drive::Driving {
-            power,
-            issued,
-            last_check: self.now,
-        };
-        Ok(())
+    /// The drive's largest allowed target distance (see
+    /// [`NxtConfig::drive_limit_deg`]).
+    fn drive_limit(&self) -> u32 {
+        let quarter = self.config.geometry.turn_limit(90.0);
+        self.config
+            .drive_limit_deg
+            .clamp(1, quarter.saturating_sub(1).max(1))
     }
 
-    /// While driving: read the motors; top up a motor's tacho limit by the
-    /// degrees it used once it has used half, or give a full limit again
-    /// to a motor the firmware stopped at its limit.
-    fn check_drive(&mut self) -> Result<(), RobotError> {
-        let Drive::Driving {
-            power,
-            issued,
-            last_check,
-        } = self.drive
-        else {
-            return Ok(());
-        };
-        if self.now < last_check + self.config.drive_check_ms {
-            return Ok(());
-        }
-        let (l, r) = self.read_drive_motors()?;
-        let limit = self.config.drive_limit_deg.max(1);
+    /// The setting that moves a drive motor's target to `travel` degrees
+    /// from `count` in the direction of `power`, and our copy with it. A
+    /// limit cannot shorten a run: if the target is that far already, the
+    /// setting (the motor needs its power) carries the least limit, 1°, or,
+    /// unless `start`, there is none.
+    fn aim(
+        &mut self,
+        left: bool,
+        count: i32,
+        power: i8,
+        travel: u32,
+        start: bool,
+    ) -> Option<OutputSetting> {
         let p = self.config.ports;
-        let mut new_issued = issued;
-        let mut settings = Vec::new();
-        for (state, start, port, slot) in [
-            (&l, issued.0, p.left_motor, &mut new_issued.0),
-            (&r, issued.1, p.right_motor, &mut new_issued.1),
-        ] {
-            let used = state.rotation_count.wrapping_sub(start).unsigned_abs();
-            let stopped = state.setting.run_state == RunState::IDLE || state.setting.power == 0;
-            if stopped {
-                settings.push(OutputSetting::run(port, power, limit));
-                *slot = state.rotation_count;
-            } else if used >= limit / 2 {
-                settings.push(OutputSetting::run(port, power, used));
-                *slot = state.rotation_count;
-            }
-        }
+        let (port, target) = if left {
+            (p.left_motor, &mut self.targets.0)
+        } else {
+            (p.right_motor, &mut self.targets.1)
+        };
+        let dir = i64::from(power.signum());
+        let want = i64::from(count) + dir * i64::from(travel);
+        let limit = match u32::try_from(dir * (want - *target)) {
+            Ok(l) if l > 0 => l,
+            _ if start => 1,
+            _ => return None,
+        };
+        *target += dir * i64::from(limit);
+        Some(OutputSetting::run(port, power, limit))
+    }
+
+    fn send_settings(&mut self, settings: Vec<OutputSetting>) -> Result<(), RobotError> {
         let confirm = self.config.confirm_motor_commands;
         self.guarded(|b| {
             for s in settings {
                 b.set_output_state(s, confirm)?;
             }
             Ok(())
-        })?;
+        })
+    }
+
+    fn drive(&mut self, power: i8) -> Result<(), RobotError> {
+        let (l, r) = self.begin_motion()?;
+        let limit = self.drive_limit();
+        let settings = [
+            self.aim(true, l.tacho_count, power, limit, true),
+            self.aim(false, r.tacho_count, power, limit, true),
+        ];
+        self.send_settings(settings.into_iter().flatten().collect())?;
         self.drive = Drive::Driving {
             power,
-            issued: new_issued,
+            last_check: self.now,
+        };
+        Ok(())
+    }
+
+    /// While driving: read the motors and bring each target back to the
+    /// drive limit ahead of the count (restarting a motor the firmware
+    /// stopped at its target).
+    fn check_drive(&mut self) -> Result<(), RobotError> {
+        let Drive::Driving { power, last_check } = self.drive else {
+            return Ok(());
+        };
+        if self.now < last_check + self.config.drive_check_ms {
+            return Ok(());
+        }
+        let (l, r) = self.read_drive_motors()?;
+        let limit = self.drive_limit();
+        let settings: Vec<_> = [
+            self.aim(true, l.tacho_count, power, limit, false),
+            self.aim(false, r.tacho_count, power, limit, false),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        self.send_settings(settings)?;
+        self.drive = Drive::Driving {
+            power,
             last_check: self.now,
         };
         Ok(())
@@ -408,25 +449,23 @@ impl<T: Transport + 'static> NxtRobot<T> {
     }
 
     fn turn(&mut self, robot_deg: f64, left_forward: bool) -> Result<(), RobotError> {
-        let p = self.config.ports;
-        // Progress is measured on the rotation counter, which only an
-        // absolute RESETMOTORPOSITION clears.
         let (l, r) = self.begin_motion()?;
-        let limit = self.config.geometry.turn_limit(robot_deg);
+        let travel = self.config.geometry.turn_limit(robot_deg);
         let power = self.config.turn_power.clamp(1, 100);
         let (lp, rp) = if left_forward {
             (power, -power)
         } else {
             (-power, power)
         };
-        self.set_motors(
-            OutputSetting::run(p.left_motor, lp, limit),
-            OutputSetting::run(p.right_motor, rp, limit),
-        )?;
+        let settings = [
+            self.aim(true, l.tacho_count, lp, travel, true),
+            self.aim(false, r.tacho_count, rp, travel, true),
+        ];
+        self.send_settings(settings.into_iter().flatten().collect())?;
         self.drive = Drive::Turning {
-            start_left: l,
-            start_right: r,
-            limit,
+            start_left: l.tacho_count,
+            start_right: r.tacho_count,
+            travel,
             since: self.now,
         };
         self.last_motor_poll = Some(self.now);
@@ -468,7 +507,7 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
             Drive::Turning {
                 start_left,
                 start_right,
-                limit,
+                travel,
                 since,
             } => {
                 let due = match self.last_motor_poll {
@@ -482,9 +521,9 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
                 let (l, r) = self.read_drive_motors()?;
                 // The firmware ends a tacho-limited run with run state IDLE;
                 // the counter is a second witness.
-                let done = |s: &crate::protocol::OutputState, start: i32| {
+                let done = |s: &OutputState, start: i32| {
                     s.setting.run_state == RunState::IDLE
-                        || s.rotation_count.wrapping_sub(start).unsigned_abs() >= limit
+                        || s.tacho_count.wrapping_sub(start).unsigned_abs() >= travel
                 };
                 if done(&l, start_left) && done(&r, start_right) {
                     self.brake_both()?;
@@ -497,10 +536,10 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
                     };
                     self.drive = Drive::Idle;
                     Err(RobotError::Device(format!(
-                        "turn not finished after {} ms (motors at {} and {} of {limit}°); {stop}",
+                        "turn not finished after {} ms (motors at {} and {} of {travel}°); {stop}",
                         self.config.turn_timeout_ms,
-                        l.rotation_count.wrapping_sub(start_left),
-                        r.rotation_count.wrapping_sub(start_right),
+                        l.tacho_count.wrapping_sub(start_left),
+                        r.tacho_count.wrapping_sub(start_right),
                     )))
                 } else {
                     Ok(MotionState::Turning { until: None })

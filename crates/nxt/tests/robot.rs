@@ -369,38 +369,84 @@ fn odometry_counts_straight_driving_only() {
     assert!((after - cm).abs() < 0.5, "a turn added {} cm", after - cm);
 }
 
-/// The firmware's tacho-limit rule in the emulator: a limit sent while a
-/// limited run in the same direction is under way is added to what it has
-/// left; after the run ended, or in the other direction, it counts afresh.
+/// The firmware's tacho target in the emulator: a limit moves the target by
+/// its degrees in the direction of the power, adding to what a limited run
+/// has left, also after a brake; running without a limit, the target
+/// follows the count.
 #[test]
 fn a_pending_tacho_limit_is_added_to() {
     use nxt::protocol::{Command, OutputPort, OutputSetting};
     use nxt::EmulatedBody;
     let mut b = EmulatedBrick::new(StaticBody::default());
-    let send = |b: &mut EmulatedBrick<StaticBody>, power: i8, limit: u32| {
-        let t = Command::SetOutputState(OutputSetting::run(OutputPort::B, power, limit))
-            .encode(false)
-            .unwrap();
+    let send = |b: &mut EmulatedBrick<StaticBody>, s: OutputSetting| {
+        let t = Command::SetOutputState(s).encode(false).unwrap();
         assert!(b.handle(&t).is_none());
     };
+    let run = |power, limit| OutputSetting::run(OutputPort::B, power, limit);
     let tacho = |b: &mut EmulatedBrick<StaticBody>| b.body_mut().motor(1).tacho;
     // 450°/s at power 50: 180° in 400 ms, then 100° more on top of 180 left.
-    send(&mut b, 50, 360);
+    send(&mut b, run(50, 360));
     b.advance(400);
     assert_eq!(tacho(&mut b), 180);
-    send(&mut b, 50, 100);
+    send(&mut b, run(50, 100));
     b.advance(10_000);
     assert_eq!(tacho(&mut b), 460, "180 left + 100 added");
     assert_eq!(b.output_setting(1).unwrap().run_state, RunState::IDLE);
-    // Stopped at the limit: a new limit counts from here.
-    send(&mut b, 50, 100);
+    // Stopped at its target: the next limit counts from it.
+    send(&mut b, run(50, 100));
     b.advance(20_000);
     assert_eq!(tacho(&mut b), 560);
-    // The other direction while running: counts from now, too.
-    send(&mut b, 50, 360);
+    // A brake keeps the target: the braked run's 270° still count.
+    send(&mut b, run(50, 360));
     b.advance(20_200);
     assert_eq!(tacho(&mut b), 650);
-    send(&mut b, -50, 90);
+    send(&mut b, OutputSetting::brake(OutputPort::B));
+    b.advance(20_300);
+    send(&mut b, run(50, 100));
     b.advance(30_000);
-    assert_eq!(tacho(&mut b), 560);
+    assert_eq!(tacho(&mut b), 1020, "270 left after the brake + 100");
+    // Without a limit the target follows the count; the other way then
+    // counts back from there.
+    send(&mut b, run(50, 0));
+    b.advance(30_200);
+    assert_eq!(tacho(&mut b), 1110);
+    send(&mut b, OutputSetting::brake(OutputPort::B));
+    b.advance(30_300);
+    send(&mut b, run(-50, 90));
+    b.advance(40_000);
+    assert_eq!(tacho(&mut b), 1020);
+}
+
+/// A braked drive leaves part of its tacho target on the firmware; the next
+/// turn's limits take it into account, so each wheel turns exactly the
+/// turn's travel.
+#[test]
+fn a_turn_after_a_braked_drive_turns_exactly() {
+    use nxt::EmulatedBody;
+    let (link, mut robot) = default_setup();
+    let travel = NxtConfig::default().geometry.turn_limit(90.0) as i32;
+    for (turn, left_sign) in [(MotionCommand::TurnRight, 1), (MotionCommand::TurnLeft, -1)] {
+        robot.command(MotionCommand::Forward).unwrap();
+        let mut t = robot.now();
+        for _ in 0..21 {
+            t += 50;
+            robot.advance_to(t).unwrap();
+        }
+        let before = {
+            let mut l = link.lock();
+            let b = l.brick_mut().body_mut();
+            (b.motor(1).tacho, b.motor(2).tacho)
+        };
+        robot.command(turn).unwrap();
+        while robot.motion().unwrap() != MotionState::Idle {
+            t += 50;
+            robot.advance_to(t).unwrap();
+            assert!(t < 100_000, "the turn never ended");
+        }
+        let mut l = link.lock();
+        let b = l.brick_mut().body_mut();
+        let (dl, dr) = (b.motor(1).tacho - before.0, b.motor(2).tacho - before.1);
+        assert_eq!(dl, left_sign * travel, "left wheel in {turn:?}");
+        assert_eq!(dr, -left_sign * travel, "right wheel in {turn:?}");
+    }
 }
