@@ -25,20 +25,20 @@
 //! * Odometry: the distance driven straight, from the two drive motors'
 //!   rotation counters, read at every command and drive check
 //!   ([`NxtRobot::odometer_cm`]).
-//! * Turns run them in opposite directions for a tacho limit computed from
-//!   [`DriveGeometry`], and end when both motors report the limit reached
-//!   (run state IDLE, or the rotation counter past the limit); a turn still
+//! * Turns run them in opposite directions for a travel computed from
+//!   [`DriveGeometry`], and end when both motors report their target reached
+//!   (run state IDLE, or the tacho count past the travel); a turn still
 //!   under way after `turn_timeout_ms` is stopped and reported.
 //! * The colour sensor is read at most every 50 ms of model time (the
 //!   paper's vision module polls every 50 ms); in between the last reading
 //!   is returned. Motor state during a turn is polled at most every
 //!   `motor_poll_ms`.
-//! * Safety: any failed call stops the motors (best effort, re-opening a
-//!   lost link once); dropping the robot stops all motors; a KEEPALIVE is sent
-//!   whenever `keepalive_ms` of model time have passed, so the brick does not
-//!   switch itself off during long runs. [`NxtRobot::stop_handle`] gives a
-//!   handle that another thread (a Ctrl-C handler) can use to stop the
-//!   motors at any time.
+//! * Safety: any failed call sends the stop at once (re-opening a lost link
+//!   once); [`Robot::emergency_stop`] stops and confirms; dropping the robot
+//!   stops all motors; a KEEPALIVE is sent whenever `keepalive_ms` of model
+//!   time have passed, so the brick does not switch itself off during long
+//!   runs. [`NxtRobot::stop_handle`] gives a handle that another thread (a
+//!   signal handler) can use to stop the motors at any time.
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;

@@ -87,7 +87,7 @@ fn drive_commands_set_both_motors() {
         );
     }
     assert_eq!(robot.motion().unwrap(), MotionState::Driving);
-    // Model time in the pollers' 50 ms steps: the limit is topped up on the
+    // Model time in the pollers' 50 ms steps: the limit is renewed on the
     // way, so the drive goes on past one limit's worth.
     for t in (50..=1000).step_by(50) {
         robot.advance_to(t).unwrap();
@@ -317,7 +317,7 @@ fn a_drive_ends_at_its_tacho_limit_when_nobody_renews_it() {
     }
 }
 
-/// While the link lives the limit is topped up, never stacked: after a long
+/// While the link lives the limit is renewed, never stacked: after a long
 /// drive a lost link still leaves at most one limit's worth to run.
 #[test]
 fn a_renewed_drive_keeps_at_most_one_limit_pending() {
