@@ -184,12 +184,20 @@ fn finish(
     if human.is_some() {
         outln!(
             "{:<16} {:<14} {:>4} {:>12} {:>15}",
-            "environment", "strategy", "runs", "correlation", "mean deviation"
+            "environment",
+            "strategy",
+            "runs",
+            "correlation",
+            "mean deviation"
         )?;
         for f in &fits {
             outln!(
                 "{:<16} {:<14} {:>4} {:>12.3} {:>15.3}",
-                f.env, f.strategy, f.n, f.correlation, f.mean_deviation
+                f.env,
+                f.strategy,
+                f.n,
+                f.correlation,
+                f.mean_deviation
             )?;
         }
     }

@@ -57,10 +57,6 @@ fn every_seeded_kit_model_repeats() {
     let mut seeded = 0;
     for entry in std::fs::read_dir(&dir).expect("the kit's models") {
         let path = entry.expect("a directory entry").path();
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-        if pending.contains(&stem) {
-            continue;
-        }
         let source = std::fs::read_to_string(&path).expect("a model file");
         if !source.contains(":seed") || is_pending(&path) {
             continue;
