@@ -129,8 +129,13 @@ impl Progress {
 }
 
 fn load_human(path: Option<&Path>) -> anyhow::Result<Option<HumanData>> {
-    path.map(|p| human::load_human(p).map_err(bad_input))
-        .transpose()
+    // Read through the CLI's size-limited reader (a path to /dev/zero is
+    // refused, not read until memory runs out).
+    path.map(|p| {
+        let text = crate::input::read_text(p)?;
+        human::parse_human(&text, &p.display().to_string()).map_err(bad_input)
+    })
+    .transpose()
 }
 
 fn finish(

@@ -325,6 +325,8 @@ fn huge_inputs_are_refused_naming_the_limit() {
             "/dev/zero",
         ][..],
         &["navigate", "--maze", "/dev/zero"][..],
+        &["replicate", "--human", "/dev/zero"][..],
+        &["nxt", "emulate", "--pty", "--maze", &sparse][..],
     ] {
         let out = cognav(args);
         let err = text(&out.stderr);
