@@ -30,6 +30,8 @@ pub type OffsetFactory = Box<dyn Fn() -> UtilityOffset + Send>;
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     pub trace_detail: Option<Level>,
+    /// No trace (`cognav run -q`): the model's output (`!output!`) and
+    /// printing commands (`dm`, `buffer-chunk`) still print.
     pub quiet: bool,
 }
 

@@ -33,6 +33,7 @@ impl From<TraceDetail> for Level {
 #[derive(clap::Args)]
 pub struct RunArgs {
     /// The model file (Lisp, as ACT-R loads it).
+    #[arg(value_hint = clap::ValueHint::FilePath)]
     pub file: PathBuf,
     /// Override the model's :trace-detail.
     #[arg(long, value_name = "LEVEL")]
