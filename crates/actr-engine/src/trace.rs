@@ -62,21 +62,35 @@ pub struct Output {
 
 /// The first write error of an [`Output`], shared with its maker.
 #[derive(Clone, Debug, Default)]
-pub struct WriteStatus(std::sync::Arc<std::sync::Mutex<Option<std::io::Error>>>);
+pub struct WriteStatus(std::sync::Arc<StatusCell>);
+
+#[derive(Debug, Default)]
+struct StatusCell {
+    /// Asked at every event of a run: an atomic load, no lock.
+    failed: std::sync::atomic::AtomicBool,
+    error: std::sync::Mutex<Option<std::io::Error>>,
+}
 
 impl WriteStatus {
     /// Whether a write has failed.
     pub fn failed(&self) -> bool {
-        self.0.lock().map_or(true, |g| g.is_some())
+        self.0.failed.load(std::sync::atomic::Ordering::Relaxed)
     }
     /// The first write error, if any (taking it).
     pub fn take(&self) -> Option<std::io::Error> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner()).take()
+        self.0
+            .error
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
     }
     fn record(&self, e: std::io::Error) {
-        let mut g = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        if g.is_none() {
+        let mut g = self.0.error.lock().unwrap_or_else(|e| e.into_inner());
+        if !self.failed() {
             *g = Some(e);
+            self.0
+                .failed
+                .store(true, std::sync::atomic::Ordering::Relaxed);
         }
     }
 }
@@ -150,6 +164,36 @@ impl Write for Captured {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A writer that fails from its second write on.
+    struct FailsAfterOne(usize);
+
+    impl Write for FailsAfterOne {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0 += 1;
+            if self.0 > 1 {
+                return Err(std::io::Error::from_raw_os_error(28));
+            }
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_first_write_error_is_kept_and_later_writes_skipped() {
+        let mut out = Output::new(Box::new(FailsAfterOne(0)), Box::new(std::io::sink()));
+        let status = out.status();
+        out.print(format_args!("one\n"));
+        assert!(!status.failed() && !out.failed());
+        out.print(format_args!("two\n"));
+        out.print(format_args!("three\n"));
+        assert!(out.failed());
+        assert_eq!(status.take().map(|e| e.raw_os_error()), Some(Some(28)));
+        assert!(status.failed(), "still failed once the error is taken");
+        assert!(status.take().is_none(), "one error, kept once");
+    }
 
     #[test]
     fn line_matches_reference_layout() {
