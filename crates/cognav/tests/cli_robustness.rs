@@ -572,6 +572,15 @@ fn quiet_silences_the_trace_only() {
 }
 
 #[test]
+fn the_navigation_model_under_run_points_to_navigate() {
+    let model = repo().join("models/navigation.lisp");
+    let out = cognav(&["run", &model.to_string_lossy()]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("cognav navigate"), "{err}");
+}
+
+#[test]
 fn a_model_that_never_runs_gets_a_hint() {
     let dir = tmp("norun");
     let m = model(
