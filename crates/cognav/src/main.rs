@@ -74,8 +74,15 @@ fn main() -> ExitCode {
         Err(e) => {
             // --help and --version print to standard output and succeed;
             // usage errors are bad input (exit status 2).
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            let printed = e.print();
+            if e.use_stderr() {
+                return ExitCode::from(2);
+            }
+            return exit::report(
+                printed
+                    .map(|()| ExitCode::SUCCESS)
+                    .map_err(|io| out::StdoutError(io).into()),
+            );
         }
     };
     let result = match cli.command {

@@ -82,7 +82,7 @@ fn a_closed_pipe_ends_every_command_quietly() {
     let out_dir = tmp("pipe");
     let report = out_dir.join("r").to_string_lossy().into_owned();
     let gc = goal_chain();
-    let commands: [&[&str]; 6] = [
+    let commands: [&[&str]; 7] = [
         &["navigate", "--maze", "maze1-edge", "--time", "200"],
         &["maze", "check", "maze1-edge"],
         &["maze", "show", "maze2-center"],
@@ -103,6 +103,7 @@ fn a_closed_pipe_ends_every_command_quietly() {
             &report,
         ],
         &["completions", "bash"],
+        &["--help"],
     ];
     for args in commands {
         let out = into_closed_pipe(args);
@@ -189,6 +190,7 @@ fn a_full_disk_is_an_error_with_status_1() {
         &["navigate", "--maze", "maze1-edge", "--time", "100"][..],
         &["maze", "check", "maze1-edge"][..],
         &["man"][..],
+        &["--help"][..],
     ] {
         let out = into_dev_full(args);
         let err = text(&out.stderr);
