@@ -57,6 +57,12 @@ pub enum Action {
         buffer: BufferId,
         spec: SpecId,
     },
+    /// A chunk made from a description put into a buffer without a
+    /// request (`goal-focus` of a description).
+    SetBufferFromSpecUnrequested {
+        buffer: BufferId,
+        spec: SpecId,
+    },
     /// A module's own modification of its buffer (imaginal's `*imaginal>`).
     ModuleModBuffer {
         buffer: BufferId,
@@ -105,6 +111,9 @@ pub struct Kernel {
     pub chunks: ChunkStore,
     pub dm: Dm,
     pub visicon: crate::vision::Visicon,
+    /// The model's devices (keyboard, mouse, windows) and tasks.
+    pub devices: crate::devices::Devices,
+    pub audicon: crate::modules::audio::Audicon,
     pub buffers: Vec<Buffer>,
     buffer_by_name: HashMap<String, BufferId>,
     pub queue: Queue<Event>,
@@ -124,6 +133,10 @@ pub struct Kernel {
     pub(crate) break_requested: bool,
     /// Model name.
     pub model_name: String,
+    /// With several models: the width of the model-name column (the
+    /// longest model name). Trace lines then name the model, and warnings
+    /// say `(in model NAME)`.
+    pub model_column: Option<usize>,
     pub sym_t: SymbolId,
     /// Whether the trace is silenced by `-q`.
     pub quiet: bool,
@@ -140,6 +153,8 @@ impl Kernel {
             chunks: ChunkStore::default(),
             dm: Dm::default(),
             visicon: Default::default(),
+            devices: Default::default(),
+            audicon: Default::default(),
             buffers: Vec::new(),
             buffer_by_name: HashMap::default(),
             queue: Queue::default(),
@@ -154,6 +169,7 @@ impl Kernel {
             cleared: Vec::new(),
             break_requested: false,
             model_name: String::new(),
+            model_column: None,
             sym_t,
             quiet: false,
             detail_override: None,
@@ -259,6 +275,19 @@ impl Kernel {
         chunk
     }
 
+    /// The chunk in the buffer named `name` (ACT-R's `buffer-chunk` as a
+    /// function).
+    pub fn buffer_chunk_named(&self, name: &str) -> Option<ChunkId> {
+        self.find_buffer(&name.to_ascii_uppercase())
+            .and_then(|b| self.buffer(b).chunk)
+    }
+
+    /// A slot's value in a chunk (ACT-R's `chunk-slot-value`).
+    pub fn chunk_slot_value(&self, chunk: ChunkId, slot: &str) -> Option<Value> {
+        let slot = self.names.find_slot(&slot.to_ascii_uppercase())?;
+        self.chunks.chunk(self.chunks.resolve(chunk)).get(slot)
+    }
+
     /// A chunk's permanent noise, drawn with `:pas` on first use.
     pub fn permanent_noise(&mut self, chunk: ChunkId) -> f32 {
         if let Some(n) = self.chunks.chunk(chunk).permanent_noise {
@@ -299,7 +328,14 @@ impl Kernel {
         b.failure = false;
         let chunk = b.chunk.take()?;
         let reuse = !b.copies();
-        self.dm_store_cleared(chunk, reuse);
+        let ignored = !self.params.ignore_buffers.is_empty()
+            && self
+                .params
+                .ignore_buffers
+                .contains(&self.buffer(buffer).name);
+        if !ignored {
+            self.dm_store_cleared(chunk, reuse);
+        }
         self.cleared.push((buffer, chunk));
         Some(chunk)
     }
@@ -496,9 +532,27 @@ impl Kernel {
 
     /// Print a trace line now.
     pub fn trace_line(&mut self, module: ModuleId, details: &str) {
-        let name = self.module_name(module).to_string();
-        let line = trace::line(self.now, &name, details);
-        let _ = writeln!(self.output.out, "{line}");
+        let line = match self.model_column {
+            None => trace::line(self.now, self.module_name(module), details),
+            Some(width) => trace::line_of_model(
+                self.now,
+                &self.model_name,
+                width,
+                self.module_name(module),
+                details,
+            ),
+        };
+        self.output.print(format_args!("{line}\n"));
+    }
+
+    /// The line that ends a run of several models (model name `-`).
+    pub(crate) fn trace_run_end(&mut self, reason: &str) {
+        let details = format!("Stopped because {reason}");
+        let line = match self.model_column {
+            None => trace::line(self.now, "------", &details),
+            Some(width) => trace::line_of_model(self.now, "-", width, "------", &details),
+        };
+        self.output.print(format_args!("{line}\n"));
     }
 
     pub fn module_name(&self, module: ModuleId) -> &str {
@@ -509,26 +563,24 @@ impl Kernel {
     }
 
     /// Print model output (`!output!`): shown at every detail level while
-    /// `:v` is on.
+    /// `:v` is on, also under `-q` (which silences the trace only).
     pub fn print_output(&mut self, text: &str) {
-        if self.params.v && !self.quiet {
-            let _ = writeln!(self.output.out, "{text}");
+        if self.params.v {
+            self.output.print(format_args!("{text}\n"));
         }
     }
 
     /// Print text that is not part of the trace (e.g. `:ult`, `:act`).
     pub fn print_raw(&mut self, text: &str) {
         if self.params.v && !self.quiet {
-            let _ = write!(self.output.out, "{text}");
+            self.output.print(format_args!("{text}"));
         }
     }
 
     /// What a command prints (`dm`, `buffer-chunk`): the reference's
-    /// command output, shown whatever `:v` says.
+    /// command output, shown whatever `:v` or `-q` say.
     pub fn command_output(&mut self, text: &str) {
-        if !self.quiet {
-            let _ = writeln!(self.output.out, "{text}");
-        }
+        self.output.print(format_args!("{text}\n"));
     }
 
     /// A chunk as the reference's `pprint-chunks` prints it: its name (and
@@ -549,7 +601,14 @@ impl Kernel {
 
     /// An ACT-R warning, in the reference's words, on the warning stream.
     pub fn warn(&mut self, message: &str) {
-        let _ = writeln!(self.output.warnings, "#|Warning: {message} |#");
+        let _ = match self.model_column {
+            None => writeln!(self.output.warnings, "#|Warning: {message} |#"),
+            Some(_) => writeln!(
+                self.output.warnings,
+                "#|Warning (in model {}): {message} |#",
+                self.model_name
+            ),
+        };
     }
 
     // ----- printing values -----------------------------------------------

@@ -4,14 +4,19 @@
 //!
 //! * [`Engine`] executes a model file's forms (`define-model`, `sgp`, `p`,
 //!   `run`, …); [`Model`] is one model: a [`Kernel`] plus modules.
-//! * Modules implement [`Module`]; the goal, imaginal, declarative and
-//!   vision modules are built in, the robot's modules come from outside.
+//! * Modules implement [`Module`]; the goal, imaginal, declarative, vision
+//!   and motor modules are built in (one table, `modules/mod.rs`), the
+//!   robot's modules come from outside.
+//! * Devices (keyboard, mouse, experiment windows) live in the model's
+//!   kernel; a [`Task`] written in Rust hears the model's key presses and
+//!   clicks and changes its window while it runs.
 //! * The engine does no I/O of its own: trace and warnings go to an
 //!   [`Output`] the caller gives.
 
 pub mod buffer;
 pub mod chunk;
 pub mod declarative;
+pub mod devices;
 pub mod dm;
 pub mod error;
 pub mod eval;
@@ -22,6 +27,7 @@ pub mod kernel;
 pub mod loader;
 pub mod model;
 pub mod module;
+pub mod modules;
 pub mod params;
 pub mod procedural;
 pub mod production;
@@ -37,6 +43,8 @@ pub mod vision;
 
 pub use buffer::{Buffer, BufferId};
 pub use chunk::{ChunkId, ChunkStore};
+pub use devices::window::ButtonSpec;
+pub use devices::{Cursor, ItemId, Signal, Task, TaskContext, WindowId, WindowSpec};
 pub use error::EngineError;
 pub use eval::HostCommand;
 pub use kernel::{Action, CachedChunk, Event, Kernel};
@@ -45,5 +53,5 @@ pub use model::{Model, StopReason};
 pub use module::{BufferDef, Modifier, Module, ModuleId, Request, SlotSpec};
 pub use sched::{EventId, Priority};
 pub use symbols::{CachedSlot, CachedSymbol};
-pub use trace::{Level, Output};
+pub use trace::{Level, Output, WriteStatus};
 pub use value::Value;

@@ -15,7 +15,7 @@ use crate::production::{number_value, Compiler};
 use crate::random::ActrRandom;
 use crate::sched::Priority;
 use crate::symbols::SlotId;
-use crate::trace::{Level, Output};
+use crate::trace::{Level, Output, SharedWriter};
 use crate::value::Value;
 
 fn err(span: Span, msg: impl Into<String>) -> EngineError {
@@ -30,41 +30,89 @@ pub type OffsetFactory = Box<dyn Fn() -> UtilityOffset + Send>;
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     pub trace_detail: Option<Level>,
+    /// No trace (`cognav run -q`): the model's output (`!output!`) and
+    /// printing commands (`dm`, `buffer-chunk`) still print.
     pub quiet: bool,
     /// The longest model time one `run` or `run-until-time` may advance, in
     /// seconds (a fuzzer's bound on arbitrary models); None: as the file says.
     pub max_run_seconds: Option<f64>,
 }
 
-/// Runs model files. Holds what the host registered (modules, commands,
-/// utility offsets), which every model the file defines gets.
+/// Runs model files. Holds the models a file defines (several run
+/// interleaved on one clock, as ACT-R's meta-process runs them) and what
+/// the host registered (modules, commands, utility offsets), which every
+/// model gets.
 pub struct Engine {
-    pub model: Option<Model>,
+    models: Vec<Model>,
+    /// Each model's `define-model` form, evaluated again by `reset`;
+    /// shared, not copied (an `add-dm` of a million chunks is a large form).
+    definitions: Vec<std::sync::Arc<Sexpr>>,
+    /// Set while a `define-model` form's commands run: a `reset` among them
+    /// would evaluate the definition again, and itself, without end.
+    defining: bool,
+    /// The model commands go to while `define-model` or `with-model`
+    /// evaluates its forms; at top level, the only model if there is one.
+    current: Option<usize>,
     output: Option<Output>,
+    /// The streams the models share once there are several.
+    shared: Option<SharedStreams>,
     pub options: RunOptions,
     module_factories: Vec<ModuleFactory>,
     host_factories: Vec<(String, HostFactory)>,
     offset_factories: Vec<(String, OffsetFactory)>,
-    /// The current model's `define-model` form, evaluated again by `reset`.
-    /// Shared, not copied: an `add-dm` of a million chunks is a large form.
-    definition: Option<std::sync::Arc<Sexpr>>,
-    /// Set while a `define-model` form's commands run: a `reset` among them
-    /// would evaluate the definition again, and itself, without end.
-    defining: bool,
+}
+
+/// What several models share: one trace stream, one warning stream, one
+/// sequence of scheduled events.
+struct SharedStreams {
+    out: SharedWriter,
+    warnings: SharedWriter,
+    sequence: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    /// The first write error of the engine's own output, which they share.
+    status: crate::trace::WriteStatus,
 }
 
 impl Engine {
     pub fn new(output: Output) -> Engine {
         Engine {
-            model: None,
+            models: Vec::new(),
+            definitions: Vec::new(),
+            defining: false,
+            current: None,
             output: Some(output),
+            shared: None,
             options: RunOptions::default(),
             module_factories: Vec::new(),
             host_factories: Vec::new(),
             offset_factories: Vec::new(),
-            definition: None,
-            defining: false,
         }
+    }
+
+    /// The current model: the one `with-model` names, else the only one
+    /// (with several and none named, the last defined).
+    pub fn model(&self) -> Option<&Model> {
+        self.current
+            .or(self.models.len().checked_sub(1))
+            .and_then(|i| self.models.get(i))
+    }
+
+    /// Like [`Engine::model`], to change or run it.
+    pub fn model_mut(&mut self) -> Option<&mut Model> {
+        self.current
+            .or(self.models.len().checked_sub(1))
+            .and_then(|i| self.models.get_mut(i))
+    }
+
+    /// Every model, in the order they were defined.
+    pub fn models(&self) -> &[Model] {
+        &self.models
+    }
+
+    /// The model of that name (any case).
+    pub fn model_named(&self, name: &str) -> Option<&Model> {
+        self.models
+            .iter()
+            .find(|m| m.k.model_name.eq_ignore_ascii_case(name))
     }
 
     /// Register a module type; each model gets a fresh instance.
@@ -102,19 +150,23 @@ impl Engine {
         Ok(())
     }
 
-    fn model(&mut self, span: Span) -> Result<&mut Model, EngineError> {
-        self.model
-            .as_mut()
-            .ok_or_else(|| err(span, "no model is defined yet (use define-model first)"))
+    /// The model a command goes to.
+    fn current_model(&mut self, span: Span) -> Result<&mut Model, EngineError> {
+        let i = match (self.current, self.models.len()) {
+            (Some(i), _) => i,
+            (None, 1) => 0,
+            (None, 0) => return Err(err(span, "no model is defined yet (use define-model first)")),
+            (None, _) => {
+                return Err(err(
+                    span,
+                    "there is no current model: with several models, name one with (with-model NAME ...)",
+                ))
+            }
+        };
+        Ok(&mut self.models[i])
     }
 
-    fn new_model(&mut self, name: &str) -> Model {
-        let output = self
-            .model
-            .take()
-            .map(|m| m.k.output)
-            .or_else(|| self.output.take())
-            .unwrap_or_else(Output::sink);
+    fn new_model(&mut self, name: &str, output: Output) -> Model {
         let user = self.module_factories.iter().map(|f| f()).collect();
         let mut m = Model::new(name, output, user);
         for (n, f) in &self.host_factories {
@@ -126,6 +178,261 @@ impl Engine {
         m.k.quiet = self.options.quiet;
         m.k.detail_override = self.options.trace_detail;
         m
+    }
+
+    /// The output a new model writes to: the engine's while it is the only
+    /// model, else the streams all models share.
+    fn output_for_new_model(&mut self) -> Output {
+        if self.models.is_empty() {
+            return self.output.take().unwrap_or_else(Output::sink);
+        }
+        let shared = self.shared.get_or_insert_with(|| {
+            let first = &mut self.models[0];
+            let own = std::mem::replace(&mut first.k.output, Output::sink());
+            let status = own.status();
+            let shared = SharedStreams {
+                status,
+                out: SharedWriter::new(own.out),
+                warnings: SharedWriter::new(own.warnings),
+                sequence: Default::default(),
+            };
+            first.k.output = Output::with_status(
+                Box::new(shared.out.clone()),
+                Box::new(shared.warnings.clone()),
+                shared.status.clone(),
+            );
+            first.k.queue.share_sequence(&shared.sequence);
+            shared
+        });
+        Output::with_status(
+            Box::new(shared.out.clone()),
+            Box::new(shared.warnings.clone()),
+            shared.status.clone(),
+        )
+    }
+
+    /// Every model knows whether it has company, and how wide the model
+    /// column is.
+    fn update_model_column(&mut self) {
+        let column = (self.models.len() > 1).then(|| {
+            self.models
+                .iter()
+                .map(|m| m.k.model_name.len())
+                .max()
+                .unwrap_or(0)
+        });
+        for m in &mut self.models {
+            m.k.model_column = column;
+        }
+    }
+
+    /// `clear-all`: every model is gone; the engine gets its output back.
+    fn clear_all(&mut self) {
+        let models = std::mem::take(&mut self.models);
+        self.definitions.clear();
+        self.current = None;
+        match self.shared.take() {
+            Some(shared) => {
+                // The models hold clones of the shared streams: gone first.
+                drop(models);
+                if let (Some(out), Some(warnings)) =
+                    (shared.out.into_inner(), shared.warnings.into_inner())
+                {
+                    self.output = Some(Output::with_status(out, warnings, shared.status));
+                }
+            }
+            None => {
+                if let Some(m) = models.into_iter().next() {
+                    self.output = Some(m.k.output);
+                }
+            }
+        }
+    }
+
+    /// `define-model`: a new model (one of the same name is replaced), its
+    /// forms evaluated with it current.
+    fn define_model(
+        &mut self,
+        form: &Sexpr,
+        args: &[Sexpr],
+        shared_form: Option<&std::sync::Arc<Sexpr>>,
+    ) -> Result<(), EngineError> {
+        let definition = shared_form
+            .cloned()
+            .unwrap_or_else(|| std::sync::Arc::new(form.clone()));
+        let name = args
+            .first()
+            .and_then(Sexpr::as_symbol)
+            .ok_or_else(|| err(form.span, "define-model needs a model name"))?;
+        let existing = self.models.iter().position(|m| m.k.model_name == name);
+        let index = match existing {
+            Some(i) => {
+                let output = std::mem::replace(&mut self.models[i].k.output, Output::sink());
+                let mut model = self.new_model(name, output);
+                if let Some(shared) = &self.shared {
+                    model.k.queue.share_sequence(&shared.sequence);
+                }
+                self.models[i] = model;
+                self.definitions[i] = definition;
+                i
+            }
+            None => {
+                let output = self.output_for_new_model();
+                let mut model = self.new_model(name, output);
+                if let Some(shared) = &self.shared {
+                    model.k.queue.share_sequence(&shared.sequence);
+                }
+                self.models.push(model);
+                self.definitions.push(definition);
+                self.models.len() - 1
+            }
+        };
+        self.update_model_column();
+        let outer = self.current.replace(index);
+        let outer_defining = std::mem::replace(&mut self.defining, true);
+        let result = args[1..]
+            .iter()
+            .filter(|f| f.as_str().is_none()) // documentation
+            .try_for_each(|f| self.eval_command(f));
+        self.defining = outer_defining;
+        self.current = outer;
+        result
+    }
+
+    /// `(with-model NAME form ...)`: the forms with that model current.
+    fn with_model(&mut self, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+        let x = args
+            .first()
+            .ok_or_else(|| err(span, "with-model needs a model name"))?;
+        let name = unquote(x)
+            .as_symbol()
+            .ok_or_else(|| err(x.span, format!("{x} is not a model name")))?;
+        let index = self
+            .models
+            .iter()
+            .position(|m| m.k.model_name.eq_ignore_ascii_case(name))
+            .ok_or_else(|| err(x.span, format!("{name} is not the name of a model")))?;
+        let outer = self.current.replace(index);
+        let result = args[1..].iter().try_for_each(|f| self.eval_command(f));
+        self.current = outer;
+        result
+    }
+
+    /// `reset`: every model starts again from its definition, at time 0.
+    fn reset(&mut self, span: Span) -> Result<(), EngineError> {
+        if self.defining {
+            return Err(err(
+                span,
+                "reset inside define-model would evaluate the definition, and this \
+                 reset, again without end (put (reset) after the define-model form)",
+            ));
+        }
+        if self.definitions.is_empty() {
+            return Err(err(span, "reset needs a model (use define-model first)"));
+        }
+        let definitions = self.definitions.clone();
+        self.clear_all();
+        for d in &definitions {
+            self.eval_form(d, Some(d))?;
+        }
+        Ok(())
+    }
+
+    /// `run`, `run-full-time`, `run-until-time`: every model runs.
+    fn run_command(&mut self, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+        let what = if head == "RUN-UNTIL-TIME" {
+            "run-until-time"
+        } else {
+            "run"
+        };
+        let x = args
+            .first()
+            .ok_or_else(|| err(span, format!("{what} needs a time in seconds")))?;
+        let secs = x
+            .as_f64()
+            .ok_or_else(|| err(x.span, format!("{what} needs a time in seconds, not {x}")))?;
+        if secs < 0.0 {
+            return Err(err(x.span, format!("{what} needs a non-negative time")));
+        }
+        if self.models.is_empty() {
+            return Err(err(
+                span,
+                "no model is defined yet (use define-model first)",
+            ));
+        }
+        warn_if_beyond_clock(&mut self.models[0].k, what, x, secs);
+        let ms = crate::time::seconds_to_ms(secs).max(0) as u64;
+        let now = self.models[0].k.now;
+        let mut limit = if head == "RUN-UNTIL-TIME" {
+            ms
+        } else {
+            now.saturating_add(ms)
+        };
+        let mut secs = secs;
+        if let Some(cap) = self.options.max_run_seconds {
+            let cap_ms = crate::time::seconds_to_ms(cap).max(0) as u64;
+            limit = limit.min(now.saturating_add(cap_ms));
+            secs = secs.min(cap);
+        }
+        let full_time = head == "RUN-FULL-TIME";
+        if let [m] = self.models.as_mut_slice() {
+            if full_time {
+                m.run_full_time(secs);
+            } else {
+                m.run_until(Some(limit));
+            }
+        } else {
+            self.run_models(limit, full_time);
+        }
+        Ok(())
+    }
+
+    /// Run several models on one clock: always the event that comes first
+    /// among all their queues (time, priority, order of scheduling).
+    fn run_models(&mut self, limit: u64, full_time: bool) -> StopReason {
+        let mut clock = self.models.iter().map(|m| m.k.now).max().unwrap_or(0);
+        let reason = loop {
+            let mut next: Option<(usize, (u64, Priority, u64))> = None;
+            for (i, m) in self.models.iter_mut().enumerate() {
+                if let Some(key) = m.next_event_key() {
+                    let earlier = next.is_none_or(|(_, best)| {
+                        (key.0, std::cmp::Reverse(key.1), key.2)
+                            < (best.0, std::cmp::Reverse(best.1), best.2)
+                    });
+                    if earlier {
+                        next = Some((i, key));
+                    }
+                }
+            }
+            match next {
+                None if !full_time => break StopReason::NoEvents,
+                Some((i, (t, _, _))) if t <= limit => {
+                    clock = t;
+                    if self.models[i].execute_next() {
+                        break StopReason::Break;
+                    }
+                }
+                // The next event is past the limit, or run-full-time has
+                // nothing left before it.
+                _ => {
+                    clock = limit;
+                    break StopReason::TimeLimit;
+                }
+            }
+        };
+        for m in &mut self.models {
+            m.end_run_quietly(clock);
+        }
+        let text = match reason {
+            StopReason::NoEvents => "no events left to process",
+            StopReason::TimeLimit => "time limit reached",
+            StopReason::Break => "a break event was reached",
+            StopReason::Runaway => "productions fired with no time passing",
+        };
+        if let Some(m) = self.models.iter_mut().find(|m| m.k.would_trace(Level::Low)) {
+            m.k.trace_run_end(text);
+        }
+        reason
     }
 
     /// Execute one top-level form.
@@ -155,32 +462,10 @@ impl Engine {
         let args = &items[1..];
         match head {
             "CLEAR-ALL" => {
-                if let Some(m) = self.model.take() {
-                    self.output = Some(m.k.output);
-                }
-                self.definition = None;
+                self.clear_all();
                 Ok(())
             }
-            "DEFINE-MODEL" => {
-                let name = args
-                    .first()
-                    .and_then(Sexpr::as_symbol)
-                    .ok_or_else(|| err(form.span, "define-model needs a model name"))?;
-                let model = self.new_model(name);
-                self.model = Some(model);
-                self.definition = Some(
-                    shared
-                        .cloned()
-                        .unwrap_or_else(|| std::sync::Arc::new(form.clone())),
-                );
-                let outer = std::mem::replace(&mut self.defining, true);
-                let result = args[1..]
-                    .iter()
-                    .filter(|f| f.as_str().is_none()) // documentation
-                    .try_for_each(|f| self.eval_command(f));
-                self.defining = outer;
-                result
-            }
+            "DEFINE-MODEL" => self.define_model(form, args, shared),
             "IN-PACKAGE" | "REQUIRE" | "DECLAIM" => Ok(()),
             _ => self.eval_command(form),
         }
@@ -207,7 +492,9 @@ impl Engine {
         let args = &items[1..];
         let has_cmd: Vec<String> = self.host_factories.iter().map(|(n, _)| n.clone()).collect();
         let span = form.span;
-        if !KNOWN_COMMANDS.contains(&head.as_str()) {
+        if !KNOWN_COMMANDS.contains(&head.as_str())
+            && crate::modules::command_owner(&head).is_none()
+        {
             return Err(err(
                 span,
                 format!("{} is not a command cognav knows", head.to_lowercase()),
@@ -215,23 +502,12 @@ impl Engine {
         }
         let m = match head.as_str() {
             "CLEAR-ALL" | "DEFINE-MODEL" => return self.eval_top(form),
-            // The model starts again: its definition is evaluated anew, at
-            // time 0; what top-level commands did after it is gone.
-            "RESET" => {
-                if self.defining {
-                    return Err(err(
-                        span,
-                        "reset inside define-model would evaluate the definition, and this \
-                         reset, again without end (put (reset) after the define-model form)",
-                    ));
-                }
-                let definition = self
-                    .definition
-                    .clone()
-                    .ok_or_else(|| err(span, "reset needs a model (use define-model first)"))?;
-                return self.eval_form(&definition, Some(&definition));
+            "RESET" => return self.reset(span),
+            "WITH-MODEL" => return self.with_model(args, span),
+            "RUN" | "RUN-FULL-TIME" | "RUN-UNTIL-TIME" => {
+                return self.run_command(&head, args, span)
             }
-            _ => self.model(span)?,
+            _ => self.current_model(span)?,
         };
         match head.as_str() {
             "SGP" => sgp(m, args, span),
@@ -253,10 +529,12 @@ impl Engine {
                 let _ = query_items;
                 production(m, form, args, &has_cmd)
             }
-            "GOAL-FOCUS" => {
-                let c = chunk_arg(&m.k, args.first(), span)?;
-                m.goal_focus(c)
-            }
+            "GOAL-FOCUS" | "GOAL-FOCUS-FCT" => goal_focus(m, args, span, head == "GOAL-FOCUS-FCT"),
+            "SET-BUFFER-CHUNK" => set_buffer_chunk(&mut m.k, args, span),
+            "DECLARE-BUFFER-USAGE" => declare_buffer_usage(&m.k, args, span),
+            "MOD-CHUNK" => mod_chunk(&mut m.k, args, span),
+            // Functions whose value a model file's top level drops.
+            "CHUNK-SLOT-VALUE" | "MP-TIME" | "CURRENT-MODEL" => Ok(()),
             "MOD-FOCUS" => {
                 let slots = slot_pairs(&mut m.k, args, span)?;
                 let spec = m.k.store_spec(Request {
@@ -272,48 +550,6 @@ impl Engine {
                         Action::GoalModification(spec),
                     ),
                 );
-                Ok(())
-            }
-            "RUN" | "RUN-FULL-TIME" => {
-                let x = args
-                    .first()
-                    .ok_or_else(|| err(span, "run needs a time in seconds"))?;
-                let secs = x
-                    .as_f64()
-                    .ok_or_else(|| err(x.span, format!("run needs a time in seconds, not {x}")))?;
-                if secs < 0.0 {
-                    return Err(err(args[0].span, "run needs a non-negative time"));
-                }
-                let secs = self
-                    .options
-                    .max_run_seconds
-                    .map_or(secs, |cap| secs.min(cap));
-                let reason = self.model(span)?.run(secs);
-                if head == "RUN-FULL-TIME" && reason != StopReason::TimeLimit {
-                    // run-full-time always advances the clock the full amount.
-                }
-                Ok(())
-            }
-            "RUN-UNTIL-TIME" => {
-                let x = args
-                    .first()
-                    .ok_or_else(|| err(span, "run-until-time needs a time in seconds"))?;
-                let t = x.as_f64().ok_or_else(|| {
-                    err(
-                        x.span,
-                        format!("run-until-time needs a time in seconds, not {x}"),
-                    )
-                })?;
-                if t < 0.0 {
-                    return Err(err(x.span, "run-until-time needs a non-negative time"));
-                }
-                let mut limit = crate::time::seconds_to_ms(t).max(0) as u64;
-                if let Some(cap) = self.options.max_run_seconds {
-                    let cap = crate::time::seconds_to_ms(cap).max(0) as u64;
-                    let m = self.model(span)?;
-                    limit = limit.min(m.k.now.saturating_add(cap));
-                }
-                self.model(span)?.run_until(Some(limit));
                 Ok(())
             }
             "TRIGGER-REWARD" => {
@@ -351,14 +587,13 @@ impl Engine {
             "DM" => print_dm(&mut m.k, args),
             "SDM" => print_sdm(&mut m.k, args, span),
             "BUFFER-CHUNK" => print_buffer_chunks(&mut m.k, args),
-            "ADD-VISICON-FEATURES"
-            | "MODIFY-VISICON-FEATURES"
-            | "DELETE-VISICON-FEATURES"
-            | "DELETE-ALL-VISICON-FEATURES" => crate::vision::command(m, &head, args, span),
-            _ => Err(err(
-                span,
-                format!("{} is not a command cognav knows", head.to_lowercase()),
-            )),
+            _ => match crate::modules::command_owner(&head).and_then(|row| row.command) {
+                Some(handler) => handler(m, &head, args, span),
+                None => Err(err(
+                    span,
+                    format!("{} is not a command cognav knows", head.to_lowercase()),
+                )),
+            },
         }
     }
 }
@@ -389,12 +624,122 @@ const KNOWN_COMMANDS: &[&str] = &[
     "DM",
     "SDM",
     "BUFFER-CHUNK",
-    "ADD-VISICON-FEATURES",
-    "MODIFY-VISICON-FEATURES",
-    "DELETE-VISICON-FEATURES",
-    "DELETE-ALL-VISICON-FEATURES",
     "RESET",
+    "GOAL-FOCUS-FCT",
+    "SET-BUFFER-CHUNK",
+    "DECLARE-BUFFER-USAGE",
+    "MOD-CHUNK",
+    "CHUNK-SLOT-VALUE",
+    "MP-TIME",
+    "CURRENT-MODEL",
+    "WITH-MODEL",
 ];
+
+/// `'x` as `x`: the arguments of the function commands are quoted.
+fn unquote(x: &Sexpr) -> &Sexpr {
+    match x.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") => inner,
+        _ => x,
+    }
+}
+
+/// A chunk description `({isa type} slot value ...)` as request slots.
+fn description(k: &mut Kernel, items: &[Sexpr], span: Span) -> Result<Vec<SlotSpec>, EngineError> {
+    let items = match items {
+        [isa, _, rest @ ..] if isa.is_symbol("ISA") => rest,
+        _ => items,
+    };
+    slot_pairs(k, items, span)
+}
+
+/// `(goal-focus chunk)`, `(goal-focus (slot value ...))` and
+/// `(goal-focus-fct 'chunk-or-description)`. A name that is no chunk gives
+/// the reference's warning, and the goal stays as it was.
+fn goal_focus(m: &mut Model, args: &[Sexpr], span: Span, quoted: bool) -> Result<(), EngineError> {
+    let x = args
+        .first()
+        .ok_or_else(|| err(span, "a chunk name is needed (or a chunk description)"))?;
+    let x = if quoted { unquote(x) } else { x };
+    match &x.kind {
+        SexprKind::List(l) if !l.is_empty() => {
+            let slots = description(&mut m.k, l, x.span)?;
+            m.goal_focus_description(slots)
+        }
+        SexprKind::Symbol(name) if name != "NIL" => {
+            match m.k.names.find_symbol(name).and_then(|s| m.k.chunks.find(s)) {
+                Some(c) => m.goal_focus(c),
+                None => {
+                    m.k.warn(&format!(
+                        "{name} is not the name of a chunk in the current model - goal-focus failed"
+                    ));
+                    Ok(())
+                }
+            }
+        }
+        _ => Err(err(
+            x.span,
+            format!("{x} is not a chunk name or a chunk description"),
+        )),
+    }
+}
+
+fn buffer_arg(
+    k: &Kernel,
+    x: Option<&Sexpr>,
+    span: Span,
+) -> Result<crate::buffer::BufferId, EngineError> {
+    let x = unquote(x.ok_or_else(|| err(span, "a buffer name is needed"))?);
+    let name = x
+        .as_symbol()
+        .ok_or_else(|| err(x.span, format!("{x} is not a buffer name")))?;
+    k.find_buffer(name)
+        .ok_or_else(|| err(x.span, format!("{name} is not the name of a buffer")))
+}
+
+/// `(set-buffer-chunk 'buffer 'chunk {requested})` at top level: the buffer
+/// gets a copy of the chunk at once; no event is scheduled.
+fn set_buffer_chunk(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    let buffer = buffer_arg(k, args.first(), span)?;
+    let c = args.get(1).map(unquote);
+    let chunk = chunk_arg(k, c, span)?;
+    let requested = args.get(2).is_none_or(|r| !unquote(r).is_nil());
+    k.set_buffer_chunk(buffer, chunk, requested);
+    Ok(())
+}
+
+/// `(declare-buffer-usage buffer type {slot ... | :all})`: declares slots
+/// set from outside the productions. cognav gives no style warnings that it
+/// would silence, so only the names are checked.
+fn declare_buffer_usage(k: &Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    buffer_arg(k, args.first(), span)?;
+    for a in &args[1..] {
+        if a.as_symbol().is_none() && a.as_keyword().is_none() {
+            return Err(err(a.span, format!("{a} is not a chunk-type or slot name")));
+        }
+    }
+    Ok(())
+}
+
+/// `(mod-chunk chunk slot value ...)`: change slots of a chunk that is not
+/// in declarative memory (DM chunks do not change).
+fn mod_chunk(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    let c = args.first().map(unquote);
+    let chunk = chunk_arg(k, c, span)?;
+    if k.chunks.chunk(chunk).in_dm() {
+        return Err(err(
+            span,
+            format!(
+                "mod-chunk cannot change {}: it is in declarative memory",
+                k.chunk_name(chunk)
+            ),
+        ));
+    }
+    let items: Vec<Sexpr> = args[1..].iter().map(|a| unquote(a).clone()).collect();
+    for spec in slot_pairs(k, &items, span)? {
+        k.chunks.chunk_mut(chunk).set(spec.slot, spec.value);
+    }
+    Ok(())
+}
 
 fn production(
     m: &mut Model,
@@ -467,7 +812,7 @@ fn chunk_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> 
 
 /// A slot value in a search specification: like [`chunk_value`], but a
 /// symbol that names no chunk stays a symbol (a search creates nothing).
-fn spec_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
+pub(crate) fn spec_value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
     match x.as_symbol() {
         Some(s) if s != "NIL" && s != "T" => Ok(Some(
             match k.names.find_symbol(s).and_then(|sym| k.chunks.find(sym)) {
@@ -583,7 +928,10 @@ fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
                 }
             }
         }
-        if handled || ACCEPTED_WITHOUT_EFFECT.contains(&name.as_str()) {
+        if handled
+            || ACCEPTED_WITHOUT_EFFECT.contains(&name.as_str())
+            || crate::modules::accepts_param(&name)
+        {
             continue;
         }
         m.k.warn(&format!(
@@ -797,7 +1145,17 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
         let (name, body): (Option<&str>, &[Sexpr]) = match &spec.kind {
             SexprKind::Symbol(s) => (Some(s.as_str()), &[]),
             SexprKind::List(l) => match l.first() {
-                Some(f) if f.as_symbol().is_some_and(|s| s != "ISA") => (f.as_symbol(), &l[1..]),
+                // A name comes first when the rest is slot-value pairs (an
+                // odd length) or starts with a documentation string or isa;
+                // `(value 1)` and `(isa item v 1)` are unnamed.
+                Some(f)
+                    if f.as_symbol().is_some_and(|s| s != "ISA")
+                        && (l.len() % 2 == 1
+                            || l.get(1)
+                                .is_some_and(|x| x.as_str().is_some() || x.is_symbol("ISA"))) =>
+                {
+                    (f.as_symbol(), &l[1..])
+                }
                 Some(_) => (None, &l[..]),
                 None => return Err(err(spec.span, "an empty chunk definition")),
             },
@@ -824,7 +1182,12 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
                 }
             }
             None => {
-                let sym = k.chunks.new_name(&mut k.names, "CHUNK");
+                // An unnamed chunk is named after its declared type.
+                let prefix = match body {
+                    [isa, t, ..] if isa.is_symbol("ISA") => t.as_symbol().unwrap_or("CHUNK"),
+                    _ => "CHUNK",
+                };
+                let sym = k.chunks.new_name(&mut k.names, prefix);
                 k.chunks.create(sym, Vec::new())
             }
         };
@@ -1050,6 +1413,9 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
         _ => vec![chunk_arg(k, Some(first), span)?],
     };
     let rest = &args[1..];
+    if !rest.is_empty() && rest.iter().all(|x| x.as_keyword().is_some()) {
+        return print_chunk_parameters(k, &chunks, rest);
+    }
     if !rest.len().is_multiple_of(2) {
         return Ok(()); // a read of parameters: nothing to set
     }
@@ -1104,7 +1470,14 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
                                 .ok_or_else(|| err(t.span, "a reference time must be a number"))
                         })
                         .collect::<Result<Vec<_>, _>>()?;
+                    // Under `:ol nil` the list is the whole history, so the
+                    // count follows it; under `:ol k` older references are
+                    // only counted, and the count stays.
+                    let full_history = k.params.ol == crate::params::OptimizedLearning::Off;
                     if let Some(info) = k.chunks.chunk_mut(c).dm.as_deref_mut() {
+                        if full_history {
+                            info.ref_count = refs.len() as f64;
+                        }
                         info.refs = refs;
                     }
                 }
@@ -1117,6 +1490,64 @@ fn sdp(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
             }
         }
     }
+    Ok(())
+}
+
+/// `(sdp chunks :param ...)`: each chunk's named parameters, as the
+/// reference prints them (the parameters whose format the reference's
+/// output shows).
+fn print_chunk_parameters(
+    k: &mut Kernel,
+    chunks: &[ChunkId],
+    params: &[Sexpr],
+) -> Result<(), EngineError> {
+    use std::fmt::Write as _;
+    let mut text = String::new();
+    for &c in chunks {
+        let _ = writeln!(
+            text,
+            "Declarative parameters for chunk {}:",
+            k.chunk_name(c)
+        );
+        let info = k.chunks.chunk(k.chunks.resolve(c)).dm.as_deref();
+        for p in params {
+            let key = p.as_keyword().unwrap_or_default();
+            match key {
+                "REFERENCE-COUNT" => {
+                    let n = info.map_or(0.0, |i| i.ref_count);
+                    let shown = if n.fract() == 0.0 {
+                        format!("{}", n as i64)
+                    } else {
+                        crate::value::format_float(n)
+                    };
+                    let _ = writeln!(text, " :REFERENCE-COUNT  {shown}");
+                }
+                "REFERENCE-LIST" => {
+                    let refs = info.map(|i| i.refs.as_slice()).unwrap_or_default();
+                    let shown = if refs.is_empty() {
+                        "NIL".to_string()
+                    } else {
+                        let times: Vec<String> = refs
+                            .iter()
+                            .map(|&t| format!("{:.3}", t as f64 / 1000.0))
+                            .collect();
+                        format!("({})", times.join(" "))
+                    };
+                    let _ = writeln!(text, " :REFERENCE-LIST {shown}");
+                }
+                _ => {
+                    return Err(err(
+                        p.span,
+                        format!(
+                            "sdp cannot print :{} yet (only :reference-count and :reference-list)",
+                            key.to_lowercase()
+                        ),
+                    ))
+                }
+            }
+        }
+    }
+    k.command_output(text.trim_end_matches('\n'));
     Ok(())
 }
 
@@ -1142,6 +1573,19 @@ fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     };
     print_chunks(k, chunks);
     Ok(())
+}
+
+/// The longest time the clock can count to (integer ms), in seconds.
+const CLOCK_LIMIT_S: f64 = i64::MAX as f64 / 1000.0;
+
+/// A run time beyond what the clock can count is run as the clock's limit,
+/// said in a warning rather than silently.
+fn warn_if_beyond_clock(k: &mut Kernel, command: &str, arg: &Sexpr, secs: f64) {
+    if secs * 1000.0 >= i64::MAX as f64 || !secs.is_finite() {
+        k.warn(&format!(
+            "{command} time {arg} is beyond the clock's limit of {CLOCK_LIMIT_S:.0} seconds; running to that limit"
+        ));
+    }
 }
 
 fn print_chunks(k: &mut Kernel, chunks: Vec<ChunkId>) {

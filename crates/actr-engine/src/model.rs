@@ -2,11 +2,8 @@
 //! loop that executes events in order.
 
 use crate::buffer::BufferId;
-use crate::declarative::DeclarativeModule;
 use crate::error::EngineError;
 use crate::eval::HostCommand;
-use crate::goal::GoalModule;
-use crate::imaginal::ImaginalModule;
 use crate::kernel::{Action, Event, Kernel};
 use crate::module::{Module, ModuleId, Request};
 use crate::procedural::{ev, Hosts, Modules, Procedural, UtilityOffset, UtilityOffsets};
@@ -14,7 +11,6 @@ use crate::sched::Priority;
 use crate::symbols::SymbolId;
 use crate::trace::{Level, Output};
 use crate::value::Value;
-use crate::vision::VisionModule;
 
 /// Chunks ACT-R defines in every model (not in declarative memory).
 pub const PREDEFINED_CHUNKS: &[&str] = &[
@@ -140,35 +136,25 @@ impl Model {
         let mut k = Kernel::new(output);
         k.model_name = name.to_string();
         let mut modules: Modules = Vec::new();
-        let builtins: Vec<(&str, Option<Box<dyn Module + Send>>)> = vec![
-            ("PROCEDURAL", None),
-            ("UTILITY", None),
-            ("DECLARATIVE", Some(Box::new(DeclarativeModule::default()))),
-            ("GOAL", Some(Box::new(GoalModule))),
-            ("IMAGINAL", Some(Box::new(ImaginalModule::default()))),
-            ("VISION", Some(Box::new(VisionModule::default()))),
-            ("------", None),
-        ];
-        for (name, m) in builtins {
-            k.module_names.push(name.to_string());
-            modules.push(m);
-        }
-        // Buffers of the standard build that cognav does not model, unless a
-        // user module provides them.
+        // User modules may replace a standard module by owning its buffers.
         let user_buffers: Vec<String> = user_modules
             .iter()
             .flat_map(|m| m.buffers().into_iter().map(|b| b.name))
             .collect();
-        for stub in crate::stubs::UnmodelledModule::standard() {
-            if stub
-                .buffers()
-                .iter()
-                .any(|b| user_buffers.contains(&b.name))
-            {
-                continue;
+        let mut rows = Vec::new();
+        for row in crate::modules::BUILTIN_MODULES {
+            let module = row.make.map(|make| make());
+            let replaced = row.replaceable
+                && module
+                    .as_ref()
+                    .is_some_and(|m| m.buffers().iter().any(|b| user_buffers.contains(&b.name)));
+            // A replaced row keeps its place (ids are table positions) but
+            // has no module and no buffers.
+            k.module_names.push(row.name.to_string());
+            modules.push(if replaced { None } else { module });
+            if !replaced {
+                rows.push(row);
             }
-            k.module_names.push(stub.name().to_string());
-            modules.push(Some(Box::new(stub)));
         }
         for m in user_modules {
             k.module_names.push(m.name().to_ascii_uppercase());
@@ -181,11 +167,19 @@ impl Model {
                 }
             }
         }
-        for name in PREDEFINED_CHUNKS {
+        for name in PREDEFINED_CHUNKS
+            .iter()
+            .chain(rows.iter().flat_map(|r| r.chunks))
+        {
             let sym = k.names.symbol(name);
-            k.chunks.create(sym, Vec::new());
+            if k.chunks.find(sym).is_none() {
+                k.chunks.create(sym, Vec::new());
+            }
         }
-        define_builtin_types(&mut k);
+        define_types(&mut k, &[("CHUNK", &[])]);
+        for row in &rows {
+            define_types(&mut k, row.chunk_types);
+        }
         let mut model = Model {
             k,
             modules,
@@ -244,6 +238,21 @@ impl Model {
             .map(|i| ModuleId(i as u32))
     }
 
+    /// Add a task written in Rust (see [`crate::devices::Task`]): it starts
+    /// at once (opening its window, say) and then hears the model's key
+    /// presses, clicks and its own scheduled events.
+    pub fn add_task(&mut self, task: Box<dyn crate::devices::Task>) {
+        self.k.add_task(task);
+    }
+
+    /// Act on the model's devices as a task would (between runs).
+    pub fn with_task_context<R>(
+        &mut self,
+        f: impl FnOnce(&mut crate::devices::TaskContext) -> R,
+    ) -> R {
+        self.k.with_task_context(f)
+    }
+
     pub fn add_host_command(&mut self, name: &str, f: HostCommand) {
         self.hosts.insert(name.to_ascii_uppercase(), f);
     }
@@ -252,7 +261,9 @@ impl Model {
         self.offsets.insert(name.to_ascii_uppercase(), f);
     }
 
-    fn stop_line(&mut self, reason: &str) {
+    /// The end of a run: names are normalized (`:ncnar`), the stop line printed.
+    fn end_run(&mut self, reason: &str) {
+        self.k.chunks.normalize_names();
         if self.k.would_trace(Level::Low) {
             self.k
                 .trace_line(ModuleId::NONE, &format!("Stopped because {reason}"));
@@ -262,6 +273,18 @@ impl Model {
     /// Run until `limit_ms` (absolute model time), no events are left, or a
     /// break. Events exactly at the limit run.
     pub fn run_until(&mut self, limit_ms: Option<u64>) -> StopReason {
+        self.run_until_limit(limit_ms, false)
+    }
+
+    /// `(run-full-time seconds)`: like `run`, but the clock always advances
+    /// to the limit, events or not ("time limit reached").
+    pub fn run_full_time(&mut self, seconds: f64) -> StopReason {
+        let ms = crate::time::seconds_to_ms(seconds).max(0) as u64;
+        let limit = self.k.now + ms;
+        self.run_until_limit(Some(limit), true)
+    }
+
+    fn run_until_limit(&mut self, limit_ms: Option<u64>, full_time: bool) -> StopReason {
         let wall_start = std::time::Instant::now();
         let model_start = self.k.now;
         let pace = |t: u64| {
@@ -276,8 +299,15 @@ impl Model {
         let mut instant = self.k.now;
         let mut firings_now = 0u64;
         loop {
-            let Some(t) = self.k.queue.next_time() else {
-                self.stop_line("no events left to process");
+            // With no events left, run-full-time still runs to its limit:
+            // a time past the limit stands for "nothing before it".
+            let Some(t) = self
+                .k
+                .queue
+                .next_time()
+                .or(limit_ms.filter(|_| full_time).map(|l| l + 1))
+            else {
+                self.end_run("no events left to process");
                 return StopReason::NoEvents;
             };
             if let Some(limit) = limit_ms {
@@ -286,32 +316,30 @@ impl Model {
                         pace(limit);
                     }
                     self.k.now = limit;
-                    self.stop_line("time limit reached");
+                    self.end_run("time limit reached");
                     return StopReason::TimeLimit;
                 }
             }
             if self.real_time {
                 pace(t);
             }
-            let Some((t, event)) = self.k.queue.pop() else {
-                continue;
-            };
-            if t != instant {
-                instant = t;
+            let fired_before = self.procedural.firings;
+            let brk = self.execute_next();
+            if self.k.now != instant {
+                instant = self.k.now;
                 firings_now = 0;
             }
-            let fires = matches!(event.action, Action::ProductionFired(_));
-            self.k.now = t;
-            self.execute(event);
-            if fires {
-                firings_now += 1;
-                if self.runaway(firings_now) {
-                    return StopReason::Runaway;
-                }
+            firings_now += self.procedural.firings - fired_before;
+            if firings_now > 0 && self.runaway(firings_now) {
+                return StopReason::Runaway;
             }
-            if self.k.break_requested {
-                self.k.break_requested = false;
-                self.stop_line("a break event was reached");
+            if brk {
+                self.end_run("a break event was reached");
+                return StopReason::Break;
+            }
+            if self.k.output.failed() {
+                // Nobody can read the trace any more (a closed pipe, a
+                // full disk): the maker of the output reports it.
                 return StopReason::Break;
             }
         }
@@ -327,11 +355,34 @@ impl Model {
                     "{firings} productions fired at time {at} with no time passing; \
                      the run stops (sgp :max-same-time-firings sets the limit)"
                 ));
-                self.stop_line("productions fired with no time passing");
+                self.end_run("productions fired with no time passing");
                 true
             }
             _ => false,
         }
+    }
+
+    /// The ordering key of the model's next event (time, priority,
+    /// scheduling sequence).
+    pub(crate) fn next_event_key(&mut self) -> Option<(u64, Priority, u64)> {
+        self.k.queue.next_key()
+    }
+
+    /// Execute the next event; true when it was a break.
+    pub(crate) fn execute_next(&mut self) -> bool {
+        let Some((t, event)) = self.k.queue.pop() else {
+            return false;
+        };
+        self.k.now = t;
+        self.execute(event);
+        std::mem::take(&mut self.k.break_requested)
+    }
+
+    /// The end of a run of several models: this model's part (names are
+    /// normalized); the engine prints the stop line once.
+    pub(crate) fn end_run_quietly(&mut self, now: u64) {
+        self.k.now = now;
+        self.k.chunks.normalize_names();
     }
 
     /// `(run seconds)`.
@@ -376,6 +427,9 @@ impl Model {
             ),
             Action::SetBufferFromSpec { buffer, .. } => {
                 format!("SET-BUFFER-CHUNK-FROM-SPEC {} ", bname(*buffer))
+            }
+            Action::SetBufferFromSpecUnrequested { buffer, .. } => {
+                format!("SET-BUFFER-CHUNK-FROM-SPEC {}  NIL", bname(*buffer))
             }
             Action::GoalModification(_) => "GOAL-MODIFICATION".into(),
             Action::TriggerReward(v) => format!("TRIGGER-REWARD {}", k.prin1(*v)),
@@ -469,6 +523,13 @@ impl Model {
                     m.scheduled_action_done(k, event.module, buffer)
                 });
             }
+            Action::SetBufferFromSpecUnrequested { buffer, spec } => {
+                let req = self.k.take_spec(spec);
+                let slots = req.filled_slots().collect();
+                self.k.recycle_spec(req);
+                self.k.set_buffer_from_slots(buffer, slots);
+                self.k.buffer_mut(buffer).requested = false;
+            }
             Action::GoalModification(spec) => {
                 let req = self.k.take_spec(spec);
                 if let Some(goal) = self.k.find_buffer("GOAL") {
@@ -528,6 +589,34 @@ impl Model {
         Ok(())
     }
 
+    /// `(goal-focus (slot value ...))`: a new goal chunk made from a
+    /// description, put into the goal buffer without a request.
+    pub fn goal_focus_description(
+        &mut self,
+        slots: Vec<crate::module::SlotSpec>,
+    ) -> Result<(), EngineError> {
+        let goal = self
+            .k
+            .find_buffer("GOAL")
+            .ok_or_else(|| EngineError::Runtime("no goal buffer".into()))?;
+        let spec = self.k.store_spec(Request {
+            slots,
+            ..Request::default()
+        });
+        self.k.schedule(
+            0,
+            Priority::MAX,
+            Event {
+                module: ModuleId::GOAL,
+                level: Level::Low,
+                maintenance: false,
+                action: Action::SetBufferFromSpecUnrequested { buffer: goal, spec },
+                detail: None,
+            },
+        );
+        Ok(())
+    }
+
     /// `(trigger-reward r)`.
     pub fn trigger_reward(&mut self, reward: Value) {
         self.k.schedule(
@@ -547,62 +636,11 @@ impl Model {
     }
 }
 
-/// The chunk types ACT-R defines in every model that models name with
-/// `isa` (the vision module's, and `chunk`). Slot defaults such as
-/// `(cmd move-attention)` make `+visual> isa move-attention …` work.
-fn define_builtin_types(k: &mut Kernel) {
+/// Define chunk types (a module's, from its row in the table of built-in
+/// modules). Slot defaults such as `(cmd move-attention)` make `+visual>
+/// isa move-attention …` work.
+fn define_types(k: &mut Kernel, types: &[crate::modules::TypeDef]) {
     use crate::chunk::ChunkType;
-    type SlotDefault<'a> = (&'a str, Option<&'a str>);
-    let types: &[(&str, &[SlotDefault])] = &[
-        ("CHUNK", &[]),
-        (
-            "VISUAL-LOCATION",
-            &[
-                ("SCREEN-X", None),
-                ("SCREEN-Y", None),
-                ("DISTANCE", None),
-                ("KIND", None),
-                ("COLOR", None),
-                ("VALUE", None),
-                ("HEIGHT", None),
-                ("WIDTH", None),
-                ("SIZE", None),
-            ],
-        ),
-        (
-            "VISUAL-OBJECT",
-            &[
-                ("SCREEN-POS", None),
-                ("VALUE", None),
-                ("STATUS", None),
-                ("COLOR", None),
-                ("HEIGHT", None),
-                ("WIDTH", None),
-            ],
-        ),
-        (
-            "TEXT",
-            &[
-                ("SCREEN-POS", None),
-                ("VALUE", None),
-                ("STATUS", None),
-                ("COLOR", None),
-                ("HEIGHT", None),
-                ("WIDTH", None),
-            ],
-        ),
-        (
-            "MOVE-ATTENTION",
-            &[
-                ("CMD", Some("MOVE-ATTENTION")),
-                ("SCREEN-POS", None),
-                ("SCALE", None),
-            ],
-        ),
-        ("CLEAR", &[("CMD", Some("CLEAR"))]),
-        ("START-TRACKING", &[("CMD", Some("START-TRACKING"))]),
-        ("VISION-COMMAND", &[("CMD", None)]),
-    ];
     for (name, slots) in types {
         let name = k.names.symbol(name);
         let slots = slots

@@ -45,6 +45,15 @@ pub struct Params {
     pub declarative_num_finsts: usize,
     pub declarative_finst_span: f32,
     pub act: Option<Level>,
+    /// `:ncnar`: normalize chunk names (a merged copy's name stands for the
+    /// DM chunk) at the end of a run; `:dcnn`: also at once, when it merges.
+    pub ncnar: bool,
+    pub dcnn: bool,
+    /// `:sim-hook`: the command that gives similarities before `:ms`/`:md`.
+    pub sim_hook: Option<SimHook>,
+    pub cache_sim_hook_results: bool,
+    /// `:ignore-buffers`: buffers whose cleared chunks do not enter DM.
+    pub ignore_buffers: Vec<String>,
     // trace
     pub trace_detail: Level,
     pub v: bool,
@@ -74,6 +83,13 @@ pub struct Params {
     pub visual_num_finsts: usize,
     pub visual_finst_span: f32,
     pub visual_onset_span: f32,
+    /// How far (degrees of visual angle) an attended feature may move and
+    /// still be the attended object when it is re-encoded.
+    pub visual_movement_tolerance: f32,
+    /// Inches from the eye to the screen, and the screen's pixels per inch
+    /// (pixels to degrees).
+    pub viewing_distance: f32,
+    pub pixels_per_inch: f32,
 }
 
 impl Default for Params {
@@ -97,6 +113,11 @@ impl Default for Params {
             declarative_num_finsts: 4,
             declarative_finst_span: 3.0,
             act: None,
+            ncnar: true,
+            dcnn: true,
+            sim_hook: None,
+            cache_sim_hook_results: false,
+            ignore_buffers: Vec::new(),
             trace_detail: Level::Medium,
             v: true,
             max_same_time_firings: Some(DEFAULT_MAX_SAME_TIME_FIRINGS),
@@ -124,6 +145,37 @@ impl Default for Params {
             visual_num_finsts: 4,
             visual_finst_span: 3.0,
             visual_onset_span: 0.5,
+            visual_movement_tolerance: 0.5,
+            viewing_distance: 15.0,
+            pixels_per_inch: 72.0,
+        }
+    }
+}
+
+/// A command a `:sim-hook` can name (ACT-R's own commands that take two
+/// values and may return a number).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimHook {
+    /// `chunk-slot-value`: the requested value's slot named by the chunk's value.
+    ChunkSlotValue,
+}
+
+impl SimHook {
+    fn parse(v: &Sexpr) -> Result<Option<SimHook>, String> {
+        if is_nil(v) {
+            return Ok(None);
+        }
+        let name = match &v.kind {
+            SexprKind::String(s) => s.to_ascii_uppercase(),
+            SexprKind::Symbol(s) => s.clone(),
+            _ => return Err("must be nil or a string naming a command".into()),
+        };
+        match name.as_str() {
+            "CHUNK-SLOT-VALUE" => Ok(Some(SimHook::ChunkSlotValue)),
+            _ => Err(format!(
+                "{} is not a command cognav can call as a similarity hook (chunk-slot-value is)",
+                name.to_lowercase()
+            )),
         }
     }
 }
@@ -179,6 +231,13 @@ fn non_negative(v: &Sexpr) -> Result<f32, String> {
         Err("must be a non-negative number".into())
     } else {
         Ok(x)
+    }
+}
+
+fn positive(v: &Sexpr) -> Result<f32, String> {
+    match number(v)? {
+        x if x > 0.0 => Ok(x),
+        _ => Err("must be a positive number".into()),
     }
 }
 
@@ -269,6 +328,11 @@ impl Params {
                     return Err("must be t, nil, medium or low".into());
                 }
             }
+            "NCNAR" => self.ncnar = boolean(v)?,
+            "DCNN" => self.dcnn = boolean(v)?,
+            "SIM-HOOK" => self.sim_hook = SimHook::parse(v)?,
+            "CACHE-SIM-HOOK-RESULTS" => self.cache_sim_hook_results = boolean(v)?,
+            "IGNORE-BUFFERS" => self.ignore_buffers = name_list(v)?,
             "TRACE-DETAIL" => {
                 self.trace_detail = v
                     .as_symbol()
@@ -320,6 +384,9 @@ impl Params {
             "VISUAL-NUM-FINSTS" => self.visual_num_finsts = natural(v)?,
             "VISUAL-FINST-SPAN" => self.visual_finst_span = non_negative(v)?,
             "VISUAL-ONSET-SPAN" => self.visual_onset_span = non_negative(v)?,
+            "VISUAL-MOVEMENT-TOLERANCE" => self.visual_movement_tolerance = non_negative(v)?,
+            "VIEWING-DISTANCE" => self.viewing_distance = positive(v)?,
+            "PIXELS-PER-INCH" => self.pixels_per_inch = positive(v)?,
             _ => return Ok(SetOutcome::Unknown),
         }
         Ok(SetOutcome::Set)
@@ -330,12 +397,9 @@ impl Params {
 /// does not model (devices, motor timing, compilation, GUI); setting them is
 /// harmless, so models written for ACT-R load unchanged.
 pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
-    "NEEDS-MOUSE",
     "SHOW-FOCUS",
     "TRACE-FILTER",
-    "CURSOR-NOISE",
     "PROCESS-CURSOR",
-    "INCREMENTAL-MOUSE-MOVES",
     "MODEL-WARNINGS",
     "STYLE-WARNINGS",
     "CMDT",
@@ -348,27 +412,8 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "TT",
     "CIA",
     "RIR",
-    "MOTOR-FEATURE-PREP-TIME",
-    "MOTOR-INITIATION-TIME",
-    "MOTOR-BURST-TIME",
-    "KEY-CLOSURE-TIME",
-    "PECK-FITTS-COEFF",
-    "MIN-FITTS-TIME",
-    "DEFAULT-TARGET-WIDTH",
-    "SYLLABLE-RATE",
-    "CHAR-PER-SYLLABLE",
-    "SUBVOCALIZE-DETECT-DELAY",
-    "TONE-DETECT-DELAY",
-    "TONE-RECODE-DELAY",
-    "DIGIT-DETECT-DELAY",
-    "DIGIT-RECODE-DELAY",
-    "DIGIT-DURATION",
-    "SOUND-DECAY-TIME",
-    "VIEWING-DISTANCE",
-    "PIXELS-PER-INCH",
     "AUTO-ATTEND",
     "SCENE-CHANGE-THRESHOLD",
-    "VISUAL-MOVEMENT-TOLERANCE",
     "UNSTUFF-VISUAL-LOCATION",
     "OPTIMIZE-VISUAL",
     "DECLARATIVE-STUFFING",
@@ -378,7 +423,6 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "USE-TREE",
     "PPM",
     "DUAL-EXECUTION-STAGES",
-    "MOTOR-FEATURE-PREP-TIME",
 ];
 
 /// Render a parameter value for `(sgp :name)` style reports.

@@ -1,5 +1,4 @@
-//! Buffers of ACT-R modules cognav does not model yet (motor, speech,
-//! audio, temporal). They exist so that models written for ACT-R load; a
+//! Buffers of ACT-R modules cognav does not model yet (motor). They exist so that models written for ACT-R load; a
 //! request to them is ignored with a warning that says so.
 
 use crate::buffer::BufferId;
@@ -21,16 +20,6 @@ impl UnmodelledModule {
             buffers,
             warned: false,
         }
-    }
-
-    /// The modules of the standard ACT-R build that cognav leaves out.
-    pub fn standard() -> Vec<UnmodelledModule> {
-        vec![
-            UnmodelledModule::new("MOTOR", &["manual"]),
-            UnmodelledModule::new("SPEECH", &["vocal"]),
-            UnmodelledModule::new("AUDIO", &["aural", "aural-location"]),
-            UnmodelledModule::new("TEMPORAL", &["temporal"]),
-        ]
     }
 }
 

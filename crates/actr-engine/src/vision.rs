@@ -29,6 +29,12 @@ pub struct Feature {
     /// Slots the visual object gets when the feature is attended.
     pub object_slots: Vec<(SlotId, Value)>,
     pub onset: Ms,
+    /// The prefix of the object chunk's name and its type (`TEXT`, `OVAL`,
+    /// `LINE` for a window's items); `CHUNK` when `None`.
+    pub object_type: Option<&'static str>,
+    /// Values find-location tests instead of the location chunk's (a
+    /// window's text has location value TEXT but is found by its word).
+    pub match_slots: Vec<(SlotId, Value)>,
 }
 
 /// The features the model can see.
@@ -48,6 +54,87 @@ const FIND_LOCATION: u32 = 3;
 const MOVE_ATTENTION: u32 = 4;
 const ENCODING_COMPLETE: u32 = 5;
 const REENCODE: u32 = 6;
+const SET_VISLOC_DEFAULT: u32 = 9;
+const CLEAR: u32 = 7;
+const CHANGE_STATE: u32 = 8;
+
+/// The vision module's chunk types (its row in the table of built-in
+/// modules defines them in every model).
+pub(crate) const CHUNK_TYPES: &[crate::modules::TypeDef] = &[
+    (
+        "VISUAL-LOCATION",
+        &[
+            ("SCREEN-X", None),
+            ("SCREEN-Y", None),
+            ("DISTANCE", None),
+            ("KIND", None),
+            ("COLOR", None),
+            ("VALUE", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+            ("SIZE", None),
+        ],
+    ),
+    (
+        "VISUAL-OBJECT",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+        ],
+    ),
+    (
+        "TEXT",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+        ],
+    ),
+    (
+        "MOVE-ATTENTION",
+        &[
+            ("CMD", Some("MOVE-ATTENTION")),
+            ("SCREEN-POS", None),
+            ("SCALE", None),
+        ],
+    ),
+    ("CLEAR", &[("CMD", Some("CLEAR"))]),
+    ("START-TRACKING", &[("CMD", Some("START-TRACKING"))]),
+    ("VISION-COMMAND", &[("CMD", None)]),
+    (
+        "OVAL",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+        ],
+    ),
+    (
+        "LINE",
+        &[
+            ("SCREEN-POS", None),
+            ("VALUE", None),
+            ("STATUS", None),
+            ("COLOR", None),
+            ("HEIGHT", None),
+            ("WIDTH", None),
+            ("END1-X", None),
+            ("END1-Y", None),
+            ("END2-X", None),
+            ("END2-Y", None),
+        ],
+    ),
+];
 
 /// Slots that describe where a feature is, not what it is.
 const LOCATION_ONLY: &[&str] = &["SCREEN-X", "SCREEN-Y", "DISTANCE", "SIZE"];
@@ -82,10 +169,52 @@ impl Kernel {
             location,
             object_slots,
             onset: self.now,
+            object_type: None,
+            match_slots: Vec::new(),
         });
         self.visicon.changed.push(id);
         self.schedule_proc_display();
         (id, location)
+    }
+
+    /// Add a feature made by a device (a window's text, button or line):
+    /// its location chunk is named `VISUAL-LOCATIONn`, its object gets the
+    /// slots given and a name after its type.
+    pub(crate) fn add_device_feature(&mut self, feature: DeviceFeature) -> u64 {
+        let name = self.chunks.new_name(&mut self.names, "VISUAL-LOCATION");
+        let location = self.chunks.create(name, feature.location_slots);
+        let id = self.visicon.next_id;
+        self.visicon.next_id += 1;
+        self.visicon.features.push(Feature {
+            id,
+            location,
+            object_slots: feature.object_slots,
+            onset: self.now,
+            object_type: Some(feature.object_type),
+            match_slots: feature.match_slots,
+        });
+        self.visicon.changed.push(id);
+        self.schedule_proc_display();
+        id
+    }
+
+    /// Replace what a device's feature shows, keeping its location chunk
+    /// (so its name) and onset.
+    pub(crate) fn modify_device_feature(&mut self, id: u64, feature: DeviceFeature) -> bool {
+        let Some(i) = self.visicon.features.iter().position(|f| f.id == id) else {
+            return false;
+        };
+        let loc = self.visicon.features[i].location;
+        let mut slots = feature.location_slots;
+        slots.sort_by_key(|&(s, _)| s);
+        self.chunks.chunk_mut(loc).slots = slots;
+        let f = &mut self.visicon.features[i];
+        f.object_slots = feature.object_slots;
+        f.object_type = Some(feature.object_type);
+        f.match_slots = feature.match_slots;
+        self.visicon.changed.push(id);
+        self.schedule_proc_display();
+        true
     }
 
     fn object_slots(&mut self, slots: &[(SlotId, Value)]) -> Vec<(SlotId, Value)> {
@@ -133,6 +262,25 @@ impl Kernel {
         self.schedule_proc_display();
     }
 
+    /// The feature a model file names: `VISICON-IDn` (the n-th feature
+    /// added) or its location chunk.
+    pub fn visicon_feature_named(&self, name: &str) -> Option<u64> {
+        if let Some(n) = name
+            .strip_prefix("VISICON-ID")
+            .and_then(|n| n.parse::<u64>().ok())
+        {
+            return self.visicon.features.iter().any(|f| f.id == n).then_some(n);
+        }
+        let c = self.chunks.find(self.names.find_symbol(name)?)?;
+        self.visicon_feature_of_location(c)
+    }
+
+    /// Degrees of visual angle that `pixels` span at the viewing distance.
+    pub fn pixels_to_degrees(&self, pixels: f64) -> f64 {
+        let d = f64::from(self.params.viewing_distance) * f64::from(self.params.pixels_per_inch);
+        2.0 * (pixels / (2.0 * d)).atan().to_degrees()
+    }
+
     pub fn visicon_feature_of_location(&self, location: ChunkId) -> Option<u64> {
         let id = self.chunks.resolve(location);
         self.visicon
@@ -140,6 +288,91 @@ impl Kernel {
             .iter()
             .find(|f| f.location == id)
             .map(|f| f.id)
+    }
+}
+
+/// A feature as a device describes it.
+pub(crate) struct DeviceFeature {
+    pub location_slots: Vec<(SlotId, Value)>,
+    pub object_type: &'static str,
+    pub object_slots: Vec<(SlotId, Value)>,
+    pub match_slots: Vec<(SlotId, Value)>,
+}
+
+impl Feature {
+    /// The value find-location tests for a slot.
+    fn match_value(&self, k: &Kernel, slot: SlotId) -> Option<Value> {
+        self.match_slots
+            .iter()
+            .find(|(s, _)| *s == slot)
+            .map(|&(_, v)| v)
+            .or_else(|| k.chunks.chunk(self.location).get(slot))
+    }
+}
+
+/// A point on the screen with its distance: screen-x, screen-y, distance.
+type Point = (f64, f64, f64);
+
+/// What a find-location's `:nearest` measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Nearest {
+    Current,
+    CurrentX,
+    CurrentY,
+    CurrentDistance,
+    Clockwise,
+    Counterclockwise,
+    /// The nearest to a location chunk's coordinates.
+    Location(Point),
+}
+
+impl Nearest {
+    fn of_request(k: &Kernel, request: &Request) -> Option<Nearest> {
+        let value = k
+            .names
+            .find_symbol(":NEAREST")
+            .and_then(|s| request.param(s))?;
+        let name = match value {
+            Value::Chunk(c) => k.chunk_name(c),
+            Value::Symbol(s) => k.names.symbol_name(s),
+            _ => return None,
+        };
+        Some(match name {
+            "CURRENT" => Nearest::Current,
+            "CURRENT-X" => Nearest::CurrentX,
+            "CURRENT-Y" => Nearest::CurrentY,
+            "CURRENT-DISTANCE" => Nearest::CurrentDistance,
+            "CLOCKWISE" => Nearest::Clockwise,
+            "COUNTERCLOCKWISE" => Nearest::Counterclockwise,
+            _ => Nearest::Location(VisionModule::coordinates(k, value.as_chunk()?)?),
+        })
+    }
+
+    /// How far `p` is by this measure (smaller is nearer).
+    fn measure(self, p: Point, current: Point, center: (f64, f64)) -> f64 {
+        let euclid =
+            |q: Point| ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2) + (p.2 - q.2).powi(2)).sqrt();
+        // The turn from the current location to p around the centre, in
+        // [0, 2π); on the screen (y grows downwards) clockwise is the
+        // largest turn.
+        let turn = || {
+            let angle = |x: f64, y: f64| (y - center.1).atan2(x - center.0);
+            let a = angle(current.0, current.1) - angle(p.0, p.1);
+            if a < 0.0 {
+                a + std::f64::consts::TAU
+            } else {
+                a
+            }
+        };
+        match self {
+            Nearest::Current => euclid(current),
+            Nearest::CurrentX => (p.0 - current.0).abs(),
+            Nearest::CurrentY => (p.1 - current.1).abs(),
+            Nearest::CurrentDistance => (p.2 - current.2).abs(),
+            Nearest::Clockwise => -turn(),
+            Nearest::Counterclockwise => turn(),
+            Nearest::Location(q) => euclid(q),
+        }
     }
 }
 
@@ -160,6 +393,13 @@ pub struct VisionModule {
     attended: Option<(u64, ChunkId)>,
     /// Visual finsts: (feature id, time set), most recent first.
     finsts: Vec<(u64, Ms)>,
+    /// The stuffing spec `set-visloc-default` gave (else `screen-x lowest
+    /// :attended new`), and one a request will set.
+    stuff_spec: Option<Request>,
+    pending_default: Option<Request>,
+    /// The centre for `:nearest clockwise`/`counterclockwise`
+    /// (`set-visual-center-point`).
+    center: (f64, f64),
     names: VisionNames,
 }
 
@@ -187,6 +427,16 @@ impl Default for VisionNames {
 }
 
 impl VisionModule {
+    /// `set-visloc-default`: the spec stuffing uses from now on.
+    pub fn set_stuffing_spec(&mut self, spec: Request) {
+        self.stuff_spec = Some(spec);
+    }
+
+    /// `set-visual-center-point x y`.
+    pub fn set_center(&mut self, x: f64, y: f64) {
+        self.center = (x, y);
+    }
+
     fn finst_span(k: &Kernel) -> Ms {
         seconds_to_ms(f64::from(k.params.visual_finst_span)).max(0) as Ms
     }
@@ -213,6 +463,109 @@ impl VisionModule {
     /// The features matching a find-location request, after the ordering
     /// constraints (lowest/highest) in the order written.
     fn find_matches(&self, k: &Kernel, request: &Request) -> Vec<usize> {
+        let resolved;
+        let request = match self.with_current_values(k, request) {
+            Some(r) => {
+                resolved = r;
+                &resolved
+            }
+            None => request,
+        };
+        let mut matches = self.filter_matches(k, request);
+        self.keep_nearest(k, request, &mut matches);
+        matches
+    }
+
+    /// The request with each slot value `current` replaced by that slot's
+    /// value in the attended location (a slot it lacks, or no attended
+    /// location, drops the test); `None` when there is no `current`.
+    fn with_current_values(&self, k: &Kernel, request: &Request) -> Option<Request> {
+        let is_current =
+            |v: Option<Value>| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == "CURRENT");
+        if !request.slots.iter().any(|s| is_current(s.value)) {
+            return None;
+        }
+        let current = self
+            .attended
+            .map(|(_, l)| k.chunks.chunk(k.chunks.resolve(l)));
+        let mut r = request.clone();
+        r.slots.retain_mut(|s| {
+            if !is_current(s.value) {
+                return true;
+            }
+            match current.and_then(|c| c.get(s.slot)) {
+                Some(v) => {
+                    s.value = Some(v);
+                    true
+                }
+                None => false,
+            }
+        });
+        Some(r)
+    }
+
+    /// A location's screen-x, screen-y and distance (the viewing distance
+    /// when it has none).
+    fn coordinates(k: &Kernel, loc: ChunkId) -> Option<Point> {
+        let c = k.chunks.chunk(k.chunks.resolve(loc));
+        let get = |name: &str| {
+            k.names
+                .find_slot(name)
+                .and_then(|s| c.get(s))
+                .and_then(Value::as_number)
+        };
+        let default_z = f64::from(k.params.viewing_distance) * f64::from(k.params.pixels_per_inch);
+        Some((
+            get("SCREEN-X")?,
+            get("SCREEN-Y")?,
+            get("DISTANCE").unwrap_or(default_z),
+        ))
+    }
+
+    /// `:nearest` (pm spec §6.2): keep the matches closest to the attended
+    /// location (or a given location) by the measure named.
+    fn keep_nearest(&self, k: &Kernel, request: &Request, matches: &mut Vec<usize>) {
+        let Some(nearest) = Nearest::of_request(k, request) else {
+            return;
+        };
+        let default_z = f64::from(k.params.viewing_distance) * f64::from(k.params.pixels_per_inch);
+        let current = self
+            .attended
+            .and_then(|(_, l)| Self::coordinates(k, l))
+            .unwrap_or((0.0, 0.0, default_z));
+        let center = self.center_of(k, request);
+        let measure = |i: usize| {
+            Self::coordinates(k, k.visicon.features[i].location)
+                .map(|p| nearest.measure(p, current, center))
+        };
+        let best = matches.iter().filter_map(|&i| measure(i)).reduce(f64::min);
+        if let Some(b) = best {
+            matches.retain(|&i| measure(i) == Some(b));
+        }
+    }
+
+    /// The centre for clockwise and counterclockwise: the request's
+    /// `:center` (a location, or an object's screen-pos), else the visual
+    /// center point.
+    fn center_of(&self, k: &Kernel, request: &Request) -> (f64, f64) {
+        k.names
+            .find_symbol(":CENTER")
+            .and_then(|s| request.param(s))
+            .and_then(Value::as_chunk)
+            .and_then(|c| {
+                let pos = k.names.find_slot("SCREEN-POS");
+                let loc = pos
+                    .and_then(|p| k.chunks.chunk(k.chunks.resolve(c)).get(p))
+                    .and_then(Value::as_chunk)
+                    .unwrap_or(c);
+                Self::coordinates(k, loc)
+            })
+            .map_or(self.center, |(x, y, _)| (x, y))
+    }
+
+    /// The features passing the `:attended` filter, the slot tests and the
+    /// `lowest`/`highest` tests in the order written.
+    fn filter_matches(&self, k: &Kernel, request: &Request) -> Vec<usize> {
         let attended_param = k
             .names
             .find_symbol(":ATTENDED")
@@ -226,7 +579,6 @@ impl VisionModule {
         let mut matches: Vec<usize> = (0..k.visicon.features.len())
             .filter(|&i| {
                 let f = &k.visicon.features[i];
-                let loc = k.chunks.chunk(f.location);
                 let slots_ok = request.slots.iter().all(|s| {
                     if is_named(s.value, "LOWEST")
                         || is_named(s.value, "HIGHEST")
@@ -236,7 +588,7 @@ impl VisionModule {
                     }
                     crate::chunk::slot_test(
                         s.modifier,
-                        loc.get(s.slot),
+                        f.match_value(k, s.slot),
                         s.value,
                         &k.chunks,
                         &k.names,
@@ -254,9 +606,8 @@ impl VisionModule {
                 continue;
             }
             let value_of = |i: usize| {
-                k.chunks
-                    .chunk(k.visicon.features[i].location)
-                    .get(s.slot)
+                k.visicon.features[i]
+                    .match_value(k, s.slot)
                     .and_then(Value::as_number)
             };
             let best = matches.iter().filter_map(|&i| value_of(i)).reduce(|a, b| {
@@ -300,18 +651,23 @@ impl VisionModule {
         if k.buffer(buffer).chunk.is_some() || k.visicon.features.is_empty() {
             return;
         }
-        let x = self.names.screen_x.get(&mut k.names);
-        let lowest = self.names.lowest.get(k);
-        let new = self.names.new.get(&mut k.names);
-        let attended = self.names.attended.get(&mut k.names);
-        let spec = Request {
-            slots: vec![crate::module::SlotSpec {
-                modifier: Modifier::Eq,
-                slot: x,
-                value: Some(Value::Chunk(lowest)),
-            }],
-            params: vec![(attended, Value::Symbol(new))],
-            ..Request::default()
+        let spec = match &self.stuff_spec {
+            Some(spec) => spec.clone(),
+            None => {
+                let x = self.names.screen_x.get(&mut k.names);
+                let lowest = self.names.lowest.get(k);
+                let new = self.names.new.get(&mut k.names);
+                let attended = self.names.attended.get(&mut k.names);
+                Request {
+                    slots: vec![crate::module::SlotSpec {
+                        modifier: Modifier::Eq,
+                        slot: x,
+                        value: Some(Value::Chunk(lowest)),
+                    }],
+                    params: vec![(attended, Value::Symbol(new))],
+                    ..Request::default()
+                }
+            }
         };
         let matches = self.find_matches(k, &spec);
         if let Some(i) = self.choose(k, matches, true) {
@@ -345,6 +701,24 @@ impl Module for VisionModule {
         request: &Request,
     ) -> Result<(), EngineError> {
         if Some(buffer) == self.location_buffer {
+            let default_slot = k.names.find_slot("SET-VISLOC-DEFAULT");
+            if let Some(slot) = default_slot.filter(|&s| request.slot_value(s).is_some()) {
+                // `+visual-location> set-visloc-default t ...`: the other
+                // slots become the stuffing spec.
+                let mut spec = request.clone();
+                spec.slots.retain(|s| s.slot != slot);
+                self.pending_default = Some(spec);
+                k.schedule_module_event(
+                    me,
+                    0,
+                    Priority::num(9),
+                    SET_VISLOC_DEFAULT,
+                    0,
+                    Level::Medium,
+                    || "Set-visloc-default".into(),
+                );
+                return Ok(());
+            }
             self.location_error = false;
             self.find = Some(request.clone());
             k.schedule_module_event(
@@ -407,6 +781,20 @@ impl Module for VisionModule {
                 self.busy = false;
                 self.attended = None;
                 self.visual_error = false;
+                // As every PM module's clear: the preparation state is busy
+                // for one feature preparation time.
+                k.schedule_module_event(me, 0, Priority::num(0), CLEAR, 0, Level::Medium, || {
+                    "CLEAR".into()
+                });
+                k.schedule_module_event(
+                    me,
+                    50,
+                    Priority::num(0),
+                    CHANGE_STATE,
+                    0,
+                    Level::High,
+                    || "CHANGE-STATE LAST NONE PREP FREE PROC FREE".into(),
+                );
             }
             "START-TRACKING" | "ASSIGN-FINST" | "CLEAR-SCENE-CHANGE" | "CLEAR-ALL-FINSTS" => {
                 if cmd == "CLEAR-ALL-FINSTS" {
@@ -498,6 +886,10 @@ impl Module for VisionModule {
                         let latency = seconds_to_ms(f64::from(k.params.visual_attention_latency))
                             .max(0) as Ms;
                         self.busy = true;
+                        let loc = self.attended.map(|(_, l)| l);
+                        let name = loc
+                            .map(|l| k.names.symbol_name(k.chunks.own_name(l)).to_string())
+                            .unwrap_or_default();
                         self.pending = Some(k.schedule_module_event(
                             me,
                             latency,
@@ -505,12 +897,18 @@ impl Module for VisionModule {
                             REENCODE,
                             0,
                             Level::Medium,
-                            String::new,
+                            || format!("Encoding-complete {name} NIL"),
                         ));
                     }
                 }
             }
             VISICON_UPDATE => {}
+            SET_VISLOC_DEFAULT => {
+                if let Some(spec) = self.pending_default.take() {
+                    self.stuff_spec = Some(spec);
+                }
+                self.stuff(k, me);
+            }
             FIND_LOCATION => {
                 let Some(request) = self.find.take() else {
                     return;
@@ -592,19 +990,44 @@ impl VisionModule {
             .map(|f| f.id)
     }
 
+    /// The attended feature at re-encoding: still in the visicon and moved
+    /// no further than `:visual-movement-tolerance` from where it was
+    /// attended.
+    fn still_attended(&self, k: &Kernel) -> Option<u64> {
+        let (id, loc) = self.attended?;
+        let f = k.visicon.features.iter().find(|f| f.id == id)?;
+        let x = k.names.find_slot("SCREEN-X")?;
+        let y = k.names.find_slot("SCREEN-Y")?;
+        let at = |c: ChunkId, s| {
+            k.chunks
+                .chunk(k.chunks.resolve(c))
+                .get(s)
+                .and_then(Value::as_number)
+        };
+        let (fx, fy) = (at(f.location, x)?, at(f.location, y)?);
+        let (lx, ly) = (at(loc, x)?, at(loc, y)?);
+        let moved = k.pixels_to_degrees((fx - lx).hypot(fy - ly));
+        (moved <= f64::from(k.params.visual_movement_tolerance)).then_some(id)
+    }
+
     fn encode(&mut self, k: &mut Kernel, me: ModuleId, loc: ChunkId, again: bool) {
         let Some(buffer) = self.visual_buffer else {
             return;
         };
-        let found = self
-            .feature_at(k, loc)
-            .and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
+        let id = if again {
+            self.still_attended(k)
+        } else {
+            self.feature_at(k, loc)
+        };
+        let found = id.and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
         match found {
             Some(f) => {
                 let pos = self.names.screen_pos.get(&mut k.names);
                 let mut slots = f.object_slots.clone();
                 slots.push((pos, Value::Chunk(loc)));
-                let name = k.chunks.new_name(&mut k.names, "CHUNK");
+                let name = k
+                    .chunks
+                    .new_name(&mut k.names, f.object_type.unwrap_or("CHUNK"));
                 let object = k.chunks.create(name, slots);
                 self.attended = Some((f.id, loc));
                 self.finsts.retain(|&(id, _)| id != f.id);
@@ -621,6 +1044,14 @@ impl VisionModule {
                 k.set_buffer_failure(buffer, !again);
             }
         }
+    }
+}
+
+/// `'x` as `x` (the commands are functions; their arguments are quoted).
+fn unquote(x: &Sexpr) -> &Sexpr {
+    match x.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") => inner,
+        _ => x,
     }
 }
 
@@ -669,6 +1100,69 @@ fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<Vec<(SlotId, Value)>, En
     Ok(out)
 }
 
+/// A visual-location spec as `set-visloc-default` takes it:
+/// `{modifier slot value}* {:attended x} {:nearest x}`.
+fn location_spec(m: &mut Model, args: &[Sexpr]) -> Result<Request, EngineError> {
+    let k = &mut m.k;
+    fn value(k: &mut Kernel, x: &Sexpr) -> Result<Option<Value>, EngineError> {
+        Ok(match &x.kind {
+            SexprKind::Symbol(s) if s == "NIL" => None,
+            SexprKind::Symbol(s) if s == "T" => Some(Value::Symbol(k.sym_t)),
+            SexprKind::Symbol(s) => Some(
+                match k.names.find_symbol(s).and_then(|y| k.chunks.find(y)) {
+                    Some(c) => Value::Chunk(c),
+                    None => Value::Symbol(k.names.symbol(s)),
+                },
+            ),
+            SexprKind::Number(n) => Some(crate::production::number_value(n)),
+            SexprKind::String(s) => Some(Value::Str(k.names.string(s))),
+            _ => {
+                return Err(EngineError::load(
+                    x.span,
+                    format!("{x} is not a slot value"),
+                ))
+            }
+        })
+    }
+    let mut spec = Request::default();
+    let mut i = 0;
+    while i < args.len() {
+        let x = &args[i];
+        let Some(next) = args.get(i + 1) else {
+            return Err(EngineError::load(x.span, format!("{x} has no value")));
+        };
+        if let Some(kw) = x.as_keyword() {
+            let v = value(k, next)?.unwrap_or_else(|| Value::Symbol(k.names.symbol("NIL")));
+            spec.params.push((k.names.symbol(&format!(":{kw}")), v));
+            i += 2;
+            continue;
+        }
+        let mut modifier = Modifier::Eq;
+        if let Some(md) = x.as_symbol().and_then(Modifier::from_symbol) {
+            modifier = md;
+            i += 1;
+        }
+        let (Some(slot), Some(v)) = (args.get(i), args.get(i + 1)) else {
+            return Err(EngineError::load(
+                x.span,
+                "slots and values must come in pairs",
+            ));
+        };
+        let name = slot
+            .as_symbol()
+            .ok_or_else(|| EngineError::load(slot.span, format!("{slot} is not a slot name")))?;
+        let slot = k.names.slot(name);
+        let v = value(k, v)?;
+        spec.slots.push(crate::module::SlotSpec {
+            modifier,
+            slot,
+            value: v,
+        });
+        i += 2;
+    }
+    Ok(spec)
+}
+
 /// The visicon commands (`add-visicon-features` and friends).
 pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     match head {
@@ -679,29 +1173,50 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
             }
             Ok(())
         }
+        "SET-VISLOC-DEFAULT" => {
+            let spec = location_spec(m, args)?;
+            let vision = m
+                .module_mut::<VisionModule>()
+                .ok_or_else(|| EngineError::load(span, "the model has no vision module"))?;
+            vision.set_stuffing_spec(spec);
+            Ok(())
+        }
+        "SET-VISUAL-CENTER-POINT" => {
+            let coordinate = |i: usize| {
+                args.get(i)
+                    .map(unquote)
+                    .and_then(Sexpr::as_f64)
+                    .ok_or_else(|| {
+                        EngineError::load(span, "set-visual-center-point needs x and y numbers")
+                    })
+            };
+            let (x, y) = (coordinate(0)?, coordinate(1)?);
+            let vision = m
+                .module_mut::<VisionModule>()
+                .ok_or_else(|| EngineError::load(span, "the model has no vision module"))?;
+            vision.set_center(x, y);
+            Ok(())
+        }
         "DELETE-ALL-VISICON-FEATURES" => {
             m.k.clear_visicon();
             Ok(())
         }
         "DELETE-VISICON-FEATURES" => {
             for a in args {
+                let a = unquote(a);
                 let name = a.as_symbol().ok_or_else(|| {
                     EngineError::load(a.span, format!("{a} is not a feature name"))
                 })?;
-                let id =
-                    m.k.names
-                        .find_symbol(name)
-                        .and_then(|s| m.k.chunks.find(s))
-                        .and_then(|c| m.k.visicon_feature_of_location(c))
-                        .ok_or_else(|| {
-                            EngineError::load(a.span, format!("{name} is not a visicon feature"))
-                        })?;
+                let id = m.k.visicon_feature_named(name).ok_or_else(|| {
+                    EngineError::load(a.span, format!("{name} is not a visicon feature"))
+                })?;
                 m.k.delete_visicon_feature(id);
             }
             Ok(())
         }
         "MODIFY-VISICON-FEATURES" => {
             for a in args {
+                let a = unquote(a);
                 let l = a.as_list().ok_or_else(|| {
                     EngineError::load(a.span, format!("{a} is not (feature slot value ...)"))
                 })?;
@@ -709,14 +1224,9 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
                     .first()
                     .and_then(Sexpr::as_symbol)
                     .ok_or_else(|| EngineError::load(a.span, "a feature name is needed"))?;
-                let id =
-                    m.k.names
-                        .find_symbol(name)
-                        .and_then(|s| m.k.chunks.find(s))
-                        .and_then(|c| m.k.visicon_feature_of_location(c))
-                        .ok_or_else(|| {
-                            EngineError::load(a.span, format!("{name} is not a visicon feature"))
-                        })?;
+                let id = m.k.visicon_feature_named(name).ok_or_else(|| {
+                    EngineError::load(a.span, format!("{name} is not a visicon feature"))
+                })?;
                 let rest = Sexpr::list(l[1..].to_vec());
                 let slots = feature_slots(m, &rest)?;
                 let changes: Vec<(SlotId, Option<Value>)> =
@@ -729,5 +1239,33 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
             span,
             format!("{} is not a visicon command", head.to_lowercase()),
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clockwise_is_the_largest_turn_on_the_screen() {
+        // Around (100, 100), from the west point: on the screen (y down)
+        // going clockwise meets the top-right point before east and south.
+        let (west, center) = ((40.0, 100.0, 1080.0), (100.0, 100.0));
+        let south = (100.0, 150.0, 1080.0);
+        let east = (170.0, 100.0, 1080.0);
+        let far = (300.0, 20.0, 1080.0);
+        let cw = |p| Nearest::Clockwise.measure(p, west, center);
+        assert!(cw(far) < cw(east) && cw(east) < cw(south));
+        let ccw = |p| Nearest::Counterclockwise.measure(p, west, center);
+        assert!(ccw(south) < ccw(east) && ccw(east) < ccw(far));
+    }
+
+    #[test]
+    fn nearest_current_x_ignores_the_other_coordinates() {
+        let current = (40.0, 100.0, 1080.0);
+        let m = |p| Nearest::CurrentX.measure(p, current, (0.0, 0.0));
+        assert_eq!(m((100.0, 150.0, 1080.0)), 60.0);
+        assert_eq!(m((100.0, -500.0, 10.0)), 60.0);
+        assert!(Nearest::Current.measure((43.0, 104.0, 1080.0), current, (0.0, 0.0)) == 5.0);
     }
 }

@@ -8,6 +8,10 @@
 //! * W2 — W1 at N = 1 000 with `:bll 0.5 :ans 0.25 :rt -1 :ol nil`, each fact
 //!   given 20 past references (reference: about 3 000 firings/s).
 //! * R — one retrieval among 1 000 matching candidates with noise.
+//! * PM — perceptual-motor: a task in Rust shows a word in an experiment
+//!   window, the model attends it, reads it and presses its key; 10 000
+//!   trials. ACT-R spends about 60–100 µs per production firing on the
+//!   tutorial models; the target is 100 times its speed at 60 µs.
 //! * D — `add-dm` of 100 000 and 1 000 000 chunks (read and load), whose
 //!   ratio shows whether chunk creation is linear, and a run that grows
 //!   declarative memory to 400 000 chunks.
@@ -15,11 +19,12 @@
 //! Each figure is printed beside its target, with `OK` or `MISS`; `--check`
 //! makes a miss exit with status 1. Progress goes to stderr.
 
+use crate::out::{errln, outln};
 use std::fmt::Write as _;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use actr_engine::{Engine, Output};
+use actr_engine::{Engine, ItemId, Output, Signal, Task, TaskContext, WindowId, WindowSpec};
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
@@ -88,11 +93,15 @@ struct Table {
 }
 
 impl Table {
-    fn header() {
-        println!(
+    fn header() -> anyhow::Result<()> {
+        outln!(
             "{:<52} {:>16} {:>12} {:>10}",
-            "workload", "figure", "reference", "target"
-        );
+            "workload",
+            "figure",
+            "reference",
+            "target"
+        )?;
+        Ok(())
     }
 
     /// One row: `digits` decimals for the figure, the reference's figure if
@@ -104,7 +113,7 @@ impl Table {
         digits: usize,
         reference: Option<f64>,
         target: Target,
-    ) {
+    ) -> anyhow::Result<()> {
         let reference = reference.map_or_else(|| "-".to_string(), |r| format!("{r:.0}"));
         let (target_text, ok) = match target {
             Target::None => ("-".to_string(), None),
@@ -119,13 +128,14 @@ impl Table {
             }
             None => "",
         };
-        println!("{name:<52} {figure:>16.digits$} {reference:>12} {target_text:>10} {status}");
+        outln!("{name:<52} {figure:>16.digits$} {reference:>12} {target_text:>10} {status}")?;
+        Ok(())
     }
 }
 
 /// Progress of the long parts, on stderr so the table stays clean.
 fn progress(what: &str) {
-    eprintln!("bench: {what} …");
+    errln!("bench: {what} …");
 }
 
 /// The counting model of W1/W2 (counting wraps around at N so a run can be
@@ -194,8 +204,7 @@ fn measure(source: &str, wall_target: f64) -> anyhow::Result<Measured> {
         .load_str(source)
         .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
     let model = engine
-        .model
-        .as_mut()
+        .model_mut()
         .ok_or_else(|| anyhow::anyhow!("benchmark model defines no model"))?;
     // Grow the slice of model time until it takes long enough to measure.
     let mut slice = 10.0;
@@ -256,7 +265,7 @@ fn time_load(source: &str) -> anyhow::Result<(f64, usize)> {
         .load_str(source)
         .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
     let wall = t.elapsed().as_secs_f64();
-    let dm = engine.model.as_ref().map_or(0, |m| m.k.dm.len());
+    let dm = engine.model().map_or(0, |m| m.k.dm.len());
     Ok((wall, dm))
 }
 
@@ -273,7 +282,7 @@ fn growth(table: &mut Table) -> anyhow::Result<()> {
             2,
             None,
             Target::AtMost(target),
-        );
+        )?;
         walls.push(wall);
     }
     table.row(
@@ -282,7 +291,7 @@ fn growth(table: &mut Table) -> anyhow::Result<()> {
         1,
         None,
         Target::AtMost(12.0),
-    );
+    )?;
     let chunks = 400_000;
     progress(&format!("a run that grows memory to {chunks} chunks"));
     let (wall, dm) = time_load(&growth_model(chunks))?;
@@ -296,7 +305,7 @@ fn growth(table: &mut Table) -> anyhow::Result<()> {
         2,
         None,
         Target::AtMost(10.0),
-    );
+    )?;
     Ok(())
 }
 
@@ -318,7 +327,7 @@ fn replication(table: &mut Table, runs: u32) -> anyhow::Result<()> {
             // A line per tenth of the subjects.
             if total > 0 && done * 10 / total > shown {
                 shown = done * 10 / total;
-                eprintln!("bench:   {done} of {total} subjects");
+                errln!("bench:   {done} of {total} subjects");
             }
         })?;
         walls.push(t.elapsed().as_secs_f64());
@@ -334,14 +343,14 @@ fn replication(table: &mut Table, runs: u32) -> anyhow::Result<()> {
         1,
         None,
         Target::AtMost(10.0),
-    );
-    println!(
+    )?;
+    outln!(
         "  (median of {} runs, {:.1}–{:.1} s; {:.0} production firings per second of wall time)",
         walls.len(),
         walls[0],
         walls[walls.len() - 1],
         firings as f64 / median
-    );
+    )?;
     Ok(())
 }
 
@@ -350,13 +359,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         std::fs::create_dir_all(dir)?;
         for (name, text) in model_files() {
             std::fs::write(dir.join(name), text)?;
-            println!("{}", dir.join(name).display());
+            outln!("{}", dir.join(name).display())?;
         }
         return Ok(ExitCode::SUCCESS);
     }
     let target = args.seconds.max(0.05);
-    println!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-    Table::header();
+    outln!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))?;
+    Table::header()?;
     let mut table = Table::default();
     for (n, reference) in [(1_000usize, 3_000.0), (10_000, 400.0)] {
         progress(&format!("W1 counting, N = {n}"));
@@ -367,7 +376,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             0,
             Some(reference),
             Target::AtLeast(500_000.0),
-        );
+        )?;
     }
     progress("W2 counting with base-level learning");
     let m = measure(
@@ -380,7 +389,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         0,
         Some(3_000.0),
         Target::AtLeast(200_000.0),
-    );
+    )?;
+    progress("PM perceptual-motor trials");
+    perceptual_motor_row(&mut table, 10_000)?;
     progress("R retrieval among 1000 candidates");
     let m = measure(&candidates_model(1_000), target)?;
     table.row(
@@ -389,7 +400,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         0,
         None,
         Target::None,
-    );
+    )?;
     if !args.skip_growth {
         growth(&mut table)?;
     }
@@ -399,7 +410,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if table.misses.is_empty() {
         return Ok(ExitCode::SUCCESS);
     }
-    eprintln!(
+    errln!(
         "bench: {} figure(s) missed the target: {}",
         table.misses.len(),
         table.misses.join("; ")
@@ -409,4 +420,119 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The PM workload's model: attend the word, press `f` for "cat" and `j`
+/// for "dog".
+const PM_MODEL: &str = r#"
+(clear-all)
+(define-model reader
+  (sgp :v nil)
+  (chunk-type trial state)
+  (define-chunks (g isa trial state attend))
+  (p attend
+     =goal> state attend
+     =visual-location> kind text
+     ?visual> state free
+     ==>
+     =goal> state read
+     +visual> cmd move-attention screen-pos =visual-location)
+  (p cat
+     =goal> state read
+     =visual> value "cat"
+     ?manual> state free
+     ==>
+     =goal> state attend
+     +manual> cmd press-key key "f")
+  (p dog
+     =goal> state read
+     =visual> value "dog"
+     ?manual> state free
+     ==>
+     =goal> state attend
+     +manual> cmd press-key key "j")
+  (goal-focus g))
+"#;
+
+/// Shows "cat" and "dog" in turn; a key press ends the trial and the next
+/// word appears at once.
+struct WordTask {
+    window: Option<WindowId>,
+    word: Option<ItemId>,
+    left: usize,
+    done: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl WordTask {
+    fn show(&mut self, task: &mut TaskContext) {
+        if let Some(w) = self.window {
+            let word = if self.left.is_multiple_of(2) {
+                "cat"
+            } else {
+                "dog"
+            };
+            self.word = Some(task.add_text(w, word, 100, 100, "black"));
+        }
+    }
+}
+
+impl Task for WordTask {
+    fn start(&mut self, task: &mut TaskContext) {
+        self.window = Some(task.open_window(&WindowSpec::default()));
+        self.show(task);
+    }
+    fn signal(&mut self, task: &mut TaskContext, signal: Signal) {
+        if let (Signal::Key(_), Some(w), Some(item)) = (signal, self.window, self.word.take()) {
+            task.remove_items(w, &[item]);
+            self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            self.left -= 1;
+            if self.left > 0 {
+                self.show(task);
+            }
+        }
+    }
+}
+
+/// The PM row: trials per second beside ACT-R's cost for the same firings.
+fn perceptual_motor_row(table: &mut Table, trials: usize) -> anyhow::Result<()> {
+    let mut engine = Engine::new(Output::sink());
+    engine.options.quiet = true;
+    engine
+        .load_str(PM_MODEL)
+        .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
+    let model = engine
+        .model_mut()
+        .ok_or_else(|| anyhow::anyhow!("benchmark model defines no model"))?;
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let t = Instant::now();
+    model.add_task(Box::new(WordTask {
+        window: None,
+        word: None,
+        left: trials,
+        done: std::sync::Arc::clone(&done),
+    }));
+    model.run(trials as f64 * 2.0);
+    let wall = t.elapsed().as_secs_f64();
+    let completed = done.load(std::sync::atomic::Ordering::Relaxed);
+    if completed != trials {
+        anyhow::bail!("PM workload: the model completed {completed} of {trials} trials");
+    }
+    let firings_per_trial = model.procedural.firings as f64 / trials as f64;
+    // ACT-R at its fastest on the tutorial models: 60 µs per firing.
+    let reference = 1.0 / (firings_per_trial * 60e-6);
+    let rate = trials as f64 / wall;
+    let target = 100.0 * reference;
+    table.row(
+        &format!("PM read a word, press a key: {trials} trials (trials/s)"),
+        rate,
+        0,
+        Some(reference),
+        Target::AtLeast(target.round()),
+    )?;
+    outln!(
+        "  ({firings_per_trial:.1} firings and {:.1} events per trial; {:.2} µs per trial)",
+        model.events as f64 / trials as f64,
+        1e6 * wall / trials as f64
+    )?;
+    Ok(())
 }

@@ -3,13 +3,14 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use actr_engine::Output;
 use anyhow::Context;
 use navigation::{Strategy, SubjectConfig};
 
 use crate::exit::bad_input;
+use crate::out::outln;
 
 #[derive(clap::Args)]
 pub struct NavigateArgs {
@@ -31,18 +32,16 @@ pub struct NavigateArgs {
     /// Draw the maze with the first and the last completed run's path.
     #[arg(long, value_name = "OUT")]
     pub svg: Option<PathBuf>,
-    /// Run on a real brick (or the emulator's pseudo-terminal) at this
-    /// serial device instead of the simulator; model time is paced to the
-    /// wall clock and the run ends at the goal.
+    /// Run on a real brick instead of the simulator: a serial device
+    /// (`/dev/rfcomm0`, the emulator's pseudo-terminal) or `usb` / `usb:N`,
+    /// as `nxt probe --port` takes; model time is paced to the wall clock
+    /// and the run ends at the goal (see docs/nxt.md).
     #[arg(long, value_name = "DEVICE")]
-    pub nxt: Option<PathBuf>,
+    pub nxt: Option<String>,
 }
 
 pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
-    if let Some(m) = maze::environment(spec) {
-        return Ok(m);
-    }
-    maze::Maze::load(spec).map_err(bad_input)
+    Ok(crate::input::load_maze(spec)?.0)
 }
 
 pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
@@ -58,44 +57,25 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
             args.time
         )));
     }
+    if args.time > navigation::MAX_TIME_S {
+        return Err(bad_input(format!(
+            "--time {} is beyond the limit of {} s (a subject keeps about 0.3 KB per simulated second: docs/cli.md)",
+            args.time,
+            navigation::MAX_TIME_S
+        )));
+    }
     let maze = Arc::new(load_maze(&args.maze)?);
     let mut config = SubjectConfig::new(strategy, args.seed);
     config.time_s = args.time;
     config.trace = args.trace;
-    let result = match &args.nxt {
-        None => navigation::run_subject(maze.clone(), &config, Output::stdio())?,
-        Some(device) => {
-            config.real_time = true;
-            let link = nxt::BtSerial::open(device)
-                .with_context(|| format!("cannot open {}", device.display()))?;
-            let robot = nxt::NxtRobot::connect(link, nxt::NxtConfig::default())
-                .context("cannot connect to the brick")?;
-            nxt::safety::stop_on_interrupt(robot.stop_handle())
-                .context("cannot install the Ctrl-C handler")?;
-            let shared: actr_robot::SharedRobot = Arc::new(Mutex::new(robot));
-            navigation::run_with_robot(maze.clone(), shared, None, &config, Output::stdio())?
-        }
-    };
-    println!(
-        "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
-        maze.name(),
-        strategy,
-        args.seed,
-        args.time
-    );
-    println!(
-        "{:>4} {:>12} {:>12} {:>10} {:>8}",
-        "run", "start (s)", "goal (s)", "walked cm", "PAO"
-    );
-    for r in &result.runs {
-        println!(
-            "{:>4} {:>12.3} {:>12.3} {:>10.0} {:>8.1}",
-            r.index, r.start_s, r.goal_s, r.walked_cm, r.pao
-        );
+    if args.nxt.is_some() {
+        return crate::cmd_navigate_nxt::run(&args, maze, config);
     }
-    if result.runs.is_empty() {
-        println!("(no run reached the goal in the time given)");
-    }
+    let output = Output::stdio();
+    let written = output.status();
+    let result = navigation::run_subject(maze.clone(), &config, output)?;
+    crate::out::check(&written)?;
+    // The picture first: a closed or full stdout must not lose it.
     if let Some(out) = &args.svg {
         let first = "run 1".to_string();
         let last = format!("run {}", result.runs.len());
@@ -110,6 +90,34 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
         }
         std::fs::write(out, maze::draw::svg_paths(&maze, &paths))
             .with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    outln!(
+        "# {} subject, strategy {}, seed {}, {} s of ACT-R time",
+        maze.name(),
+        strategy,
+        args.seed,
+        args.time
+    )?;
+    outln!(
+        "{:>4} {:>12} {:>12} {:>10} {:>8}",
+        "run",
+        "start (s)",
+        "goal (s)",
+        "walked cm",
+        "PAO"
+    )?;
+    for r in &result.runs {
+        outln!(
+            "{:>4} {:>12.3} {:>12.3} {:>10.0} {:>8.1}",
+            r.index,
+            r.start_s,
+            r.goal_s,
+            r.walked_cm,
+            r.pao
+        )?;
+    }
+    if result.runs.is_empty() {
+        outln!("(no run reached the goal in the time given)")?;
     }
     Ok(ExitCode::SUCCESS)
 }

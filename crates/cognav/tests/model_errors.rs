@@ -614,12 +614,6 @@ const CASES: &[Case] = &[
     },
     // ---- commands ------------------------------------------------------------
     Case {
-        name: "goal_focus_undefined_chunk",
-        src: &["(define-model m", "  (goal-focus nobody))"],
-        at: (2, 15),
-        says: "chunk nobody is not defined",
-    },
-    Case {
         name: "run_negative_time",
         src: &["(define-model m)", "(run -1)"],
         at: (2, 6),
@@ -717,6 +711,60 @@ const CASES: &[Case] = &[
         src: &["(define-model m", "  (add-dm (x a #\\bogus)))"],
         at: (2, 16),
         says: "unknown character name",
+    },
+    Case {
+        name: "with_model_of_no_model",
+        src: &["(define-model m)", "(with-model nobody (run 1))"],
+        at: (2, 13),
+        says: "NOBODY is not the name of a model",
+    },
+    Case {
+        name: "set_buffer_chunk_of_no_buffer",
+        src: &[
+            "(define-model m (define-chunks a))",
+            "(set-buffer-chunk 'nowhere 'a)",
+        ],
+        at: (2, 20),
+        says: "NOWHERE is not the name of a buffer",
+    },
+    Case {
+        name: "set_buffer_chunk_of_no_chunk",
+        src: &["(define-model m)", "(set-buffer-chunk 'goal 'nothing)"],
+        at: (2, 26),
+        says: "chunk NOTHING is not defined",
+    },
+    Case {
+        name: "top_level_command_with_several_models",
+        src: &["(define-model a)", "(define-model b)", "(goal-focus g)"],
+        at: (3, 1),
+        says: "with-model",
+    },
+    Case {
+        name: "sdp_printing_a_parameter_cognav_cannot_print",
+        src: &["(define-model m (add-dm (a)))", "(sdp a :activation)"],
+        at: (2, 8),
+        says: "sdp cannot print :activation",
+    },
+    Case {
+        name: "visual_center_point_not_a_number",
+        src: &["(define-model m)", "(set-visual-center-point 1 x)"],
+        at: (2, 1),
+        says: "needs x and y numbers",
+    },
+    Case {
+        name: "declare_buffer_usage_of_no_buffer",
+        src: &[
+            "(define-model m",
+            "  (declare-buffer-usage nowhere chunk :all))",
+        ],
+        at: (2, 25),
+        says: "NOWHERE is not the name of a buffer",
+    },
+    Case {
+        name: "mod_chunk_slot_not_a_name",
+        src: &["(define-model m (define-chunks a))", "(mod-chunk a 1 2)"],
+        at: (2, 14),
+        says: "1 is not a slot name",
     },
     Case {
         name: "comma_outside_backquote",
@@ -876,17 +924,18 @@ fn a_model_that_is_not_utf8_is_bad_input() {
 }
 
 #[test]
-fn a_missing_file_is_status_1_with_a_clear_message() {
+fn a_missing_file_is_status_2_with_a_clear_message() {
+    // A file that cannot be read is bad input (README, "Exit status").
     let dir = scratch_dir();
     let path = dir.join("no-such-model.lisp");
     let out = run_file(&path);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let _ = std::fs::remove_dir_all(&dir);
-    assert_eq!(out.status.code(), Some(1), "stderr: {stderr}");
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
     assert_eq!(stderr.lines().count(), 1, "stderr: {stderr}");
     assert!(
-        stderr.starts_with("error: cannot read "),
+        stderr.starts_with(&format!("error: {}: cannot read: ", path.display())),
         "stderr: {stderr}"
     );
     assert!(
@@ -909,4 +958,23 @@ fn a_valid_model_still_loads() {
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert_eq!(stderr, "");
+}
+
+#[test]
+fn goal_focus_of_an_undefined_chunk_warns_and_carries_on() {
+    // ACT-R warns and leaves the goal as it was; the model still runs.
+    let dir = scratch_dir();
+    let path = dir.join("nobody.lisp");
+    let text = "(define-model m\n  (sgp :trace-detail low)\n  (goal-focus nobody))\n(run 1)\n";
+    std::fs::write(&path, text).expect("write the model");
+    let out = run_file(&path);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert_eq!(
+        stderr,
+        "#|Warning: NOBODY is not the name of a chunk in the current model - goal-focus failed |#\n"
+    );
+    assert!(stdout.contains("Stopped because no events left to process"));
 }

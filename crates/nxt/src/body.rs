@@ -12,6 +12,12 @@
 //! command arrive one after the other at the same time, so the mapping is
 //! applied lazily, the next time the body is read or time moves on.
 //!
+//! Each motor keeps the firmware's tacho target ([`TachoTarget`]). Driving
+//! straight, the simulated robot stops when either drive motor reaches its
+//! target; a turn's size (quarter or half) is read from how far the targets
+//! are from the counts, and the turn ends when the simulated turn is
+//! complete.
+//!
 //! Tacho counts are worked out from the simulated pose (wheel geometry of
 //! [`DriveGeometry`]). When the simulated robot stops by itself (a turn is
 //! complete), the motors report that they have stopped, as the firmware
@@ -19,8 +25,11 @@
 
 use robot::{Millis, MotionCommand, MotionState, Pose, Robot};
 
-use crate::emulator::{EmulatedBody, MotorDrive, MotorReport, Physical};
+use crate::emulator::{EmulatedBody, MotorDrive, MotorReport, Physical, TachoTarget};
 use crate::robot::{DriveGeometry, PortMap};
+
+/// The longest step the carried robot moves while a tacho limit is pending.
+const LIMIT_STEP_MS: Millis = 5;
 
 /// A simulated robot inside an emulated brick.
 pub struct RobotBody<R> {
@@ -30,6 +39,10 @@ pub struct RobotBody<R> {
     drives: [MotorDrive; 3],
     running: [bool; 3],
     tacho: [f64; 3],
+    /// Each motor's tacho target, as the firmware keeps it.
+    targets: [TachoTarget; 3],
+    /// The motion last given to the carried robot.
+    motion: MotionCommand,
     dirty: bool,
     last_pose: Option<Pose>,
     last_error: Option<String>,
@@ -46,6 +59,8 @@ impl<R: Robot + Send> RobotBody<R> {
             drives: [MotorDrive::OFF; 3],
             running: [false; 3],
             tacho: [0.0; 3],
+            targets: [TachoTarget::default(); 3],
+            motion: MotionCommand::Stop,
             dirty: false,
             last_pose,
             last_error: None,
@@ -99,8 +114,14 @@ impl<R: Robot + Send> RobotBody<R> {
             return;
         };
         let (l, r) = (self.drives[li], self.drives[ri]);
-        let limit = l.tacho_limit.max(r.tacho_limit);
-        let turn_deg = f64::from(limit) * self.geometry.wheel_diameter_cm / self.geometry.track_cm;
+        // How far each wheel is to turn: from its count to its target.
+        let travel = |i: usize| {
+            self.targets[i]
+                .target()
+                .map_or(0.0, |t| (t - self.tacho[i]).abs())
+        };
+        let limit = travel(li).max(travel(ri));
+        let turn_deg = limit * self.geometry.wheel_diameter_cm / self.geometry.track_cm;
         let around = turn_deg >= 135.0;
         let motion = match (l.power.signum(), r.power.signum()) {
             (1, 1) => MotionCommand::Forward,
@@ -114,6 +135,7 @@ impl<R: Robot + Send> RobotBody<R> {
         if motion == MotionCommand::Stop {
             self.running[li] = false;
             self.running[ri] = false;
+            self.motion = MotionCommand::Stop;
             let m = self.robot.motion();
             if self.note(m) == Some(MotionState::Idle) {
                 return;
@@ -121,7 +143,13 @@ impl<R: Robot + Send> RobotBody<R> {
         } else {
             self.running[li] = true;
             self.running[ri] = true;
+            // A renewed drive (same motion, new limit) goes on as it was.
+            let m = self.robot.motion();
+            if motion == self.motion && self.note(m) == Some(MotionState::Driving) {
+                return;
+            }
         }
+        self.motion = motion;
         let now = self.robot.now();
         self.commands.push((now, motion));
         let r = self.robot.command(motion);
@@ -153,6 +181,39 @@ impl<R: Robot + Send> RobotBody<R> {
         self.tacho[li] += f + t;
         self.tacho[ri] += f - t;
     }
+
+    /// Keep the targets (running forever, they follow the counts); driving
+    /// straight, stop the carried robot once a drive motor has reached its
+    /// target.
+    fn enforce_limits(&mut self) {
+        let Some((li, ri)) = self.drive_indices() else {
+            return;
+        };
+        let mut reached = false;
+        for i in [li, ri] {
+            let power = if self.running[i] {
+                self.drives[i].power
+            } else {
+                0
+            };
+            reached |= self.targets[i].reached(power, self.tacho[i]);
+        }
+        let straight = matches!(
+            self.motion,
+            MotionCommand::Forward | MotionCommand::Backward
+        );
+        if !straight || !reached {
+            return;
+        }
+        for i in [li, ri] {
+            self.running[i] = false;
+        }
+        self.motion = MotionCommand::Stop;
+        let now = self.robot.now();
+        self.commands.push((now, MotionCommand::Stop));
+        let r = self.robot.command(MotionCommand::Stop);
+        self.note(r);
+    }
 }
 
 impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
@@ -160,6 +221,7 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
         if port >= 3 {
             return;
         }
+        self.targets[port].command(drive);
         self.drives[port] = drive;
         if Some(port) == self.ports.left_motor.index()
             || Some(port) == self.ports.right_motor.index()
@@ -208,16 +270,38 @@ impl<R: Robot + Send> EmulatedBody for RobotBody<R> {
 
     fn advance(&mut self, now_ms: u64) {
         self.commit();
-        if now_ms > self.robot.now() {
-            let r = self.robot.advance_to(now_ms);
-            self.note(r);
+        // Under a tacho limit, move in short steps so that the robot stops
+        // within LIMIT_STEP_MS of its limit however late the call comes.
+        loop {
+            let now = self.robot.now();
+            if now_ms <= now {
+                break;
+            }
+            let limited = self.drive_indices().is_some_and(|(li, ri)| {
+                [li, ri]
+                    .iter()
+                    .any(|&i| self.running[i] && self.targets[i].target().is_some())
+            });
+            let to = if limited {
+                now_ms.min(now + LIMIT_STEP_MS)
+            } else {
+                now_ms
+            };
+            let r = self.robot.advance_to(to);
+            if self.note(r).is_none() {
+                break;
+            }
+            self.update_tachos();
+            self.enforce_limits();
         }
         self.update_tachos();
+        self.enforce_limits();
         let m = self.robot.motion();
         if self.note(m) == Some(MotionState::Idle) {
             if let Some((li, ri)) = self.drive_indices() {
-                self.running[li] = false;
-                self.running[ri] = false;
+                for i in [li, ri] {
+                    self.running[i] = false;
+                }
             }
         }
     }

@@ -96,9 +96,64 @@ impl<B: EmulatedBody + ?Sized> EmulatedBody for Box<B> {
     }
 }
 
+/// The firmware's tacho-limit bookkeeping for one motor, as the LEGO
+/// firmware keeps it (nxt-protocol.md §2.2: "a new limit is added to the one
+/// still pending"): the motor has a *target* on its tacho count. A command
+/// with a tacho limit moves the target by the limit in the direction of its
+/// power (so a limit sent while a limited run is under way adds to what it
+/// has left) and the motor stops when its count reaches the target; a
+/// command with limit 0 runs "forever", and while it turns the target
+/// follows the count. A stop (power 0) leaves the target where it is: what a
+/// braked limited run had left still counts for the next limited command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TachoTarget {
+    target: f64,
+    forever: bool,
+}
+
+impl Default for TachoTarget {
+    /// At power-on: the target is the count (0), running forever.
+    fn default() -> Self {
+        TachoTarget {
+            target: 0.0,
+            forever: true,
+        }
+    }
+}
+
+impl TachoTarget {
+    /// A motor command arrived.
+    pub fn command(&mut self, drive: MotorDrive) {
+        if drive.tacho_limit == 0 {
+            self.forever = true;
+        } else {
+            self.forever = false;
+            self.target += f64::from(drive.power.signum()) * f64::from(drive.tacho_limit);
+        }
+    }
+
+    /// The motor, at `power`, is at `tacho`: whether its limited run has
+    /// reached the target (and must stop there). Running forever, the
+    /// target follows the count.
+    pub fn reached(&mut self, power: i8, tacho: f64) -> bool {
+        if self.forever {
+            if power != 0 {
+                self.target = tacho;
+            }
+            return false;
+        }
+        (power > 0 && tacho >= self.target) || (power < 0 && tacho <= self.target)
+    }
+
+    /// The target, for a limited run (`None` when running forever).
+    pub fn target(&self) -> Option<f64> {
+        (!self.forever).then_some(self.target)
+    }
+}
+
 /// A body with sensors that read what they are set to and motors that turn
 /// at `deg_per_s_at_full` × power/100 degrees per second, stopping exactly at
-/// their tacho limit.
+/// their tacho target ([`TachoTarget`]).
 #[derive(Clone, Debug)]
 pub struct StaticBody {
     pub sensors: [Physical; 4],
@@ -112,8 +167,7 @@ pub struct StaticBody {
 struct SimpleMotor {
     power: i8,
     tacho: f64,
-    start: f64,
-    limit: u32,
+    target: TachoTarget,
     running: bool,
 }
 
@@ -147,10 +201,13 @@ impl StaticBody {
 impl EmulatedBody for StaticBody {
     fn set_motor(&mut self, port: usize, drive: MotorDrive) {
         if let Some(m) = self.motors.get_mut(port) {
+            m.target.command(drive);
             m.power = drive.power;
-            m.start = m.tacho;
-            m.limit = drive.tacho_limit;
-            m.running = drive.power != 0;
+            // A target already reached ends the run at once.
+            m.running = drive.power != 0 && !m.target.reached(drive.power, m.tacho);
+            if !m.running {
+                m.power = 0;
+            }
         }
     }
 
@@ -178,10 +235,10 @@ impl EmulatedBody for StaticBody {
             if !m.running {
                 continue;
             }
-            let step = self.deg_per_s_at_full * f64::from(m.power) / 100.0 * dt;
-            m.tacho += step;
-            if m.limit > 0 && (m.tacho - m.start).abs() >= f64::from(m.limit) {
-                m.tacho = m.start + f64::from(m.limit) * f64::from(m.power.signum());
+            m.tacho += self.deg_per_s_at_full * f64::from(m.power) / 100.0 * dt;
+            if m.target.reached(m.power, m.tacho) {
+                // Stop exactly at the target.
+                m.tacho = m.target.target().unwrap_or(m.tacho);
                 m.running = false;
                 m.power = 0;
             }
@@ -271,7 +328,9 @@ pub struct EmulatedBrick<B> {
     now_ms: u64,
     last_keepalive_ms: u64,
     asleep: bool,
+    black_hole: bool,
     telegrams: u64,
+    dropped: u64,
 }
 
 /// How long the firmware keeps a port invalid after SETINPUTMODE (§2.4).
@@ -365,7 +424,9 @@ impl<B: EmulatedBody> EmulatedBrick<B> {
             now_ms: 0,
             last_keepalive_ms: 0,
             asleep: false,
+            black_hole: false,
             telegrams: 0,
+            dropped: 0,
         }
     }
 
@@ -393,6 +454,23 @@ impl<B: EmulatedBody> EmulatedBrick<B> {
     /// Telegrams received so far (answered or not).
     pub fn telegrams_received(&self) -> u64 {
         self.telegrams
+    }
+
+    /// Lose the link (`true`) or get it back: while the link is lost no
+    /// telegram reaches the firmware and none is answered, but the firmware
+    /// runs on — motors keep their setting until a tacho limit or the sleep
+    /// timer ends them. For testing what the brick does on its own.
+    pub fn set_black_hole(&mut self, lost: bool) {
+        self.black_hole = lost;
+    }
+
+    pub fn is_black_hole(&self) -> bool {
+        self.black_hole
+    }
+
+    /// Telegrams lost while the link was black-holed.
+    pub fn telegrams_dropped(&self) -> u64 {
+        self.dropped
     }
 
     /// The brick switched itself off (no KEEPALIVE within the sleep timeout).
@@ -519,6 +597,10 @@ impl<B: EmulatedBody> EmulatedBrick<B> {
     /// firmware would send one. Never panics.
     pub fn handle(&mut self, telegram: &[u8]) -> Option<Vec<u8>> {
         self.telegrams += 1;
+        if self.black_hole {
+            self.dropped += 1;
+            return None;
+        }
         if self.asleep {
             return None;
         }

@@ -4,21 +4,41 @@
 //! * Drive motors on B (left) and C (right), touch sensors on 1 (left) and
 //!   2 (right), colour sensor on 3, ultrasonic on 4; all configurable with
 //!   [`PortMap`].
-//! * Forward/backward run both motors speed-regulated until told otherwise;
-//!   turns run them in opposite directions for a tacho limit computed from
-//!   [`DriveGeometry`], and end when both motors report the limit reached
-//!   (run state IDLE, or the rotation counter past the limit); a turn still
+//! * Forward/backward run both motors speed-regulated until told otherwise,
+//!   but never on an open-ended command: the brick's own safety is a tacho
+//!   limit on every drive command, so that with the link gone the motors
+//!   stop by themselves within `drive_limit_deg` of wheel rotation.
+//! * The firmware keeps a *target* on each motor's tacho count: a limit moves
+//!   the target by that many degrees in the direction of the power (adding
+//!   to what a limited run still has left — also after a brake, which leaves
+//!   the target where it is), and the motor stops at the target
+//!   ([`crate::emulator::TachoTarget`] is the emulator's copy). The robot
+//!   keeps its own copy of both drive motors' targets and sends each limit
+//!   as "from the target to where this motion should end": a drive's target
+//!   is `drive_limit_deg` ahead of the count, a turn's is the turn's travel
+//!   from the count, whatever a braked drive left. While driving, every
+//!   `drive_check_ms` the motors are read and the target is brought back to
+//!   `drive_limit_deg` ahead (a motor the firmware already stopped at its
+//!   target is restarted the same way). The copy starts, at `connect`, from
+//!   the assumption that the target is the count (true after power-on and
+//!   after any run without a limit).
+//! * Odometry: the distance driven straight, from the two drive motors'
+//!   rotation counters, read at every command and drive check
+//!   ([`NxtRobot::odometer_cm`]).
+//! * Turns run them in opposite directions for a travel computed from
+//!   [`DriveGeometry`], and end when both motors report their target reached
+//!   (run state IDLE, or the tacho count past the travel); a turn still
 //!   under way after `turn_timeout_ms` is stopped and reported.
 //! * The colour sensor is read at most every 50 ms of model time (the
 //!   paper's vision module polls every 50 ms); in between the last reading
 //!   is returned. Motor state during a turn is polled at most every
 //!   `motor_poll_ms`.
-//! * Safety: any failed call stops the motors (best effort, re-opening a
-//!   lost link once); dropping the robot stops all motors; a KEEPALIVE is sent
-//!   whenever `keepalive_ms` of model time have passed, so the brick does not
-//!   switch itself off during long runs. [`NxtRobot::stop_handle`] gives a
-//!   handle that another thread (a Ctrl-C handler) can use to stop the
-//!   motors at any time.
+//! * Safety: any failed call sends the stop at once (re-opening a lost link
+//!   once); [`Robot::emergency_stop`] stops and confirms; dropping the robot
+//!   stops all motors; a KEEPALIVE is sent whenever `keepalive_ms` of model
+//!   time have passed, so the brick does not switch itself off during long
+//!   runs. [`NxtRobot::stop_handle`] gives a handle that another thread (a
+//!   signal handler) can use to stop the motors at any time.
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
@@ -28,9 +48,10 @@ use robot::{Color, Millis, MotionCommand, MotionState, Robot, RobotError, Touch}
 use crate::client::{Brick, LinkPolicy};
 use crate::error::{NxtError, Result};
 use crate::protocol::{
-    FirmwareVersion, InputPort, OutputPort, OutputSetting, RunState, SensorMode, SensorType,
+    FirmwareVersion, InputPort, OutputPort, OutputSetting, OutputState, RunState, SensorMode,
+    SensorType,
 };
-use crate::safety::StopHandle;
+use crate::safety::{stop_and_confirm, StopHandle};
 use crate::transport::Transport;
 
 /// Which port each part of the robot is plugged into.
@@ -109,6 +130,15 @@ pub struct NxtConfig {
     pub motor_poll_ms: Millis,
     /// Send KEEPALIVE when this much model time has passed since the last.
     pub keepalive_ms: Millis,
+    /// How far ahead of the count a drive's tacho target is kept, in motor
+    /// degrees: how far the robot can go on if the link is lost (180° is half
+    /// a turn of the wheel: 8.8 cm with the 5.6 cm wheel). Kept below a
+    /// quarter turn's wheel travel, so that what a braked drive leaves can
+    /// always be taken off the next turn's limit.
+    pub drive_limit_deg: u32,
+    /// While driving, read the motors (odometry, topping up the limit) when
+    /// this much model time has passed since the last reading.
+    pub drive_check_ms: Millis,
     /// A turn not finished after this much model time (a blocked wheel)
     /// is stopped and reported as an error.
     pub turn_timeout_ms: Millis,
@@ -128,6 +158,8 @@ impl Default for NxtConfig {
             color_poll_ms: 50,
             motor_poll_ms: 50,
             keepalive_ms: 60_000,
+            drive_limit_deg: 180,
+            drive_check_ms: 200,
             turn_timeout_ms: 10_000,
             confirm_motor_commands: false,
             link: LinkPolicy::default(),
@@ -138,11 +170,16 @@ impl Default for NxtConfig {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Drive {
     Idle,
-    Driving,
+    Driving {
+        power: i8,
+        last_check: Millis,
+    },
     Turning {
+        /// Tacho counts at the start.
         start_left: i32,
         start_right: i32,
-        limit: u32,
+        /// Degrees each wheel is to turn.
+        travel: u32,
         since: Millis,
     },
 }
@@ -158,6 +195,12 @@ pub struct NxtRobot<T: Transport + 'static> {
     color_cache: Option<(Millis, Color)>,
     last_keepalive: Millis,
     keepalive_every: Millis,
+    /// The last rotation counts read, for odometry.
+    last_counts: Option<(i32, i32)>,
+    odometer_deg: f64,
+    /// Our copy of the firmware's tacho targets of the left and right drive
+    /// motors (tacho-count degrees).
+    targets: (i64, i64),
 }
 
 fn link_err(e: NxtError) -> RobotError {
@@ -193,6 +236,11 @@ impl<T: Transport + 'static> NxtRobot<T> {
             brick.get_valid_input(port, 20, interval)?;
         }
         brick.sonar_continuous(p.ultrasonic)?;
+        // Our copy of the targets starts at the counts (see the module docs).
+        let targets = (
+            i64::from(brick.get_output_state(p.left_motor)?.tacho_count),
+            i64::from(brick.get_output_state(p.right_motor)?.tacho_count),
+        );
         let timeout = brick.keep_alive()?;
         let keepalive_every = if timeout == 0 {
             config.keepalive_ms
@@ -209,6 +257,9 @@ impl<T: Transport + 'static> NxtRobot<T> {
             color_cache: None,
             last_keepalive: 0,
             keepalive_every,
+            last_counts: None,
+            odometer_deg: 0.0,
+            targets,
         })
     }
 
@@ -231,19 +282,162 @@ impl<T: Transport + 'static> NxtRobot<T> {
         f(&mut lock(&self.brick))
     }
 
-    /// Run `f` on the brick; on any failure stop the motors (best effort)
-    /// and report the failure.
+    /// Run `f` on the brick; on any failure send the stop at once (the
+    /// robot must not drive on blind) and report the failure, saying if
+    /// even the stop could not be sent. Confirming the stop is
+    /// [`Robot::emergency_stop`]'s job.
     fn guarded<R>(&mut self, f: impl FnOnce(&mut Brick<T>) -> Result<R>) -> Result<R, RobotError> {
         let mut brick = lock(&self.brick);
         match f(&mut brick) {
             Ok(r) => Ok(r),
             Err(e) => {
-                // Whatever failed, the robot must not drive on blind.
-                let _ = brick.stop_all_motors();
                 self.drive = Drive::Idle;
-                Err(link_err(e))
+                let mut err = link_err(e);
+                if let Err(s) = brick.stop_all_motors() {
+                    let msg = format!("{err}; the stop could not be sent: {s}");
+                    err = match err {
+                        RobotError::Device(_) => RobotError::Device(msg),
+                        RobotError::Link(_) => RobotError::Link(msg),
+                    };
+                }
+                Err(err)
             }
         }
+    }
+
+    /// Distance driven straight so far (forward and back), from the
+    /// drive motors' rotation counters as last read.
+    pub fn odometer_cm(&self) -> f64 {
+        self.odometer_deg * std::f64::consts::PI * self.config.geometry.wheel_diameter_cm / 360.0
+    }
+
+    /// Read the drive motors now and return the distance driven straight.
+    pub fn read_odometer_cm(&mut self) -> Result<f64, RobotError> {
+        self.read_drive_motors()?;
+        Ok(self.odometer_cm())
+    }
+
+    /// Both drive motors' states; the counts go into the odometry (only
+    /// motion with both wheels the same way counts: turns on the spot
+    /// drive no distance).
+    fn read_drive_motors(&mut self) -> Result<(OutputState, OutputState), RobotError> {
+        let p = self.config.ports;
+        let (l, r) = self.guarded(|b| {
+            Ok((
+                b.get_output_state(p.left_motor)?,
+                b.get_output_state(p.right_motor)?,
+            ))
+        })?;
+        let now = (l.rotation_count, r.rotation_count);
+        if let Some((pl, pr)) = self.last_counts.replace(now) {
+            let (dl, dr) = (now.0.wrapping_sub(pl), now.1.wrapping_sub(pr));
+            if dl.signum() == dr.signum() {
+                self.odometer_deg += ((f64::from(dl) + f64::from(dr)) / 2.0).abs();
+            }
+        }
+        Ok((l, r))
+    }
+
+    /// Before a new motion: brake a motion under way (the firmware keeps its
+    /// target; the next limits are worked out from our copy), then read the
+    /// motors (odometry, the new motion's starting counts).
+    fn begin_motion(&mut self) -> Result<(OutputState, OutputState), RobotError> {
+        if self.drive != Drive::Idle {
+            self.brake_both()?;
+            self.drive = Drive::Idle;
+        }
+        self.read_drive_motors()
+    }
+
+    /// The drive's largest allowed target distance (see
+    /// [`NxtConfig::drive_limit_deg`]).
+    fn drive_limit(&self) -> u32 {
+        let quarter = self.config.geometry.turn_limit(90.0);
+        self.config
+            .drive_limit_deg
+            .clamp(1, quarter.saturating_sub(1).max(1))
+    }
+
+    /// The setting that moves a drive motor's target to `travel` degrees
+    /// from `count` in the direction of `power`, and our copy with it. A
+    /// limit cannot shorten a run: if the target is that far already, the
+    /// setting (the motor needs its power) carries the least limit, 1°, or,
+    /// unless `start`, there is none.
+    fn aim(
+        &mut self,
+        left: bool,
+        count: i32,
+        power: i8,
+        travel: u32,
+        start: bool,
+    ) -> Option<OutputSetting> {
+        let p = self.config.ports;
+        let (port, target) = if left {
+            (p.left_motor, &mut self.targets.0)
+        } else {
+            (p.right_motor, &mut self.targets.1)
+        };
+        let dir = i64::from(power.signum());
+        let want = i64::from(count) + dir * i64::from(travel);
+        let limit = match u32::try_from(dir * (want - *target)) {
+            Ok(l) if l > 0 => l,
+            _ if start => 1,
+            _ => return None,
+        };
+        *target += dir * i64::from(limit);
+        Some(OutputSetting::run(port, power, limit))
+    }
+
+    fn send_settings(&mut self, settings: Vec<OutputSetting>) -> Result<(), RobotError> {
+        let confirm = self.config.confirm_motor_commands;
+        self.guarded(|b| {
+            for s in settings {
+                b.set_output_state(s, confirm)?;
+            }
+            Ok(())
+        })
+    }
+
+    fn drive(&mut self, power: i8) -> Result<(), RobotError> {
+        let (l, r) = self.begin_motion()?;
+        let limit = self.drive_limit();
+        let settings = [
+            self.aim(true, l.tacho_count, power, limit, true),
+            self.aim(false, r.tacho_count, power, limit, true),
+        ];
+        self.send_settings(settings.into_iter().flatten().collect())?;
+        self.drive = Drive::Driving {
+            power,
+            last_check: self.now,
+        };
+        Ok(())
+    }
+
+    /// While driving: read the motors and bring each target back to the
+    /// drive limit ahead of the count (restarting a motor the firmware
+    /// stopped at its target).
+    fn check_drive(&mut self) -> Result<(), RobotError> {
+        let Drive::Driving { power, last_check } = self.drive else {
+            return Ok(());
+        };
+        if self.now < last_check + self.config.drive_check_ms {
+            return Ok(());
+        }
+        let (l, r) = self.read_drive_motors()?;
+        let limit = self.drive_limit();
+        let settings: Vec<_> = [
+            self.aim(true, l.tacho_count, power, limit, false),
+            self.aim(false, r.tacho_count, power, limit, false),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        self.send_settings(settings)?;
+        self.drive = Drive::Driving {
+            power,
+            last_check: self.now,
+        };
+        Ok(())
     }
 
     fn set_motors(&mut self, left: OutputSetting, right: OutputSetting) -> Result<(), RobotError> {
@@ -255,30 +449,23 @@ impl<T: Transport + 'static> NxtRobot<T> {
     }
 
     fn turn(&mut self, robot_deg: f64, left_forward: bool) -> Result<(), RobotError> {
-        let p = self.config.ports;
-        // Progress is measured on the rotation counter, which only an
-        // absolute RESETMOTORPOSITION clears.
-        let (l, r) = self.guarded(|b| {
-            Ok((
-                b.get_output_state(p.left_motor)?.rotation_count,
-                b.get_output_state(p.right_motor)?.rotation_count,
-            ))
-        })?;
-        let limit = self.config.geometry.turn_limit(robot_deg);
+        let (l, r) = self.begin_motion()?;
+        let travel = self.config.geometry.turn_limit(robot_deg);
         let power = self.config.turn_power.clamp(1, 100);
         let (lp, rp) = if left_forward {
             (power, -power)
         } else {
             (-power, power)
         };
-        self.set_motors(
-            OutputSetting::run(p.left_motor, lp, limit),
-            OutputSetting::run(p.right_motor, rp, limit),
-        )?;
+        let settings = [
+            self.aim(true, l.tacho_count, lp, travel, true),
+            self.aim(false, r.tacho_count, rp, travel, true),
+        ];
+        self.send_settings(settings.into_iter().flatten().collect())?;
         self.drive = Drive::Turning {
-            start_left: l,
-            start_right: r,
-            limit,
+            start_left: l.tacho_count,
+            start_right: r.tacho_count,
+            travel,
             since: self.now,
         };
         self.last_motor_poll = Some(self.now);
@@ -296,24 +483,15 @@ impl<T: Transport + 'static> NxtRobot<T> {
 
 impl<T: Transport + 'static> Robot for NxtRobot<T> {
     fn command(&mut self, motion: MotionCommand) -> Result<(), RobotError> {
-        let p = self.config.ports;
         let power = self.config.drive_power.clamp(1, 100);
         match motion {
-            MotionCommand::Forward | MotionCommand::Backward => {
-                let power = if motion == MotionCommand::Forward {
-                    power
-                } else {
-                    -power
-                };
-                self.set_motors(
-                    OutputSetting::run(p.left_motor, power, 0),
-                    OutputSetting::run(p.right_motor, power, 0),
-                )?;
-                self.drive = Drive::Driving;
-            }
+            MotionCommand::Forward => self.drive(power)?,
+            MotionCommand::Backward => self.drive(-power)?,
             MotionCommand::Stop => {
                 self.brake_both()?;
                 self.drive = Drive::Idle;
+                // After the brake, not before: stopping comes first.
+                self.read_drive_motors()?;
             }
             MotionCommand::TurnLeft => self.turn(90.0, false)?,
             MotionCommand::TurnRight => self.turn(90.0, true)?,
@@ -325,11 +503,11 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
     fn motion(&mut self) -> Result<MotionState, RobotError> {
         match self.drive {
             Drive::Idle => Ok(MotionState::Idle),
-            Drive::Driving => Ok(MotionState::Driving),
+            Drive::Driving { .. } => Ok(MotionState::Driving),
             Drive::Turning {
                 start_left,
                 start_right,
-                limit,
+                travel,
                 since,
             } => {
                 let due = match self.last_motor_poll {
@@ -340,31 +518,28 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
                     return Ok(MotionState::Turning { until: None });
                 }
                 self.last_motor_poll = Some(self.now);
-                let p = self.config.ports;
-                let (l, r) = self.guarded(|b| {
-                    Ok((
-                        b.get_output_state(p.left_motor)?,
-                        b.get_output_state(p.right_motor)?,
-                    ))
-                })?;
+                let (l, r) = self.read_drive_motors()?;
                 // The firmware ends a tacho-limited run with run state IDLE;
                 // the counter is a second witness.
-                let done = |s: &crate::protocol::OutputState, start: i32| {
+                let done = |s: &OutputState, start: i32| {
                     s.setting.run_state == RunState::IDLE
-                        || s.rotation_count.wrapping_sub(start).unsigned_abs() >= limit
+                        || s.tacho_count.wrapping_sub(start).unsigned_abs() >= travel
                 };
                 if done(&l, start_left) && done(&r, start_right) {
                     self.brake_both()?;
                     self.drive = Drive::Idle;
                     Ok(MotionState::Idle)
                 } else if self.now >= since + self.config.turn_timeout_ms {
-                    let _ = self.with_brick(|b| b.stop_all_motors());
+                    let stop = match self.with_brick(|b| stop_and_confirm(b)) {
+                        Ok(()) => "the motors were stopped (the brick confirmed it)".to_string(),
+                        Err(e) => e.to_string(),
+                    };
                     self.drive = Drive::Idle;
                     Err(RobotError::Device(format!(
-                        "turn not finished after {} ms (motors at {} and {} of {limit}°): stopped",
+                        "turn not finished after {} ms (motors at {} and {} of {travel}°); {stop}",
                         self.config.turn_timeout_ms,
-                        l.rotation_count.wrapping_sub(start_left),
-                        r.rotation_count.wrapping_sub(start_right),
+                        l.tacho_count.wrapping_sub(start_left),
+                        r.tacho_count.wrapping_sub(start_right),
                     )))
                 } else {
                     Ok(MotionState::Turning { until: None })
@@ -429,21 +604,27 @@ impl<T: Transport + 'static> Robot for NxtRobot<T> {
         if due {
             self.last_keepalive = t;
         }
-        Ok(())
+        self.check_drive()
     }
 
     fn now(&self) -> Millis {
         self.now
     }
 
+    /// Send the stop and ask the brick to confirm it: `Ok` only when the
+    /// brick reported every motor at power 0.
     fn emergency_stop(&mut self) -> Result<(), RobotError> {
         self.drive = Drive::Idle;
-        lock(&self.brick).stop_all_motors().map_err(link_err)
+        stop_and_confirm(&mut *lock(&self.brick)).map_err(link_err)
     }
 }
 
 impl<T: Transport + 'static> Drop for NxtRobot<T> {
+    /// The last chance to stop the motors; whoever needs the outcome calls
+    /// [`Robot::emergency_stop`] first.
     fn drop(&mut self) {
-        let _ = lock(&self.brick).stop_all_motors();
+        if let Err(e) = lock(&self.brick).stop_all_motors() {
+            eprintln!("warning: stopping the motors: {e}");
+        }
     }
 }

@@ -77,7 +77,8 @@ fn drive_commands_set_both_motors() {
                 .mode
                 .contains(OutputMode::MOTOR_ON | OutputMode::REGULATED));
             assert_eq!(s.run_state, RunState::RUNNING);
-            assert_eq!(s.tacho_limit, 0);
+            // Never open-ended: the brick stops by itself if the link goes.
+            assert_eq!(s.tacho_limit, NxtConfig::default().drive_limit_deg);
         }
         assert_eq!(
             l.brick_mut().output_setting(0).unwrap().power,
@@ -86,7 +87,11 @@ fn drive_commands_set_both_motors() {
         );
     }
     assert_eq!(robot.motion().unwrap(), MotionState::Driving);
-    robot.advance_to(1000).unwrap();
+    // Model time in the pollers' 50 ms steps: the limit is renewed on the
+    // way, so the drive goes on past one limit's worth.
+    for t in (50..=1000).step_by(50) {
+        robot.advance_to(t).unwrap();
+    }
     let tacho = link.lock().brick_mut().body_mut().clone();
     let mut body = tacho;
     use nxt::EmulatedBody;
@@ -283,4 +288,165 @@ fn a_blocked_turn_is_stopped_and_reported() {
     assert_eq!(t, 10_000);
     assert_eq!(link.lock().brick_mut().output_setting(1).unwrap().power, 0);
     assert_eq!(robot.motion().unwrap(), MotionState::Idle);
+}
+
+/// The brick's own safety: with nobody talking to it (the link gone) a
+/// drive ends by itself at its tacho limit, as the firmware does.
+#[test]
+fn a_drive_ends_at_its_tacho_limit_when_nobody_renews_it() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    let limit = NxtConfig::default().drive_limit_deg as i32;
+    {
+        // Time passes on the brick alone: no telegram arrives.
+        let mut l = link.lock();
+        let b = l.brick_mut();
+        let start = b.body_mut().motor(1).tacho;
+        for t in (100..=10_000).step_by(100) {
+            b.advance(t);
+        }
+        use nxt::EmulatedBody;
+        for p in [1, 2] {
+            let m = b.body_mut().motor(p);
+            assert!(!m.running, "motor {p} still running after 10 s alone");
+            assert_eq!(m.tacho - start, limit, "motor {p} ran past its limit");
+            let s = b.output_setting(p).unwrap();
+            assert_eq!(s.power, 0);
+            assert_eq!(s.run_state, RunState::IDLE);
+        }
+    }
+}
+
+/// While the link lives the limit is renewed, never stacked: after a long
+/// drive a lost link still leaves at most one limit's worth to run.
+#[test]
+fn a_renewed_drive_keeps_at_most_one_limit_pending() {
+    let (link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    for t in (50..=20_000).step_by(50) {
+        robot.advance_to(t).unwrap();
+    }
+    use nxt::EmulatedBody;
+    let limit = NxtConfig::default().drive_limit_deg as i32;
+    let mut l = link.lock();
+    let b = l.brick_mut();
+    let before = b.body_mut().motor(1).tacho;
+    assert!(before > 20 * limit, "the drive stalled at {before}°");
+    assert!(b.body_mut().motor(1).running);
+    for t in (20_100..=40_000).step_by(100) {
+        b.advance(t);
+    }
+    let ran = b.body_mut().motor(1).tacho - before;
+    assert!(!b.body_mut().motor(1).running);
+    assert!(
+        ran > 0 && ran <= limit,
+        "ran {ran}° after the link went (limit {limit}°)"
+    );
+}
+
+/// The odometer counts straight driving from the rotation counters and
+/// nothing for turns on the spot.
+#[test]
+fn odometry_counts_straight_driving_only() {
+    let (_link, mut robot) = default_setup();
+    robot.command(MotionCommand::Forward).unwrap();
+    for t in (50..=2000).step_by(50) {
+        robot.advance_to(t).unwrap();
+    }
+    robot.command(MotionCommand::Stop).unwrap();
+    // 2 s at 450°/s = 900° of a 5.6 cm wheel.
+    let expected = 900.0 * std::f64::consts::PI * 5.6 / 360.0;
+    let cm = robot.read_odometer_cm().unwrap();
+    assert!((cm - expected).abs() < 1.0, "{cm} cm, expected {expected}");
+    robot.command(MotionCommand::TurnLeft).unwrap();
+    let mut t = 2000;
+    while robot.motion().unwrap() != MotionState::Idle {
+        t += 50;
+        robot.advance_to(t).unwrap();
+        assert!(t < 20_000, "the turn never ended");
+    }
+    let after = robot.read_odometer_cm().unwrap();
+    assert!((after - cm).abs() < 0.5, "a turn added {} cm", after - cm);
+}
+
+/// The firmware's tacho target in the emulator: a limit moves the target by
+/// its degrees in the direction of the power, adding to what a limited run
+/// has left, also after a brake; running without a limit, the target
+/// follows the count.
+#[test]
+fn a_pending_tacho_limit_is_added_to() {
+    use nxt::protocol::{Command, OutputPort, OutputSetting};
+    use nxt::EmulatedBody;
+    let mut b = EmulatedBrick::new(StaticBody::default());
+    let send = |b: &mut EmulatedBrick<StaticBody>, s: OutputSetting| {
+        let t = Command::SetOutputState(s).encode(false).unwrap();
+        assert!(b.handle(&t).is_none());
+    };
+    let run = |power, limit| OutputSetting::run(OutputPort::B, power, limit);
+    let tacho = |b: &mut EmulatedBrick<StaticBody>| b.body_mut().motor(1).tacho;
+    // 450°/s at power 50: 180° in 400 ms, then 100° more on top of 180 left.
+    send(&mut b, run(50, 360));
+    b.advance(400);
+    assert_eq!(tacho(&mut b), 180);
+    send(&mut b, run(50, 100));
+    b.advance(10_000);
+    assert_eq!(tacho(&mut b), 460, "180 left + 100 added");
+    assert_eq!(b.output_setting(1).unwrap().run_state, RunState::IDLE);
+    // Stopped at its target: the next limit counts from it.
+    send(&mut b, run(50, 100));
+    b.advance(20_000);
+    assert_eq!(tacho(&mut b), 560);
+    // A brake keeps the target: the braked run's 270° still count.
+    send(&mut b, run(50, 360));
+    b.advance(20_200);
+    assert_eq!(tacho(&mut b), 650);
+    send(&mut b, OutputSetting::brake(OutputPort::B));
+    b.advance(20_300);
+    send(&mut b, run(50, 100));
+    b.advance(30_000);
+    assert_eq!(tacho(&mut b), 1020, "270 left after the brake + 100");
+    // Without a limit the target follows the count; the other way then
+    // counts back from there.
+    send(&mut b, run(50, 0));
+    b.advance(30_200);
+    assert_eq!(tacho(&mut b), 1110);
+    send(&mut b, OutputSetting::brake(OutputPort::B));
+    b.advance(30_300);
+    send(&mut b, run(-50, 90));
+    b.advance(40_000);
+    assert_eq!(tacho(&mut b), 1020);
+}
+
+/// A braked drive leaves part of its tacho target on the firmware; the next
+/// turn's limits take it into account, so each wheel turns exactly the
+/// turn's travel.
+#[test]
+fn a_turn_after_a_braked_drive_turns_exactly() {
+    use nxt::EmulatedBody;
+    let (link, mut robot) = default_setup();
+    let travel = NxtConfig::default().geometry.turn_limit(90.0) as i32;
+    for (turn, left_sign) in [(MotionCommand::TurnRight, 1), (MotionCommand::TurnLeft, -1)] {
+        robot.command(MotionCommand::Forward).unwrap();
+        let mut t = robot.now();
+        for _ in 0..21 {
+            t += 50;
+            robot.advance_to(t).unwrap();
+        }
+        let before = {
+            let mut l = link.lock();
+            let b = l.brick_mut().body_mut();
+            (b.motor(1).tacho, b.motor(2).tacho)
+        };
+        robot.command(turn).unwrap();
+        while robot.motion().unwrap() != MotionState::Idle {
+            t += 50;
+            robot.advance_to(t).unwrap();
+            assert!(t < 100_000, "the turn never ended");
+        }
+        let mut l = link.lock();
+        let b = l.brick_mut().body_mut();
+        let (dl, dr) = (b.motor(1).tacho - before.0, b.motor(2).tacho - before.1);
+        assert_eq!(dl, left_sign * travel, "left wheel in {turn:?}");
+        assert_eq!(dr, -left_sign * travel, "right wheel in {turn:?}");
+    }
 }

@@ -183,7 +183,7 @@ fn max_run_seconds_caps_every_run() {
     let src = SPIN.replace("LIMIT", "").replace("(spp spin :at 0)", "") + "(run-until-time 100)\n";
     e.load_str(&src).expect("the model loads");
     // (run 10) stops at 2 s, run-until-time 100 at 2 s later.
-    assert_eq!(e.model.as_ref().expect("a model").k.now, 4_000);
+    assert_eq!(e.model().expect("a model").k.now, 4_000);
 }
 
 #[test]
