@@ -1,0 +1,858 @@
+//! The ACT-R commands `evaluate` reaches, over the engine's public API: the
+//! engine thread ([`EngineHost`]) owns the engine; the experiment-window
+//! (AGI) commands go through the task API (`TaskContext`), so they work
+//! both between runs and inside a client's callback during a run.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use actr_engine::{Engine, ItemId, Output, Signal, Task, TaskContext, WindowId, WindowSpec};
+use serde_json::Value as Json;
+
+use crate::server::{lock, reply, EngineMsg, Hub, Job, Nested};
+use crate::stats;
+use crate::table::{CommandTable, MonitorStyle};
+use crate::value::ActValue;
+
+/// The version string clients ask first.
+const VERSION: &str = "7.27.7-<3260:2022-07-19>";
+
+/// Server commands: name and documentation. One table; `evaluate` of any
+/// other name gets the protocol's "not found" error.
+const BUILTINS: &[(&str, &str)] = &[
+    (
+        "act-r-version",
+        "Returns the ACT-R version string. Params: none",
+    ),
+    (
+        "load-act-r-model",
+        "Load a model file. Params: pathname {compile}",
+    ),
+    (
+        "reset",
+        "Reset the models to their initial state. Params: none",
+    ),
+    ("run", "Run the model. Params: time {real-time}"),
+    (
+        "run-full-time",
+        "Run the model for exactly the time. Params: time {real-time}",
+    ),
+    (
+        "run-until-time",
+        "Run the model until an absolute time. Params: time {real-time}",
+    ),
+    ("permute-list", "Random permutation of a list. Params: list"),
+    (
+        "act-r-random",
+        "A random number below the limit. Params: limit",
+    ),
+    (
+        "get-time",
+        "Model time in ms (or a wall clock). Params: {model-time}",
+    ),
+    ("mp-time", "Current model time in seconds. Params: none"),
+    ("mp-time-ms", "Current model time in ms. Params: none"),
+    ("current-model", "The current model's name. Params: none"),
+    ("mp-models", "The names of all models. Params: none"),
+    (
+        "act-r-running-p",
+        "Whether a run is in progress. Params: none",
+    ),
+    (
+        "open-exp-window",
+        "Open an experiment window. Params: title {<options>}",
+    ),
+    (
+        "add-text-to-exp-window",
+        "Add a text item. Params: window text {<options>}",
+    ),
+    (
+        "clear-exp-window",
+        "Remove every item of a window. Params: {window}",
+    ),
+    (
+        "install-device",
+        "Install a device for the current model. Params: device-list",
+    ),
+    (
+        "visible-virtuals-available?",
+        "Whether a viewer for visible windows exists. Params: none",
+    ),
+    (
+        "correlation",
+        "Correlation of results and data. Params: results data {output}",
+    ),
+    (
+        "mean-deviation",
+        "RMS deviation of results and data. Params: results data {output}",
+    ),
+    ("print-warning", "Print a warning. Params: string"),
+    ("act-r-output", "Print on general-trace. Params: string"),
+    ("model-output", "Print on model-trace. Params: string"),
+    ("buffer-read", "The chunk in a buffer. Params: buffer"),
+];
+
+/// Signals: published commands without an implementation.
+const SIGNALS: &[(&str, &str)] = &[
+    ("model-trace", "The model's trace output."),
+    ("command-trace", "Output of the inspection commands."),
+    ("warning-trace", "Warnings."),
+    ("general-trace", "Output not tied to a model."),
+    (
+        "output-key",
+        "A key press on the keyboard. Params: model key",
+    ),
+    (
+        "output-speech",
+        "Speech the microphone heard. Params: model text",
+    ),
+];
+
+pub(crate) fn command_table() -> CommandTable {
+    let mut t = CommandTable::new();
+    for (name, doc) in BUILTINS {
+        t.add_builtin(name, doc);
+    }
+    for (name, doc) in SIGNALS {
+        t.add_signal(name, doc);
+    }
+    t
+}
+
+type Reply = Result<Vec<ActValue>, String>;
+
+// ----- experiment windows ----------------------------------------------------
+
+/// A window as the client knows it; the engine's copy exists once it is
+/// installed in the current model (a reset rebuilds the model: the window
+/// and its items stay, to be installed again).
+struct WindowRec {
+    spec: WindowSpec,
+    engine: Option<WindowId>,
+    items: Vec<TextRec>,
+}
+
+struct TextRec {
+    text: String,
+    x: i64,
+    y: i64,
+    color: String,
+    engine: Option<ItemId>,
+}
+
+/// The windows, and the item counter that belongs to the server process
+/// (`TEXT-VDI-0`, … count up across resets and connections).
+#[derive(Default)]
+pub(crate) struct Agi {
+    windows: Vec<WindowRec>,
+    next_text: u64,
+}
+
+impl Agi {
+    /// The window a device list, a title or null (the only window) names.
+    fn find(&self, arg: Option<&Json>) -> Option<usize> {
+        let title = match arg {
+            None | Some(Json::Null) | Some(Json::Bool(false)) => {
+                return (self.windows.len() == 1).then_some(0)
+            }
+            Some(Json::String(s)) => s.as_str(),
+            Some(Json::Array(a)) if a.len() == 3 => a[2].as_str()?,
+            Some(_) => return None,
+        };
+        self.windows.iter().position(|w| w.spec.title == title)
+    }
+
+    fn forget_engine(&mut self) {
+        for w in &mut self.windows {
+            w.engine = None;
+            for i in &mut w.items {
+                i.engine = None;
+            }
+        }
+    }
+}
+
+fn device_list(title: &str) -> ActValue {
+    ActValue::List(vec![
+        ActValue::Str("vision".into()),
+        ActValue::Str("exp-window".into()),
+        ActValue::Str(title.into()),
+    ])
+}
+
+/// The options of an options list (pairs or an object), names lower case.
+fn options(arg: Option<&Json>, allowed: &[&str]) -> Result<Vec<(String, Json)>, String> {
+    let mut out: Vec<(String, Json)> = Vec::new();
+    let pairs: Vec<(String, Json)> = match arg {
+        None | Some(Json::Null) | Some(Json::Bool(false)) => Vec::new(),
+        Some(Json::Object(o)) => o
+            .iter()
+            .map(|(k, v)| (k.to_ascii_lowercase(), v.clone()))
+            .collect(),
+        Some(Json::Array(a)) => a
+            .iter()
+            .map(|p| match p.as_array().map(Vec::as_slice) {
+                Some([Json::String(k), v]) => Ok((k.to_ascii_lowercase(), v.clone())),
+                _ => Err(format!("Invalid option in options list {p}")),
+            })
+            .collect::<Result<_, _>>()?,
+        Some(v) => return Err(format!("Invalid options list {v}")),
+    };
+    for (k, v) in pairs {
+        if !allowed.contains(&k.as_str()) || out.iter().any(|(o, _)| *o == k) {
+            return Err(format!("Invalid option name in options list {k}"));
+        }
+        out.push((k, v));
+    }
+    Ok(out)
+}
+
+fn int_option(opts: &[(String, Json)], name: &str, default: i64) -> i64 {
+    opts.iter()
+        .find(|(k, _)| k == name)
+        .and_then(|(_, v)| v.as_f64())
+        .map_or(default, |f| f.round() as i64)
+}
+
+fn truthy(v: Option<&Json>) -> bool {
+    !matches!(v, None | Some(Json::Null) | Some(Json::Bool(false)))
+        && !matches!(v, Some(Json::Array(a)) if a.is_empty())
+}
+
+/// Show a window in the engine (open, install, add its items).
+fn install_window(tc: &mut TaskContext, w: &mut WindowRec) {
+    let id = tc.open_window(&w.spec);
+    w.engine = Some(id);
+    for item in &mut w.items {
+        item.engine = Some(tc.add_text(id, &item.text, item.x, item.y, &item.color));
+    }
+}
+
+// ----- the engine thread -------------------------------------------------------
+
+/// Owns the engine and runs the jobs, one at a time.
+pub(crate) struct EngineHost {
+    hub: Arc<Hub>,
+    engine: Option<Engine>,
+    /// Whether the current model has the task that hears its devices.
+    task_added: bool,
+    model_dir: PathBuf,
+}
+
+/// Where commands run: between runs (the whole engine) or inside a
+/// callback of a running model (its task context).
+enum Env<'a, 'b> {
+    Top(&'a mut EngineHost),
+    Task {
+        hub: Arc<Hub>,
+        tc: &'a mut TaskContext<'b>,
+    },
+}
+
+impl EngineHost {
+    pub(crate) fn new(hub: Arc<Hub>, model_dir: PathBuf) -> EngineHost {
+        EngineHost {
+            hub,
+            engine: None,
+            task_added: false,
+            model_dir,
+        }
+    }
+
+    /// Run jobs until every connection and the server are gone.
+    pub(crate) fn serve(mut self) {
+        loop {
+            let msg = lock(self.hub.inbox()).recv();
+            match msg {
+                Ok(EngineMsg::Job(job)) => self.run_job(job),
+                Ok(EngineMsg::Reply { conn, id, .. }) => self.hub.log(format_args!(
+                    "dropped a late reply from connection {conn} to call {id}"
+                )),
+                Err(_) => return,
+            }
+            loop {
+                let next = lock(&self.hub.deferred).pop_front();
+                match next {
+                    Some(job) => self.run_job(job),
+                    None => break,
+                }
+            }
+        }
+    }
+
+    fn run_job(&mut self, job: Job) {
+        let hub = self.hub.clone();
+        let result = evaluate(&mut Env::Top(self), &job.command, &job.args);
+        finish_job(&hub, &job, result, &mut Nested::Defer);
+    }
+
+    fn output(&self) -> Output {
+        Output::new(
+            Box::new(TraceWriter::new(self.hub.clone(), "model-trace")),
+            Box::new(TraceWriter::new(self.hub.clone(), "warning-trace")),
+        )
+    }
+
+    fn model_loaded(&mut self) {
+        self.task_added = false;
+        lock(&self.hub.agi).forget_engine();
+        let name = self
+            .engine
+            .as_ref()
+            .and_then(Engine::model)
+            .map(|m| m.k.model_name.to_ascii_uppercase());
+        *lock(&self.hub.model_name) = name;
+    }
+
+    fn load(&mut self, args: &[Json]) -> Reply {
+        let Some(path) = args.first().and_then(Json::as_str) else {
+            return Err("load-act-r-model needs a file name".into());
+        };
+        let file = self.model_dir.join(resolve_logical_path(path));
+        let text = std::fs::read_to_string(&file)
+            .map_err(|e| format!("cannot read the model file {}: {e}", file.display()))?;
+        let mut engine = Engine::new(self.output());
+        let loaded = engine.load_str(&text);
+        self.engine = Some(engine);
+        self.model_loaded();
+        loaded.map_err(|e| format!("{}: {e}", file.display()))?;
+        Ok(vec![ActValue::True])
+    }
+
+    fn reset(&mut self) -> Reply {
+        let Some(engine) = self.engine.as_mut() else {
+            return Ok(vec![ActValue::True]);
+        };
+        let form = actr_reader::read_all("(reset)").map_err(|e| e.to_string())?;
+        let r = engine.eval_command(&form[0]);
+        self.model_loaded();
+        r.map_err(|e| e.to_string())?;
+        Ok(vec![ActValue::True])
+    }
+
+    /// `run`, `run-full-time`, `run-until-time`: `[elapsed, events, nil]`.
+    fn run(&mut self, how: RunKind, args: &[Json]) -> Reply {
+        let Some(time) = args
+            .first()
+            .and_then(Json::as_f64)
+            .filter(|t| *t > 0.0 || how == RunKind::UntilTime)
+        else {
+            self.hub.warn(
+                "run-time must be a number greater than zero.",
+                &mut Nested::Defer,
+            );
+            return Ok(vec![ActValue::Nil]);
+        };
+        let real_time = truthy(args.get(1));
+        let hub = self.hub.clone();
+        let added = self.task_added;
+        let Some(model) = self.engine.as_mut().and_then(Engine::model_mut) else {
+            hub.warn("No current model to run.", &mut Nested::Defer);
+            return Ok(vec![ActValue::Nil]);
+        };
+        if !added {
+            model.add_task(Box::new(RemoteTask { hub: hub.clone() }));
+        }
+        self.task_added = true;
+        let (t0, e0) = (model.k.now, model.events);
+        model.real_time = real_time;
+        match how {
+            RunKind::Run => {
+                model.run(time);
+            }
+            RunKind::FullTime => {
+                model.run_full_time(time);
+            }
+            RunKind::UntilTime => {
+                let end = actr_engine::time::seconds_to_ms(time).max(0) as u64;
+                if end <= model.k.now {
+                    hub.print(
+                        "model-trace",
+                        &actr_engine::trace::line(
+                            model.k.now,
+                            "------",
+                            "Stopped because end time already passed",
+                        ),
+                        &mut Nested::Defer,
+                    );
+                    return Ok(vec![ActValue::Float(0.0), ActValue::Int(0), ActValue::Nil]);
+                }
+                model.run_until(Some(end));
+            }
+        }
+        model.real_time = false;
+        let elapsed = (model.k.now - t0) as f32 / 1000.0;
+        Ok(vec![
+            ActValue::Float(elapsed),
+            ActValue::Int((model.events - e0) as i64),
+            ActValue::Nil,
+        ])
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum RunKind {
+    Run,
+    FullTime,
+    UntilTime,
+}
+
+/// `ACT-R:tutorial;unit2;demo2-model.lisp` is `tutorial/unit2/demo2-model.lisp`
+/// under the ACT-R tree (here: the model directory).
+fn resolve_logical_path(path: &str) -> PathBuf {
+    match path.get(..6) {
+        Some(p) if p.eq_ignore_ascii_case("ACT-R:") => {
+            PathBuf::from(path[6..].replace(';', "/").to_ascii_lowercase())
+        }
+        _ => PathBuf::from(path),
+    }
+}
+
+/// Reply to a job after running the command's simple monitors.
+fn finish_job(hub: &Arc<Hub>, job: &Job, result: Reply, nested: &mut Nested<'_, '_>) {
+    let args: Vec<ActValue> = job.args.iter().map(ActValue::from_json).collect();
+    let has_monitors = !lock(&hub.table)
+        .monitors_of(&job.command, MonitorStyle::Simple)
+        .is_empty();
+    if has_monitors {
+        hub.signal_from_engine(&job.command, &args, nested);
+    }
+    let _ = &job.model;
+    reply(
+        &job.conn,
+        &job.id,
+        result.map_err(|e| {
+            Some(format!(
+                "Error {e} occurred while trying to evaluate command \"{}\" with parameters {}",
+                job.command,
+                serde_json::to_string(&job.args).unwrap_or_default()
+            ))
+        }),
+    );
+}
+
+/// A job that arrived while a running model waits for a client's reply.
+pub(crate) fn run_nested_job(hub: &Arc<Hub>, tc: &mut TaskContext, job: Job) {
+    let mut env = Env::Task {
+        hub: hub.clone(),
+        tc,
+    };
+    let result = evaluate(&mut env, &job.command, &job.args);
+    finish_job(hub, &job, result, &mut Nested::Defer);
+}
+
+impl Env<'_, '_> {
+    fn hub(&self) -> Arc<Hub> {
+        match self {
+            Env::Top(h) => h.hub.clone(),
+            Env::Task { hub, .. } => hub.clone(),
+        }
+    }
+    /// Act on the current model's devices, as a task does.
+    fn with_tc<R>(&mut self, f: impl FnOnce(&mut TaskContext) -> R) -> Option<R> {
+        match self {
+            Env::Top(h) => h
+                .engine
+                .as_mut()
+                .and_then(Engine::model_mut)
+                .map(|m| m.with_task_context(f)),
+            Env::Task { tc, .. } => Some(f(tc)),
+        }
+    }
+    fn warn(&mut self, text: &str) {
+        self.hub().warn(text, &mut Nested::Defer);
+    }
+    fn print(&mut self, signal: &str, text: &str) {
+        self.hub().print(signal, text, &mut Nested::Defer);
+    }
+}
+
+/// Evaluate one command.
+fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
+    let arg = |i: usize| args.get(i);
+    match command {
+        "act-r-version" => Ok(vec![ActValue::Str(VERSION.into())]),
+        "load-act-r-model" | "reset" | "run" | "run-full-time" | "run-until-time" => {
+            let Env::Top(host) = env else {
+                let msg = if command == "reset" {
+                    "ACT-R system unavailable because of a running command. Reset cannot be used."
+                } else {
+                    "Recursive call to a running function not allowed.  Must wait for a 'run' to complete before 'running' again."
+                };
+                env.warn(msg);
+                return Ok(vec![ActValue::Nil]);
+            };
+            match command {
+                "load-act-r-model" => host.load(args),
+                "reset" => host.reset(),
+                "run" => host.run(RunKind::Run, args),
+                "run-full-time" => host.run(RunKind::FullTime, args),
+                _ => host.run(RunKind::UntilTime, args),
+            }
+        }
+        "act-r-running-p" => Ok(vec![if matches!(env, Env::Task { .. }) {
+            ActValue::True
+        } else {
+            ActValue::Nil
+        }]),
+        "get-time" => {
+            if args.is_empty() || truthy(arg(0)) {
+                Ok(vec![env
+                    .with_tc(|tc| ActValue::Int(tc.now_ms() as i64))
+                    .unwrap_or(ActValue::Int(0))])
+            } else {
+                Ok(vec![ActValue::Int(
+                    env.hub().started.elapsed().as_millis() as i64
+                )])
+            }
+        }
+        "mp-time" => Ok(vec![env
+            .with_tc(|tc| ActValue::Float(tc.now_ms() as f32 / 1000.0))
+            .unwrap_or(ActValue::Float(0.0))]),
+        "mp-time-ms" => Ok(vec![env
+            .with_tc(|tc| ActValue::Int(tc.now_ms() as i64))
+            .unwrap_or(ActValue::Int(0))]),
+        "current-model" => Ok(vec![env.hub().current_model()]),
+        "mp-models" => Ok(vec![match env.hub().current_model() {
+            ActValue::Nil => ActValue::Nil,
+            m => ActValue::List(vec![m]),
+        }]),
+        "permute-list" => permute(env, arg(0)),
+        "act-r-random" => random(env, arg(0)),
+        "open-exp-window" => open_window(env, args),
+        "add-text-to-exp-window" => add_text(env, args),
+        "clear-exp-window" => clear_window(env, arg(0)),
+        "install-device" => install_device(env, arg(0)),
+        "visible-virtuals-available?" => Ok(vec![ActValue::Nil]),
+        "correlation" | "mean-deviation" => statistic(env, command, args),
+        "print-warning" => {
+            let text = arg(0).map(text_of).unwrap_or_default();
+            env.warn(&text);
+            Ok(vec![ActValue::Nil])
+        }
+        "act-r-output" | "model-output" => {
+            let text = arg(0).map(text_of).unwrap_or_default();
+            let signal = if command == "act-r-output" {
+                "general-trace"
+            } else {
+                "model-trace"
+            };
+            env.print(signal, &format!("{text}\n"));
+            Ok(vec![ActValue::Nil])
+        }
+        "buffer-read" => buffer_read(env, arg(0)),
+        // The table publishes only the names above; a name listed there but
+        // not here is a programming error, reported as such.
+        other => Err(format!("{other} is published but has no implementation")),
+    }
+}
+
+fn text_of(v: &Json) -> String {
+    match v {
+        Json::String(s) => s.clone(),
+        v => v.to_string(),
+    }
+}
+
+fn permute(env: &mut Env, list: Option<&Json>) -> Reply {
+    let Some(Json::Array(items)) = list else {
+        env.warn(&format!(
+            "Permute-list called with an invalid list {}",
+            list.map_or("nil".into(), Json::to_string)
+        ));
+        return Ok(vec![ActValue::Nil]);
+    };
+    let Env::Top(host) = env else {
+        return Err("permute-list inside a callback during a run is not implemented yet".into());
+    };
+    let Some(model) = host.engine.as_mut().and_then(Engine::model_mut) else {
+        return Err("permute-list needs a model (its random stream)".into());
+    };
+    let values: Vec<ActValue> = items.iter().map(ActValue::from_json).collect();
+    Ok(vec![ActValue::List(model.k.rng.permute(values))])
+}
+
+fn random(env: &mut Env, limit: Option<&Json>) -> Reply {
+    let bad = |env: &mut Env| {
+        env.warn(&format!(
+            "Act-r-random called with an invalid value {}",
+            limit.map_or("nil".into(), Json::to_string)
+        ));
+        Ok(vec![ActValue::Nil])
+    };
+    match limit.map(ActValue::from_json) {
+        Some(ActValue::Int(n)) if n > 0 => match env.with_tc(|tc| tc.random(n as u64)) {
+            Some(k) => Ok(vec![ActValue::Int(k as i64)]),
+            None => Err("act-r-random needs a model (its random stream)".into()),
+        },
+        Some(ActValue::Float(f)) if f > 0.0 => {
+            let Env::Top(host) = env else {
+                return Err(
+                    "act-r-random of a float inside a callback is not implemented yet".into(),
+                );
+            };
+            match host.engine.as_mut().and_then(Engine::model_mut) {
+                Some(m) => Ok(vec![ActValue::Float(m.k.rng.random_float(f))]),
+                None => Err("act-r-random needs a model (its random stream)".into()),
+            }
+        }
+        _ => bad(env),
+    }
+}
+
+fn open_window(env: &mut Env, args: &[Json]) -> Reply {
+    let Some(title) = args.first().and_then(Json::as_str) else {
+        env.warn("open-exp-window needs a title string");
+        return Ok(vec![ActValue::Nil]);
+    };
+    let opts = match options(args.get(1), &["visible", "width", "height", "x", "y"]) {
+        Ok(o) => o,
+        Err(e) => {
+            env.warn(&e);
+            return Ok(vec![ActValue::Nil]);
+        }
+    };
+    let visible = opts
+        .iter()
+        .find(|(k, _)| k == "visible")
+        .is_none_or(|(_, v)| truthy(Some(v)));
+    if visible {
+        env.warn("No handler available for displaying a visible window.  Using a virtual window instead.");
+    }
+    let spec = WindowSpec {
+        title: title.to_string(),
+        x: int_option(&opts, "x", 300),
+        y: int_option(&opts, "y", 300),
+        width: int_option(&opts, "width", 300),
+        height: int_option(&opts, "height", 300),
+    };
+    let hub = env.hub();
+    let mut agi = lock(&hub.agi);
+    // A window of that title is closed first (the real server's behaviour).
+    if let Some(i) = agi.find(Some(&Json::String(title.into()))) {
+        agi.windows.remove(i);
+    }
+    agi.windows.push(WindowRec {
+        spec,
+        engine: None,
+        items: Vec::new(),
+    });
+    Ok(vec![device_list(title)])
+}
+
+fn add_text(env: &mut Env, args: &[Json]) -> Reply {
+    let hub = env.hub();
+    let mut agi = lock(&hub.agi);
+    let Some(w) = agi.find(args.first()) else {
+        drop(agi);
+        env.warn(&format!(
+            "{} is not a valid window",
+            args.first().map_or("nil".into(), Json::to_string)
+        ));
+        return Ok(vec![ActValue::Nil]);
+    };
+    let text = args.get(1).map(text_of).unwrap_or_default();
+    let opts = match options(
+        args.get(2),
+        &["x", "y", "color", "height", "width", "font-size"],
+    ) {
+        Ok(o) => o,
+        Err(e) => {
+            drop(agi);
+            env.warn(&e);
+            return Ok(vec![ActValue::Nil]);
+        }
+    };
+    let color = opts
+        .iter()
+        .find(|(k, _)| k == "color")
+        .and_then(|(_, v)| v.as_str())
+        .unwrap_or("black")
+        .to_string();
+    let mut item = TextRec {
+        text,
+        x: int_option(&opts, "x", 0),
+        y: int_option(&opts, "y", 0),
+        color,
+        engine: None,
+    };
+    if let Some(id) = agi.windows[w].engine {
+        item.engine = env.with_tc(|tc| tc.add_text(id, &item.text, item.x, item.y, &item.color));
+    }
+    let name = format!("TEXT-VDI-{}", agi.next_text);
+    agi.next_text += 1;
+    let title = agi.windows[w].spec.title.clone();
+    agi.windows[w].items.push(item);
+    Ok(vec![ActValue::List(vec![
+        ActValue::Str(title),
+        ActValue::Name(name),
+    ])])
+}
+
+fn clear_window(env: &mut Env, window: Option<&Json>) -> Reply {
+    let hub = env.hub();
+    let mut agi = lock(&hub.agi);
+    let Some(w) = agi.find(window) else {
+        drop(agi);
+        env.warn("No window available for clear-exp-window.");
+        return Ok(vec![ActValue::Nil]);
+    };
+    agi.windows[w].items.clear();
+    if let Some(id) = agi.windows[w].engine {
+        env.with_tc(|tc| tc.clear_window(id));
+    }
+    Ok(vec![ActValue::True])
+}
+
+fn install_device(env: &mut Env, device: Option<&Json>) -> Reply {
+    let names: Vec<String> = match device {
+        Some(Json::Array(a)) => a.iter().map(|v| text_of(v).to_ascii_lowercase()).collect(),
+        _ => Vec::new(),
+    };
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let result = device.map(ActValue::from_json).unwrap_or(ActValue::Nil);
+    match names.as_slice() {
+        ["vision", "exp-window", _] => {
+            let hub = env.hub();
+            let mut agi = lock(&hub.agi);
+            let Some(w) = agi.find(device) else {
+                drop(agi);
+                env.warn("Invalid device specified for install-device.");
+                return Ok(vec![ActValue::Nil]);
+            };
+            if agi.windows[w].engine.is_some() {
+                drop(agi);
+                env.warn("Device already installed.");
+                return Ok(vec![ActValue::Nil]);
+            }
+            let rec = &mut agi.windows[w];
+            match env.with_tc(|tc| install_window(tc, rec)) {
+                Some(()) => Ok(vec![result]),
+                None => Err("install-device needs a model".into()),
+            }
+        }
+        ["motor", "keyboard"] => match env.with_tc(|tc| tc.install_keyboard()) {
+            Some(()) => Ok(vec![result]),
+            None => Err("install-device needs a model".into()),
+        },
+        ["motor", "cursor", "mouse"] => match env.with_tc(|tc| tc.install_mouse()) {
+            Some(()) => Ok(vec![result]),
+            None => Err("install-device needs a model".into()),
+        },
+        _ => Err(format!(
+            "install-device of {} is not implemented yet",
+            device.map_or("nil".into(), Json::to_string)
+        )),
+    }
+}
+
+fn statistic(env: &mut Env, command: &str, args: &[Json]) -> Reply {
+    let results = args
+        .first()
+        .map(ActValue::from_json)
+        .and_then(|v| stats::flatten_numbers(&v));
+    let data = args
+        .get(1)
+        .map(ActValue::from_json)
+        .and_then(|v| stats::flatten_numbers(&v));
+    let (Some(results), Some(data)) = (results, data) else {
+        env.warn(&format!("{command} needs two lists of numbers"));
+        return Ok(vec![ActValue::Nil]);
+    };
+    let (value, line) = if command == "correlation" {
+        let r = stats::correlation(&results, &data);
+        (r, stats::correlation_line(r))
+    } else {
+        let d = stats::mean_deviation(&results, &data);
+        (d, stats::mean_deviation_line(d))
+    };
+    match args.get(2) {
+        Some(Json::String(_)) => {
+            return Err(format!("{command} output to a file is not implemented yet"));
+        }
+        o if args.len() < 3 || truthy(o) => {
+            let signal = match env.hub().current_model() {
+                ActValue::Nil => "general-trace",
+                _ => "command-trace",
+            };
+            env.print(signal, &line);
+        }
+        _ => {}
+    }
+    Ok(vec![ActValue::Float(value)])
+}
+
+fn buffer_read(env: &mut Env, buffer: Option<&Json>) -> Reply {
+    let Env::Top(host) = env else {
+        return Err("buffer-read inside a callback during a run is not implemented yet".into());
+    };
+    let Some(model) = host.engine.as_ref().and_then(Engine::model) else {
+        return Ok(vec![ActValue::Nil]);
+    };
+    let name = buffer.map(text_of).unwrap_or_default().to_ascii_uppercase();
+    let k = &model.k;
+    let Some(b) = k.find_buffer(&name) else {
+        host.hub.warn(
+            &format!("buffer-read called with an invalid buffer name {name}"),
+            &mut Nested::Defer,
+        );
+        return Ok(vec![ActValue::Nil]);
+    };
+    Ok(vec![k.buffer(b).chunk.map_or(ActValue::Nil, |c| {
+        ActValue::Name(k.names.symbol_name(k.chunks.own_name(c)).to_string())
+    })])
+}
+
+// ----- the model's side --------------------------------------------------------
+
+/// The task every served model runs: its device signals become the
+/// protocol's signals (`output-key` with the model's name and the key),
+/// whose client monitors are called while the model waits.
+struct RemoteTask {
+    hub: Arc<Hub>,
+}
+
+impl Task for RemoteTask {
+    fn signal(&mut self, tc: &mut TaskContext, signal: Signal) {
+        if let Signal::Key(key) = signal {
+            let model = ActValue::Name(tc.model_name().to_ascii_uppercase());
+            let args = [model, ActValue::Str(key.to_string())];
+            self.hub
+                .signal_from_engine("output-key", &args, &mut Nested::Task(tc));
+        }
+    }
+}
+
+/// A model's output stream: each complete line goes to the monitors of a
+/// trace signal, which the engine waits for.
+struct TraceWriter {
+    hub: Arc<Hub>,
+    signal: &'static str,
+    line: Vec<u8>,
+}
+
+impl TraceWriter {
+    fn new(hub: Arc<Hub>, signal: &'static str) -> TraceWriter {
+        TraceWriter {
+            hub,
+            signal,
+            line: Vec::new(),
+        }
+    }
+}
+
+impl Write for TraceWriter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.line.extend_from_slice(buf);
+        while let Some(end) = self.line.iter().position(|&b| b == b'\n') {
+            let line: Vec<u8> = self.line.drain(..=end).collect();
+            let text = String::from_utf8_lossy(&line);
+            self.hub.print(self.signal, &text, &mut Nested::Defer);
+        }
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
