@@ -570,7 +570,13 @@ fn permute(env: &mut Env, list: Option<&Json>) -> Reply {
         return Err("permute-list needs a model (its random stream)".into());
     };
     let values: Vec<ActValue> = items.iter().map(ActValue::from_json).collect();
-    Ok(vec![ActValue::List(model.k.rng.permute(values))])
+    // The engine's `permute` returns the items in the order they were drawn;
+    // ACT-R's permute-list pushes each draw onto its result, so the first
+    // draw comes last (the choice-rt transcript shows it; the procedural
+    // module's tie break takes `.last()` for the same reason).
+    let mut permuted = model.k.rng.permute(values);
+    permuted.reverse();
+    Ok(vec![ActValue::List(permuted)])
 }
 
 fn random(env: &mut Env, limit: Option<&Json>) -> Reply {
