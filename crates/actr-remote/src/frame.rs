@@ -18,6 +18,8 @@ pub struct FrameDecoder {
     /// Inside an oversized message: its bytes are dropped until its
     /// terminator.
     skipping: bool,
+    /// Bytes of `buf` already known to hold no terminator.
+    scanned: usize,
 }
 
 impl Default for FrameDecoder {
@@ -32,6 +34,7 @@ impl FrameDecoder {
             buf: Vec::new(),
             limit,
             skipping: false,
+            scanned: 0,
         }
     }
 
@@ -46,17 +49,22 @@ impl FrameDecoder {
     /// passes the limit, and its bytes are discarded up to its terminator.
     pub fn next_frame(&mut self) -> Option<Result<String, ProtocolError>> {
         loop {
-            let Some(end) = self.buf.iter().position(|&b| b == EOT) else {
+            let found = self.buf[self.scanned..].iter().position(|&b| b == EOT);
+            let Some(end) = found.map(|i| i + self.scanned) else {
+                self.scanned = self.buf.len();
                 if self.skipping {
                     self.buf.clear();
+                    self.scanned = 0;
                 } else if self.buf.len() > self.limit {
                     self.buf.clear();
+                    self.scanned = 0;
                     self.skipping = true;
                     return Some(Err(ProtocolError::TooLarge { limit: self.limit }));
                 }
                 return None;
             };
             let frame: Vec<u8> = self.buf.drain(..=end).take(end).collect();
+            self.scanned = 0;
             if std::mem::take(&mut self.skipping) {
                 continue;
             }

@@ -19,6 +19,7 @@ mod cmd_navigate_nxt;
 mod cmd_nxt;
 mod cmd_replicate;
 mod cmd_run;
+mod cmd_serve;
 mod exit;
 mod input;
 mod out;
@@ -44,6 +45,8 @@ enum Command {
     Merge(cmd_replicate::MergeArgs),
     /// Load an ACT-R model file and execute its forms, printing ACT-R's trace.
     Run(cmd_run::RunArgs),
+    /// Serve ACT-R 7's remote interface, so ACT-R's clients (Python, R, …) run on cognav.
+    Serve(cmd_serve::ServeArgs),
     /// Print the engine's speed on the standard workloads.
     Bench(cmd_bench::BenchArgs),
     /// Maze files: draw, render and check them.
@@ -92,6 +95,7 @@ fn main() -> ExitCode {
         Command::Replicate(args) => cmd_replicate::run(args),
         Command::Merge(args) => cmd_replicate::merge(args),
         Command::Run(args) => cmd_run::run(args),
+        Command::Serve(args) => cmd_serve::run(args),
         Command::Bench(args) => cmd_bench::run(args),
         Command::Maze(cmd) => cmd_maze::run(cmd),
         Command::Navigate(args) => cmd_navigate::run(args),
