@@ -221,6 +221,9 @@ impl CommandTable {
                     .collect();
                 Dispatch::Reply(Ok(vec![ActValue::List(pairs)]))
             }
+            "list-connections" if params.is_empty() => Dispatch::Reply(Err(Some(
+                "The list-connections method is not implemented by this server yet.".into(),
+            ))),
             "list-commands" | "list-connections" => bad(),
             "evaluate" => match s(0) {
                 Some(name) => match self.commands.get(name) {
@@ -460,6 +463,12 @@ mod tests {
         );
         assert!(reply(t.dispatch(1, "evaluate", &json!({"a": 1}), "")).is_err());
         assert!(reply(t.dispatch(1, "set-name", &json!([3]), "")).is_err());
+        assert_eq!(
+            reply(t.dispatch(1, "list-connections", &json!([]), "")),
+            Err(Some(
+                "The list-connections method is not implemented by this server yet.".into()
+            ))
+        );
     }
 
     #[test]

@@ -51,3 +51,20 @@ fn choice_rt_first_trial_except_event_counts() {
         common::replay_with(addr, &t, 141, masked_same).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(compared, 70);
 }
+
+#[test]
+#[ignore = "probe"]
+fn probe_other_transcripts() {
+    for name in ["paired-reward.transcript", "tone-naming.transcript"] {
+        let addr = common::start_server();
+        let t = transcript(name);
+        let r = common::replay_with(addr, &t, t.lines().count(), masked_same);
+        eprintln!(
+            "{name}: {}",
+            match r {
+                Ok(n) => format!("ok {n}"),
+                Err(e) => e,
+            }
+        );
+    }
+}
