@@ -91,6 +91,14 @@ const BUILTINS: &[(&str, &str)] = &[
     ("act-r-output", "Print on general-trace. Params: string"),
     ("model-output", "Print on model-trace. Params: string"),
     ("buffer-read", "The chunk in a buffer. Params: buffer"),
+    (
+        "mod-focus",
+        "Modify the goal chunk. Params: {slot 'value'}*",
+    ),
+    (
+        "goal-focus",
+        "Put a chunk into the goal buffer. Params: {chunk-name}",
+    ),
 ];
 
 /// Signals: published commands without an implementation.
@@ -542,6 +550,14 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
             Ok(vec![ActValue::Nil])
         }
         "buffer-read" => buffer_read(env, arg(0)),
+        "mod-focus" | "goal-focus" => {
+            let Env::Top(host) = env else {
+                return Err(format!(
+                    "{command} inside a callback during a run is not implemented yet"
+                ));
+            };
+            focus(host, command, args)
+        }
         // The table publishes only the names above; a name listed there but
         // not here is a programming error, reported as such.
         other => Err(format!("{other} is published but has no implementation")),
@@ -807,6 +823,67 @@ fn buffer_read(env: &mut Env, buffer: Option<&Json>) -> Reply {
     };
     Ok(vec![k.buffer(b).chunk.map_or(ActValue::Nil, |c| {
         ActValue::Name(k.names.symbol_name(k.chunks.own_name(c)).to_string())
+    })])
+}
+
+/// An ACT-R value as Lisp text, for the engine's command forms.
+fn lisp_text(v: &ActValue) -> String {
+    match v {
+        ActValue::Nil => "nil".into(),
+        ActValue::True => "t".into(),
+        ActValue::Int(i) => i.to_string(),
+        ActValue::Float(f) => ActValue::Float(*f).to_json_text(),
+        ActValue::Str(s) => format!("{:?}", s),
+        ActValue::Name(n) => n.replace(['(', ')', '|', ' ', '"', ';', '\'', '`', ','], ""),
+        ActValue::Keyword(k) => format!(":{k}"),
+        ActValue::List(items) => {
+            let inner: Vec<String> = items.iter().map(lisp_text).collect();
+            format!("({})", inner.join(" "))
+        }
+    }
+}
+
+/// Run one of the engine's model-file commands with these arguments.
+fn engine_command(engine: &mut Engine, head: &str, args: &[ActValue]) -> Result<(), String> {
+    let mut text = format!("({head}");
+    for a in args {
+        text.push(' ');
+        text.push_str(&lisp_text(a));
+    }
+    text.push(')');
+    let forms = actr_reader::read_all(&text).map_err(|e| e.to_string())?;
+    let form = forms.first().ok_or("empty command form")?;
+    engine.eval_command(form).map_err(|e| e.to_string())
+}
+
+/// `mod-focus` and `goal-focus`: the goal chunk's name.
+fn focus(host: &mut EngineHost, command: &str, args: &[Json]) -> Reply {
+    let Some(engine) = host.engine.as_mut() else {
+        return Err(format!("{command} needs a model"));
+    };
+    let values: Vec<ActValue> = args
+        .iter()
+        .map(if command == "mod-focus" {
+            ActValue::string_or_name_from_json
+        } else {
+            ActValue::names_from_json
+        })
+        .collect();
+    if command == "mod-focus" || !values.is_empty() {
+        engine_command(engine, command, &values)?;
+    }
+    if command == "goal-focus" {
+        if let Some(v @ ActValue::Name(_)) = values.first() {
+            return Ok(vec![v.clone()]);
+        }
+    }
+    let Some(model) = engine.model() else {
+        return Ok(vec![ActValue::Nil]);
+    };
+    let k = &model.k;
+    let goal = k.find_buffer("GOAL").and_then(|b| k.buffer(b).chunk);
+    Ok(vec![goal.map_or(ActValue::Nil, |c| {
+        ActValue::Name(k.names.symbol_name(k.chunks.name(c)).to_string())
     })])
 }
 

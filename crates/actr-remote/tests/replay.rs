@@ -52,19 +52,27 @@ fn choice_rt_first_trial_except_event_counts() {
     assert_eq!(compared, 70);
 }
 
+fn replay_all_masked(name: &str) {
+    let addr = common::start_server();
+    let t = transcript(name);
+    let compared = common::replay_with(addr, &t, t.lines().count(), masked_same)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let expected = t.lines().filter(|l| l.starts_with("S>C ")).count();
+    assert_eq!(compared, expected);
+}
+
 #[test]
-#[ignore = "probe"]
-fn probe_other_transcripts() {
-    for name in ["paired-reward.transcript", "tone-naming.transcript"] {
-        let addr = common::start_server();
-        let t = transcript(name);
-        let r = common::replay_with(addr, &t, t.lines().count(), masked_same);
-        eprintln!(
-            "{name}: {}",
-            match r {
-                Ok(n) => format!("ok {n}"),
-                Err(e) => e,
-            }
-        );
-    }
+#[ignore = "line 48: mod-focus before the first run replies [null], the reference [\"TASK-GOAL\"] \
+            (the goal-focus of the model definition is still pending; the engine's API does not \
+            show the pending chunk); later it needs trigger-reward inside the key callback and spp"]
+fn paired_reward_replay_except_event_counts() {
+    replay_all_masked("paired-reward.transcript");
+}
+
+#[test]
+#[ignore = "line 28: install-device [\"speech\",\"microphone\"] is not implemented (the task API \
+            installs no microphone and sends no output-speech signal); later it needs \
+            schedule-event-relative with a client command and new-tone-sound"]
+fn tone_naming_replay_except_event_counts() {
+    replay_all_masked("tone-naming.transcript");
 }
