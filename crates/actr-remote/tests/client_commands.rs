@@ -1,0 +1,74 @@
+//! Commands published by one client and evaluated by another: the call
+//! reaches the owner with its private name, its reply comes back, and an
+//! owner that disconnects fails the waiting call.
+
+mod common;
+
+use common::Client;
+
+#[test]
+fn a_client_command_called_from_another_client() {
+    let addr = common::start_server();
+    let mut owner = Client::connect(addr);
+    let mut caller = Client::connect(addr);
+    assert_eq!(
+        owner
+            .call(r#"{"method": "add", "params": ["c-add", "add", "Adds. Params: a b"], "id": 1}"#),
+        r#"{"result": ["c-add"], "error": null, "id": 1}"#
+    );
+    caller.send(r#"{"method": "evaluate", "params": ["c-add", false, 1, 2], "id": 7}"#);
+    // The model element false arrives as null; ids count from 1 per connection.
+    assert_eq!(
+        owner.recv().unwrap(),
+        r#"{"method": "evaluate", "params": ["add",null,1,2], "id": 1}"#
+    );
+    owner.send(r#"{"id": 1, "result": [3], "error": null}"#);
+    assert_eq!(
+        caller.recv().unwrap(),
+        r#"{"result": [3], "error": null, "id": 7}"#
+    );
+    // A failure reply of the owner is the caller's error, verbatim.
+    caller.send(r#"{"method": "evaluate", "params": ["c-add", false, 1], "id": 8}"#);
+    owner.recv().unwrap();
+    owner.send(r#"{"id": 2, "result": null, "error": {"message": "boom"}}"#);
+    assert_eq!(
+        caller.recv().unwrap(),
+        r#"{"result": null, "error": {"message": "boom"}, "id": 8}"#
+    );
+    // The owner hangs up while a call waits.
+    caller.send(r#"{"method": "evaluate", "params": ["c-add", false], "id": 9}"#);
+    owner.recv().unwrap();
+    drop(owner);
+    assert_eq!(
+        caller.recv().unwrap(),
+        r#"{"result": null, "error": {"message": "Connection to command owner lost."}, "id": 9}"#
+    );
+    // Its command went with it.
+    assert_eq!(
+        caller.call(r#"{"method": "check", "params": ["c-add"], "id": 10}"#),
+        r#"{"result": [null], "error": null, "id": 10}"#
+    );
+}
+
+#[test]
+fn evaluating_a_signal_calls_its_monitors() {
+    let addr = common::start_server();
+    let mut listener = Client::connect(addr);
+    let mut other = Client::connect(addr);
+    listener.call(r#"{"method": "add", "params": ["keys", "keys"], "id": 1}"#);
+    assert_eq!(
+        listener.call(r#"{"method": "monitor", "params": ["output-key", "keys"], "id": 2}"#),
+        r#"{"result": ["keys"], "error": null, "id": 2}"#
+    );
+    // A person's key press injected by a client, as the Node viewer does.
+    other.send(r#"{"method": "evaluate", "params": ["output-key", false, null, "a"], "id": 5}"#);
+    assert_eq!(
+        listener.recv().unwrap(),
+        r#"{"method": "evaluate", "params": ["keys",null,null,"a"], "id": 1}"#
+    );
+    listener.send(r#"{"id": 1, "result": [null], "error": null}"#);
+    assert_eq!(
+        other.recv().unwrap(),
+        r#"{"result": [true], "error": null, "id": 5}"#
+    );
+}
