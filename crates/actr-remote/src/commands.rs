@@ -92,6 +92,11 @@ const BUILTINS: &[(&str, &str)] = &[
     ("model-output", "Print on model-trace. Params: string"),
     ("buffer-read", "The chunk in a buffer. Params: buffer"),
     (
+        "buffer-slot-value",
+        "A slot of the chunk in a buffer. Params: buffer slot",
+    ),
+    ("chunk-slot-value", "A slot of a chunk. Params: chunk slot"),
+    (
         "mod-focus",
         "Modify the goal chunk. Params: {slot 'value'}*",
     ),
@@ -550,6 +555,7 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
             Ok(vec![ActValue::Nil])
         }
         "buffer-read" => buffer_read(env, arg(0)),
+        "buffer-slot-value" | "chunk-slot-value" => slot_value(env, command, arg(0), arg(1)),
         "mod-focus" | "goal-focus" => {
             let Env::Top(host) = env else {
                 return Err(format!(
@@ -824,6 +830,49 @@ fn buffer_read(env: &mut Env, buffer: Option<&Json>) -> Reply {
     Ok(vec![k.buffer(b).chunk.map_or(ActValue::Nil, |c| {
         ActValue::Name(k.names.symbol_name(k.chunks.own_name(c)).to_string())
     })])
+}
+
+/// `buffer-slot-value` / `chunk-slot-value`: numbers as numbers, names
+/// upper case, strings in single quotes (`'k'`), an empty slot nil.
+fn slot_value(env: &mut Env, command: &str, of: Option<&Json>, slot: Option<&Json>) -> Reply {
+    let Env::Top(host) = env else {
+        return Err(format!(
+            "{command} inside a callback during a run is not implemented yet"
+        ));
+    };
+    let Some(model) = host.engine.as_ref().and_then(Engine::model) else {
+        return Ok(vec![ActValue::Nil]);
+    };
+    let k = &model.k;
+    let of = of.map(text_of).unwrap_or_default().to_ascii_uppercase();
+    let chunk = if command == "buffer-slot-value" {
+        k.find_buffer(&of).and_then(|b| k.buffer(b).chunk)
+    } else {
+        k.names.find_symbol(&of).and_then(|s| k.chunks.find(s))
+    };
+    let slot = slot.map(text_of).unwrap_or_default().to_ascii_uppercase();
+    let (Some(chunk), Some(slot)) = (chunk, k.names.find_slot(&slot)) else {
+        host.hub.warn(
+            &format!("{command} called with an invalid chunk, buffer or slot name"),
+            &mut Nested::Defer,
+        );
+        return Ok(vec![ActValue::Nil]);
+    };
+    let value = k.chunks.chunk(k.chunks.resolve(chunk)).get(slot);
+    Ok(vec![match value {
+        None => ActValue::Nil,
+        Some(actr_engine::Value::Chunk(c)) => {
+            ActValue::Name(k.names.symbol_name(k.chunks.name(c)).to_string())
+        }
+        Some(actr_engine::Value::Int(i)) => ActValue::Int(i),
+        Some(actr_engine::Value::Float(f)) => ActValue::Float(f as f32),
+        Some(actr_engine::Value::Str(s)) => ActValue::Str(format!("'{}'", k.names.string_text(s))),
+        Some(actr_engine::Value::Symbol(s)) => match k.names.symbol_name(s) {
+            "T" => ActValue::True,
+            "NIL" => ActValue::Nil,
+            name => ActValue::Name(name.to_string()),
+        },
+    }])
 }
 
 /// An ACT-R value as Lisp text, for the engine's command forms.

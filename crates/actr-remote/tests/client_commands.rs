@@ -72,3 +72,59 @@ fn evaluating_a_signal_calls_its_monitors() {
         r#"{"result": [true], "error": null, "id": 5}"#
     );
 }
+
+#[test]
+fn chunk_and_buffer_slots() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    let ev = |c: &mut Client, id: u32, params: &str| {
+        c.call(&format!(
+            r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
+        ))
+    };
+    let ok =
+        |id: u32, result: &str| format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#);
+    assert_eq!(
+        ev(
+            &mut c,
+            1,
+            r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#
+        ),
+        ok(1, "[true]")
+    );
+    // Strings come back in single quotes, names upper case.
+    assert_eq!(
+        ev(
+            &mut c,
+            2,
+            r#"["chunk-slot-value", false, "x-mapping", "key"]"#
+        ),
+        ok(2, r#"["'d'"]"#)
+    );
+    assert_eq!(
+        ev(
+            &mut c,
+            3,
+            r#"["chunk-slot-value", false, "task-goal", "state"]"#
+        ),
+        ok(3, r#"["WAITING"]"#)
+    );
+    // The goal buffer fills at the first event.
+    assert_eq!(
+        ev(&mut c, 4, r#"["buffer-read", false, "goal"]"#),
+        ok(4, "[null]")
+    );
+    ev(&mut c, 5, r#"["run-full-time", false, 0.1]"#);
+    assert_eq!(
+        ev(
+            &mut c,
+            6,
+            r#"["buffer-slot-value", false, "goal", "state"]"#
+        ),
+        ok(6, r#"["WAITING"]"#)
+    );
+    // The buffer holds a copy of the chunk; its name is the engine's.
+    let read = ev(&mut c, 7, r#"["buffer-read", false, "goal"]"#);
+    assert!(read.starts_with(r#"{"result": [""#), "{read}");
+    assert_eq!(ev(&mut c, 8, r#"["get-time", false]"#), ok(8, "[100]"));
+}
