@@ -457,11 +457,10 @@ fn handle_frame(hub: &Arc<Hub>, conn: &Arc<Conn>, text: &str) {
         Ok(m) => m,
         Err(e) => {
             hub.log(format_args!("connection {}: {e}", conn.id));
-            // Answer what can be answered: a request whose id survived.
-            if let Some(id) = Message::salvage_id(text) {
-                if Message::parse(text).is_err() && !is_reply_like(text) {
-                    let _ = conn.send(&message::encode_error(&id, Some(&e.to_string())));
-                }
+            // Answer what can be answered: a request whose id survived (a
+            // malformed reply is only logged: nobody waits for an answer).
+            if let Some(id) = Message::salvage_id(text).filter(|_| !is_reply_like(text)) {
+                let _ = conn.send(&message::encode_error(&id, Some(&e.to_string())));
             }
             return;
         }
