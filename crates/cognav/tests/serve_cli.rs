@@ -49,7 +49,10 @@ fn serve_writes_discovery_files_answers_and_cleans_up_on_ctrl_c() {
     let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     assert_eq!(
-        call(&mut s, r#"{"method": "evaluate", "params": ["act-r-version"], "id": 1}"#),
+        call(
+            &mut s,
+            r#"{"method": "evaluate", "params": ["act-r-version"], "id": 1}"#
+        ),
         r#"{"result": ["7.27.7-<3260:2022-07-19>"], "error": null, "id": 1}"#
     );
     // Ctrl-C: the files go, the server ends successfully.
