@@ -1,0 +1,606 @@
+//! The replication report as a browser shows it. Debian's headless
+//! Chromium, driven over WebDriver by its ChromeDriver (HTTP and JSON on
+//! loopback, a few lines of std), loads `index.html` of a small
+//! replication. The page must have no broken image and no script error,
+//! and every plot must be drawn: a box of its own, data marks in it, and
+//! more than one colour in its screenshot. A second test feeds the same
+//! checks a page broken on purpose, so they are seen to fail.
+//!
+//! `COGNAV_REPORT_DIR=DIR` renders that report folder instead of making a
+//! small one; `COGNAV_REPORT_PNG=FILE` keeps the screenshot of the whole
+//! page (`docs/regenerate.sh` makes `docs/img/report.png` so).
+//!
+//! Outside CI a missing `chromium` or `chromedriver` makes these tests
+//! report as ignored (build.rs); in CI (`CI` set) they run and fail.
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+
+const IGNORE: &str = "needs Debian's chromium and chromedriver (apt-get install chromium chromium-driver, then touch crates/cognav/build.rs); required in CI";
+
+/// The flags this machine's Chromium needs: no sandbox (root), no GPU, and
+/// no background connections (the closed network refuses them).
+const CHROMIUM_FLAGS: [&str; 8] = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+];
+
+/// WebDriver's key of an element reference.
+const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
+
+/// Runs before every page's own scripts: collects uncaught errors,
+/// rejected promises and resources that failed to load.
+const ERROR_COLLECTOR: &str = r#"
+window.__cognavErrors = [];
+window.addEventListener('error', e => {
+  const t = e.target;
+  window.__cognavErrors.push(t && t !== window
+    ? 'failed to load <' + t.tagName.toLowerCase() + '> ' + (t.src || t.href || '')
+    : 'script error: ' + e.message + ' at ' + e.filename + ':' + e.lineno);
+}, true);
+window.addEventListener('unhandledrejection', e => {
+  window.__cognavErrors.push('unhandled rejection: ' + e.reason);
+});
+"#;
+
+/// What the page holds, read in the page: broken images, and per plot (an
+/// outermost `<svg>` or an `<img>`) its box and its data marks (elements
+/// with a tooltip `<title>` and a box of their own).
+const PAGE_PROBE: &str = r#"
+const plots = Array.from(document.querySelectorAll('svg, img'))
+  .filter(e => !(e.parentElement && e.parentElement.closest('svg')))
+  .map((e, i) => {
+    const r = e.getBoundingClientRect();
+    if (e.tagName.toLowerCase() === 'img') {
+      return {name: e.getAttribute('src'), width: r.width, height: r.height,
+              marks: e.complete && e.naturalWidth > 0 ? 1 : 0};
+    }
+    const own = e.querySelector(':scope > title');
+    const marks = Array.from(e.querySelectorAll('title'))
+      .map(t => t.parentElement)
+      .filter(p => p !== e && typeof p.getBBox === 'function')
+      .filter(p => { const b = p.getBBox(); return b.width > 0 && b.height > 0; })
+      .length;
+    return {name: own ? own.textContent : 'svg #' + i, width: r.width, height: r.height, marks};
+  });
+return {
+  broken: Array.from(document.images)
+    .filter(i => !i.complete || i.naturalWidth === 0)
+    .map(i => i.getAttribute('src')),
+  errors: window.__cognavErrors === undefined ? null : window.__cognavErrors,
+  plots,
+  width: document.documentElement.scrollWidth,
+  height: document.documentElement.scrollHeight,
+};
+"#;
+
+/// A child process in a process group of its own, killed with the whole
+/// group on drop (ChromeDriver's Chromium and its helpers with it).
+struct Group(Child);
+
+impl Drop for Group {
+    fn drop(&mut self) {
+        // SAFETY: kill(2) with the negated pid of a group this test made.
+        unsafe {
+            libc::kill(-(self.0.id() as i32), libc::SIGKILL);
+        }
+        let _ = self.0.wait();
+    }
+}
+
+/// One ChromeDriver with one Chromium session; the session is closed and
+/// both processes killed on drop.
+struct Browser {
+    addr: SocketAddr,
+    session: String,
+    _driver: Group,
+}
+
+impl Browser {
+    fn start(work: &Path) -> Browser {
+        let port = TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .expect("a free port")
+            .port();
+        let addr = SocketAddr::from(([127, 0, 0, 1], port));
+        let log = std::fs::File::create(work.join("chromedriver.log")).expect("log file");
+        let driver = Group(
+            Command::new("chromedriver")
+                .arg(format!("--port={port}"))
+                .stdin(Stdio::null())
+                .stdout(log.try_clone().unwrap())
+                .stderr(log)
+                .process_group(0)
+                .spawn()
+                .expect("chromedriver starts"),
+        );
+        let start = Instant::now();
+        loop {
+            let ready = http(addr, "GET", "/status", None, Duration::from_secs(5))
+                .is_ok_and(|v| v["ready"] == json!(true));
+            if ready {
+                break;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(30),
+                "chromedriver not ready after 30 s; its log: {}",
+                work.join("chromedriver.log").display()
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let mut args: Vec<String> = CHROMIUM_FLAGS.iter().map(|s| s.to_string()).collect();
+        args.push(format!(
+            "--user-data-dir={}",
+            work.join("profile").display()
+        ));
+        args.push("--window-size=1600,1200".into());
+        let caps = json!({"capabilities": {"alwaysMatch": {
+            "browserName": "chrome",
+            "goog:chromeOptions": {"binary": chromium_path(), "args": args},
+            "timeouts": {"pageLoad": 30_000, "script": 15_000, "implicit": 0},
+        }}});
+        let session = http(
+            addr,
+            "POST",
+            "/session",
+            Some(&caps),
+            Duration::from_secs(60),
+        )
+        .unwrap_or_else(|e| panic!("no Chromium session: {e}"));
+        let session = session["sessionId"]
+            .as_str()
+            .expect("a session id")
+            .to_string();
+        Browser {
+            addr,
+            session,
+            _driver: driver,
+        }
+    }
+
+    /// A WebDriver command of this session; its `value`.
+    fn cmd(&self, method: &str, path: &str, body: Option<Value>) -> Value {
+        let path = format!("/session/{}{path}", self.session);
+        http(
+            self.addr,
+            method,
+            &path,
+            body.as_ref(),
+            Duration::from_secs(60),
+        )
+        .unwrap_or_else(|e| panic!("WebDriver {method} {path}: {e}"))
+    }
+
+    /// A Chrome DevTools Protocol command, through ChromeDriver.
+    fn cdp(&self, cmd: &str, params: Value) -> Value {
+        self.cmd(
+            "POST",
+            "/goog/cdp/execute",
+            Some(json!({"cmd": cmd, "params": params})),
+        )
+    }
+
+    /// Loads `page` (a file) with the error collector in place.
+    fn open(&self, page: &Path) {
+        self.cdp(
+            "Page.addScriptToEvaluateOnNewDocument",
+            json!({"source": ERROR_COLLECTOR}),
+        );
+        let url = format!("file://{}", page.canonicalize().expect("page").display());
+        self.cmd("POST", "/url", Some(json!({"url": url})));
+    }
+
+    fn script(&self, body: &str) -> Value {
+        self.cmd(
+            "POST",
+            "/execute/sync",
+            Some(json!({"script": body, "args": []})),
+        )
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let path = format!("/session/{}", self.session);
+        let _ = http(self.addr, "DELETE", &path, None, Duration::from_secs(10));
+    }
+}
+
+fn chromium_path() -> String {
+    std::env::var_os("PATH")
+        .into_iter()
+        .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
+        .map(|d| d.join("chromium"))
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"))
+        .display()
+        .to_string()
+}
+
+/// One HTTP/1.1 exchange with a WebDriver server: the response's
+/// `value`, or the error with the status.
+fn http(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    body: Option<&Value>,
+    timeout: Duration,
+) -> Result<Value, String> {
+    let body = body.map(Value::to_string).unwrap_or_default();
+    let mut stream = TcpStream::connect_timeout(&addr, Duration::from_secs(5))
+        .map_err(|e| format!("connect: {e}"))?;
+    stream.set_read_timeout(Some(timeout)).unwrap();
+    stream.set_write_timeout(Some(timeout)).unwrap();
+    write!(
+        stream,
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json; charset=utf-8\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        body.len()
+    )
+    .map_err(|e| format!("send: {e}"))?;
+    // The server may keep the connection open: read the header, then as
+    // many bytes as it announces (or, chunked, up to the last chunk).
+    let mut raw = Vec::new();
+    let mut buf = [0u8; 65536];
+    let mut header_end = None;
+    loop {
+        if header_end.is_none() {
+            header_end = raw.windows(4).position(|w| w == b"\r\n\r\n");
+        }
+        if let Some(end) = header_end {
+            let head = String::from_utf8_lossy(&raw[..end]).to_ascii_lowercase();
+            let length = head
+                .lines()
+                .find_map(|l| l.strip_prefix("content-length:"))
+                .and_then(|n| n.trim().parse::<usize>().ok());
+            let body = &raw[end + 4..];
+            let whole = match length {
+                Some(n) => body.len() >= n,
+                None => body.ends_with(b"0\r\n\r\n"),
+            };
+            if whole {
+                break;
+            }
+        }
+        let n = stream.read(&mut buf).map_err(|e| format!("receive: {e}"))?;
+        if n == 0 {
+            break;
+        }
+        raw.extend_from_slice(&buf[..n]);
+    }
+    let split = header_end.ok_or("no HTTP header")?;
+    let head = String::from_utf8_lossy(&raw[..split]).to_ascii_lowercase();
+    let mut content = raw[split + 4..].to_vec();
+    if head.contains("transfer-encoding: chunked") || head.contains("transfer-encoding:chunked") {
+        content = dechunk(&content)?;
+    }
+    let status = head.split(' ').nth(1).unwrap_or("?").to_string();
+    let value: Value =
+        serde_json::from_slice(&content).map_err(|e| format!("HTTP {status}, not JSON: {e}"))?;
+    if status != "200" {
+        return Err(format!("HTTP {status}: {}", value["value"]));
+    }
+    Ok(value["value"].clone())
+}
+
+fn dechunk(mut data: &[u8]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    loop {
+        let eol = data
+            .windows(2)
+            .position(|w| w == b"\r\n")
+            .ok_or("bad chunk")?;
+        let size = std::str::from_utf8(&data[..eol])
+            .ok()
+            .and_then(|s| usize::from_str_radix(s.split(';').next()?.trim(), 16).ok())
+            .ok_or("bad chunk size")?;
+        if size == 0 {
+            return Ok(out);
+        }
+        let chunk = data.get(eol + 2..eol + 2 + size).ok_or("short chunk")?;
+        out.extend_from_slice(chunk);
+        data = data.get(eol + 4 + size..).ok_or("short chunk")?;
+    }
+}
+
+fn base64(text: &str) -> Vec<u8> {
+    let digit = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("not base64: {c}"),
+    };
+    let bytes: Vec<u8> = text.bytes().filter(|&c| c != b'=').map(digit).collect();
+    bytes
+        .chunks(4)
+        .flat_map(|q| {
+            let n = q
+                .iter()
+                .enumerate()
+                .fold(0u32, |n, (i, &d)| n | u32::from(d) << (18 - 6 * i));
+            let take = q.len().saturating_sub(1);
+            n.to_be_bytes()[1..=take].to_vec()
+        })
+        .collect()
+}
+
+/// What a screenshot shows: its size, how many colours (up to 64) and
+/// the share of pixels that differ from the most common colour.
+#[derive(Debug)]
+struct Pixels {
+    width: u32,
+    height: u32,
+    colours: usize,
+    drawn: f64,
+}
+
+fn pixels(png_bytes: &[u8]) -> Pixels {
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder.read_info().expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size().expect("a PNG of sane size")];
+    let info = reader.next_frame(&mut buf).expect("PNG data");
+    let channels = info.color_type.samples();
+    let mut counts = std::collections::HashMap::<&[u8], usize>::new();
+    for px in buf[..info.buffer_size()].chunks(channels) {
+        *counts.entry(px).or_default() += 1;
+    }
+    let total = (info.width as usize * info.height as usize).max(1);
+    let most = counts.values().copied().max().unwrap_or(0);
+    Pixels {
+        width: info.width,
+        height: info.height,
+        colours: counts.len().min(64),
+        drawn: (total - most) as f64 / total as f64,
+    }
+}
+
+/// A screenshot shows a drawing: more than a couple of colours, and at
+/// least 1 % of it not background.
+fn is_drawn(p: &Pixels) -> bool {
+    p.width > 0 && p.height > 0 && p.colours >= 3 && p.drawn >= 0.01
+}
+
+/// What the browser showed of a page.
+struct Rendering {
+    /// Each failed check, in words.
+    problems: Vec<String>,
+    /// The names of the plots found.
+    plots: Vec<String>,
+    /// The whole page as PNG.
+    page_png: Vec<u8>,
+}
+
+fn render(browser: &Browser, page: &Path) -> Rendering {
+    browser.open(page);
+    let probe = browser.script(PAGE_PROBE);
+    let mut problems = Vec::new();
+    for src in probe["broken"].as_array().expect("broken images") {
+        problems.push(format!("broken image {src}"));
+    }
+    match probe["errors"].as_array() {
+        None => problems.push("the error collector did not run".into()),
+        Some(errors) => {
+            for e in errors {
+                problems.push(format!("page error: {}", e.as_str().unwrap_or("?")));
+            }
+        }
+    }
+    let mut plots = Vec::new();
+    let mut boxed = Vec::new();
+    for p in probe["plots"].as_array().expect("plots") {
+        let name = p["name"].as_str().unwrap_or("?").to_string();
+        let (w, h) = (
+            p["width"].as_f64().unwrap_or(0.0),
+            p["height"].as_f64().unwrap_or(0.0),
+        );
+        boxed.push(w >= 1.0 && h >= 1.0);
+        if !boxed[boxed.len() - 1] {
+            problems.push(format!("plot {name:?} has no box ({w} × {h})"));
+        }
+        if p["marks"].as_u64().unwrap_or(0) == 0 {
+            problems.push(format!("plot {name:?} has no data marks"));
+        }
+        plots.push(name);
+    }
+    // Each plot as the screen shows it.
+    let elements = browser.cmd(
+        "POST",
+        "/elements",
+        Some(json!({"using": "css selector", "value": "svg:not(svg svg), img"})),
+    );
+    let elements = elements.as_array().expect("elements");
+    assert_eq!(elements.len(), plots.len(), "plots found two ways differ");
+    for ((el, name), _) in elements.iter().zip(&plots).zip(&boxed).filter(|(_, &b)| b) {
+        let id = el[ELEMENT]
+            .as_str()
+            .unwrap_or_else(|| panic!("an element reference: {el}"));
+        let shot = browser.cmd("GET", &format!("/element/{id}/screenshot"), None);
+        let px = pixels(&base64(shot.as_str().expect("base64 PNG")));
+        if !is_drawn(&px) {
+            problems.push(format!("plot {name:?} looks empty on screen: {px:?}"));
+        }
+    }
+    // The whole page, beyond the window.
+    let (w, h) = (
+        probe["width"].as_f64().unwrap_or(0.0).max(1.0),
+        probe["height"].as_f64().unwrap_or(0.0).clamp(1.0, 30_000.0),
+    );
+    let shot = browser.cdp(
+        "Page.captureScreenshot",
+        json!({"format": "png", "captureBeyondViewport": true,
+               "clip": {"x": 0, "y": 0, "width": w, "height": h, "scale": 1}}),
+    );
+    let page_png = base64(shot["data"].as_str().expect("base64 PNG"));
+    let px = pixels(&page_png);
+    if !is_drawn(&px) {
+        problems.push(format!("the page looks empty: {px:?}"));
+    }
+    Rendering {
+        problems,
+        plots,
+        page_png,
+    }
+}
+
+fn work_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cognav-browser-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Fails at once in CI when a tool is missing (build.rs ignores the tests
+/// elsewhere, so this is reached without the tools only in CI).
+fn require_tools() {
+    for tool in ["chromium", "chromedriver"] {
+        let ok = Command::new(tool)
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(ok, "{tool} is missing: {IGNORE}");
+    }
+}
+
+/// Runs `cognav` with its arguments, killed if it outlives `limit`.
+fn cognav(args: &[&str], limit: Duration) {
+    let mut child = Group(
+        Command::new(env!("CARGO_BIN_EXE_cognav"))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .process_group(0)
+            .spawn()
+            .expect("cognav runs"),
+    );
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.0.try_wait().unwrap() {
+            break status;
+        }
+        assert!(
+            start.elapsed() < limit,
+            "cognav {args:?} still running after {limit:?}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut err = String::new();
+    let _ = child.0.stderr.take().unwrap().read_to_string(&mut err);
+    assert!(status.success(), "cognav {args:?}: {status}\n{err}");
+}
+
+#[test]
+#[cfg_attr(
+    chromium_missing,
+    ignore = "needs Debian's chromium and chromedriver (apt-get install chromium chromium-driver, then touch crates/cognav/build.rs); required in CI"
+)]
+fn the_report_renders_with_every_plot_drawn_and_no_error() {
+    require_tools();
+    let work = work_dir("report");
+    let report = match std::env::var_os("COGNAV_REPORT_DIR") {
+        Some(dir) => PathBuf::from(dir),
+        None => {
+            // 1000 s: long enough for a completed run in every environment,
+            // so that no learning curve is empty.
+            let out = work.join("report");
+            let out_s = out.to_str().unwrap();
+            let args = [
+                "replicate",
+                "--subjects",
+                "2",
+                "--time",
+                "1000",
+                "--out",
+                out_s,
+            ];
+            cognav(&args, Duration::from_secs(300));
+            out
+        }
+    };
+    let browser = Browser::start(&work);
+    let shown = render(&browser, &report.join("index.html"));
+    drop(browser);
+    if let Some(png) = std::env::var_os("COGNAV_REPORT_PNG") {
+        std::fs::write(&png, &shown.page_png).expect("write the screenshot");
+    }
+    assert!(shown.problems.is_empty(), "{:#?}", shown.problems);
+    // Every plot the report wrote as a file is on the page.
+    let files = std::fs::read_dir(&report)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "svg")
+        })
+        .count();
+    assert!(files > 0, "no plots in {}", report.display());
+    assert_eq!(
+        shown.plots.len(),
+        files,
+        "plots on the page: {:?}",
+        shown.plots
+    );
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+#[test]
+#[cfg_attr(
+    chromium_missing,
+    ignore = "needs Debian's chromium and chromedriver (apt-get install chromium chromium-driver, then touch crates/cognav/build.rs); required in CI"
+)]
+fn a_broken_page_fails_the_checks() {
+    require_tools();
+    let work = work_dir("broken");
+    let page = work.join("index.html");
+    std::fs::write(
+        &page,
+        r##"<!DOCTYPE html><html><body>
+<svg xmlns="http://www.w3.org/2000/svg" width="300" height="200"><title>drawn</title>
+<rect width="300" height="200" fill="#fff"/><rect x="20" y="20" width="200" height="150" fill="#1f77b4"><title>a bar</title></rect>
+<circle cx="260" cy="40" r="20" fill="#d62728"/></svg>
+<svg xmlns="http://www.w3.org/2000/svg" width="300" height="200"><title>blank</title><rect width="300" height="200" fill="#fff"/></svg>
+<svg xmlns="http://www.w3.org/2000/svg" width="0" height="0"><title>boxless</title></svg>
+<img src="missing.svg">
+<script>undefined_function();</script>
+</body></html>"##,
+    )
+    .unwrap();
+    let browser = Browser::start(&work);
+    let shown = render(&browser, &page);
+    drop(browser);
+    let problems = shown.problems.join("\n");
+    for expected in [
+        "broken image \"missing.svg\"",
+        "failed to load <img>",
+        "script error: Uncaught ReferenceError: undefined_function is not defined",
+        "plot \"blank\" has no data marks",
+        "plot \"blank\" looks empty on screen",
+        "plot \"boxless\" has no box",
+    ] {
+        assert!(
+            problems.contains(expected),
+            "{expected:?} not in:\n{problems}"
+        );
+    }
+    assert!(!problems.contains("\"drawn\""), "{problems}");
+    assert_eq!(shown.plots, ["drawn", "blank", "boxless", "missing.svg"]);
+    let _ = std::fs::remove_dir_all(&work);
+}
