@@ -352,7 +352,15 @@ fn random_claim(strategy: &str, records: &[SubjectRecord]) -> Claim {
         .collect();
     let range = means.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         - means.iter().copied().fold(f64::INFINITY, f64::min);
-    let within = mean(&per_env.iter().map(|x| x.2).collect::<Vec<_>>());
+    // Only the environments where some subject finished run 1 have a mean
+    // and a spread to compare.
+    let within = mean(
+        &per_env
+            .iter()
+            .filter(|x| x.1.is_finite())
+            .map(|x| x.2)
+            .collect::<Vec<_>>(),
+    );
     let mazes: std::collections::BTreeSet<&str> = envs.iter().map(|e| maze_of(e)).collect();
     let (verdict, reason) = if means.len() < 2 {
         (
@@ -381,7 +389,13 @@ fn random_claim(strategy: &str, records: &[SubjectRecord]) -> Claim {
         paper: "nearly identical".into(),
         ours: per_env
             .iter()
-            .map(|(e, m, _)| format!("{e} {m:.0}"))
+            .map(|(e, m, _)| {
+                if m.is_finite() {
+                    format!("{e} {m:.0}")
+                } else {
+                    format!("{e} – (no run 1)")
+                }
+            })
             .collect::<Vec<_>>()
             .join(", "),
         spread: format!("SD over subjects {within:.0} (mean of the environments')"),

@@ -92,7 +92,9 @@ pub fn curve_svg(env: &str, summary: &Summary, human: Option<&HumanData>) -> Str
         };
         p.draw(&mut s, summary, &curves, &human_curve, label);
     }
-    if curves.is_empty() && human_curve.is_empty() {
+    // Every group has a curve, but one without a completed run has no point.
+    let drawn = curves.iter().any(|c| plotted_runs(c) > 0);
+    if !drawn && human_curve.is_empty() {
         let _ = writeln!(
             s,
             r##"<text x="{:.1}" y="{:.1}" font-size="13" fill="#777" text-anchor="middle">no completed runs</text>"##,
@@ -289,9 +291,14 @@ fn legend_block(
     let mut ly = y0;
     for c in curves {
         let col = strategy_color(summary, &c.strategy);
+        let none = if plotted_runs(c) == 0 {
+            " (no run)"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            r##"<rect x="{lx:.1}" y="{:.1}" width="26" height="12" fill="{col}" fill-opacity="0.15"/><line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{col}" stroke-width="2.2"/><text x="{:.1}" y="{:.1}" font-size="12" fill="#222">{}</text>"##,
+            r##"<rect x="{lx:.1}" y="{:.1}" width="26" height="12" fill="{col}" fill-opacity="0.15"/><line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{col}" stroke-width="2.2"/><text x="{:.1}" y="{:.1}" font-size="12" fill="#222">{}{none}</text>"##,
             ly - 6.0,
             lx + 26.0,
             lx + 32.0,

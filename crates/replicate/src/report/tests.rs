@@ -368,6 +368,61 @@ fn learning_curves_have_a_zoomed_panel_for_runs_2_on() {
 }
 
 #[test]
+fn a_curve_plot_without_a_completed_run_says_so() {
+    // maze1-center: two subjects that never reached the goal.
+    let records = [
+        subject("maze1-center", "random", 0, &[]),
+        subject("maze1-center", "gaussian", 0, &[]),
+    ];
+    let summary = summarize(&records, 300.0);
+    let svg = super::plot_curves::curve_svg("maze1-center", &summary, None);
+    assert!(svg.contains("no completed runs"), "{svg}");
+    assert!(svg.contains(">random (no run)</text>"), "{svg}");
+    // A plot with points has no such notes.
+    let (_, summary, _) = fixture();
+    let svg = super::plot_curves::curve_svg("maze1-edge", &summary, None);
+    assert!(!svg.contains("no completed runs") && !svg.contains("(no run)"));
+}
+
+#[test]
+fn random_walk_claim_names_an_environment_without_run_1_instead_of_nan() {
+    let s = maze::environment("maze1-edge")
+        .unwrap()
+        .shortest_cm()
+        .unwrap();
+    let records = [
+        subject("maze1-edge", "random", 0, &[]),
+        subject("maze1-edge", "random", 1, &[]),
+        subject("maze2-edge", "random", 0, &[3.0 * s]),
+        subject("maze2-edge", "random", 1, &[5.0 * s]),
+        subject("maze1-center", "random", 0, &[4.0 * s]),
+        subject("maze1-center", "random", 1, &[4.0 * s]),
+    ];
+    let summary = summarize(&records, 4000.0);
+    let claim = summary
+        .claims
+        .iter()
+        .find(|c| c.doc == "random-walk")
+        .expect("the random walk claim");
+    assert!(!claim.ours.contains("NaN"), "{}", claim.ours);
+    assert!(
+        claim.ours.contains("maze1-edge – (no run 1)"),
+        "{}",
+        claim.ours
+    );
+    // The spread is the mean of the SDs of the two environments with a
+    // run 1 (maze2-edge's and maze1-center's 0), not diluted by the one
+    // without.
+    let sd = (records[3].runs[0].pao - records[2].runs[0].pao) / std::f64::consts::SQRT_2;
+    let want = format!("SD over subjects {:.0} ", sd / 2.0);
+    assert!(
+        claim.spread.starts_with(&want),
+        "{} vs {want}",
+        claim.spread
+    );
+}
+
+#[test]
 fn helpers() {
     assert_eq!(nice_axis(87.0), (100.0, 20.0));
     assert_eq!(nice_axis(230.0), (250.0, 50.0));
