@@ -37,9 +37,6 @@ const CHROMIUM_FLAGS: [&str; 8] = [
     "--disable-sync",
 ];
 
-/// WebDriver's key of an element reference.
-const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
-
 /// Runs before every page's own scripts: collects uncaught errors,
 /// rejected promises and resources that failed to load.
 const ERROR_COLLECTOR: &str = r#"
@@ -64,7 +61,8 @@ const plots = Array.from(document.querySelectorAll('svg, img'))
   .map((e, i) => {
     const r = e.getBoundingClientRect();
     if (e.tagName.toLowerCase() === 'img') {
-      return {name: e.getAttribute('src'), width: r.width, height: r.height,
+      return {name: e.getAttribute('src'), x: r.left + scrollX, y: r.top + scrollY,
+              width: r.width, height: r.height,
               marks: e.complete && e.naturalWidth > 0 ? 1 : 0};
     }
     const own = e.querySelector(':scope > title');
@@ -73,7 +71,8 @@ const plots = Array.from(document.querySelectorAll('svg, img'))
       .filter(p => p !== e && typeof p.getBBox === 'function')
       .filter(p => { const b = p.getBBox(); return b.width > 0 && b.height > 0; })
       .length;
-    return {name: own ? own.textContent : 'svg #' + i, width: r.width, height: r.height, marks};
+    return {name: own ? own.textContent : 'svg #' + i, x: r.left + scrollX, y: r.top + scrollY,
+            width: r.width, height: r.height, marks};
   });
 return {
   broken: Array.from(document.images)
@@ -337,38 +336,79 @@ fn base64(text: &str) -> Vec<u8> {
         .collect()
 }
 
-/// What a screenshot shows: its size, how many colours (up to 64) and
-/// the share of pixels that differ from the most common colour.
-#[derive(Debug)]
-struct Pixels {
-    width: u32,
-    height: u32,
-    colours: usize,
-    drawn: f64,
+/// A screenshot, decoded: one RGBA value per pixel, row by row.
+struct Image {
+    width: usize,
+    height: usize,
+    rgba: Vec<u32>,
 }
 
-fn pixels(png_bytes: &[u8]) -> Pixels {
+fn decode_png(png_bytes: &[u8]) -> Image {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = decoder.read_info().expect("a PNG");
     let mut buf = vec![0; reader.output_buffer_size().expect("a PNG of sane size")];
     let info = reader.next_frame(&mut buf).expect("PNG data");
     let channels = info.color_type.samples();
-    let mut counts = std::collections::HashMap::<&[u8], usize>::new();
-    for px in buf[..info.buffer_size()].chunks(channels) {
-        *counts.entry(px).or_default() += 1;
-    }
-    let total = (info.width as usize * info.height as usize).max(1);
-    let most = counts.values().copied().max().unwrap_or(0);
-    Pixels {
-        width: info.width,
-        height: info.height,
-        colours: counts.len().min(64),
-        drawn: (total - most) as f64 / total as f64,
+    let rgba = buf[..info.buffer_size()]
+        .chunks_exact(channels)
+        .map(|px| match *px {
+            [g] => u32::from_be_bytes([g, g, g, 255]),
+            [g, a] => u32::from_be_bytes([g, g, g, a]),
+            [r, g, b] => u32::from_be_bytes([r, g, b, 255]),
+            [r, g, b, a] => u32::from_be_bytes([r, g, b, a]),
+            _ => unreachable!("PNG pixels have 1 to 4 samples"),
+        })
+        .collect();
+    Image {
+        width: info.width as usize,
+        height: info.height as usize,
+        rgba,
     }
 }
 
-/// A screenshot shows a drawing: more than a couple of colours, and at
+/// What a part of a screenshot shows: its size in pixels, how many colours
+/// (counted up to 3) and the share of pixels unlike its top left corner
+/// (the background of a page or a plot).
+#[derive(Debug)]
+struct Pixels {
+    width: usize,
+    height: usize,
+    colours: usize,
+    drawn: f64,
+}
+
+impl Image {
+    /// The rectangle `x, y, w, h` (CSS pixels of the page, which are the
+    /// screenshot's at scale 1), cut to the image.
+    fn pixels(&self, x: f64, y: f64, w: f64, h: f64) -> Pixels {
+        let clamp = |v: f64, max: usize| (v.max(0.0) as usize).min(max);
+        let (x0, y0) = (clamp(x, self.width), clamp(y, self.height));
+        let (x1, y1) = (clamp(x + w, self.width), clamp(y + h, self.height));
+        let mut colours = Vec::with_capacity(3);
+        let mut unlike = 0usize;
+        let corner = self.rgba.get(y0 * self.width + x0).copied();
+        for row in y0..y1 {
+            for &px in &self.rgba[row * self.width + x0..row * self.width + x1] {
+                if Some(px) != corner {
+                    unlike += 1;
+                }
+                if colours.len() < 3 && !colours.contains(&px) {
+                    colours.push(px);
+                }
+            }
+        }
+        let total = ((x1 - x0) * (y1 - y0)).max(1);
+        Pixels {
+            width: x1 - x0,
+            height: y1 - y0,
+            colours: colours.len(),
+            drawn: unlike as f64 / total as f64,
+        }
+    }
+}
+
+/// A part of a screenshot shows a drawing: three colours or more, and at
 /// least 1 % of it not background.
 fn is_drawn(p: &Pixels) -> bool {
     p.width > 0 && p.height > 0 && p.colours >= 3 && p.drawn >= 0.01
@@ -382,6 +422,16 @@ struct Rendering {
     plots: Vec<String>,
     /// The whole page as PNG.
     page_png: Vec<u8>,
+}
+
+/// The whole page (beyond the window) as PNG, at `scale`.
+fn page_screenshot(browser: &Browser, width: f64, height: f64, scale: f64) -> Vec<u8> {
+    let shot = browser.cdp(
+        "Page.captureScreenshot",
+        json!({"format": "png", "captureBeyondViewport": true,
+               "clip": {"x": 0, "y": 0, "width": width, "height": height, "scale": scale}}),
+    );
+    base64(shot["data"].as_str().expect("base64 PNG"))
 }
 
 fn render(browser: &Browser, page: &Path) -> Rendering {
@@ -399,56 +449,40 @@ fn render(browser: &Browser, page: &Path) -> Rendering {
             }
         }
     }
+    let (width, height) = (
+        probe["width"].as_f64().unwrap_or(0.0).max(1.0),
+        probe["height"].as_f64().unwrap_or(0.0).clamp(1.0, 30_000.0),
+    );
+    let page_png = page_screenshot(browser, width, height, 1.0);
+    let image = decode_png(&page_png);
+    let px = image.pixels(0.0, 0.0, width, height);
+    if !is_drawn(&px) {
+        problems.push(format!("the page looks empty: {px:?}"));
+    }
     let mut plots = Vec::new();
-    let mut boxed = Vec::new();
     for p in probe["plots"].as_array().expect("plots") {
         let name = p["name"].as_str().unwrap_or("?").to_string();
-        let (w, h) = (
-            p["width"].as_f64().unwrap_or(0.0),
-            p["height"].as_f64().unwrap_or(0.0),
-        );
-        boxed.push(w >= 1.0 && h >= 1.0);
-        if !boxed[boxed.len() - 1] {
+        let at = |k: &str| p[k].as_f64().unwrap_or(0.0);
+        let (x, y, w, h) = (at("x"), at("y"), at("width"), at("height"));
+        if w < 1.0 || h < 1.0 {
             problems.push(format!("plot {name:?} has no box ({w} × {h})"));
+        } else {
+            // The plot as the screen shows it.
+            let px = image.pixels(x, y, w, h);
+            if !is_drawn(&px) {
+                problems.push(format!("plot {name:?} looks empty on screen: {px:?}"));
+            }
         }
         if p["marks"].as_u64().unwrap_or(0) == 0 {
             problems.push(format!("plot {name:?} has no data marks"));
         }
         plots.push(name);
     }
-    // Each plot as the screen shows it.
-    let elements = browser.cmd(
-        "POST",
-        "/elements",
-        Some(json!({"using": "css selector", "value": "svg:not(svg svg), img"})),
-    );
-    let elements = elements.as_array().expect("elements");
-    assert_eq!(elements.len(), plots.len(), "plots found two ways differ");
-    for ((el, name), _) in elements.iter().zip(&plots).zip(&boxed).filter(|(_, &b)| b) {
-        let id = el[ELEMENT]
-            .as_str()
-            .unwrap_or_else(|| panic!("an element reference: {el}"));
-        let shot = browser.cmd("GET", &format!("/element/{id}/screenshot"), None);
-        let px = pixels(&base64(shot.as_str().expect("base64 PNG")));
-        if !is_drawn(&px) {
-            problems.push(format!("plot {name:?} looks empty on screen: {px:?}"));
-        }
-    }
-    // The whole page, beyond the window.
-    let (w, h) = (
-        probe["width"].as_f64().unwrap_or(0.0).max(1.0),
-        probe["height"].as_f64().unwrap_or(0.0).clamp(1.0, 30_000.0),
-    );
-    let shot = browser.cdp(
-        "Page.captureScreenshot",
-        json!({"format": "png", "captureBeyondViewport": true,
-               "clip": {"x": 0, "y": 0, "width": w, "height": h, "scale": 1}}),
-    );
-    let page_png = base64(shot["data"].as_str().expect("base64 PNG"));
-    let px = pixels(&page_png);
-    if !is_drawn(&px) {
-        problems.push(format!("the page looks empty: {px:?}"));
-    }
+    let page_png = match std::env::var_os("COGNAV_REPORT_PNG") {
+        // Half size for the documentation: the whole page, still legible.
+        Some(_) => page_screenshot(browser, width, height, 0.5),
+        None => page_png,
+    };
     Rendering {
         problems,
         plots,
