@@ -29,4 +29,21 @@ sed -i -E \
   -e "s/first run \(red, PAO [-0-9.]+\)/first run (red, PAO $first_pao)/" \
   -e "s/by run [0-9]+ \(blue, PAO [-0-9.]+\)/by run $last_run (blue, PAO $last_pao)/" \
   README.md
+# The report page as headless Chromium shows it (docs/img/report.png, in
+# docs/replication.md): the default replication, rendered by the browser test
+# (crates/cognav/tests/report_browser.rs), which keeps the page at half scale.
+# Needs chromium and chromedriver (apt-get install chromium chromium-driver).
+shot=$(mktemp -d)
+trap 'rm -rf "$shot"' EXIT
+cognav_abs=$(realpath "$COGNAV")
+(cd "$shot" && "$cognav_abs" replicate --out report > /dev/null)
+COGNAV_REPORT_DIR="$shot/report" COGNAV_REPORT_PNG="$shot/report.png" \
+  cargo test -q -p cognav --test report_browser \
+  the_report_renders_with_every_plot_drawn_and_no_error > /dev/null
+if [ ! -s "$shot/report.png" ]; then
+  echo "no screenshot of the report: is chromium installed? (then touch crates/cognav/build.rs)" >&2
+  exit 1
+fi
+mv "$shot/report.png" docs/img/report.png
+
 echo "README: first run PAO $first_pao, last run $last_run PAO $last_pao; pictures in docs/img"
