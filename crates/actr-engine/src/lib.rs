@@ -23,6 +23,7 @@ pub mod eval;
 pub mod format;
 pub mod goal;
 pub mod imaginal;
+mod inspect;
 pub mod kernel;
 pub mod loader;
 pub mod model;

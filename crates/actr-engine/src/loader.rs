@@ -553,6 +553,9 @@ impl Engine {
             "DM" => print_dm(&mut m.k, args),
             "SDM" => print_sdm(&mut m.k, args, span),
             "BUFFER-CHUNK" => print_buffer_chunks(&mut m.k, args),
+            "PP" => crate::inspect::pp(m, args),
+            "WHYNOT" => crate::inspect::whynot(m, args),
+            "PRINT-VISICON" => crate::inspect::print_visicon(m),
             _ => match crate::modules::command_owner(&head).and_then(|row| row.command) {
                 Some(handler) => handler(m, &head, args, span),
                 None => Err(err(
@@ -599,6 +602,9 @@ const KNOWN_COMMANDS: &[&str] = &[
     "MP-TIME",
     "CURRENT-MODEL",
     "WITH-MODEL",
+    "PP",
+    "WHYNOT",
+    "PRINT-VISICON",
 ];
 
 /// `'x` as `x`: the arguments of the function commands are quoted.
@@ -626,6 +632,14 @@ fn goal_focus(m: &mut Model, args: &[Sexpr], span: Span, quoted: bool) -> Result
         .first()
         .ok_or_else(|| err(span, "a chunk name is needed (or a chunk description)"))?;
     let x = if quoted { unquote(x) } else { x };
+    if quoted {
+        if let Some(chunks) = chunk_list_form(m, x)? {
+            return match chunks.first() {
+                Some(&c) => m.goal_focus(c),
+                None => Err(err(x.span, format!("{x} gives no chunk to focus on"))),
+            };
+        }
+    }
     match &x.kind {
         SexprKind::List(l) if !l.is_empty() => {
             let slots = description(&mut m.k, l, x.span)?;
@@ -649,6 +663,42 @@ fn goal_focus(m: &mut Model, args: &[Sexpr], span: Span, quoted: bool) -> Result
     }
 }
 
+/// A nested form whose value is a list of chunks, as a `-fct` command's
+/// argument may be: `(define-chunks …)` and `(add-dm …)` give the chunks
+/// they create (as in ACT-R), `(car L)` / `(first L)` the first of `L`.
+/// `None` when `x` is not such a form.
+fn chunk_list_form(m: &mut Model, x: &Sexpr) -> Result<Option<Vec<ChunkId>>, EngineError> {
+    let Some([head, args @ ..]) = x.as_list() else {
+        return Ok(None);
+    };
+    let Some(head) = head.as_symbol() else {
+        return Ok(None);
+    };
+    Ok(Some(match head {
+        "DEFINE-CHUNKS" => define_chunks(&mut m.k, args)?,
+        "ADD-DM" => {
+            let made = define_chunks(&mut m.k, args)?;
+            for &c in &made {
+                m.k.dm_add(c);
+            }
+            made
+        }
+        "CAR" | "FIRST" => {
+            let [inner] = args else {
+                return Err(err(x.span, format!("{head} takes one list")));
+            };
+            let list = chunk_list_form(m, unquote(inner))?.ok_or_else(|| {
+                err(
+                    inner.span,
+                    format!("{inner} is not a form cognav can take a list of chunks from"),
+                )
+            })?;
+            list.into_iter().take(1).collect()
+        }
+        _ => return Ok(None),
+    }))
+}
+
 fn buffer_arg(
     k: &Kernel,
     x: Option<&Sexpr>,
@@ -667,7 +717,14 @@ fn buffer_arg(
 fn set_buffer_chunk(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     let buffer = buffer_arg(k, args.first(), span)?;
     let c = args.get(1).map(unquote);
-    let chunk = chunk_arg(k, c, span)?;
+    // A chunk description makes a new chunk, as ACT-R's set-buffer-chunk
+    // does (the unit 8 categorize model's `'(category unknown)`).
+    let chunk = match c {
+        Some(d) if d.as_list().is_some_and(|l| !l.is_empty()) => {
+            define_chunks(k, std::slice::from_ref(d))?[0]
+        }
+        _ => chunk_arg(k, c, span)?,
+    };
     let requested = args.get(2).is_none_or(|r| !unquote(r).is_nil());
     k.set_buffer_chunk(buffer, chunk, requested);
     Ok(())

@@ -222,6 +222,24 @@ impl Procedural {
         }
     }
 
+    /// Whether production `pi` matches now, key test included (for
+    /// `whynot`; conflict resolution gets the key test from the index).
+    pub(crate) fn matches_now(
+        &mut self,
+        pi: usize,
+        k: &mut Kernel,
+        modules: &Modules,
+        hosts: &mut Hosts,
+    ) -> bool {
+        let key_holds = self.productions[pi].key.is_none_or(|(b, s, v)| {
+            k.buffer(b)
+                .chunk
+                .and_then(|c| k.chunks.chunk(c).get(s))
+                .is_some_and(|h| values_equal(v, h, &k.chunks, &k.names))
+        });
+        key_holds && self.matches(pi, k, modules, hosts)
+    }
+
     /// Match production `pi` against the current buffers; bindings in
     /// `self.scratch`.
     fn matches(&mut self, pi: usize, k: &mut Kernel, modules: &Modules, hosts: &mut Hosts) -> bool {
@@ -251,7 +269,11 @@ impl Procedural {
                 let ch = k.chunks.chunk(chunk);
                 for t in tests {
                     if t.binds {
-                        let SlotRef::Fixed(s) = t.slot else { continue };
+                        let SlotRef::Fixed(s) = t.slot else {
+                            // A variable slot binds once its name is known.
+                            deferred = true;
+                            continue;
+                        };
                         let Pattern::Var(v) = t.value else { continue };
                         match ch.get(s) {
                             Some(val) => b[v.0 as usize] = Some(val),
@@ -286,7 +308,37 @@ impl Procedural {
                 }
             }
         }
-        // Tests with variables (and dynamic slots).
+        // Tests with variables (and dynamic slots): first the values that
+        // variable slots bind (in binding order), then the other tests.
+        if deferred && p.binds_variable_slots {
+            let mut progress = true;
+            while progress {
+                progress = false;
+                for c in &p.conditions {
+                    let Condition::Buffer { buffer, tests, .. } = c else {
+                        continue;
+                    };
+                    let chunk = k.buffer(*buffer).chunk.expect("checked full above");
+                    for t in tests {
+                        let (true, SlotRef::Var(sv), Pattern::Var(v)) = (t.binds, t.slot, t.value)
+                        else {
+                            continue;
+                        };
+                        // Done, or its slot's name is not bound yet.
+                        if b[v.0 as usize].is_some() || b[sv.0 as usize].is_none() {
+                            continue;
+                        }
+                        match find_slot(k, t.slot, b).and_then(|s| k.chunks.chunk(chunk).get(s)) {
+                            Some(val) => {
+                                b[v.0 as usize] = Some(val);
+                                progress = true;
+                            }
+                            None => return false,
+                        }
+                    }
+                }
+            }
+        }
         if deferred {
             for c in &p.conditions {
                 if let Condition::Buffer { buffer, tests, .. } = c {

@@ -148,6 +148,10 @@ pub struct Production {
     /// The buffers the conditions test, which must all hold a chunk: checked
     /// before any slot test, as an empty one is the commonest mismatch.
     pub full_buffers: Vec<BufferId>,
+    /// The definition as read, for `pp`.
+    pub source: String,
+    /// Some test binds its value through a variable slot name.
+    pub binds_variable_slots: bool,
     /// Which kinds of condition the production has, so that matching skips
     /// the passes it does not need.
     pub has_bind: bool,
@@ -741,11 +745,36 @@ impl Compiler<'_> {
                 bound[v.0 as usize] = true;
             }
         }
+        // A test of a variable slot (`=slot =value`) binds its value once the
+        // slot's variable is bound; repeated, as one may name the next.
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for c in &mut conditions {
+                if let Condition::Buffer { tests, .. } = c {
+                    for t in tests.iter_mut() {
+                        if let (Modifier::Eq, Pattern::Var(v), SlotRef::Var(sv)) =
+                            (t.modifier, t.value, t.slot)
+                        {
+                            if bound[sv.0 as usize] && !bound[v.0 as usize] {
+                                bound[v.0 as usize] = true;
+                                t.binds = true;
+                                changed = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
         for a in &actions {
             if let RhsAction::Bind(v, _) = a {
                 bound[v.0 as usize] = true;
             }
         }
+        let binds_variable_slots = conditions.iter().any(|c| {
+            matches!(c, Condition::Buffer { tests, .. }
+                if tests.iter().any(|t| t.binds && matches!(t.slot, SlotRef::Var(_))))
+        });
         if let Some(i) = bound.iter().position(|b| !b) {
             let vname = &vars.names[i];
             // A buffer variable of a buffer not tested: =retrieval used
@@ -809,6 +838,8 @@ impl Compiler<'_> {
             utility: None,
             key,
             full_buffers,
+            source: form.to_string(),
+            binds_variable_slots,
             has_bind,
             has_query,
             has_eval,

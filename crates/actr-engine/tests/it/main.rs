@@ -31,6 +31,7 @@ mod pm_sound;
 mod printing;
 mod reset;
 mod tasks;
+mod tutorial;
 mod user_module;
 mod utility;
 mod vectors;

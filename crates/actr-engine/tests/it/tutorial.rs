@@ -1,0 +1,134 @@
+//! Mechanisms the model files of ACT-R's tutorial use (issue 12), each in
+//! a small model of our own: a value bound through a variable slot name,
+//! `goal-focus-fct` of a chunk made by a nested `define-chunks`, and the
+//! inspection commands `pp`, `whynot` and `print-visicon` (their effects;
+//! the lines they print are cognav's own, not verified against ACT-R).
+
+use crate::run;
+
+/// `=imaginal> =slot =value`: the slot's name comes from another buffer
+/// and the test binds `=value`, which the actions then use (the unit 8
+/// paired-dynamic model's retrieve-associate and type productions).
+#[test]
+fn a_variable_slot_test_binds_its_value() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v t)
+  (chunk-type pick which)
+  (chunk-type pair left right)
+  (define-chunks (g isa pick which right) (right) (left))
+  (set-buffer-chunk 'imaginal '(left 1 right 2))
+  (goal-focus g)
+  (p take
+     =goal> which =slot
+     =imaginal> =slot =value
+  ==>
+     !output! (got =value)
+     -goal>))
+(run 1)
+");
+    assert!(r.text().contains("GOT 2"), "{}", r.text());
+}
+
+/// A variable slot whose chunk has no such slot does not match.
+#[test]
+fn a_variable_slot_naming_no_slot_does_not_match() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v t)
+  (chunk-type pick which)
+  (chunk-type pair left right)
+  (define-chunks (g isa pick which middle) (middle))
+  (set-buffer-chunk 'imaginal '(left 1 right 2))
+  (goal-focus g)
+  (p take
+     =goal> which =slot
+     =imaginal> =slot =value
+  ==>
+     !output! (got =value)
+     -goal>))
+(run 1)
+");
+    assert!(!r.text().contains("GOT"), "{}", r.text());
+}
+
+/// `(goal-focus-fct (car (define-chunks (isa task …))))`: the unnamed chunk
+/// the nested call creates becomes the goal (units 7 and 8).
+#[test]
+fn goal_focus_fct_takes_the_first_chunk_a_nested_define_chunks_makes() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v t)
+  (chunk-type task state)
+  (define-chunks (start))
+  (goal-focus-fct (car (define-chunks (isa task state start) (isa task))))
+  (p go =goal> isa task state start ==> !output! (goal =goal) -goal>))
+(run 1)
+");
+    assert!(
+        r.text().contains("SET-BUFFER-CHUNK GOAL TASK0 NIL"),
+        "{}",
+        r.text()
+    );
+    assert!(r.text().contains("GOAL TASK0"), "{}", r.text());
+}
+
+const COUNT: &str = "
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type step n)
+  (define-chunks (g isa step n 1))
+  (goal-focus g)
+  (p one =goal> n 1 ==> =goal> n 2)
+  (p two =goal> n 2 ==> -goal>))
+";
+
+/// `whynot` tests each production against the buffers as they are now.
+#[test]
+fn whynot_says_which_productions_match_now() {
+    let r = run(&format!(
+        "{COUNT}(run 0.01)(whynot)(pdisable two)(whynot two)"
+    ));
+    assert_eq!(
+        r.text(),
+        "Production ONE matches\nProduction TWO does NOT match\nProduction TWO is disabled\n"
+    );
+    let r = run(&format!("{COUNT}(run 0.06)(whynot one two)"));
+    assert_eq!(
+        r.text(),
+        "Production ONE does NOT match\nProduction TWO matches\n"
+    );
+}
+
+/// `pp` prints a production's definition; an unknown name warns.
+#[test]
+fn pp_prints_the_definition() {
+    let r = run(&format!("{COUNT}(pp two)(pp nothing)"));
+    assert_eq!(r.text(), "(P TWO =GOAL> N 2 ==> -GOAL>)\n");
+    assert!(
+        r.warnings.text().contains("NOTHING"),
+        "{}",
+        r.warnings.text()
+    );
+}
+
+/// `print-visicon` lists each feature's location chunk and its object's
+/// slots.
+#[test]
+fn print_visicon_lists_the_features() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (add-visicon-features '(screen-x 10 screen-y 20 value \"a\")))
+(print-visicon)
+");
+    let text = r.text();
+    assert!(text.contains("SCREEN-X  10"), "{text}");
+    assert!(text.contains("SCREEN-Y  20"), "{text}");
+    assert!(text.contains("\"a\""), "{text}");
+}
