@@ -119,12 +119,23 @@ pub(crate) fn compile(
         SexprKind::String(s) => Expr::Const(Some(Value::Str(k.names.string(s)))),
         SexprKind::List(items) if items.is_empty() => Expr::Const(None),
         SexprKind::List(items) => {
-            let head = items[0].as_symbol().ok_or_else(|| {
-                EngineError::load(
-                    items[0].span,
-                    format!("{} is not a function name", items[0]),
-                )
-            })?;
+            // A string names a command, as ACT-R's dispatcher commands are
+            // named (the tutorial's `("grouped-response" =name)`); host
+            // commands are registered by upper-case name.
+            let named;
+            let head = match &items[0].kind {
+                SexprKind::Symbol(s) => s.as_str(),
+                SexprKind::String(s) => {
+                    named = s.to_ascii_uppercase();
+                    named.as_str()
+                }
+                _ => {
+                    return Err(EngineError::load(
+                        items[0].span,
+                        format!("{} is not a function name", items[0]),
+                    ))
+                }
+            };
             if head == "QUOTE" {
                 let q = items
                     .get(1)

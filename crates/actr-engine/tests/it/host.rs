@@ -275,3 +275,32 @@ fn noise_offset_with_a_seed_is_reproducible() {
     let other = noisy_choice("(12346 0)");
     assert_ne!(utility(&other, "PICK-A"), utility(&r, "PICK-A"));
 }
+
+/// `!eval! ("name" …)`: a string names a command, as ACT-R's dispatcher
+/// commands are named (the tutorial's grouped model calls
+/// `("grouped-response" =name)`, a command its task defines).
+#[test]
+fn a_string_names_the_command_eval_calls() {
+    let model = "
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type item name)
+  (define-chunks (g isa item name \"7\"))
+  (goal-focus g)
+  (p say =goal> name =n ==> !eval! (\"record-response\" =n) -goal>))
+(run 1)
+";
+    let log: Log = Arc::default();
+    let (mut e, trace, warnings) = engine();
+    command(&mut e, &log, "record-response", |_, _| None);
+    let _r = run_with(e, trace, warnings, model);
+    assert_eq!(*log.lock().unwrap(), ["record-response@50(\"7\")"]);
+
+    // Without the task's command the file does not load, at the name.
+    let (mut e, _, _) = engine();
+    let msg = e.load_str(model).unwrap_err().to_string();
+    let at = position_of(model, "\"record-response\"");
+    assert!(msg.contains(&at), "{msg}");
+    assert!(msg.contains("RECORD-RESPONSE"), "{msg}");
+}
