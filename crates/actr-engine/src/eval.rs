@@ -49,6 +49,11 @@ pub enum Builtin {
     MpTime,
     NumberP,
     ChunkSlotValue,
+    /// `list`: cognav has no list values, so a list is only tested for
+    /// being non-nil (an `!eval!` drops its value).
+    List,
+    /// `pprint-chunks` / `pprint-chunks-fct`: print the chunks as `dm` does.
+    PprintChunks,
 }
 
 fn builtin(name: &str) -> Option<Builtin> {
@@ -86,6 +91,8 @@ fn builtin(name: &str) -> Option<Builtin> {
         "MP-TIME" => MpTime,
         "CHUNK-SLOT-VALUE" | "CHUNK-SLOT-VALUE-FCT" => ChunkSlotValue,
         "NUMBERP" => NumberP,
+        "LIST" => List,
+        "PPRINT-CHUNKS" | "PPRINT-CHUNKS-FCT" => PprintChunks,
         _ => return None,
     })
 }
@@ -151,7 +158,21 @@ pub(crate) fn compile(
             // `chunk-slot-value` is a macro: a plain symbol names a chunk or
             // a slot and is not evaluated.
             let literal_symbols = head == "CHUNK-SLOT-VALUE";
-            let args = items[1..]
+            // `(pprint-chunks-fct (list =a =b))`: the list's items are the
+            // chunks to print.
+            let listed: Vec<Sexpr>;
+            let mut arg_forms = &items[1..];
+            if head == "PPRINT-CHUNKS-FCT" {
+                if let [a] = arg_forms {
+                    if let Some([l, rest @ ..]) = a.as_list() {
+                        if l.is_symbol("LIST") {
+                            listed = rest.to_vec();
+                            arg_forms = &listed;
+                        }
+                    }
+                }
+            }
+            let args = arg_forms
                 .iter()
                 .map(|a| match a.as_symbol() {
                     Some(s) if literal_symbols && !is_variable(s) && s != "NIL" => {
@@ -317,6 +338,20 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                     truth(ok)
                 }
                 Not => truth(first.is_none()),
+                List => truth(!vals.is_empty()),
+                PprintChunks => {
+                    for v in vals {
+                        let Some(c) = v.and_then(Value::as_chunk) else {
+                            return Err(format!(
+                                "pprint-chunks: {} is not a chunk",
+                                v.map_or("NIL".into(), |v| cx.k.prin1(v))
+                            ));
+                        };
+                        let text = cx.k.printed_chunk(c);
+                        cx.k.command_output(&text);
+                    }
+                    truth(!vals.is_empty())
+                }
                 Equal => match vals {
                     [Some(a), Some(b)] => truth(values_equal(*a, *b, &cx.k.chunks, &cx.k.names)),
                     [None, None] => t,

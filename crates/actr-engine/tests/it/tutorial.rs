@@ -132,3 +132,21 @@ fn print_visicon_lists_the_features() {
     assert!(text.contains("SCREEN-Y  20"), "{text}");
     assert!(text.contains("\"a\""), "{text}");
 }
+
+/// `!eval! (pprint-chunks-fct (list =visual))` (the examples' vision
+/// models): `list` in `!eval!`, and the chunks printed as `dm` prints them.
+#[test]
+fn pprint_chunks_fct_of_a_list_prints_the_chunks() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type step n)
+  (define-chunks (g isa step n 1))
+  (goal-focus g)
+  (p show =goal> n 1 !eval! (list =goal) ==> !eval! (pprint-chunks-fct (list =goal)) -goal>)
+  (p never =goal> n 1 !eval! (list) ==> -goal>))
+(run 1)
+");
+    assert_eq!(r.text(), "G-0\n   N  1\n\n");
+}
