@@ -868,6 +868,10 @@ fn slot_pairs(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<Vec<SlotSpec
 }
 
 fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    if args.is_empty() {
+        print_parameters(&mut m.k);
+        return Ok(());
+    }
     let mut i = 0;
     while i < args.len() {
         let kx = &args[i];
@@ -1569,6 +1573,19 @@ fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     };
     print_chunks(k, chunks);
     Ok(())
+}
+
+/// `(sgp)`: each core parameter with its value and default, one a line.
+/// The spec says only that they are printed with their defaults; this
+/// line format is cognav's own (not verified against ACT-R).
+fn print_parameters(k: &mut Kernel) {
+    let defaults = crate::params::Params::default().printed();
+    let mut text = String::new();
+    for ((name, value), (_, default)) in k.params.printed().into_iter().zip(defaults) {
+        text.push_str(&format!(":{name} {value} (default {default})\n"));
+    }
+    text.pop();
+    k.command_output(&text);
 }
 
 /// The longest time the clock can count to (integer ms), in seconds.

@@ -432,3 +432,120 @@ pub fn render(v: &Sexpr) -> String {
         _ => v.to_string(),
     }
 }
+
+/// A parameter's value as Lisp prints it, for `(sgp)`.
+fn lisp_bool(b: bool) -> String {
+    if b { "T" } else { "NIL" }.to_string()
+}
+
+fn lisp_num(x: Option<f32>) -> String {
+    x.map_or_else(|| "NIL".to_string(), crate::value::format_f32)
+}
+
+fn lisp_names(v: &[String]) -> String {
+    if v.is_empty() {
+        "NIL".to_string()
+    } else {
+        format!("({})", v.join(" "))
+    }
+}
+
+impl Params {
+    /// The core parameters and their values, in the order `set` lists
+    /// them, for `(sgp)` with no arguments.
+    pub fn printed(&self) -> Vec<(&'static str, String)> {
+        let n = |x: f32| crate::value::format_f32(x);
+        // `:act t` is the high level.
+        let level = |l: Option<Level>| match l {
+            None => "NIL".to_string(),
+            Some(Level::High) => "T".to_string(),
+            Some(l) => l.name().to_string(),
+        };
+        vec![
+            ("ESC", lisp_bool(self.esc)),
+            ("ER", lisp_bool(self.er)),
+            (
+                "OL",
+                match self.ol {
+                    OptimizedLearning::On => "T".into(),
+                    OptimizedLearning::Off => "NIL".into(),
+                    OptimizedLearning::Hybrid(k) => k.to_string(),
+                },
+            ),
+            ("BLL", lisp_num(self.bll)),
+            ("BLC", n(self.blc)),
+            ("ANS", lisp_num(self.ans)),
+            ("PAS", lisp_num(self.pas)),
+            ("LF", n(self.lf)),
+            ("LE", n(self.le)),
+            ("RT", n(self.rt)),
+            ("MAS", lisp_num(self.mas)),
+            ("MP", lisp_num(self.mp)),
+            ("MS", n(self.ms)),
+            ("MD", n(self.md)),
+            (
+                "NSJI",
+                match self.nsji {
+                    NegativeSji::Warn => "WARN".into(),
+                    NegativeSji::Allow => "T".into(),
+                    NegativeSji::ClampSilently => "NIL".into(),
+                },
+            ),
+            (
+                "DECLARATIVE-NUM-FINSTS",
+                self.declarative_num_finsts.to_string(),
+            ),
+            ("DECLARATIVE-FINST-SPAN", n(self.declarative_finst_span)),
+            ("ACT", level(self.act)),
+            ("NCNAR", lisp_bool(self.ncnar)),
+            ("DCNN", lisp_bool(self.dcnn)),
+            (
+                "SIM-HOOK",
+                match self.sim_hook {
+                    Some(SimHook::ChunkSlotValue) => "\"chunk-slot-value\"".into(),
+                    None => "NIL".into(),
+                },
+            ),
+            (
+                "CACHE-SIM-HOOK-RESULTS",
+                lisp_bool(self.cache_sim_hook_results),
+            ),
+            ("IGNORE-BUFFERS", lisp_names(&self.ignore_buffers)),
+            ("TRACE-DETAIL", self.trace_detail.name().to_string()),
+            ("V", lisp_bool(self.v)),
+            (
+                "MAX-SAME-TIME-FIRINGS",
+                self.max_same_time_firings
+                    .map_or("NIL".into(), |x| x.to_string()),
+            ),
+            ("DAT", n(self.dat)),
+            ("UL", lisp_bool(self.ul)),
+            ("ULT", lisp_bool(self.ult)),
+            ("EGS", n(self.egs)),
+            ("ALPHA", n(self.alpha)),
+            ("IU", n(self.iu)),
+            ("NU", n(self.nu)),
+            ("UT", lisp_num(self.ut)),
+            ("DO-NOT-HARVEST", lisp_names(&self.do_not_harvest)),
+            ("DO-NOT-QUERY", lisp_names(&self.do_not_query)),
+            ("UTILITY-OFFSETS", lisp_names(&self.utility_offsets)),
+            (
+                "RANDOMIZE-TIME",
+                self.randomize_time.map_or("NIL".into(), |x| x.to_string()),
+            ),
+            ("VPFT", lisp_bool(self.vpft)),
+            ("IMAGINAL-DELAY", n(self.imaginal_delay)),
+            ("VIDT", lisp_bool(self.vidt)),
+            ("VISUAL-ATTENTION-LATENCY", n(self.visual_attention_latency)),
+            ("VISUAL-NUM-FINSTS", self.visual_num_finsts.to_string()),
+            ("VISUAL-FINST-SPAN", n(self.visual_finst_span)),
+            ("VISUAL-ONSET-SPAN", n(self.visual_onset_span)),
+            (
+                "VISUAL-MOVEMENT-TOLERANCE",
+                n(self.visual_movement_tolerance),
+            ),
+            ("VIEWING-DISTANCE", n(self.viewing_distance)),
+            ("PIXELS-PER-INCH", n(self.pixels_per_inch)),
+        ]
+    }
+}

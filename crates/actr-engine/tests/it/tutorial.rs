@@ -150,3 +150,25 @@ fn pprint_chunks_fct_of_a_list_prints_the_chunks() {
 ");
     assert_eq!(r.text(), "G-0\n   N  1\n\n");
 }
+
+/// `(sgp)` prints each parameter with its value and default (cognav's own
+/// line format; the spec gives none).
+#[test]
+fn sgp_with_no_arguments_prints_values_and_defaults() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :esc t :rt -1.5 :act t :do-not-harvest imaginal)
+  (sgp))
+");
+    let text = r.text();
+    for want in [
+        ":ESC T (default NIL)",
+        ":RT -1.5 (default 0.0)",
+        ":ACT T (default NIL)",
+        ":DO-NOT-HARVEST (IMAGINAL) (default (GOAL TEMPORAL))",
+        ":LF 1.0 (default 1.0)",
+    ] {
+        assert!(text.lines().any(|l| l == want), "{want:?} not in\n{text}");
+    }
+}
