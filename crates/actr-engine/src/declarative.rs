@@ -21,6 +21,8 @@ pub struct DeclarativeModule {
     busy: bool,
     error: bool,
     request: Option<Request>,
+    /// The last request made, for `whynot-dm`.
+    pub(crate) last_request: Option<Request>,
     buffer: Option<BufferId>,
     pending: Option<EventId>,
 }
@@ -112,6 +114,7 @@ impl Module for DeclarativeModule {
         self.error = false;
         self.buffer = Some(buffer);
         self.request = Some(request.clone());
+        self.last_request = Some(request.clone());
         k.buffer_mut(buffer).failure = false;
         self.pending = Some(k.schedule_module_event(
             me,

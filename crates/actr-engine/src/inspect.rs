@@ -1,5 +1,5 @@
 //! Inspection commands a model file or a user at the prompt calls: `pp`,
-//! `whynot` and `print-visicon`. They only read the model.
+//! `whynot`, `whynot-dm` and `print-visicon`. They only read the model.
 //!
 //! The spec names these commands but gives no output format, so the lines
 //! printed here are cognav's own (format not verified against ACT-R); what
@@ -66,6 +66,58 @@ pub(crate) fn whynot(m: &mut Model, args: &[Sexpr]) -> Result<(), EngineError> {
             "does NOT match"
         };
         m.k.command_output(&format!("Production {name} {verdict}"));
+    }
+    Ok(())
+}
+
+/// `(whynot-dm {chunk ...})`: say of each chunk (all of declarative memory,
+/// newest first as `dm` lists it, when none is named) whether it matches
+/// the last retrieval request, tested now (finsts as they are now; with
+/// partial matching on, whether it is a candidate). No activation is
+/// computed: that would draw noise and change the run.
+pub(crate) fn whynot_dm(m: &mut Model, args: &[Sexpr]) -> Result<(), EngineError> {
+    let last = m
+        .module::<crate::declarative::DeclarativeModule>()
+        .and_then(|d| d.last_request.clone());
+    let Some(request) = last else {
+        m.k.command_output("No retrieval request has been made");
+        return Ok(());
+    };
+    let chunks = if args.is_empty() {
+        crate::loader::dm_in_order(&m.k)
+    } else {
+        let mut named = Vec::new();
+        for a in args {
+            let found = a
+                .as_symbol()
+                .and_then(|s| m.k.names.find_symbol(s))
+                .and_then(|s| m.k.chunks.find(s))
+                .filter(|&c| m.k.chunks.chunk(m.k.chunks.resolve(c)).in_dm());
+            match found {
+                Some(c) => named.push(c),
+                None => m.k.warn(&format!(
+                    "whynot-dm called with {a} which is not a chunk in declarative memory"
+                )),
+            }
+        }
+        named
+    };
+    let matching = if m.k.params.mp.is_some() {
+        m.k.partial_candidates(&request)
+    } else {
+        m.k.exact_matches(&request)
+    };
+    for c in chunks {
+        let c = m.k.chunks.resolve(c);
+        let verdict = if matching.contains(&c) {
+            "matches"
+        } else {
+            "does NOT match"
+        };
+        let name = m.k.chunk_name(c).to_string();
+        m.k.command_output(&format!(
+            "Chunk {name} {verdict} the last retrieval request"
+        ));
     }
     Ok(())
 }

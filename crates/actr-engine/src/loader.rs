@@ -555,6 +555,7 @@ impl Engine {
             "BUFFER-CHUNK" => print_buffer_chunks(&mut m.k, args),
             "PP" => crate::inspect::pp(m, args),
             "WHYNOT" => crate::inspect::whynot(m, args),
+            "WHYNOT-DM" => crate::inspect::whynot_dm(m, args),
             "PRINT-VISICON" => crate::inspect::print_visicon(m),
             _ => match crate::modules::command_owner(&head).and_then(|row| row.command) {
                 Some(handler) => handler(m, &head, args, span),
@@ -604,6 +605,7 @@ const KNOWN_COMMANDS: &[&str] = &[
     "WITH-MODEL",
     "PP",
     "WHYNOT",
+    "WHYNOT-DM",
     "PRINT-VISICON",
 ];
 
@@ -1553,7 +1555,7 @@ fn print_chunk_parameters(
 
 /// DM chunks in the order the reference keeps them (newest slot signature
 /// first, newest chunk first).
-fn dm_in_order(k: &Kernel) -> Vec<ChunkId> {
+pub(crate) fn dm_in_order(k: &Kernel) -> Vec<ChunkId> {
     let mut all = k.dm.members.clone();
     all.sort_by_key(|&c| k.visit_key(c));
     all

@@ -172,3 +172,32 @@ fn sgp_with_no_arguments_prints_values_and_defaults() {
         assert!(text.lines().any(|l| l == want), "{want:?} not in\n{text}");
     }
 }
+
+/// `whynot-dm` tests DM chunks against the last retrieval request.
+#[test]
+fn whynot_dm_says_which_chunks_match_the_last_request() {
+    let model = "
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type fact topic detail)
+  (add-dm (f1 isa fact topic a detail 1) (f2 isa fact topic b detail 2))
+  (define-chunks (g isa fact topic a) (a) (b))
+  (goal-focus g)
+  (p ask =goal> topic =t ==> +retrieval> topic =t -goal>))
+";
+    let r = run(&format!("{model}(whynot-dm)"));
+    assert_eq!(r.text(), "No retrieval request has been made\n");
+    let r = run(&format!(
+        "{model}(run 1)(whynot-dm f2 f1)(whynot-dm nothing)"
+    ));
+    assert_eq!(
+        r.text(),
+        "Chunk F2 does NOT match the last retrieval request\nChunk F1 matches the last retrieval request\n"
+    );
+    assert!(
+        r.warnings.text().contains("NOTHING"),
+        "{}",
+        r.warnings.text()
+    );
+}
