@@ -485,15 +485,25 @@ impl VisionModule {
         if !request.slots.iter().any(|s| is_current(s.value)) {
             return None;
         }
-        let current = self
-            .attended
-            .map(|(_, l)| k.chunks.chunk(k.chunks.resolve(l)));
+        // The attended feature's value as find-location tests it (an
+        // object value given apart from the location's counts), else the
+        // attended location chunk's.
+        let current = self.attended.map(|(id, l)| {
+            (
+                k.visicon.features.iter().find(|f| f.id == id),
+                k.chunks.chunk(k.chunks.resolve(l)),
+            )
+        });
         let mut r = request.clone();
         r.slots.retain_mut(|s| {
             if !is_current(s.value) {
                 return true;
             }
-            match current.and_then(|c| c.get(s.slot)) {
+            let value = current.and_then(|(f, c)| match f {
+                Some(f) => f.match_value(k, s.slot),
+                None => c.get(s.slot),
+            });
+            match value {
                 Some(v) => {
                     s.value = Some(v);
                     true
@@ -576,9 +586,36 @@ impl VisionModule {
                 _ => "T".to_string(),
             });
         let is_named = |v: Option<Value>, name: &str| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == name);
+        // Request variables: a value whose name starts with & (`screen-x &x
+        // screen-y &x`) is bound by its first `=` test to the feature's
+        // value, and the other tests of it compare with that.
+        let request_variable = |v: Option<Value>| match v {
+            Some(Value::Chunk(c)) if k.chunk_name(c).starts_with('&') => Some(c),
+            _ => None,
+        };
+        let has_variables = request
+            .slots
+            .iter()
+            .any(|s| request_variable(s.value).is_some());
+        let mut bound: Vec<(ChunkId, Value)> = Vec::new();
         let mut matches: Vec<usize> = (0..k.visicon.features.len())
             .filter(|&i| {
                 let f = &k.visicon.features[i];
+                bound.clear();
+                if has_variables {
+                    for s in &request.slots {
+                        let Some(var) = request_variable(s.value) else {
+                            continue;
+                        };
+                        if s.modifier != Modifier::Eq || bound.iter().any(|(b, _)| *b == var) {
+                            continue;
+                        }
+                        match f.match_value(k, s.slot) {
+                            Some(v) => bound.push((var, v)),
+                            None => return false,
+                        }
+                    }
+                }
                 let slots_ok = request.slots.iter().all(|s| {
                     if is_named(s.value, "LOWEST")
                         || is_named(s.value, "HIGHEST")
@@ -586,10 +623,18 @@ impl VisionModule {
                     {
                         return true;
                     }
+                    let want = match request_variable(s.value) {
+                        Some(var) => match bound.iter().find(|(b, _)| *b == var) {
+                            Some(&(_, v)) => Some(v),
+                            // Never bound by an `=` test: no constraint.
+                            None => return true,
+                        },
+                        None => s.value,
+                    };
                     crate::chunk::slot_test(
                         s.modifier,
                         f.match_value(k, s.slot),
-                        s.value,
+                        want,
                         &k.chunks,
                         &k.names,
                     )
@@ -1055,7 +1100,30 @@ fn unquote(x: &Sexpr) -> &Sexpr {
     }
 }
 
-fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<Vec<(SlotId, Value)>, EngineError> {
+/// A feature's slots as `add-visicon-features` gives them: the location
+/// chunk's, and the object's where a value is a pair `(location object)`
+/// (either may be nil: the slot is then only in the other chunk).
+struct FeatureSlots {
+    location: Vec<(SlotId, Value)>,
+    object: Vec<(SlotId, Option<Value>)>,
+}
+
+fn feature_value(m: &mut Model, x: &Sexpr) -> Result<Option<Value>, EngineError> {
+    Ok(Some(match &x.kind {
+        SexprKind::Symbol(s) if s == "NIL" => return Ok(None),
+        SexprKind::Symbol(s) => Value::Chunk(m.k.chunk_for_name(s)),
+        SexprKind::Number(n) => crate::production::number_value(n),
+        SexprKind::String(s) => Value::Str(m.k.names.string(s)),
+        _ => {
+            return Err(EngineError::load(
+                x.span,
+                format!("{x} is not a feature value"),
+            ))
+        }
+    }))
+}
+
+fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<FeatureSlots, EngineError> {
     // A feature is '(slot value ...) — quoted or not.
     let list = match spec.as_list() {
         Some([q, inner]) if q.is_symbol("QUOTE") => inner.as_list(),
@@ -1068,7 +1136,14 @@ fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<Vec<(SlotId, Value)>, En
         )
     })?;
     let mut items = list;
+    // `isa type` documents the slots; of `isa (location-type object-type)`
+    // the object's type is also the location's kind when none is given
+    // (the examples' vision models find `kind oval` so).
+    let mut object_type = None;
     if items.first().is_some_and(|x| x.is_symbol("ISA")) {
+        if let Some([_, obj]) = items.get(1).and_then(Sexpr::as_list) {
+            object_type = obj.as_symbol().filter(|s| *s != "NIL");
+        }
         items = items.get(2..).unwrap_or(&[]);
     }
     if !items.len().is_multiple_of(2) {
@@ -1077,27 +1152,58 @@ fn feature_slots(m: &mut Model, spec: &Sexpr) -> Result<Vec<(SlotId, Value)>, En
             "feature slots and values must come in pairs",
         ));
     }
-    let mut out = Vec::new();
+    let mut out = FeatureSlots {
+        location: Vec::new(),
+        object: Vec::new(),
+    };
     for pair in items.chunks(2) {
         let slot = pair[0].as_symbol().ok_or_else(|| {
             EngineError::load(pair[0].span, format!("{} is not a slot name", pair[0]))
         })?;
         let slot = m.k.names.slot(slot);
-        let value = match &pair[1].kind {
-            SexprKind::Symbol(s) if s == "NIL" => continue,
-            SexprKind::Symbol(s) => Value::Chunk(m.k.chunk_for_name(s)),
-            SexprKind::Number(n) => crate::production::number_value(n),
-            SexprKind::String(s) => Value::Str(m.k.names.string(s)),
-            _ => {
-                return Err(EngineError::load(
-                    pair[1].span,
-                    format!("{} is not a feature value", pair[1]),
-                ))
+        match pair[1].as_list() {
+            Some([loc, obj]) if !pair[1].is_nil() => {
+                if let Some(v) = feature_value(m, loc)? {
+                    out.location.push((slot, v));
+                }
+                let v = feature_value(m, obj)?;
+                out.object.push((slot, v));
             }
-        };
-        out.push((slot, value));
+            _ => {
+                if let Some(v) = feature_value(m, &pair[1])? {
+                    out.location.push((slot, v));
+                }
+            }
+        }
+    }
+    if let Some(t) = object_type {
+        let kind = m.k.names.slot("KIND");
+        if !out.location.iter().any(|(s, _)| *s == kind) {
+            let v = Value::Chunk(m.k.chunk_for_name(t));
+            out.location.push((kind, v));
+        }
     }
     Ok(out)
+}
+
+/// The object values given apart from the location's (`(location object)`
+/// pairs) replace what the object would get from the location chunk, and
+/// find-location tests them, as it tests a window text's word rather than
+/// its location's TEXT.
+fn set_object_values(k: &mut Kernel, id: u64, object: &[(SlotId, Option<Value>)]) {
+    if object.is_empty() {
+        return;
+    }
+    if let Some(f) = k.visicon.features.iter_mut().find(|f| f.id == id) {
+        for &(slot, v) in object {
+            f.object_slots.retain(|(s, _)| *s != slot);
+            f.match_slots.retain(|(s, _)| *s != slot);
+            if let Some(v) = v {
+                f.object_slots.push((slot, v));
+                f.match_slots.push((slot, v));
+            }
+        }
+    }
 }
 
 /// A visual-location spec as `set-visloc-default` takes it:
@@ -1169,7 +1275,8 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
         "ADD-VISICON-FEATURES" => {
             for spec in args {
                 let slots = feature_slots(m, spec)?;
-                m.k.add_visicon_feature(slots);
+                let (id, _) = m.k.add_visicon_feature(slots.location);
+                set_object_values(&mut m.k, id, &slots.object);
             }
             Ok(())
         }
@@ -1229,9 +1336,13 @@ pub fn command(m: &mut Model, head: &str, args: &[Sexpr], span: Span) -> Result<
                 })?;
                 let rest = Sexpr::list(l[1..].to_vec());
                 let slots = feature_slots(m, &rest)?;
-                let changes: Vec<(SlotId, Option<Value>)> =
-                    slots.into_iter().map(|(s, v)| (s, Some(v))).collect();
+                let changes: Vec<(SlotId, Option<Value>)> = slots
+                    .location
+                    .into_iter()
+                    .map(|(s, v)| (s, Some(v)))
+                    .collect();
                 m.k.modify_visicon_feature(id, &changes);
+                set_object_values(&mut m.k, id, &slots.object);
             }
             Ok(())
         }

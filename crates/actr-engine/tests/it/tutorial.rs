@@ -201,3 +201,54 @@ fn whynot_dm_says_which_chunks_match_the_last_request() {
         r.warnings.text()
     );
 }
+
+/// `add-visicon-features` with `(location object)` value pairs and
+/// `isa (location-type object-type)` (the examples' vision models): the
+/// location gets the first value, the object the second, find-location
+/// tests the object's (as for a window's text), and the object type is
+/// the kind when none is given. `&x` in a visual-location request is a
+/// request variable, and `current` is the attended feature's value.
+const SHAPES: &str = "
+(clear-all)
+(define-model shapes
+  (sgp :v t :trace-detail low)
+  (chunk-type goal step)
+  (define-chunks ring blob)
+  (add-visicon-features
+    '(isa (visual-location ring) screen-x 30 screen-y 10 value (ring \"big ring\") sides (nil 9))
+    '(isa (visual-location blob) screen-x 20 screen-y 20 value (blob \"small blob\") sides (nil 3))
+    '(screen-x 5 screen-y 40 kind blob value \"plain\"))
+  (define-chunks (g isa goal step 1))
+  (goal-focus g)
+  (p find-kind =goal> step 1 ==> =goal> step 2 +visual-location> kind ring)
+  (p attend =goal> step 2 =visual-location> ?visual> state free
+     ==> =goal> step 3 +visual> cmd move-attention screen-pos =visual-location)
+  (p show =goal> step 3 =visual> value =v
+     ==> !output! (seen =v) =goal> step 4 +visual-location> < sides current)
+  (p find-fewer =goal> step 4 =visual-location> value =v
+     ==> !output! (fewer =v) =goal> step 5 +visual-location> screen-x &x screen-y &x)
+  (p diagonal =goal> step 5 =visual-location> screen-x =x
+     ==> !output! (diagonal =x) =goal> step 6 +visual-location> value \"big ring\")
+  (p by-object-value =goal> step 6 =visual-location> screen-x =x
+     ==> !output! (object-value =x) -goal>))
+(run 2)
+";
+
+#[test]
+fn visicon_feature_pairs_kinds_request_variables_and_current() {
+    let r = run(SHAPES);
+    let text = r.text();
+    let said: Vec<&str> = text.lines().filter(|l| !l.starts_with(' ')).collect();
+    // The ring's object has the string value; fewer sides than the ring's 9
+    // is the blob, whose location value is BLOB; only the blob is at x = y.
+    assert_eq!(
+        said,
+        [
+            "SEEN \"big ring\" ",
+            "FEWER BLOB ",
+            "DIAGONAL 20 ",
+            "OBJECT-VALUE 30 "
+        ],
+        "{text}"
+    );
+}
