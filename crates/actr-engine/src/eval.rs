@@ -54,6 +54,8 @@ pub enum Builtin {
     List,
     /// `pprint-chunks` / `pprint-chunks-fct`: print the chunks as `dm` does.
     PprintChunks,
+    /// `buffer-chunk`: print the named buffers and their chunks.
+    BufferChunk,
 }
 
 fn builtin(name: &str) -> Option<Builtin> {
@@ -93,6 +95,7 @@ fn builtin(name: &str) -> Option<Builtin> {
         "NUMBERP" => NumberP,
         "LIST" => List,
         "PPRINT-CHUNKS" | "PPRINT-CHUNKS-FCT" => PprintChunks,
+        "BUFFER-CHUNK" => BufferChunk,
         _ => return None,
     })
 }
@@ -157,7 +160,8 @@ pub(crate) fn compile(
             }
             // `chunk-slot-value` is a macro: a plain symbol names a chunk or
             // a slot and is not evaluated.
-            let literal_symbols = head == "CHUNK-SLOT-VALUE";
+            // Macros: a plain symbol is a name, not evaluated.
+            let literal_symbols = head == "CHUNK-SLOT-VALUE" || head == "BUFFER-CHUNK";
             // `(pprint-chunks-fct (list =a =b))`: the list's items are the
             // chunks to print.
             let listed: Vec<Sexpr>;
@@ -349,6 +353,24 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                         };
                         let text = cx.k.printed_chunk(c);
                         cx.k.command_output(&text);
+                    }
+                    truth(!vals.is_empty())
+                }
+                BufferChunk => {
+                    if vals.is_empty() {
+                        for i in 0..cx.k.buffers.len() {
+                            let b = crate::buffer::BufferId(i as u32);
+                            crate::loader::print_buffer(cx.k, b, false);
+                        }
+                    }
+                    for v in vals {
+                        let name = v.map_or("NIL".to_string(), |v| cx.k.prin1(v));
+                        match cx.k.find_buffer(&name) {
+                            Some(b) => crate::loader::print_buffer(cx.k, b, true),
+                            None => cx.k.warn(&format!(
+                                "buffer-chunk called with an invalid buffer name {name}"
+                            )),
+                        }
                     }
                     truth(!vals.is_empty())
                 }

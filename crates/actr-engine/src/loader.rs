@@ -1651,6 +1651,30 @@ fn print_sdm(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineErr
 
 /// `(buffer-chunk name ...)`: each buffer's chunk (and the chunk it is a
 /// copy of), then the chunk; with no names, the line for every buffer.
+/// One buffer as `buffer-chunk` prints it: `BUFFER: CHUNK [COPIED-FROM]`,
+/// then the chunk when the buffer was named.
+pub(crate) fn print_buffer(k: &mut Kernel, b: crate::buffer::BufferId, with_chunk: bool) {
+    let chunk = k.buffer(b).chunk;
+    let mut line = format!(
+        "{}: {} ",
+        k.buffer(b).name,
+        chunk.map_or("NIL".to_string(), |c| {
+            k.names.symbol_name(k.chunks.own_name(c)).to_string()
+        })
+    );
+    if let Some(src) = chunk.and_then(|c| k.chunks.chunk(c).copied_from) {
+        line.push_str(&format!(
+            "[{}]",
+            k.names.symbol_name(k.chunks.own_name(src))
+        ));
+    }
+    k.command_output(&line);
+    if let (true, Some(c)) = (with_chunk, chunk) {
+        let text = k.printed_chunk(c);
+        k.command_output(&text);
+    }
+}
+
 fn print_buffer_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     let named = !args.is_empty();
     let buffers: Vec<Option<crate::buffer::BufferId>> = if named {
@@ -1673,25 +1697,7 @@ fn print_buffer_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError
             ));
             continue;
         };
-        let chunk = k.buffer(b).chunk;
-        let mut line = format!(
-            "{}: {} ",
-            k.buffer(b).name,
-            chunk.map_or("NIL".to_string(), |c| {
-                k.names.symbol_name(k.chunks.own_name(c)).to_string()
-            })
-        );
-        if let Some(src) = chunk.and_then(|c| k.chunks.chunk(c).copied_from) {
-            line.push_str(&format!(
-                "[{}]",
-                k.names.symbol_name(k.chunks.own_name(src))
-            ));
-        }
-        k.command_output(&line);
-        if let (true, Some(c)) = (named, chunk) {
-            let text = k.printed_chunk(c);
-            k.command_output(&text);
-        }
+        print_buffer(k, b, named);
     }
     Ok(())
 }

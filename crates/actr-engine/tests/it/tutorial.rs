@@ -252,3 +252,29 @@ fn visicon_feature_pairs_kinds_request_variables_and_current() {
         "{text}"
     );
 }
+
+/// `!eval! (buffer-chunk visual-location)` (the examples' vision models):
+/// the macro's argument is a buffer name, printed as the top-level command
+/// prints it.
+#[test]
+fn buffer_chunk_in_eval_prints_the_buffer() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type step n)
+  (define-chunks (g isa step n 1))
+  (goal-focus g)
+  (p show =goal> n 1 ==> !eval! (buffer-chunk goal) !eval! (buffer-chunk nowhere)))
+(run 0.06)
+");
+    // No production names =goal, so the buffer holds its reusable chunk.
+    assert_eq!(r.text(), "GOAL: GOAL-CHUNK0 [G]\nGOAL-CHUNK0\n   N  1\n\n");
+    assert!(
+        r.warnings
+            .text()
+            .contains("buffer-chunk called with an invalid buffer name NOWHERE"),
+        "{}",
+        r.warnings.text()
+    );
+}
