@@ -222,6 +222,11 @@ impl Compiler<'_> {
             SexprKind::Symbol(s) if is_variable(s) => Pattern::Var(vars.get_or_add(s)),
             SexprKind::Symbol(s) if s == "NIL" => Pattern::Nil,
             SexprKind::Symbol(s) if s == "T" => Pattern::Const(Value::Symbol(self.k.sym_t)),
+            // `&x`: a request variable (vision's find-location binds it), not
+            // a chunk; the examples use it without defining a chunk.
+            SexprKind::Symbol(s) if s.len() > 1 && s.starts_with('&') => {
+                Pattern::Const(Value::Symbol(self.k.names.symbol(s)))
+            }
             SexprKind::Symbol(s) => Pattern::Const(Value::Chunk(self.k.chunk_for_name(s))),
             SexprKind::Keyword(s) => {
                 Pattern::Const(Value::Symbol(self.k.names.symbol(&format!(":{s}"))))

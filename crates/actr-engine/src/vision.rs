@@ -590,14 +590,15 @@ impl VisionModule {
         // screen-y &x`) is bound by its first `=` test to the feature's
         // value, and the other tests of it compare with that.
         let request_variable = |v: Option<Value>| match v {
-            Some(Value::Chunk(c)) if k.chunk_name(c).starts_with('&') => Some(c),
+            Some(Value::Symbol(s)) if k.names.symbol_name(s).starts_with('&') => v,
+            Some(Value::Chunk(c)) if k.chunk_name(c).starts_with('&') => v,
             _ => None,
         };
         let has_variables = request
             .slots
             .iter()
             .any(|s| request_variable(s.value).is_some());
-        let mut bound: Vec<(ChunkId, Value)> = Vec::new();
+        let mut bound: Vec<(Value, Value)> = Vec::new();
         let mut matches: Vec<usize> = (0..k.visicon.features.len())
             .filter(|&i| {
                 let f = &k.visicon.features[i];

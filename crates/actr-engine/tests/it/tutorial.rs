@@ -251,6 +251,8 @@ fn visicon_feature_pairs_kinds_request_variables_and_current() {
         ],
         "{text}"
     );
+    // A request variable is no chunk: nothing is created for it.
+    assert_eq!(r.warnings.text(), "");
 }
 
 /// `!eval! (buffer-chunk visual-location)` (the examples' vision models):
