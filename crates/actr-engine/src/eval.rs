@@ -49,6 +49,13 @@ pub enum Builtin {
     MpTime,
     NumberP,
     ChunkSlotValue,
+    /// `list`: cognav has no list values, so a list is only tested for
+    /// being non-nil (an `!eval!` drops its value).
+    List,
+    /// `pprint-chunks` / `pprint-chunks-fct`: print the chunks as `dm` does.
+    PprintChunks,
+    /// `buffer-chunk`: print the named buffers and their chunks.
+    BufferChunk,
 }
 
 fn builtin(name: &str) -> Option<Builtin> {
@@ -86,6 +93,9 @@ fn builtin(name: &str) -> Option<Builtin> {
         "MP-TIME" => MpTime,
         "CHUNK-SLOT-VALUE" | "CHUNK-SLOT-VALUE-FCT" => ChunkSlotValue,
         "NUMBERP" => NumberP,
+        "LIST" => List,
+        "PPRINT-CHUNKS" | "PPRINT-CHUNKS-FCT" => PprintChunks,
+        "BUFFER-CHUNK" => BufferChunk,
         _ => return None,
     })
 }
@@ -119,12 +129,23 @@ pub(crate) fn compile(
         SexprKind::String(s) => Expr::Const(Some(Value::Str(k.names.string(s)))),
         SexprKind::List(items) if items.is_empty() => Expr::Const(None),
         SexprKind::List(items) => {
-            let head = items[0].as_symbol().ok_or_else(|| {
-                EngineError::load(
-                    items[0].span,
-                    format!("{} is not a function name", items[0]),
-                )
-            })?;
+            // A string names a command, as ACT-R's dispatcher commands are
+            // named (the tutorial's `("grouped-response" =name)`); host
+            // commands are registered by upper-case name.
+            let named;
+            let head = match &items[0].kind {
+                SexprKind::Symbol(s) => s.as_str(),
+                SexprKind::String(s) => {
+                    named = s.to_ascii_uppercase();
+                    named.as_str()
+                }
+                _ => {
+                    return Err(EngineError::load(
+                        items[0].span,
+                        format!("{} is not a function name", items[0]),
+                    ))
+                }
+            };
             if head == "QUOTE" {
                 let q = items
                     .get(1)
@@ -139,8 +160,23 @@ pub(crate) fn compile(
             }
             // `chunk-slot-value` is a macro: a plain symbol names a chunk or
             // a slot and is not evaluated.
-            let literal_symbols = head == "CHUNK-SLOT-VALUE";
-            let args = items[1..]
+            // Macros: a plain symbol is a name, not evaluated.
+            let literal_symbols = head == "CHUNK-SLOT-VALUE" || head == "BUFFER-CHUNK";
+            // `(pprint-chunks-fct (list =a =b))`: the list's items are the
+            // chunks to print.
+            let listed: Vec<Sexpr>;
+            let mut arg_forms = &items[1..];
+            if head == "PPRINT-CHUNKS-FCT" {
+                if let [a] = arg_forms {
+                    if let Some([l, rest @ ..]) = a.as_list() {
+                        if l.is_symbol("LIST") {
+                            listed = rest.to_vec();
+                            arg_forms = &listed;
+                        }
+                    }
+                }
+            }
+            let args = arg_forms
                 .iter()
                 .map(|a| match a.as_symbol() {
                     Some(s) if literal_symbols && !is_variable(s) && s != "NIL" => {
@@ -306,6 +342,38 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
                     truth(ok)
                 }
                 Not => truth(first.is_none()),
+                List => truth(!vals.is_empty()),
+                PprintChunks => {
+                    for v in vals {
+                        let Some(c) = v.and_then(Value::as_chunk) else {
+                            return Err(format!(
+                                "pprint-chunks: {} is not a chunk",
+                                v.map_or("NIL".into(), |v| cx.k.prin1(v))
+                            ));
+                        };
+                        let text = cx.k.printed_chunk(c);
+                        cx.k.command_output(&text);
+                    }
+                    truth(!vals.is_empty())
+                }
+                BufferChunk => {
+                    if vals.is_empty() {
+                        for i in 0..cx.k.buffers.len() {
+                            let b = crate::buffer::BufferId(i as u32);
+                            crate::loader::print_buffer(cx.k, b, false);
+                        }
+                    }
+                    for v in vals {
+                        let name = v.map_or("NIL".to_string(), |v| cx.k.prin1(v));
+                        match cx.k.find_buffer(&name) {
+                            Some(b) => crate::loader::print_buffer(cx.k, b, true),
+                            None => cx.k.warn(&format!(
+                                "buffer-chunk called with an invalid buffer name {name}"
+                            )),
+                        }
+                    }
+                    truth(!vals.is_empty())
+                }
                 Equal => match vals {
                     [Some(a), Some(b)] => truth(values_equal(*a, *b, &cx.k.chunks, &cx.k.names)),
                     [None, None] => t,

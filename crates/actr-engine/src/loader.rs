@@ -587,6 +587,10 @@ impl Engine {
             "DM" => print_dm(&mut m.k, args),
             "SDM" => print_sdm(&mut m.k, args, span),
             "BUFFER-CHUNK" => print_buffer_chunks(&mut m.k, args),
+            "PP" => crate::inspect::pp(m, args),
+            "WHYNOT" => crate::inspect::whynot(m, args),
+            "WHYNOT-DM" => crate::inspect::whynot_dm(m, args),
+            "PRINT-VISICON" => crate::inspect::print_visicon(m),
             _ => match crate::modules::command_owner(&head).and_then(|row| row.command) {
                 Some(handler) => handler(m, &head, args, span),
                 None => Err(err(
@@ -633,6 +637,10 @@ const KNOWN_COMMANDS: &[&str] = &[
     "MP-TIME",
     "CURRENT-MODEL",
     "WITH-MODEL",
+    "PP",
+    "WHYNOT",
+    "WHYNOT-DM",
+    "PRINT-VISICON",
 ];
 
 /// `'x` as `x`: the arguments of the function commands are quoted.
@@ -660,6 +668,14 @@ fn goal_focus(m: &mut Model, args: &[Sexpr], span: Span, quoted: bool) -> Result
         .first()
         .ok_or_else(|| err(span, "a chunk name is needed (or a chunk description)"))?;
     let x = if quoted { unquote(x) } else { x };
+    if quoted {
+        if let Some(chunks) = chunk_list_form(m, x)? {
+            return match chunks.first() {
+                Some(&c) => m.goal_focus(c),
+                None => Err(err(x.span, format!("{x} gives no chunk to focus on"))),
+            };
+        }
+    }
     match &x.kind {
         SexprKind::List(l) if !l.is_empty() => {
             let slots = description(&mut m.k, l, x.span)?;
@@ -683,6 +699,42 @@ fn goal_focus(m: &mut Model, args: &[Sexpr], span: Span, quoted: bool) -> Result
     }
 }
 
+/// A nested form whose value is a list of chunks, as a `-fct` command's
+/// argument may be: `(define-chunks …)` and `(add-dm …)` give the chunks
+/// they create (as in ACT-R), `(car L)` / `(first L)` the first of `L`.
+/// `None` when `x` is not such a form.
+fn chunk_list_form(m: &mut Model, x: &Sexpr) -> Result<Option<Vec<ChunkId>>, EngineError> {
+    let Some([head, args @ ..]) = x.as_list() else {
+        return Ok(None);
+    };
+    let Some(head) = head.as_symbol() else {
+        return Ok(None);
+    };
+    Ok(Some(match head {
+        "DEFINE-CHUNKS" => define_chunks(&mut m.k, args)?,
+        "ADD-DM" => {
+            let made = define_chunks(&mut m.k, args)?;
+            for &c in &made {
+                m.k.dm_add(c);
+            }
+            made
+        }
+        "CAR" | "FIRST" => {
+            let [inner] = args else {
+                return Err(err(x.span, format!("{head} takes one list")));
+            };
+            let list = chunk_list_form(m, unquote(inner))?.ok_or_else(|| {
+                err(
+                    inner.span,
+                    format!("{inner} is not a form cognav can take a list of chunks from"),
+                )
+            })?;
+            list.into_iter().take(1).collect()
+        }
+        _ => return Ok(None),
+    }))
+}
+
 fn buffer_arg(
     k: &Kernel,
     x: Option<&Sexpr>,
@@ -701,7 +753,14 @@ fn buffer_arg(
 fn set_buffer_chunk(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     let buffer = buffer_arg(k, args.first(), span)?;
     let c = args.get(1).map(unquote);
-    let chunk = chunk_arg(k, c, span)?;
+    // A chunk description makes a new chunk, as ACT-R's set-buffer-chunk
+    // does (the unit 8 categorize model's `'(category unknown)`).
+    let chunk = match c {
+        Some(d) if d.as_list().is_some_and(|l| !l.is_empty()) => {
+            define_chunks(k, std::slice::from_ref(d))?[0]
+        }
+        _ => chunk_arg(k, c, span)?,
+    };
     let requested = args.get(2).is_none_or(|r| !unquote(r).is_nil());
     k.set_buffer_chunk(buffer, chunk, requested);
     Ok(())
@@ -845,6 +904,10 @@ fn slot_pairs(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<Vec<SlotSpec
 }
 
 fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    if args.is_empty() {
+        print_parameters(&mut m.k);
+        return Ok(());
+    }
     let mut i = 0;
     while i < args.len() {
         let kx = &args[i];
@@ -1553,7 +1616,7 @@ fn print_chunk_parameters(
 
 /// DM chunks in the order the reference keeps them (newest slot signature
 /// first, newest chunk first).
-fn dm_in_order(k: &Kernel) -> Vec<ChunkId> {
+pub(crate) fn dm_in_order(k: &Kernel) -> Vec<ChunkId> {
     let mut all = k.dm.members.clone();
     all.sort_by_key(|&c| k.visit_key(c));
     all
@@ -1573,6 +1636,19 @@ fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     };
     print_chunks(k, chunks);
     Ok(())
+}
+
+/// `(sgp)`: each core parameter with its value and default, one a line.
+/// The spec says only that they are printed with their defaults; this
+/// line format is cognav's own (not verified against ACT-R).
+fn print_parameters(k: &mut Kernel) {
+    let defaults = crate::params::Params::default().printed();
+    let mut text = String::new();
+    for ((name, value), (_, default)) in k.params.printed().into_iter().zip(defaults) {
+        text.push_str(&format!(":{name} {value} (default {default})\n"));
+    }
+    text.pop();
+    k.command_output(&text);
 }
 
 /// The longest time the clock can count to (integer ms), in seconds.
@@ -1636,6 +1712,30 @@ fn print_sdm(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<(), EngineErr
 
 /// `(buffer-chunk name ...)`: each buffer's chunk (and the chunk it is a
 /// copy of), then the chunk; with no names, the line for every buffer.
+/// One buffer as `buffer-chunk` prints it: `BUFFER: CHUNK [COPIED-FROM]`,
+/// then the chunk when the buffer was named.
+pub(crate) fn print_buffer(k: &mut Kernel, b: crate::buffer::BufferId, with_chunk: bool) {
+    let chunk = k.buffer(b).chunk;
+    let mut line = format!(
+        "{}: {} ",
+        k.buffer(b).name,
+        chunk.map_or("NIL".to_string(), |c| {
+            k.names.symbol_name(k.chunks.own_name(c)).to_string()
+        })
+    );
+    if let Some(src) = chunk.and_then(|c| k.chunks.chunk(c).copied_from) {
+        line.push_str(&format!(
+            "[{}]",
+            k.names.symbol_name(k.chunks.own_name(src))
+        ));
+    }
+    k.command_output(&line);
+    if let (true, Some(c)) = (with_chunk, chunk) {
+        let text = k.printed_chunk(c);
+        k.command_output(&text);
+    }
+}
+
 fn print_buffer_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     let named = !args.is_empty();
     let buffers: Vec<Option<crate::buffer::BufferId>> = if named {
@@ -1658,25 +1758,7 @@ fn print_buffer_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError
             ));
             continue;
         };
-        let chunk = k.buffer(b).chunk;
-        let mut line = format!(
-            "{}: {} ",
-            k.buffer(b).name,
-            chunk.map_or("NIL".to_string(), |c| {
-                k.names.symbol_name(k.chunks.own_name(c)).to_string()
-            })
-        );
-        if let Some(src) = chunk.and_then(|c| k.chunks.chunk(c).copied_from) {
-            line.push_str(&format!(
-                "[{}]",
-                k.names.symbol_name(k.chunks.own_name(src))
-            ));
-        }
-        k.command_output(&line);
-        if let (true, Some(c)) = (named, chunk) {
-            let text = k.printed_chunk(c);
-            k.command_output(&text);
-        }
+        print_buffer(k, b, named);
     }
     Ok(())
 }

@@ -1,0 +1,282 @@
+//! Mechanisms the model files of ACT-R's tutorial use (issue 12), each in
+//! a small model of our own: a value bound through a variable slot name,
+//! `goal-focus-fct` of a chunk made by a nested `define-chunks`, and the
+//! inspection commands `pp`, `whynot` and `print-visicon` (their effects;
+//! the lines they print are cognav's own, not verified against ACT-R).
+
+use crate::run;
+
+/// `=imaginal> =slot =value`: the slot's name comes from another buffer
+/// and the test binds `=value`, which the actions then use (the unit 8
+/// paired-dynamic model's retrieve-associate and type productions).
+#[test]
+fn a_variable_slot_test_binds_its_value() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v t)
+  (chunk-type pick which)
+  (chunk-type pair left right)
+  (define-chunks (g isa pick which right) (right) (left))
+  (set-buffer-chunk 'imaginal '(left 1 right 2))
+  (goal-focus g)
+  (p take
+     =goal> which =slot
+     =imaginal> =slot =value
+  ==>
+     !output! (got =value)
+     -goal>))
+(run 1)
+");
+    assert!(r.text().contains("GOT 2"), "{}", r.text());
+}
+
+/// A variable slot whose chunk has no such slot does not match.
+#[test]
+fn a_variable_slot_naming_no_slot_does_not_match() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v t)
+  (chunk-type pick which)
+  (chunk-type pair left right)
+  (define-chunks (g isa pick which middle) (middle))
+  (set-buffer-chunk 'imaginal '(left 1 right 2))
+  (goal-focus g)
+  (p take
+     =goal> which =slot
+     =imaginal> =slot =value
+  ==>
+     !output! (got =value)
+     -goal>))
+(run 1)
+");
+    assert!(!r.text().contains("GOT"), "{}", r.text());
+}
+
+/// `(goal-focus-fct (car (define-chunks (isa task …))))`: the unnamed chunk
+/// the nested call creates becomes the goal (units 7 and 8).
+#[test]
+fn goal_focus_fct_takes_the_first_chunk_a_nested_define_chunks_makes() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v t)
+  (chunk-type task state)
+  (define-chunks (start))
+  (goal-focus-fct (car (define-chunks (isa task state start) (isa task))))
+  (p go =goal> isa task state start ==> !output! (goal =goal) -goal>))
+(run 1)
+");
+    assert!(
+        r.text().contains("SET-BUFFER-CHUNK GOAL TASK0 NIL"),
+        "{}",
+        r.text()
+    );
+    assert!(r.text().contains("GOAL TASK0"), "{}", r.text());
+}
+
+const COUNT: &str = "
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type step n)
+  (define-chunks (g isa step n 1))
+  (goal-focus g)
+  (p one =goal> n 1 ==> =goal> n 2)
+  (p two =goal> n 2 ==> -goal>))
+";
+
+/// `whynot` tests each production against the buffers as they are now.
+#[test]
+fn whynot_says_which_productions_match_now() {
+    let r = run(&format!(
+        "{COUNT}(run 0.01)(whynot)(pdisable two)(whynot two)"
+    ));
+    assert_eq!(
+        r.text(),
+        "Production ONE matches\nProduction TWO does NOT match\nProduction TWO is disabled\n"
+    );
+    let r = run(&format!("{COUNT}(run 0.06)(whynot one two)"));
+    assert_eq!(
+        r.text(),
+        "Production ONE does NOT match\nProduction TWO matches\n"
+    );
+}
+
+/// `pp` prints a production's definition; an unknown name warns.
+#[test]
+fn pp_prints_the_definition() {
+    let r = run(&format!("{COUNT}(pp two)(pp nothing)"));
+    assert_eq!(r.text(), "(P TWO =GOAL> N 2 ==> -GOAL>)\n");
+    assert!(
+        r.warnings.text().contains("NOTHING"),
+        "{}",
+        r.warnings.text()
+    );
+}
+
+/// `print-visicon` lists each feature's location chunk and its object's
+/// slots.
+#[test]
+fn print_visicon_lists_the_features() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (add-visicon-features '(screen-x 10 screen-y 20 value \"a\")))
+(print-visicon)
+");
+    let text = r.text();
+    assert!(text.contains("SCREEN-X  10"), "{text}");
+    assert!(text.contains("SCREEN-Y  20"), "{text}");
+    assert!(text.contains("\"a\""), "{text}");
+}
+
+/// `!eval! (pprint-chunks-fct (list =visual))` (the examples' vision
+/// models): `list` in `!eval!`, and the chunks printed as `dm` prints them.
+#[test]
+fn pprint_chunks_fct_of_a_list_prints_the_chunks() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type step n)
+  (define-chunks (g isa step n 1))
+  (goal-focus g)
+  (p show =goal> n 1 !eval! (list =goal) ==> !eval! (pprint-chunks-fct (list =goal)) -goal>)
+  (p never =goal> n 1 !eval! (list) ==> -goal>))
+(run 1)
+");
+    assert_eq!(r.text(), "G-0\n   N  1\n\n");
+}
+
+/// `(sgp)` prints each parameter with its value and default (cognav's own
+/// line format; the spec gives none).
+#[test]
+fn sgp_with_no_arguments_prints_values_and_defaults() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :esc t :rt -1.5 :act t :do-not-harvest imaginal)
+  (sgp))
+");
+    let text = r.text();
+    for want in [
+        ":ESC T (default NIL)",
+        ":RT -1.5 (default 0.0)",
+        ":ACT T (default NIL)",
+        ":DO-NOT-HARVEST (IMAGINAL) (default (GOAL TEMPORAL))",
+        ":LF 1.0 (default 1.0)",
+    ] {
+        assert!(text.lines().any(|l| l == want), "{want:?} not in\n{text}");
+    }
+}
+
+/// `whynot-dm` tests DM chunks against the last retrieval request.
+#[test]
+fn whynot_dm_says_which_chunks_match_the_last_request() {
+    let model = "
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type fact topic detail)
+  (add-dm (f1 isa fact topic a detail 1) (f2 isa fact topic b detail 2))
+  (define-chunks (g isa fact topic a) (a) (b))
+  (goal-focus g)
+  (p ask =goal> topic =t ==> +retrieval> topic =t -goal>))
+";
+    let r = run(&format!("{model}(whynot-dm)"));
+    assert_eq!(r.text(), "No retrieval request has been made\n");
+    let r = run(&format!(
+        "{model}(run 1)(whynot-dm f2 f1)(whynot-dm nothing)"
+    ));
+    assert_eq!(
+        r.text(),
+        "Chunk F2 does NOT match the last retrieval request\nChunk F1 matches the last retrieval request\n"
+    );
+    assert!(
+        r.warnings.text().contains("NOTHING"),
+        "{}",
+        r.warnings.text()
+    );
+}
+
+/// `add-visicon-features` with `(location object)` value pairs and
+/// `isa (location-type object-type)` (the examples' vision models): the
+/// location gets the first value, the object the second, find-location
+/// tests the object's (as for a window's text), and the object type is
+/// the kind when none is given. `&x` in a visual-location request is a
+/// request variable, and `current` is the attended feature's value.
+const SHAPES: &str = "
+(clear-all)
+(define-model shapes
+  (sgp :v t :trace-detail low)
+  (chunk-type goal step)
+  (define-chunks ring blob)
+  (add-visicon-features
+    '(isa (visual-location ring) screen-x 30 screen-y 10 value (ring \"big ring\") sides (nil 9))
+    '(isa (visual-location blob) screen-x 20 screen-y 20 value (blob \"small blob\") sides (nil 3))
+    '(screen-x 5 screen-y 40 kind blob value \"plain\"))
+  (define-chunks (g isa goal step 1))
+  (goal-focus g)
+  (p find-kind =goal> step 1 ==> =goal> step 2 +visual-location> kind ring)
+  (p attend =goal> step 2 =visual-location> ?visual> state free
+     ==> =goal> step 3 +visual> cmd move-attention screen-pos =visual-location)
+  (p show =goal> step 3 =visual> value =v
+     ==> !output! (seen =v) =goal> step 4 +visual-location> < sides current)
+  (p find-fewer =goal> step 4 =visual-location> value =v
+     ==> !output! (fewer =v) =goal> step 5 +visual-location> screen-x &x screen-y &x)
+  (p diagonal =goal> step 5 =visual-location> screen-x =x
+     ==> !output! (diagonal =x) =goal> step 6 +visual-location> value \"big ring\")
+  (p by-object-value =goal> step 6 =visual-location> screen-x =x
+     ==> !output! (object-value =x) -goal>))
+(run 2)
+";
+
+#[test]
+fn visicon_feature_pairs_kinds_request_variables_and_current() {
+    let r = run(SHAPES);
+    let text = r.text();
+    let said: Vec<&str> = text.lines().filter(|l| !l.starts_with(' ')).collect();
+    // The ring's object has the string value; fewer sides than the ring's 9
+    // is the blob, whose location value is BLOB; only the blob is at x = y.
+    assert_eq!(
+        said,
+        [
+            "SEEN \"big ring\" ",
+            "FEWER BLOB ",
+            "DIAGONAL 20 ",
+            "OBJECT-VALUE 30 "
+        ],
+        "{text}"
+    );
+    // A request variable is no chunk: nothing is created for it.
+    assert_eq!(r.warnings.text(), "");
+}
+
+/// `!eval! (buffer-chunk visual-location)` (the examples' vision models):
+/// the macro's argument is a buffer name, printed as the top-level command
+/// prints it.
+#[test]
+fn buffer_chunk_in_eval_prints_the_buffer() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type step n)
+  (define-chunks (g isa step n 1))
+  (goal-focus g)
+  (p show =goal> n 1 ==> !eval! (buffer-chunk goal) !eval! (buffer-chunk nowhere)))
+(run 0.06)
+");
+    // No production names =goal, so the buffer holds its reusable chunk.
+    assert_eq!(r.text(), "GOAL: GOAL-CHUNK0 [G]\nGOAL-CHUNK0\n   N  1\n\n");
+    assert!(
+        r.warnings
+            .text()
+            .contains("buffer-chunk called with an invalid buffer name NOWHERE"),
+        "{}",
+        r.warnings.text()
+    );
+}
