@@ -50,6 +50,13 @@ pub enum Builtin {
     NumberP,
 }
 
+/// Whether `name` (upper-case) is a Lisp function the engine evaluates
+/// itself in `!eval!`/`!bind!` (arithmetic, comparisons, `mp-time`, …),
+/// as opposed to a host command.
+pub fn is_builtin(name: &str) -> bool {
+    builtin(name).is_some()
+}
+
 fn builtin(name: &str) -> Option<Builtin> {
     use Builtin::*;
     Some(match name {

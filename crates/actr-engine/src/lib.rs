@@ -32,6 +32,7 @@ pub mod stubs;
 pub mod symbols;
 pub mod time;
 pub mod trace;
+pub mod typed;
 pub mod value;
 pub mod vision;
 
@@ -46,4 +47,5 @@ pub use module::{BufferDef, Modifier, Module, ModuleId, Request, SlotSpec};
 pub use sched::{EventId, Priority};
 pub use symbols::{CachedSlot, CachedSymbol};
 pub use trace::{Level, Output};
+pub use typed::ParamValue;
 pub use value::Value;

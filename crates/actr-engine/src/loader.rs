@@ -455,7 +455,7 @@ fn slot_pairs(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<Vec<SlotSpec
     Ok(out)
 }
 
-fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+pub(crate) fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     let mut i = 0;
     while i < args.len() {
         let kx = &args[i];
@@ -551,7 +551,7 @@ fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     Ok(())
 }
 
-fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     // (spp (p1 :u 1) (p2 :u 2)) form.
     if !args.is_empty()
         && args.iter().all(|a| {
