@@ -12,52 +12,69 @@
 ;;; Floor colours (docs/maze.md): white clear way, green junction, red wall
 ;;; ahead (a curve or a dead end), blue goal.
 ;;;
-;;; Knowledge (declarative memory):
-;;;   movement  (direction counter): every step or turn; the motor module
-;;;             reports it when the motion is done and it enters DM.
-;;;   junction  (north east south west turn performance): a junction, known
-;;;             by the distances measured in the four compass directions
-;;;             (in whole cells, 0 = wall), and one way taken from it with
-;;;             its performance: seconds from its last use to the goal,
-;;;             smaller is better, -1 = taken but not yet rated, 10000 = a
-;;;             dead end, 5000 = very poor (a purged branch or a loop).
+;;; Every decision is made here, by ACT-R: productions that compete by
+;;; utility, retrievals from declarative memory, and tests of slot values
+;;; (< > <= >=) in buffers. Everything the model knows of the maze and of
+;;; its runs is a chunk in declarative memory:
+;;;   compass       (facing right left back): facing north, right is east ...
+;;;   movement      (direction counter): every step or turn; the motor
+;;;                 module reports it when the motion is done.
+;;;   junction      (north east south west turn performance): a junction,
+;;;                 known by the distances measured in the four compass
+;;;                 directions (in whole cells, 0 = wall), a way taken from
+;;;                 it and a performance: seconds from its last use to the
+;;;                 goal, smaller is better, -1 = taken but not yet rated.
+;;;                 A new performance is a new chunk (ACT-R does not change
+;;;                 a chunk in memory): a way's value is the best of its
+;;;                 chunks, found by comparing them as they are recalled.
+;;;   junction-use  (north east south west turn from choice weighed trip
+;;;                 order time): each use of a junction in a run, in order,
+;;;                 with its time; the rating at the goal walks them back.
 ;;;   waypoint, goal-distance: the distance computation (steps counted
-;;;             between junctions, each junction's distance to the goal).
+;;;                 between junctions, each junction's distance to the goal).
 ;;;
-;;; The host (crate navigation) provides the model's Lisp functions: compass
-;;; arithmetic (right-of, left-of, back-of), the weighing of a junction's ways
-;;; (weigh-ways: explore a new branch or take the best known way, chosen at
-;;; random, the conservative choice the likelier the better the best known
-;;; way), best-known, and the bookkeeping of the run (use-junction,
-;;; mark-dead-end, mark-loop, purge-branch, rate-run: the rating function,
-;;; policy iteration as in the paper; goal-distances; restart).
+;;; The goal carries the model's own constants (wall-cm, dead-end,
+;;; very-poor, loop-mark, escape-after): the host sets them from the named navigation
+;;; parameters (docs/navigation.md) before the run.
 ;;;
-;;; The three strategies of the paper differ only in the utilities of
-;;; EXPLORE-RIGHT, EXPLORE-STRAIGHT and EXPLORE-LEFT, which the host sets
-;;; after loading this file (see docs/navigation.md):
-;;;   deterministic  fixed bonus: right 2, straight 1, left 0, no noise
-;;;   random         equal utilities, :egs noise, :ul utility learning with a
-;;;                  reward at the goal and a penalty at dead ends
-;;;   gaussian       :utility-offsets adds act-r-noise (s = 0.5) around 4, 2, 0
+;;; Host commands (crates/navigation/src/host.rs, HOST_COMMANDS): restart
+;;; (the experimenter puts the robot back at the start) and goal-distances
+;;; (the distance computation's arithmetic over the waypoints). Neither
+;;; chooses a way.
+;;;
+;;; The strategies of the paper differ only in the utilities of
+;;; EXPLORE-RIGHT, EXPLORE-STRAIGHT and EXPLORE-LEFT and in noise and
+;;; learning; crates/navigation/src/strategy.rs holds them.
 
 (clear-all)
 
 (define-model navigation
 
   (sgp :esc t :lf 0.05 :trace-detail medium
-       :declarative-finst-span 2.0 :declarative-num-finsts 4
+       ;; recognising a junction recalls each of its chunks once
+       :declarative-finst-span 2.0 :declarative-num-finsts 24
        ;; counting (distance computation) retrieves number facts with partial
-       ;; matching and a little noise; junctions are recognised exactly
-       ;; (:mp-value nil in their requests), and no retrieval fails on noise
-       :mp 1.0 :ans 0.1 :rt -1.5)
+       ;; matching and a little noise; junctions, uses and compass facts are
+       ;; recalled exactly (:mp-value nil in their requests), and no
+       ;; retrieval fails on noise
+       :mp 1.0 :ans 0.1 :rt -1.5
+       ;; explore or exploit: the conservative choice's utility falls with
+       ;; the best known way's performance (explore-or-exploit offset)
+       :utility-offsets (explore-or-exploit))
 
-  (chunk-type nav state heading counter choice target way counting steps
+  (chunk-type nav state heading counter run uses probe counting steps
               from-north from-east from-south from-west
               north east south west
               right-dir straight-dir left-dir back-dir
-              right-dist straight-dist left-dist back-dist
-              right-perf straight-perf left-perf back-perf)
+              right-known straight-known left-known
+              best-perf best-way best-dir good has-new
+              choice weighed target way goal-time rate-perf
+              mark-north mark-east mark-south mark-west mark-turn
+              purges wall-cm dead-end very-poor loop-mark escape-after)
+  (chunk-type compass facing right left back)
   (chunk-type junction north east south west turn performance)
+  (chunk-type junction-use north east south west turn from choice weighed
+              trip order time)
   (chunk-type movement direction counter)
   (chunk-type obstacle distance)
   ;; Distance computation (after Act-Rientierung): numbers are chunks, a
@@ -84,12 +101,19 @@
 
   (define-chunks north east south west forwards
     forward stop turn-right turn-left turn-around on off
-    begin driving looking measure-front read-front turn-1 measure-right
+    begin driving looking measure-front read-front orient turn-1 measure-right
     read-right turn-2 measure-back read-back turn-3 measure-left read-left
-    recognise recalling weigh decide go depart
-    wall-right wall-read-right wall-turn wall-left wall-read-left dead-end
-    goal rate restart
-    explore exploit purge loop right straight left back none)
+    recognise recalling weigh choose decide exploit go use depart taken rated
+    wall-orient wall-right wall-read-right wall-turn wall-left wall-read-left
+    dead-recall dead-mark purge purge-mark loop loop-recall loop-use loop-check
+    loop-leave goal rate rate-recall rate-use rate-dead rate-better rate-file
+    restart explore poor wall right straight left back no)
+
+  ;; The compass: which way is right, left and behind of each heading.
+  (add-dm (c-north isa compass facing north right east left west back south)
+          (c-east isa compass facing east right south left north back west)
+          (c-south isa compass facing south right west left east back north)
+          (c-west isa compass facing west right north left south back east))
 
   ;; ------------------------------------------------------------------
   ;; Driving: forward until the floor colour changes.
@@ -145,15 +169,18 @@
      ?nxt-touched> touched true
      ==>
      +nxt-motor> cmd stop
-     =goal> state wall-right)
+     =goal> state wall-orient)
 
   (p see-junction
+     "A junction: stop, and forget what was known of the last one."
      =goal> state looking
      =visual> color green
      ==>
      +nxt-motor> cmd stop
      +visual> cmd clear
-     =goal> state measure-front)
+     =goal> state measure-front right-known nil straight-known nil left-known nil
+            best-perf nil best-way nil best-dir nil good nil has-new nil
+            choice nil weighed nil target nil way nil)
 
   (p see-wall-ahead
      =goal> state looking
@@ -161,17 +188,17 @@
      ==>
      +nxt-motor> cmd stop
      +visual> cmd clear
-     =goal> state wall-right)
+     =goal> state wall-orient)
 
   (p see-goal
      =goal> state looking
      =visual> color blue
      ==>
+     !bind! =now (mp-time)
      +nxt-motor> cmd stop
      +visual> cmd clear
      +nxt-visual> light off
-     -imaginal>
-     =goal> state rate)
+     =goal> state rate goal-time =now)
 
   (p see-nothing-special
      =goal> state looking
@@ -181,27 +208,42 @@
      =goal> state driving)
 
   ;; ------------------------------------------------------------------
-  ;; A junction: measure straight ahead, then turn right three times and
-  ;; measure each way (the distance module needs two productions: the
-  ;; request and the reading).
+  ;; A junction: measure straight ahead while recalling the compass, then
+  ;; turn right three times and measure each way (the distance module needs
+  ;; two productions: the request and the reading). A way closer than
+  ;; wall-cm is a wall: not selectable.
 
   (p measure-front
-     =goal> state measure-front
+     =goal> state measure-front heading =h
+     ?retrieval> state free
      ==>
      +nxt-distance> isa obstacle
+     +retrieval> isa compass facing =h :mp-value nil
      =goal> state read-front)
 
-  (p read-front
-     =goal> state read-front heading =h
-     =nxt-distance> distance =d
+  (p read-front-open
+     =goal> state read-front heading =h wall-cm =w
+     =nxt-distance> >= distance =w distance =d
      ==>
      !bind! =cells (floor (/ (+ =d 10) 50))
-     =goal> =h =cells straight-dist =cells straight-dir =h state turn-1)
+     =goal> =h =cells state orient)
+
+  (p read-front-wall
+     =goal> state read-front heading =h wall-cm =w
+     =nxt-distance> < distance =w distance =d
+     ==>
+     !bind! =cells (floor (/ (+ =d 10) 50))
+     =goal> =h =cells straight-known wall state orient)
+
+  (p orient
+     =goal> state orient heading =h
+     =retrieval> isa compass facing =h right =r left =l back =b
+     ==>
+     =goal> straight-dir =h right-dir =r left-dir =l back-dir =b state turn-1)
 
   (p turn-1
-     =goal> state turn-1 heading =h counter =c
+     =goal> state turn-1 right-dir =r counter =c
      ==>
-     !bind! =r (right-of =h)
      !bind! =n (+ =c 1)
      +nxt-motor> cmd turn-right direction =r counter =n
      =goal> heading =r counter =n state measure-right)
@@ -213,20 +255,26 @@
      +nxt-distance> isa obstacle
      =goal> state read-right)
 
-  (p read-right
-     =goal> state read-right heading =h
-     =nxt-distance> distance =d
+  (p read-right-open
+     =goal> state read-right heading =h wall-cm =w
+     =nxt-distance> >= distance =w distance =d
      ==>
      !bind! =cells (floor (/ (+ =d 10) 50))
-     =goal> =h =cells right-dist =cells right-dir =h state turn-2)
+     =goal> =h =cells state turn-2)
+
+  (p read-right-wall
+     =goal> state read-right heading =h wall-cm =w
+     =nxt-distance> < distance =w distance =d
+     ==>
+     !bind! =cells (floor (/ (+ =d 10) 50))
+     =goal> =h =cells right-known wall state turn-2)
 
   (p turn-2
-     =goal> state turn-2 heading =h counter =c
+     =goal> state turn-2 back-dir =b counter =c
      ==>
-     !bind! =r (right-of =h)
      !bind! =n (+ =c 1)
-     +nxt-motor> cmd turn-right direction =r counter =n
-     =goal> heading =r counter =n state measure-back)
+     +nxt-motor> cmd turn-right direction =b counter =n
+     =goal> heading =b counter =n state measure-back)
 
   (p measure-back
      =goal> state measure-back
@@ -240,15 +288,14 @@
      =nxt-distance> distance =d
      ==>
      !bind! =cells (floor (/ (+ =d 10) 50))
-     =goal> =h =cells back-dist =cells back-dir =h state turn-3)
+     =goal> =h =cells state turn-3)
 
   (p turn-3
-     =goal> state turn-3 heading =h counter =c
+     =goal> state turn-3 left-dir =l counter =c
      ==>
-     !bind! =r (right-of =h)
      !bind! =n (+ =c 1)
-     +nxt-motor> cmd turn-right direction =r counter =n
-     =goal> heading =r counter =n state measure-left)
+     +nxt-motor> cmd turn-right direction =l counter =n
+     =goal> heading =l counter =n state measure-left)
 
   (p measure-left
      =goal> state measure-left
@@ -257,22 +304,30 @@
      +nxt-distance> isa obstacle
      =goal> state read-left)
 
-  (p read-left
-     =goal> state read-left heading =h
-     =nxt-distance> distance =d
+  (p read-left-open
+     =goal> state read-left heading =h wall-cm =w
+     =nxt-distance> >= distance =w distance =d
      ==>
      !bind! =cells (floor (/ (+ =d 10) 50))
-     =goal> =h =cells left-dist =cells left-dir =h state recognise
-            right-perf none straight-perf none left-perf none back-perf none)
+     =goal> =h =cells state recognise)
+
+  (p read-left-wall
+     =goal> state read-left heading =h wall-cm =w
+     =nxt-distance> < distance =w distance =d
+     ==>
+     !bind! =cells (floor (/ (+ =d 10) 50))
+     =goal> =h =cells left-known wall state recognise)
 
   ;; ------------------------------------------------------------------
   ;; Recognising the junction: retrieve the junction chunks with these
-  ;; distances again and again (each only once) until retrieval fails; each
-  ;; one tells a way already taken and its performance.
+  ;; distances again and again (each only once) until retrieval fails. Each
+  ;; one tells a way already taken (right, straight or left of the robot's
+  ;; arrival) and a performance; the best (lowest) rated one is kept in the
+  ;; goal as it is found.
 
-  (p file-junction
-     "The junction chunk built when a new way was taken goes to memory
-      before recognising, so that the way is known when the robot is back."
+  (p file-use
+     "The use of the last junction, still in the imaginal buffer, goes to
+      memory before recognising."
      =goal> state recognise
      =imaginal>
      ==>
@@ -281,34 +336,108 @@
   (p recall-junction
      =goal> state recognise north =n east =e south =s west =w
      ?imaginal> state free buffer empty
+     ?retrieval> state free
      ==>
      +retrieval> isa junction north =n east =e south =s west =w
-                 - turn nil :recently-retrieved nil :mp-value nil
+                 - performance nil :recently-retrieved nil :mp-value nil
      =goal> state recalling)
 
-  (p known-right
-     =goal> state recalling right-dir =t
-     =retrieval> turn =t performance =p
+  (p right-first-rated
+     =goal> state recalling right-dir =t best-perf nil
+     =retrieval> turn =t >= performance 0 performance =p
      ==>
-     =goal> right-perf =p state recognise)
+     =goal> state recognise right-known rated best-perf =p best-way right best-dir =t)
 
-  (p known-straight
-     =goal> state recalling straight-dir =t
-     =retrieval> turn =t performance =p
+  (p right-better
+     =goal> state recalling right-dir =t best-perf =b
+     =retrieval> turn =t >= performance 0 < performance =b performance =p
      ==>
-     =goal> straight-perf =p state recognise)
+     =goal> state recognise right-known rated best-perf =p best-way right best-dir =t)
 
-  (p known-left
-     =goal> state recalling left-dir =t
-     =retrieval> turn =t performance =p
+  (p right-not-better
+     =goal> state recalling right-dir =t best-perf =b
+     =retrieval> turn =t >= performance =b
      ==>
-     =goal> left-perf =p state recognise)
+     =goal> state recognise right-known rated)
 
-  (p known-back
+  (p right-unrated
+     =goal> state recalling right-dir =t right-known nil
+     =retrieval> turn =t performance -1
+     ==>
+     =goal> state recognise right-known taken)
+
+  (p right-unrated-again
+     =goal> state recalling right-dir =t - right-known nil
+     =retrieval> turn =t performance -1
+     ==>
+     =goal> state recognise)
+
+  (p straight-first-rated
+     =goal> state recalling straight-dir =t best-perf nil
+     =retrieval> turn =t >= performance 0 performance =p
+     ==>
+     =goal> state recognise straight-known rated best-perf =p best-way straight best-dir =t)
+
+  (p straight-better
+     =goal> state recalling straight-dir =t best-perf =b
+     =retrieval> turn =t >= performance 0 < performance =b performance =p
+     ==>
+     =goal> state recognise straight-known rated best-perf =p best-way straight best-dir =t)
+
+  (p straight-not-better
+     =goal> state recalling straight-dir =t best-perf =b
+     =retrieval> turn =t >= performance =b
+     ==>
+     =goal> state recognise straight-known rated)
+
+  (p straight-unrated
+     =goal> state recalling straight-dir =t straight-known nil
+     =retrieval> turn =t performance -1
+     ==>
+     =goal> state recognise straight-known taken)
+
+  (p straight-unrated-again
+     =goal> state recalling straight-dir =t - straight-known nil
+     =retrieval> turn =t performance -1
+     ==>
+     =goal> state recognise)
+
+  (p left-first-rated
+     =goal> state recalling left-dir =t best-perf nil
+     =retrieval> turn =t >= performance 0 performance =p
+     ==>
+     =goal> state recognise left-known rated best-perf =p best-way left best-dir =t)
+
+  (p left-better
+     =goal> state recalling left-dir =t best-perf =b
+     =retrieval> turn =t >= performance 0 < performance =b performance =p
+     ==>
+     =goal> state recognise left-known rated best-perf =p best-way left best-dir =t)
+
+  (p left-not-better
+     =goal> state recalling left-dir =t best-perf =b
+     =retrieval> turn =t >= performance =b
+     ==>
+     =goal> state recognise left-known rated)
+
+  (p left-unrated
+     =goal> state recalling left-dir =t left-known nil
+     =retrieval> turn =t performance -1
+     ==>
+     =goal> state recognise left-known taken)
+
+  (p left-unrated-again
+     =goal> state recalling left-dir =t - left-known nil
+     =retrieval> turn =t performance -1
+     ==>
+     =goal> state recognise)
+
+  (p back-known
+     "The way the robot came by is not weighed."
      =goal> state recalling back-dir =t
-     =retrieval> turn =t performance =p
+     =retrieval> turn =t
      ==>
-     =goal> back-perf =p state recognise)
+     =goal> state recognise)
 
   (p recalled-all
      =goal> state recalling
@@ -333,77 +462,247 @@
      =goal> state weigh from-north =n from-east =e from-south =s from-west =w steps n0)
 
   ;; ------------------------------------------------------------------
-  ;; Deciding: a new branch (perimeter strategy) or the best known way.
+  ;; Deciding. First: is there a new way (neither a wall nor known)? And
+  ;; how good is the best known way: good (below very-poor), poor (below
+  ;; dead-end) or none?
 
-  (p weigh-ways
-     =goal> state weigh
-            right-dist =rd straight-dist =sd left-dist =ld
-            right-perf =rp straight-perf =sp left-perf =lp
+  (p new-way-right
+     =goal> state weigh right-known nil
      ==>
-     !bind! =choice (weigh-ways =rd =sd =ld =rp =sp =lp)
-     =goal> choice =choice state decide)
+     =goal> state choose has-new yes)
+
+  (p new-way-straight
+     =goal> state weigh straight-known nil
+     ==>
+     =goal> state choose has-new yes)
+
+  (p new-way-left
+     =goal> state weigh left-known nil
+     ==>
+     =goal> state choose has-new yes)
+
+  (p no-new-way
+     =goal> state weigh - right-known nil - straight-known nil - left-known nil
+     ==>
+     =goal> state choose has-new no)
+
+  (p best-is-good
+     =goal> state choose very-poor =vp < best-perf =vp
+     ==>
+     =goal> state decide good yes)
+
+  (p best-is-poor
+     =goal> state choose very-poor =vp dead-end =de >= best-perf =vp < best-perf =de
+     ==>
+     =goal> state decide good poor)
+
+  (p best-is-dead
+     =goal> state choose dead-end =de >= best-perf =de escape-after =ea < purges =ea
+     ==>
+     =goal> state decide good no)
+
+  (p escape-dead-ends
+     "Robustness, beyond the paper (escape-after): after so many purges in
+      one run the robot is caught in a branch its own marks have sealed
+      (a loop's mark or a confused junction can be wrong): dead-end marks
+      count as poor ways, taken as a last resort."
+     =goal> state choose dead-end =de >= best-perf =de escape-after =ea >= purges =ea
+     ==>
+     =goal> state decide good poor)
+
+  (p no-best
+     =goal> state choose best-perf nil
+     ==>
+     =goal> state decide good no)
+
+  ;; Then: a new branch, or the best known way. With both, EXPLORE and
+  ;; EXPLOIT compete; the explore-or-exploit utility offset lowers
+  ;; EXPLOIT's utility the worse the best known way is, and adds ACT-R's
+  ;; noise, so the better the performance, the likelier the conservative
+  ;; choice.
+
+  (p explore
+     =goal> state decide has-new yes good yes
+     ==>
+     =goal> state explore choice explore weighed yes)
+
+  (p exploit
+     =goal> state decide has-new yes good yes best-way =t best-dir =d
+     ==>
+     =goal> state go choice exploit weighed yes target =t way =d)
+
+  (p explore-only
+     "Only new ways, or known ones that are poor: a new branch."
+     =goal> state decide has-new yes - good yes
+     ==>
+     =goal> state explore choice explore weighed no)
+
+  (p exploit-only
+     "All selectable ways are known: the best one."
+     =goal> state decide has-new no good yes best-way =t best-dir =d
+     ==>
+     =goal> state go choice exploit weighed no target =t way =d)
+
+  ;; Among new ways the perimeter rule: these three compete by utility,
+  ;; which is where the strategies differ.
 
   (p explore-right
-     =goal> state decide choice explore - right-dist 0 right-perf none right-dir =d
+     =goal> state explore right-known nil right-dir =d
      ==>
      =goal> target right way =d state go)
 
   (p explore-straight
-     =goal> state decide choice explore - straight-dist 0 straight-perf none straight-dir =d
+     =goal> state explore straight-known nil straight-dir =d
      ==>
      =goal> target straight way =d state go)
 
   (p explore-left
-     =goal> state decide choice explore - left-dist 0 left-perf none left-dir =d
+     =goal> state explore left-known nil left-dir =d
      ==>
      =goal> target left way =d state go)
 
-  (p exploit
-     =goal> state decide choice exploit
-            right-perf =rp straight-perf =sp left-perf =lp
-            right-dir =r straight-dir =s left-dir =l back-dir =b
+  ;; No new way and no good one. A way taken in this run but not rated yet
+  ;; means a loop: the last unrated way taken is marked (loop-mark, a dead
+  ;; end as the paper says) and the robot retraces its steps along that
+  ;; taken way.
+
+  (p loop-right
+     =goal> state decide has-new no - good yes right-known taken right-dir =d
      ==>
-     !bind! =rel (best-known =rp =sp =lp)
-     !bind! =d (direction-of =rel =r =s =l =b)
-     =goal> target =rel way =d state go)
+     =goal> state loop choice loop weighed no target right way =d)
+
+  (p loop-straight
+     =goal> state decide has-new no - good yes straight-known taken straight-dir =d
+     ==>
+     =goal> state loop choice loop weighed no target straight way =d)
+
+  (p loop-left
+     =goal> state decide has-new no - good yes left-known taken left-dir =d
+     ==>
+     =goal> state loop choice loop weighed no target left way =d)
+
+  (p take-poor-way
+     "Only poor ways: the least bad one."
+     =goal> state decide has-new no good poor best-way =t best-dir =d
+            - right-known taken - straight-known taken - left-known taken
+     ==>
+     =goal> state go choice exploit weighed no target =t way =d)
 
   (p purge-branch
-     "No selectable way: this branch is dead. The way taken at the junction
-      before, which led here, is marked as a dead end, and the robot goes
-      back the way it first came into this junction."
-     =goal> state decide choice purge north =n east =e south =s west =w
-            right-dir =r straight-dir =t left-dir =l back-dir =b
+     "Only walls and dead ends: this branch is dead."
+     =goal> state decide has-new no good no purges =pu
+            - right-known taken - straight-known taken - left-known taken
      ==>
-     !bind! =d (purge-branch =n =e =s =w =b)
-     !bind! =rel (relative-of =d =r =t =l =b)
-     =goal> target =rel way =d state go)
+     !bind! =next (+ =pu 1)
+     =goal> state purge choice purge weighed no purges =next)
 
-  (p detect-loop
-     "The only way left was taken in this run: a loop."
-     =goal> state decide choice loop back-dir =d
+  ;; Purging: the last junction use, which brought the robot into this
+  ;; branch, is recalled and its way marked very poor; the robot goes back.
+
+  (p purge-recall
+     =goal> state purge run =r uses =u - uses 0
+     ?retrieval> state free
      ==>
-     !eval! (mark-loop)
-     =goal> target back way =d state go)
+     +retrieval> isa junction-use trip =r order =u :mp-value nil
+     =goal> state purge-mark)
 
-  ;; Taking the chosen way: remember it (a new junction chunk for a way not
-  ;; taken before), then turn from the left-facing heading to it and go.
+  (p purge-nothing
+     =goal> state purge uses 0 back-dir =b
+     ==>
+     =goal> state go target back way =b)
 
-  (p take-new-way
-     =goal> state go way =abs north =n east =e south =s west =w back-dir =b
+  (p purge-mark
+     =goal> state purge-mark very-poor =vp back-dir =b
+     =retrieval> north =n east =e south =s west =w turn =t
      ?imaginal> state free
-     !eval! (new-way-p =n =e =s =w =abs)
      ==>
-     !eval! (use-junction =n =e =s =w =abs =b)
-     +imaginal> isa junction north =n east =e south =s west =w
-                turn =abs performance -1
-     =goal> state depart)
+     +imaginal> isa junction north =n east =e south =s west =w turn =t performance =vp
+     =goal> state go target back way =b)
 
-  (p take-known-way
-     =goal> state go way =abs north =n east =e south =s west =w back-dir =b
-     !eval! (not (new-way-p =n =e =s =w =abs))
+  (p purge-forgotten
+     =goal> state purge-mark back-dir =b
+     ?retrieval> buffer failure
      ==>
-     !eval! (use-junction =n =e =s =w =abs =b)
-     =goal> state depart)
+     =goal> state go target back way =b)
+
+  ;; The loop: walk back this run's junction uses, the last first, until
+  ;; one whose way has no rating.
+
+  (p loop-start
+     =goal> state loop uses =u
+     ==>
+     =goal> state loop-recall probe =u)
+
+  (p loop-recall
+     =goal> state loop-recall run =r probe =o - probe 0
+     ?retrieval> state free
+     ==>
+     +retrieval> isa junction-use trip =r order =o :mp-value nil
+     =goal> state loop-use)
+
+  (p loop-use
+     =goal> state loop-use
+     =retrieval> north =n east =e south =s west =w turn =t
+     ==>
+     +retrieval> isa junction north =n east =e south =s west =w turn =t
+                 >= performance 0 :mp-value nil
+     =goal> state loop-check mark-north =n mark-east =e mark-south =s mark-west =w
+            mark-turn =t)
+
+  (p loop-rated
+     =goal> state loop-check probe =o
+     =retrieval> isa junction
+     ==>
+     !bind! =p (- =o 1)
+     =goal> state loop-recall probe =p)
+
+  (p loop-unrated
+     =goal> state loop-check loop-mark =lm mark-north =n mark-east =e mark-south =s
+            mark-west =w mark-turn =t
+     ?retrieval> buffer failure
+     ?imaginal> state free
+     ==>
+     +imaginal> isa junction north =n east =e south =s west =w turn =t performance =lm
+     =goal> state loop-leave)
+
+  (p loop-forgotten
+     =goal> state loop-use
+     ?retrieval> buffer failure
+     ==>
+     =goal> state loop-leave)
+
+  (p loop-none-unrated
+     =goal> state loop-recall probe 0
+     ==>
+     =goal> state loop-leave)
+
+  (p loop-leave
+     =goal> state loop-leave
+     ==>
+     =goal> state go)
+
+  ;; Taking the chosen way: a junction chunk says it was taken (performance
+  ;; -1; the same chunk again merges with the one in memory), a
+  ;; junction-use chunk when and how; then turn from the left-facing
+  ;; heading to it and go.
+
+  (p take-way
+     =goal> state go way =t north =n east =e south =s west =w
+     ?imaginal> state free
+     ==>
+     +imaginal> isa junction north =n east =e south =s west =w turn =t performance -1
+     =goal> state use)
+
+  (p note-use
+     =goal> state use way =t north =n east =e south =s west =w back-dir =b
+            choice =c weighed =wd run =r uses =u
+     ?imaginal> state free
+     ==>
+     !bind! =now (mp-time)
+     !bind! =o (+ =u 1)
+     +imaginal> isa junction-use north =n east =e south =s west =w turn =t from =b
+                choice =c weighed =wd trip =r order =o time =now
+     =goal> state depart uses =o)
 
   (p depart-right
      "Facing left after measuring: the right-hand way is behind."
@@ -433,18 +732,25 @@
      =goal> heading =d counter =n state begin)
 
   ;; ------------------------------------------------------------------
-  ;; A wall ahead: a curve or a dead end. Look right, then left; follow the
-  ;; open one; if neither is open it is a dead end: go back, and mark the
-  ;; way taken at the last junction as leading to a dead end.
+  ;; A wall ahead: a curve or a dead end. Recall the compass, look right,
+  ;; then left; follow the open one; if neither is open it is a dead end:
+  ;; go back, and mark the way taken at the last junction as a dead end.
+
+  (p wall-orient
+     =goal> state wall-orient heading =h
+     ?retrieval> state free
+     ==>
+     +retrieval> isa compass facing =h :mp-value nil
+     =goal> state wall-right)
 
   (p wall-look-right
      =goal> state wall-right heading =h counter =c
+     =retrieval> isa compass facing =h right =r left =l back =b
      ?nxt-motor> state free
      ==>
-     !bind! =r (right-of =h)
      !bind! =n (+ =c 1)
      +nxt-motor> cmd turn-right direction =r counter =n
-     =goal> heading =r counter =n state wall-read-right)
+     =goal> heading =r left-dir =l back-dir =b counter =n state wall-read-right)
 
   (p wall-measure-right
      =goal> state wall-read-right
@@ -454,19 +760,18 @@
      =goal> state wall-turn)
 
   (p curve-right
-     =goal> state wall-turn
-     =nxt-distance> > distance 40
+     =goal> state wall-turn wall-cm =w
+     =nxt-distance> >= distance =w
      ==>
      =goal> state begin)
 
   (p wall-look-left
-     =goal> state wall-turn heading =h counter =c
-     =nxt-distance> <= distance 40
+     =goal> state wall-turn left-dir =l counter =c wall-cm =w
+     =nxt-distance> < distance =w
      ==>
-     !bind! =b (back-of =h)
      !bind! =n (+ =c 1)
-     +nxt-motor> cmd turn-around direction =b counter =n
-     =goal> heading =b counter =n state wall-left)
+     +nxt-motor> cmd turn-around direction =l counter =n
+     =goal> heading =l counter =n state wall-left)
 
   (p wall-measure-left
      =goal> state wall-left
@@ -476,37 +781,130 @@
      =goal> state wall-read-left)
 
   (p curve-left
-     =goal> state wall-read-left
-     =nxt-distance> > distance 40
+     =goal> state wall-read-left wall-cm =w
+     =nxt-distance> >= distance =w
      ==>
      =goal> state begin)
 
   (p dead-end
-     =goal> state wall-read-left heading =h counter =c
-     =nxt-distance> <= distance 40
+     =goal> state wall-read-left back-dir =b counter =c wall-cm =w
+     =nxt-distance> < distance =w
      ==>
-     !eval! (mark-dead-end)
-     !bind! =l (left-of =h)
      !bind! =n (+ =c 1)
-     +nxt-motor> cmd turn-left direction =l counter =n
-     =goal> heading =l counter =n state begin)
+     +nxt-motor> cmd turn-left direction =b counter =n
+     -imaginal>
+     =goal> heading =b counter =n state dead-recall)
+
+  (p dead-recall
+     "The last junction use is the way that led here."
+     =goal> state dead-recall run =r uses =u - uses 0
+     ?retrieval> state free
+     ==>
+     +retrieval> isa junction-use trip =r order =u :mp-value nil
+     =goal> state dead-mark)
+
+  (p dead-nothing
+     =goal> state dead-recall uses 0
+     ==>
+     =goal> state begin)
+
+  (p dead-mark
+     =goal> state dead-mark dead-end =de
+     =retrieval> north =n east =e south =s west =w turn =t
+     ?imaginal> state free
+     ==>
+     +imaginal> isa junction north =n east =e south =s west =w turn =t performance =de
+     =goal> state begin)
+
+  (p dead-forgotten
+     =goal> state dead-mark
+     ?retrieval> buffer failure
+     ==>
+     =goal> state begin)
 
   ;; ------------------------------------------------------------------
-  ;; The goal: rate every junction used in this run (policy iteration),
-  ;; then start again from the start, keeping the memory.
+  ;; The goal: rate every junction use of this run, the last first
+  ;; (policy iteration): the new performance is the time from the use to
+  ;; the goal; it is stored unless the way is marked a dead end or already
+  ;; has a rating as good. Then start again from the start, keeping memory.
 
-  (p store-last-junction
-     "The junction chunk still being built goes to memory before rating."
+  (p file-last-use
+     "The last junction use, still in the imaginal buffer, goes to memory."
      =goal> state rate
      =imaginal>
      ==>
      -imaginal>)
 
   (p rate-junctions
-     =goal> state rate
+     =goal> state rate uses =u
      ?imaginal> state free buffer empty
      ==>
-     !eval! (rate-run)
+     =goal> state rate-recall probe =u)
+
+  (p rate-recall
+     =goal> state rate-recall run =r probe =o - probe 0
+     ?retrieval> state free
+     ==>
+     +retrieval> isa junction-use trip =r order =o :mp-value nil
+     =goal> state rate-use)
+
+  (p rate-use
+     =goal> state rate-use goal-time =g dead-end =de
+     =retrieval> north =n east =e south =s west =w turn =t time =u
+     ==>
+     !bind! =perf (- =g =u)
+     +retrieval> isa junction north =n east =e south =s west =w turn =t
+                 performance =de :mp-value nil
+     =goal> state rate-dead rate-perf =perf mark-north =n mark-east =e mark-south =s
+            mark-west =w mark-turn =t)
+
+  (p rate-forgotten
+     =goal> state rate-use probe =o
+     ?retrieval> buffer failure
+     ==>
+     !bind! =p (- =o 1)
+     =goal> state rate-recall probe =p)
+
+  (p rate-dead-end
+     "A dead end stays a dead end."
+     =goal> state rate-dead probe =o
+     =retrieval> isa junction
+     ==>
+     !bind! =p (- =o 1)
+     =goal> state rate-recall probe =p)
+
+  (p rate-not-dead
+     =goal> state rate-dead rate-perf =perf mark-north =n mark-east =e mark-south =s
+            mark-west =w mark-turn =t
+     ?retrieval> buffer failure
+     ==>
+     +retrieval> isa junction north =n east =e south =s west =w turn =t
+                 >= performance 0 <= performance =perf :mp-value nil
+     =goal> state rate-better)
+
+  (p rate-keep-old
+     "A rating as good is already known: keep it."
+     =goal> state rate-better probe =o
+     =retrieval> isa junction
+     ==>
+     !bind! =p (- =o 1)
+     =goal> state rate-recall probe =p)
+
+  (p rate-store
+     =goal> state rate-better probe =o rate-perf =perf mark-north =n mark-east =e
+            mark-south =s mark-west =w mark-turn =t
+     ?retrieval> buffer failure
+     ?imaginal> state free
+     ==>
+     !bind! =p (- =o 1)
+     +imaginal> isa junction north =n east =e south =s west =w turn =t performance =perf
+     =goal> state rate-recall probe =p)
+
+  (p rated-all
+     =goal> state rate-recall probe 0
+     ?imaginal> state free
+     ==>
+     -imaginal>
      =goal> state distances)
 
   (p compute-distances
@@ -524,14 +922,17 @@
      =goal> state restart)
 
   (p start-again
-     "Back at the start (the host puts the robot there): forget what was
-      on the screen and begin the next run."
-     =goal> state restart
+     "Back at the start (the experimenter puts the robot there, facing the
+      start heading): forget what was on the screen and begin the next run."
+     =goal> state restart run =r wall-cm =w dead-end =de very-poor =vp loop-mark =lm
+            escape-after =ea
      ==>
      !bind! =h (restart)
+     !bind! =next (+ =r 1)
      -visual-location>
      -visual>
-     +goal> isa nav state begin heading =h counter 0 steps n0)
+     +goal> isa nav state begin heading =h counter 0 steps n0 run =next uses 0 purges 0
+            wall-cm =w dead-end =de very-poor =vp loop-mark =lm escape-after =ea)
 
   ;; Stopping on a patch: the colour sensor is 4 cm ahead of the axle and
   ;; sees a 24 cm patch 16 cm before the axle reaches its middle (0.64 s at
@@ -541,5 +942,11 @@
   ;; centre lines.
   (spp (see-junction see-wall-ahead see-goal) :at 0.4)
 
-  (define-chunks (first-goal isa nav state restart))
+  ;; The model's constants (named navigation parameters; the host may set
+  ;; other values before the run): wall threshold in cm, the performance of
+  ;; a dead end, of a purged branch, the mark of a loop, and the purges
+  ;; in a run after which dead-end marks count as poor ways.
+  (define-chunks (first-goal isa nav state restart run 0
+                             wall-cm 40 dead-end 10000 very-poor 5000 loop-mark 10000
+                             escape-after 2))
   (goal-focus first-goal))

@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use actr_engine::Output;
 use anyhow::Context;
-use navigation::{Strategy, SubjectConfig};
+use navigation::{ModelSource, Settings, Strategy, SubjectConfig};
 
 use crate::exit::bad_input;
 
@@ -17,9 +17,17 @@ pub struct NavigateArgs {
     /// maze2-edge, maze2-center).
     #[arg(long)]
     pub maze: String,
-    /// deterministic, random or gaussian.
-    #[arg(long, default_value = "gaussian")]
-    pub strategy: String,
+    /// The strategy (crates/navigation/src/strategy.rs).
+    #[arg(long, value_enum, default_value_t = Strategy::Gaussian)]
+    pub strategy: Strategy,
+    /// The model file (default: the bundled models/navigation.lisp).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Set a parameter: an ACT-R parameter (`:egs=0.5`) or a navigation
+    /// parameter (`explore-scale=120`; docs/navigation.md lists them).
+    /// Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// ACT-R time in seconds.
@@ -45,13 +53,24 @@ pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
     maze::Maze::load(spec).map_err(bad_input)
 }
 
+/// The model (`--model`, default the bundled one) and the `--set`s: bad
+/// input if either is wrong.
+pub fn model_and_settings(
+    model: Option<&std::path::Path>,
+    set: &[String],
+) -> anyhow::Result<(Arc<ModelSource>, Settings)> {
+    let model = match model {
+        Some(path) => Arc::new(ModelSource::from_file(path).map_err(bad_input)?),
+        None => navigation::bundled(),
+    };
+    let settings = Settings::parse(set.iter().map(String::as_str))
+        .map_err(|e| bad_input(format!("--set: {e}")))?;
+    Ok((model, settings))
+}
+
 pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
-    let strategy = Strategy::from_name(&args.strategy).ok_or_else(|| {
-        bad_input(format!(
-            "unknown strategy {} (deterministic, random or gaussian)",
-            args.strategy
-        ))
-    })?;
+    let strategy = args.strategy;
+    let (model, settings) = model_and_settings(args.model.as_deref(), &args.set)?;
     if !(args.time > 0.0 && args.time.is_finite()) {
         return Err(bad_input(format!(
             "--time must be a positive number of seconds, not {}",
@@ -60,6 +79,8 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
     }
     let maze = Arc::new(load_maze(&args.maze)?);
     let mut config = SubjectConfig::new(strategy, args.seed);
+    config.model = model;
+    config.settings = settings;
     config.time_s = args.time;
     config.trace = args.trace;
     let result = match &args.nxt {

@@ -1,55 +1,44 @@
-//! The navigation model's Lisp functions, provided by the host as ACT-R
-//! host commands (as the paper's model had them as Lisp defuns): compass
-//! arithmetic, the weighing of a junction's ways, and the bookkeeping of a
-//! run with the rating function (policy iteration: each junction way used
-//! in a run is rated by the time from its last use to the goal, keeping the
-//! better value).
+//! What the host gives the navigation model, and what it observes.
+//!
+//! The model calls only the host commands of [`HOST_COMMANDS`]: none
+//! chooses a way, draws a random number or reads the run's history from
+//! outside declarative memory. The strategies' utility offsets
+//! ([`EXPLORE_OR_EXPLOIT`], [`GAUSSIAN_PERIMETER`]) are ACT-R's
+//! `:utility-offsets` hook: arithmetic on a production's utility with
+//! ACT-R's own noise (`act-r-noise`, from the model's random stream); the
+//! choice stays ACT-R's conflict resolution.
+//!
+//! The decisions are read back from the model's `junction-use` chunks in
+//! declarative memory after the run ([`decisions`]): observation only.
 
 use std::sync::{Arc, Mutex};
 
 use actr_engine::{ChunkId, Engine, Kernel, Value};
 use maze::{Maze, PathRecorder};
 
-use crate::Strategy;
+use crate::settings::NavParams;
 
-/// The performance value of a way that leads to a dead end: never taken
-/// again.
-pub const DEAD_END: f64 = 10_000.0;
+/// The host commands the model file may call, and why each is not
+/// cognition (docs/navigation.md lists them from here; a test checks the
+/// model file against this list).
+pub const HOST_COMMANDS: &[(&str, &str)] = &[
+    (
+        "restart",
+        "the experimenter, not the subject: puts the robot back at the start (facing the start \
+         heading, which it returns, as the experimenter tells the subject), records the run \
+         that ended at the goal",
+    ),
+    (
+        "goal-distances",
+        "arithmetic of the paper's distance computation (shortest sums of the counted steps \
+         stored in waypoint chunks); no decision uses its result",
+    ),
+];
 
-/// The "very poor" value of a purged branch or a way that closed a loop:
-/// taken again only when nothing better is left (junctions with the same
-/// distances are confused, so such a mark can be wrong).
-pub const VERY_POOR: f64 = 5_000.0;
-
-/// The model's free parameters (docs/navigation.md gives the reasons).
-#[derive(Clone, Debug)]
-pub struct NavParams {
-    /// Seconds: the best known way is taken with probability
-    /// `1 / (1 + performance / exploit_scale_s)` when there are also new ways.
-    pub exploit_scale_s: f64,
-    /// Random-walk strategy: utility noise `:egs`.
-    pub random_egs: f64,
-    /// Random-walk strategy: reward at the goal and at a dead end.
-    pub goal_reward: f64,
-    pub dead_end_reward: f64,
-    /// Gaussian strategy: centres of the offsets for right, straight, left.
-    pub gaussian_centres: [f32; 3],
-    /// Gaussian strategy: the act-r-noise s around the centres.
-    pub gaussian_s: f32,
-}
-
-impl Default for NavParams {
-    fn default() -> Self {
-        NavParams {
-            exploit_scale_s: 60.0,
-            random_egs: 1.0,
-            goal_reward: 100.0,
-            dead_end_reward: -20.0,
-            gaussian_centres: [4.0, 2.0, 0.0],
-            gaussian_s: 0.5,
-        }
-    }
-}
+/// The utility offset that weighs exploring against exploiting.
+pub const EXPLORE_OR_EXPLOIT: &str = "explore-or-exploit";
+/// The gaussian perimeter strategy's utility offsets.
+pub const GAUSSIAN_PERIMETER: &str = "gaussian-perimeter";
 
 /// One completed run, from the start to the goal.
 #[derive(Clone, Debug)]
@@ -65,7 +54,8 @@ pub struct RunRecord {
     pub pao: f64,
 }
 
-/// One decision at a junction.
+/// One decision at a junction, as the model's `junction-use` chunk
+/// records it.
 #[derive(Clone, Debug)]
 pub struct Decision {
     /// The run it belongs to (1-based).
@@ -81,32 +71,28 @@ pub struct Decision {
     /// How many of right, straight and left were open (a real choice
     /// needs at least two).
     pub choices: usize,
-    /// What the weighing said: explore, exploit, purge or loop.
+    /// What the model chose: EXPLORE (a new way), EXPLOIT (the best known
+    /// way), PURGE or LOOP.
     pub choice: String,
+    /// Whether exploring and exploiting competed (a new way and a good
+    /// known way were both there): an exploration decision.
+    pub weighed: bool,
+    /// Whether there was a real choice of way (two or more of right,
+    /// straight and left open).
+    pub real_choice: bool,
 }
 
 /// Puts the simulated robot back at the start; returns the start heading
 /// (north, east, …) and the path walked since the last call.
 pub type Restart = Box<dyn FnMut() -> (String, Option<PathRecorder>) + Send>;
 
-/// What the host functions share.
+/// What the host records of a subject.
 pub struct NavState {
     maze: Arc<Maze>,
-    strategy: Strategy,
-    params: NavParams,
     restart: Option<Restart>,
     run: usize,
     run_start_ms: u64,
-    /// This run's decisions: (signature, turn, time ms).
-    taken: Vec<([i64; 4], String, u64)>,
-    /// Each junction entered in this run: its signature, the way it was
-    /// first entered by, and the decision at another junction that led
-    /// into it (its parent in the search).
-    entries: Vec<Entry>,
-    last_choice: String,
-    junctions: Junctions,
     pub runs: Vec<RunRecord>,
-    pub all_decisions: Vec<Decision>,
     /// The distance computation at each goal: (run, junction signature,
     /// counted steps to the goal).
     pub goal_distances: Vec<(usize, [i64; 4], i64)>,
@@ -114,50 +100,23 @@ pub struct NavState {
 }
 
 impl NavState {
-    pub fn new(
-        maze: Arc<Maze>,
-        strategy: Strategy,
-        params: NavParams,
-        restart: Option<Restart>,
-    ) -> NavState {
+    pub fn new(maze: Arc<Maze>, restart: Option<Restart>) -> NavState {
         NavState {
             maze,
-            strategy,
-            params,
             restart,
             run: 0,
             run_start_ms: 0,
-            taken: Vec::new(),
-            entries: Vec::new(),
-            last_choice: String::new(),
-            junctions: Junctions::default(),
             runs: Vec::new(),
-            all_decisions: Vec::new(),
             goal_distances: Vec::new(),
             paths: Vec::new(),
         }
     }
 }
 
-#[derive(Clone, Debug)]
-struct Entry {
-    signature: [i64; 4],
-    back: String,
-    parent: Option<([i64; 4], String)>,
-}
-
 type Args<'a> = &'a [Option<Value>];
 type HostResult = Result<Option<Value>, String>;
 
 const DIRS: [&str; 4] = ["NORTH", "EAST", "SOUTH", "WEST"];
-
-fn name_of(k: &Kernel, v: Option<Value>) -> Result<String, String> {
-    match v {
-        Some(Value::Chunk(c)) => Ok(k.chunk_name(c).to_string()),
-        Some(Value::Symbol(s)) => Ok(k.names.symbol_name(s).to_string()),
-        other => Err(format!("a name was expected, not {other:?}")),
-    }
-}
 
 fn number_of(v: Option<Value>) -> Option<f64> {
     v.and_then(Value::as_number)
@@ -169,18 +128,6 @@ fn int_of(v: Option<Value>) -> Result<i64, String> {
         .ok_or_else(|| "a number was expected".to_string())
 }
 
-fn chunk(k: &mut Kernel, name: &str) -> Option<Value> {
-    Some(Value::Chunk(k.chunk_for_name(name)))
-}
-
-fn rotate(dir: &str, quarter_turns: usize) -> Result<&'static str, String> {
-    let i = DIRS
-        .iter()
-        .position(|d| *d == dir)
-        .ok_or_else(|| format!("{dir} is not a compass direction"))?;
-    Ok(DIRS[(i + quarter_turns) % 4])
-}
-
 fn signature(args: Args<'_>) -> Result<[i64; 4], String> {
     Ok([
         int_of(args[0])?,
@@ -190,142 +137,19 @@ fn signature(args: Args<'_>) -> Result<[i64; 4], String> {
     ])
 }
 
-/// The junction chunks of declarative memory by signature and turn, so that
-/// finding one is a hash look-up instead of a search of DM. It catches up
-/// with DM on each use: DM only grows (chunks are appended, never removed),
-/// and a junction chunk's signature and turn never change once it is in DM
-/// (only its performance does), so a chunk indexed stays right.
-#[derive(Default)]
-pub struct Junctions {
-    /// DM members already looked at.
-    scanned: usize,
-    /// The first (oldest) DM chunk for each (signature, resolved turn), as
-    /// a search of DM in insertion order finds it.
-    first: actr_engine::symbols::FxHashMap<([i64; 4], ChunkId), ChunkId>,
-    /// NORTH, EAST, SOUTH, WEST, TURN.
-    slots: Option<[actr_engine::symbols::SlotId; 5]>,
-}
-
-impl Junctions {
-    fn slots(&mut self, k: &mut Kernel) -> [actr_engine::symbols::SlotId; 5] {
-        *self.slots.get_or_insert_with(|| {
-            [
-                k.names.slot(DIRS[0]),
-                k.names.slot(DIRS[1]),
-                k.names.slot(DIRS[2]),
-                k.names.slot(DIRS[3]),
-                k.names.slot("TURN"),
-            ]
-        })
-    }
-
-    /// The signature and resolved turn of a chunk, if it has all five slots
-    /// with whole numbers and a chunk.
-    fn key_of(
-        k: &Kernel,
-        slots: &[actr_engine::symbols::SlotId; 5],
-        c: ChunkId,
-    ) -> Option<([i64; 4], ChunkId)> {
-        let ch = k.chunks.chunk(c);
-        let mut sig = [0i64; 4];
-        for (i, s) in slots[..4].iter().enumerate() {
-            let x = ch.get(*s)?.as_number()?;
-            if x.fract() != 0.0 {
-                return None;
-            }
-            sig[i] = x as i64;
-        }
-        let turn = ch.get(slots[4])?.as_chunk()?;
-        Some((sig, k.chunks.resolve(turn)))
-    }
-
-    fn catch_up(&mut self, k: &mut Kernel) {
-        let slots = self.slots(k);
-        while let Some(&c) = k.dm.members.get(self.scanned) {
-            self.scanned += 1;
-            if let Some(key) = Self::key_of(k, &slots, c) {
-                self.first.entry(key).or_insert(c);
-            }
-        }
-    }
-
-    /// The junction chunk for a signature and a turn: the one being built
-    /// in the imaginal buffer, or the one in declarative memory.
-    fn find(&mut self, k: &mut Kernel, sig: [i64; 4], turn: &str) -> Option<ChunkId> {
-        let turn = k.chunk_for_name(turn);
-        let slots = self.slots(k);
-        let wanted = Some((sig, k.chunks.resolve(turn)));
-        if let Some(b) = k.find_buffer("IMAGINAL") {
-            if let Some(c) = k.buffer_chunk(b) {
-                if Self::key_of(k, &slots, c) == wanted {
-                    return Some(c);
-                }
-            }
-        }
-        self.catch_up(k);
-        let found = wanted.and_then(|key| self.first.get(&key).copied());
-        debug_assert_eq!(
-            found,
-            search_dm(k, &slots, sig, turn),
-            "junction index out of date"
-        );
-        found
-    }
-}
-
-/// The junction chunk in DM by a search of DM (what the index stands for;
-/// debug builds check the index against it).
-fn search_dm(
-    k: &Kernel,
-    slots: &[actr_engine::symbols::SlotId; 5],
-    sig: [i64; 4],
-    turn: ChunkId,
-) -> Option<ChunkId> {
-    use actr_engine::module::{Modifier, Request, SlotSpec};
-    let mut request = Request::default();
-    for (i, &slot) in slots[..4].iter().enumerate() {
-        request.slots.push(SlotSpec {
-            modifier: Modifier::Eq,
-            slot,
-            value: Some(Value::Int(sig[i])),
-        });
-    }
-    request.slots.push(SlotSpec {
-        modifier: Modifier::Eq,
-        slot: slots[4],
-        value: Some(Value::Chunk(turn)),
-    });
-    k.exact_matches(&request).into_iter().next()
-}
-
-fn performance_of(k: &Kernel, c: ChunkId) -> Option<f64> {
-    let slot = k.names.find_slot("PERFORMANCE")?;
-    number_of(k.chunks.chunk(c).get(slot))
-}
-
-fn set_performance(k: &mut Kernel, c: ChunkId, perf: f64) {
-    let slot = k.names.slot("PERFORMANCE");
-    let value = Some(Value::Float(f64::from(perf as f32)));
-    if k.chunks.chunk(c).in_dm() {
-        k.dm_set_slot(c, slot, value);
-    } else {
-        k.chunks.chunk_mut(c).set(slot, value);
-    }
-}
-
-/// Register a host command that works on the shared navigation state (each
-/// model gets its own instance of the command, all sharing `state`).
-fn with_state<F>(engine: &mut Engine, state: &Arc<Mutex<NavState>>, name: &str, f: F)
-where
-    F: Fn(&mut NavState, &mut Kernel, Args<'_>) -> HostResult + Clone + Send + 'static,
-{
+/// Register a command that works on the shared state.
+fn with_state(
+    engine: &mut Engine,
+    state: &Arc<Mutex<NavState>>,
+    name: &str,
+    f: fn(&mut NavState, &mut Kernel, Args<'_>) -> HostResult,
+) {
     let state = state.clone();
     engine.register_command(
         name,
         Box::new(move || {
             let state = state.clone();
-            let f = f.clone();
-            Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
+            Box::new(move |k: &mut Kernel, a: Args<'_>| {
                 let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
                 f(&mut st, k, a)
             })
@@ -333,325 +157,9 @@ where
     );
 }
 
-/// Register the host functions with an engine.
+/// Register the host commands of [`HOST_COMMANDS`].
 pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
-    // Compass arithmetic.
-    for (name, turns) in [("RIGHT-OF", 1usize), ("BACK-OF", 2), ("LEFT-OF", 3)] {
-        engine.register_command(
-            name,
-            Box::new(move || {
-                Box::new(move |k: &mut Kernel, a: Args<'_>| -> HostResult {
-                    let d = name_of(k, a.first().copied().flatten())?;
-                    let r = rotate(&d, turns)?;
-                    Ok(chunk(k, r))
-                })
-            }),
-        );
-    }
-    engine.register_command(
-        "DIRECTION-OF",
-        Box::new(|| {
-            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
-                let rel = name_of(k, a.first().copied().flatten())?;
-                let i = ["RIGHT", "STRAIGHT", "LEFT", "BACK"]
-                    .iter()
-                    .position(|r| *r == rel)
-                    .ok_or_else(|| format!("{rel} is not right, straight, left or back"))?;
-                Ok(a.get(i + 1).copied().flatten())
-            })
-        }),
-    );
-    // Weighing a junction's ways.
-    with_state(engine, state, "WEIGH-WAYS", |st, k, a| {
-        let dists: Vec<i64> = (0..3)
-            .map(|i| int_of(a.get(i).copied().flatten()))
-            .collect::<Result<_, _>>()?;
-        let perfs: Vec<Option<f64>> = (3..6)
-            .map(|i| number_of(a.get(i).copied().flatten()))
-            .collect();
-        let new = (0..3).any(|i| dists[i] > 0 && perfs[i].is_none());
-        let rated = |lo: f64, hi: f64| -> Vec<f64> {
-            perfs
-                .iter()
-                .flatten()
-                .copied()
-                .filter(|&p| p >= lo && p < hi)
-                .collect()
-        };
-        let good = rated(0.0, VERY_POOR);
-        let poor = rated(VERY_POOR, DEAD_END);
-        let unrated_taken = perfs.iter().flatten().any(|&p| p < 0.0);
-        let best = good.iter().copied().fold(f64::INFINITY, f64::min);
-        let choice = if new && !good.is_empty() {
-            if st.strategy == Strategy::Deterministic {
-                "EXPLOIT"
-            } else {
-                let p_exploit = 1.0 / (1.0 + best / st.params.exploit_scale_s);
-                if f64::from(k.rng.random_float(1.0)) < p_exploit {
-                    "EXPLOIT"
-                } else {
-                    "EXPLORE"
-                }
-            }
-        } else if new {
-            "EXPLORE"
-        } else if !good.is_empty() {
-            "EXPLOIT"
-        } else if unrated_taken {
-            "LOOP"
-        } else if !poor.is_empty() {
-            // Nothing better left: the least bad way.
-            "EXPLOIT"
-        } else {
-            "PURGE"
-        };
-        st.last_choice = choice.to_string();
-        Ok(chunk(k, choice))
-    });
-    engine.register_command(
-        "RELATIVE-OF",
-        Box::new(|| {
-            Box::new(|k: &mut Kernel, a: Args<'_>| -> HostResult {
-                let way = name_of(k, a.first().copied().flatten())?;
-                for (i, rel) in ["RIGHT", "STRAIGHT", "LEFT", "BACK"].iter().enumerate() {
-                    if name_of(k, a.get(i + 1).copied().flatten())? == way {
-                        return Ok(chunk(k, rel));
-                    }
-                }
-                Err(format!("{way} is none of the four ways"))
-            })
-        }),
-    );
-    with_state(engine, state, "PURGE-BRANCH", |st, k, a| {
-        let sig = signature(a)?;
-        let back = name_of(k, a.get(4).copied().flatten())?;
-        // The way taken at the junction before, which led into
-        // this dead branch, is a dead end too.
-        let entry = st.entries.iter().find(|e| e.signature == sig).cloned();
-        if let Some((s, turn)) = entry.as_ref().and_then(|e| e.parent.clone()) {
-            if let Some(c) = st.junctions.find(k, s, &turn) {
-                set_performance(k, c, VERY_POOR);
-            }
-        }
-        // Leave by the way this junction was first entered in
-        // this run. If that is the way just come (junctions with
-        // the same distances are confused), take another open
-        // way at random so that the robot cannot be caught
-        // between a junction and a dead end.
-        let entry = match entry.map(|e| e.back) {
-            Some(e) if e != back => e,
-            _ => {
-                let others: Vec<&str> = DIRS
-                    .iter()
-                    .enumerate()
-                    .filter(|&(i, d)| sig[i] > 0 && *d != back)
-                    .map(|(_, d)| *d)
-                    .collect();
-                if others.is_empty() {
-                    back
-                } else if st.strategy == Strategy::Deterministic {
-                    others[0].to_string()
-                } else {
-                    let i = k.rng.random_int(others.len() as u64) as usize;
-                    others[i].to_string()
-                }
-            }
-        };
-        Ok(chunk(k, &entry))
-    });
-    with_state(engine, state, "BEST-KNOWN", |st, k, a| {
-        let rels = ["RIGHT", "STRAIGHT", "LEFT"];
-        let perfs: Vec<Option<f64>> = (0..3)
-            .map(|i| number_of(a.get(i).copied().flatten()))
-            .collect();
-        let mut best: Option<(f64, &str)> = None;
-        for (i, rel) in rels.iter().enumerate() {
-            if let Some(p) = perfs[i] {
-                if (0.0..VERY_POOR).contains(&p) && best.is_none_or(|(b, _)| p < b) {
-                    best = Some((p, rel));
-                }
-            }
-        }
-        if let Some((_, rel)) = best {
-            return Ok(chunk(k, rel));
-        }
-        // Only very poor ways are left: the deterministic strategy
-        // takes the first (right before straight before left), the
-        // others one at random, so as not to circle for ever.
-        let poor: Vec<&str> = rels
-            .iter()
-            .enumerate()
-            .filter(|&(i, _)| perfs[i].is_some_and(|p| (VERY_POOR..DEAD_END).contains(&p)))
-            .map(|(_, r)| *r)
-            .collect();
-        let rel = match poor.len() {
-            0 => return Err("no rated way to take".into()),
-            1 => poor[0],
-            _ if st.strategy == Strategy::Deterministic => poor[0],
-            n => poor[k.rng.random_int(n as u64) as usize],
-        };
-        Ok(chunk(k, rel))
-    });
-    with_state(engine, state, "NEW-WAY-P", |st, k, a| {
-        let sig = signature(a)?;
-        let turn = name_of(k, a.get(4).copied().flatten())?;
-        let t = k.sym_t;
-        Ok(st
-            .junctions
-            .find(k, sig, &turn)
-            .is_none()
-            .then_some(Value::Symbol(t)))
-    });
-    // Bookkeeping of the run.
-    with_state(engine, state, "USE-JUNCTION", |st, k, a| {
-        let sig = signature(a)?;
-        let turn = name_of(k, a.get(4).copied().flatten())?;
-        let back = a
-            .get(5)
-            .copied()
-            .flatten()
-            .map(|v| name_of(k, Some(v)))
-            .transpose()?;
-        // The right-hand perimeter choice, from the arrival heading.
-        let (perimeter, choices) = match &back {
-            Some(b) => {
-                let heading = rotate(b, 2)?;
-                let open = |d: &str| {
-                    DIRS.iter()
-                        .position(|x| *x == d)
-                        .is_some_and(|i| sig[i] > 0)
-                };
-                let order = [rotate(heading, 1)?, heading, rotate(heading, 3)?];
-                let choices = order.iter().filter(|d| open(d)).count();
-                (
-                    order.into_iter().find(|d| open(d)) == Some(turn.as_str()),
-                    choices,
-                )
-            }
-            None => (false, 0),
-        };
-        let decision = Decision {
-            run: st.run,
-            time_s: k.now as f64 / 1000.0,
-            signature: sig,
-            turn: turn.clone(),
-            perimeter,
-            choices,
-            choice: st.last_choice.clone(),
-        };
-        st.all_decisions.push(decision);
-        if let Some(b) = back {
-            if !st.entries.iter().any(|e| e.signature == sig) {
-                let parent = st
-                    .taken
-                    .iter()
-                    .rev()
-                    .find(|(s, _, _)| *s != sig)
-                    .map(|(s, t, _)| (*s, t.clone()));
-                st.entries.push(Entry {
-                    signature: sig,
-                    back: b,
-                    parent,
-                });
-            }
-        }
-        st.taken.push((sig, turn, k.now));
-        Ok(Some(Value::Symbol(k.sym_t)))
-    });
-    with_state(engine, state, "MARK-DEAD-END", |st, k, _a| {
-        if let Some((sig, turn, _)) = st.taken.last().cloned() {
-            if let Some(c) = st.junctions.find(k, sig, &turn) {
-                set_performance(k, c, DEAD_END);
-            }
-        }
-        Ok(Some(Value::Symbol(k.sym_t)))
-    });
-    with_state(engine, state, "MARK-LOOP", |st, k, _a| {
-        // The last way taken that is not rated yet.
-        for (sig, turn, _) in st.taken.iter().rev() {
-            if let Some(c) = st.junctions.find(k, *sig, turn) {
-                if performance_of(k, c).is_some_and(|p| p < 0.0) {
-                    set_performance(k, c, VERY_POOR);
-                    break;
-                }
-            }
-        }
-        Ok(Some(Value::Symbol(k.sym_t)))
-    });
-    with_state(engine, state, "RATE-RUN", |st, k, _a| {
-        let now = k.now;
-        // Policy iteration: each way's value is the time from its
-        // last use in this run to the goal; keep the better one.
-        let mut last_use: Vec<([i64; 4], String, u64)> = Vec::new();
-        for (sig, turn, t) in &st.taken {
-            match last_use
-                .iter_mut()
-                .find(|(s, tr, _)| s == sig && tr == turn)
-            {
-                Some(e) => e.2 = *t,
-                None => last_use.push((*sig, turn.clone(), *t)),
-            }
-        }
-        for (sig, turn, t) in last_use {
-            if let Some(c) = st.junctions.find(k, sig, &turn) {
-                let new = (now - t) as f64 / 1000.0;
-                match performance_of(k, c) {
-                    Some(old) if old >= DEAD_END => {}
-                    Some(old) if old >= 0.0 && old <= new => {}
-                    _ => set_performance(k, c, new),
-                }
-            }
-        }
-        Ok(Some(Value::Symbol(k.sym_t)))
-    });
-    with_state(engine, state, "RESTART", |st, k, _a| {
-        let heading = st.maze.start_heading().name().to_ascii_uppercase();
-        let (heading, path) = match st.restart.as_mut() {
-            Some(f) => {
-                let (h, p) = f();
-                (h.to_ascii_uppercase(), p)
-            }
-            None => {
-                // A real robot cannot be put back: the subject
-                // ends at the goal.
-                if st.run > 0 {
-                    k.schedule_break(actr_engine::ModuleId::PROCEDURAL, 0);
-                }
-                (heading, None)
-            }
-        };
-        if st.run > 0 {
-            // The run that just ended at the goal.
-            let shortest = st.maze.shortest_cm().unwrap_or(0.0);
-            let walked = path
-                .as_ref()
-                .map(|p| p.grid_length_cm(&st.maze))
-                .unwrap_or(0.0);
-            let record = RunRecord {
-                index: st.run,
-                start_s: st.run_start_ms as f64 / 1000.0,
-                goal_s: k.now as f64 / 1000.0,
-                walked_cm: walked,
-                shortest_cm: shortest,
-                pao: if shortest > 0.0 {
-                    maze::pao(walked, shortest)
-                } else {
-                    0.0
-                },
-            };
-            st.runs.push(record);
-            if let Some(p) = path {
-                st.paths.push(p);
-            }
-        }
-        // The robot sees a new scene at the start.
-        k.clear_visicon();
-        st.run += 1;
-        st.run_start_ms = k.now;
-        st.taken.clear();
-        st.entries.clear();
-        Ok(chunk(k, &heading))
-    });
+    with_state(engine, state, "RESTART", restart);
     // Distance computation: from the waypoints in memory, the counted
     // distance (in steps) of every known junction to the goal.
     with_state(engine, state, "GOAL-DISTANCES", |st, k, a| {
@@ -666,28 +174,204 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
         }
         Ok(Some(Value::Symbol(k.sym_t)))
     });
-    // The gaussian perimeter strategy's utility offsets.
-    {
-        let state = state.clone();
-        engine.register_utility_offset(
-            "GAUSSIAN-PERIMETER",
-            Box::new(move || {
-                let (centres, s) = {
-                    let st = state.lock().unwrap_or_else(|e| e.into_inner());
-                    (st.params.gaussian_centres, st.params.gaussian_s)
-                };
-                Box::new(move |k: &mut Kernel, production| {
-                    let i = match k.names.symbol_name(production) {
-                        "EXPLORE-RIGHT" => 0,
-                        "EXPLORE-STRAIGHT" => 1,
-                        "EXPLORE-LEFT" => 2,
-                        _ => return None,
-                    };
-                    Some(centres[i] + k.rng.noise(s))
-                })
-            }),
-        );
+}
+
+fn restart(st: &mut NavState, k: &mut Kernel, _a: Args<'_>) -> HostResult {
+    let heading = st.maze.start_heading().name().to_ascii_uppercase();
+    let (heading, path) = match st.restart.as_mut() {
+        Some(f) => {
+            let (h, p) = f();
+            (h.to_ascii_uppercase(), p)
+        }
+        None => {
+            // A real robot cannot be put back: the subject ends at the goal.
+            if st.run > 0 {
+                k.schedule_break(actr_engine::ModuleId::PROCEDURAL, 0);
+            }
+            (heading, None)
+        }
+    };
+    if st.run > 0 {
+        // The run that just ended at the goal.
+        let shortest = st.maze.shortest_cm().unwrap_or(0.0);
+        let walked = path
+            .as_ref()
+            .map(|p| p.grid_length_cm(&st.maze))
+            .unwrap_or(0.0);
+        st.runs.push(RunRecord {
+            index: st.run,
+            start_s: st.run_start_ms as f64 / 1000.0,
+            goal_s: k.now as f64 / 1000.0,
+            walked_cm: walked,
+            shortest_cm: shortest,
+            pao: if shortest > 0.0 {
+                maze::pao(walked, shortest)
+            } else {
+                0.0
+            },
+        });
+        if let Some(p) = path {
+            st.paths.push(p);
+        }
     }
+    // The robot sees a new scene at the start.
+    k.clear_visicon();
+    st.run += 1;
+    st.run_start_ms = k.now;
+    Ok(Some(Value::Chunk(k.chunk_for_name(&heading))))
+}
+
+/// Register the utility offset functions a strategy may name.
+pub fn register_offsets(engine: &mut Engine, p: &NavParams, strategy: crate::Strategy) {
+    // Explore or exploit: EXPLOIT gets -w·ln(best / scale) plus act-r-noise
+    // s, so it wins over EXPLORE (offset 0) with probability
+    // 1 / (1 + (best / scale)^(w/s)) when no other noise is on: the better
+    // the best known way, the likelier the conservative choice.
+    let (scale, w) = (p.explore_scale_s, p.explore_weight);
+    let s = strategy.explore_noise(p) as f32;
+    engine.register_utility_offset(
+        EXPLORE_OR_EXPLOIT,
+        Box::new(move || {
+            let mut slots = None;
+            Box::new(move |k: &mut Kernel, production| {
+                if k.names.symbol_name(production) != "EXPLOIT" {
+                    return None;
+                }
+                let (goal, best) = *slots
+                    .get_or_insert_with(|| (k.find_buffer("GOAL"), k.names.slot("BEST-PERF")));
+                let c = k.buffer_chunk(goal?)?;
+                let perf = number_of(k.chunks.chunk(c).get(best))?.max(1e-3);
+                let offset = -w * (perf / scale).ln();
+                Some(offset as f32 + k.rng.noise(s))
+            })
+        }),
+    );
+    let (centres, s) = (p.gaussian_centres, p.gaussian_s as f32);
+    engine.register_utility_offset(
+        GAUSSIAN_PERIMETER,
+        Box::new(move || {
+            Box::new(move |k: &mut Kernel, production| {
+                let i = crate::strategy::EXPLORE_PRODUCTIONS
+                    .iter()
+                    .position(|p| *p == k.names.symbol_name(production))?;
+                Some(centres[i] as f32 + k.rng.noise(s))
+            })
+        }),
+    );
+}
+
+/// The model's constants in its first goal chunk (see the model file).
+pub fn set_goal_constants(k: &mut Kernel, p: &NavParams) -> Result<(), String> {
+    let sym = k.names.symbol("FIRST-GOAL");
+    let goal = k
+        .chunks
+        .find(sym)
+        .ok_or("the model has no FIRST-GOAL chunk")?;
+    for (slot, x) in [
+        ("WALL-CM", p.wall_cm),
+        ("DEAD-END", p.dead_end),
+        ("VERY-POOR", p.very_poor),
+        ("LOOP-MARK", p.loop_mark),
+        // 0 switches the rule off: no run has that many purges.
+        (
+            "ESCAPE-AFTER",
+            if p.escape_after > 0.0 {
+                p.escape_after
+            } else {
+                1e9
+            },
+        ),
+    ] {
+        let s = k.names.slot(slot);
+        let v = if x.fract() == 0.0 {
+            Value::Int(x as i64)
+        } else {
+            Value::Float(x)
+        };
+        k.chunks.chunk_mut(goal).set(s, Some(v));
+    }
+    Ok(())
+}
+
+fn name_of(k: &Kernel, v: Option<Value>) -> Option<String> {
+    match v? {
+        Value::Chunk(c) => Some(k.chunk_name(c).to_string()),
+        Value::Symbol(s) => Some(k.names.symbol_name(s).to_string()),
+        _ => None,
+    }
+}
+
+fn rotate(dir: &str, quarter_turns: usize) -> Option<&'static str> {
+    let i = DIRS.iter().position(|d| *d == dir)?;
+    Some(DIRS[(i + quarter_turns) % 4])
+}
+
+/// The decisions of a subject, from the `junction-use` chunks in
+/// declarative memory (and the last one, if still in the imaginal
+/// buffer), in order.
+pub fn decisions(k: &Kernel) -> Vec<Decision> {
+    let slot = |n: &str| k.names.find_slot(n);
+    let (Some(trip), Some(order)) = (slot("TRIP"), slot("ORDER")) else {
+        return Vec::new();
+    };
+    let mut uses: Vec<ChunkId> = k.dm.with_slot(trip).to_vec();
+    if let Some(c) = k.find_buffer("IMAGINAL").and_then(|b| k.buffer_chunk(b)) {
+        if k.chunks.chunk(c).get(trip).is_some() {
+            uses.push(c);
+        }
+    }
+    let get = |c: ChunkId, n: &str| slot(n).and_then(|s| k.chunks.chunk(c).get(s));
+    let mut out: Vec<(i64, i64, Decision)> = Vec::new();
+    for c in uses {
+        let ch = k.chunks.chunk(c);
+        let (Some(t), Some(o)) = (number_of(ch.get(trip)), number_of(ch.get(order))) else {
+            continue;
+        };
+        let mut sig = [0i64; 4];
+        for (i, d) in DIRS.iter().enumerate() {
+            sig[i] = number_of(get(c, d)).unwrap_or(0.0) as i64;
+        }
+        let turn = name_of(k, get(c, "TURN")).unwrap_or_default();
+        let from = name_of(k, get(c, "FROM"));
+        // The right-hand perimeter choice, from the arrival heading.
+        let (perimeter, choices) = match from.as_deref().and_then(|b| rotate(b, 2)) {
+            Some(heading) => {
+                let open = |d: &str| {
+                    DIRS.iter()
+                        .position(|x| *x == d)
+                        .is_some_and(|i| sig[i] > 0)
+                };
+                let order: Vec<&str> = [1, 0, 3]
+                    .iter()
+                    .filter_map(|q| rotate(heading, *q))
+                    .collect();
+                let choices = order.iter().filter(|d| open(d)).count();
+                (
+                    order.into_iter().find(|d| open(d)) == Some(turn.as_str()),
+                    choices,
+                )
+            }
+            None => (false, 0),
+        };
+        out.push((
+            t as i64,
+            o as i64,
+            Decision {
+                run: t as usize,
+                time_s: number_of(get(c, "TIME")).unwrap_or(0.0),
+                signature: sig,
+                turn,
+                perimeter,
+                choices,
+                choice: name_of(k, get(c, "CHOICE")).unwrap_or_default(),
+                weighed: name_of(k, get(c, "WEIGHED")).as_deref() == Some("YES"),
+                real_choice: choices >= 2,
+            },
+        ));
+    }
+    out.sort_by_key(|(t, o, _)| (*t, *o));
+    out.dedup_by_key(|(t, o, _)| (*t, *o));
+    out.into_iter().map(|(_, _, d)| d).collect()
 }
 
 /// The number a number chunk (`N12`) stands for.

@@ -1,105 +1,43 @@
 //! The navigation model of the paper, run as one simulated subject.
 //!
 //! The model itself is an ordinary ACT-R model file, `models/navigation.lisp`
-//! (compiled into this crate). This crate gives it:
+//! (bundled at build time, or any file: [`ModelSource`]); it makes every
+//! navigation decision with ACT-R's own machinery. This crate gives it:
 //! * a body: the robot modules of crate `actr-robot` over a
 //!   [`maze::SimRobot`] (or any [`robot::Robot`], e.g. the NXT brick);
-//! * its Lisp functions ([`host`]): compass arithmetic, the weighing of a
-//!   junction's ways, the run's bookkeeping and the rating function;
-//! * the three strategies of the paper ([`Strategy`]);
-//! * the runner ([`run_subject`]) that records every completed run: when
-//!   the goal was reached, the distance walked and its PAO.
+//! * the few host commands it calls ([`host::HOST_COMMANDS`]) and the
+//!   strategies' utility offsets;
+//! * the strategies of the paper ([`strategy`]) and the named parameters
+//!   ([`settings`]);
+//! * the runner ([`run_subject`]) that records every completed run and,
+//!   from declarative memory, every decision.
 
 use std::sync::{Arc, Mutex};
 
-use actr_engine::{Engine, Output};
+use actr_engine::{Engine, Model, Output};
 use maze::{Maze, PathRecorder, SimConfig, SimRobot};
 
 pub mod host;
+pub mod settings;
+pub mod source;
+pub mod strategy;
 
-pub use host::{Decision, NavParams, RunRecord};
+pub use host::{Decision, RunRecord, HOST_COMMANDS};
+pub use settings::{NavParams, Settings, SettingsError, NAV_PARAMETERS};
+pub use source::{ModelSource, BUNDLED_MODEL};
+pub use strategy::{Setting, Strategy, STRATEGIES};
 
-/// The model file.
-pub const MODEL: &str = include_str!("../../../models/navigation.lisp");
-
-/// The strategies of the paper's evaluation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Strategy {
-    /// A fixed utility bonus: turning right more than going straight,
-    /// going straight more than turning left.
-    Deterministic,
-    /// Equal utilities with utility noise and learning: a reward at the
-    /// goal, a penalty at every dead end.
-    RandomWalk,
-    /// `:utility-offsets` adding `act-r-noise` (s = 0.5) around 4, 2 and 0
-    /// for right, straight and left.
-    Gaussian,
-}
-
-impl Strategy {
-    pub const ALL: [Strategy; 3] = [
-        Strategy::Deterministic,
-        Strategy::RandomWalk,
-        Strategy::Gaussian,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Strategy::Deterministic => "deterministic",
-            Strategy::RandomWalk => "random",
-            Strategy::Gaussian => "gaussian",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Strategy> {
-        match name.to_ascii_lowercase().as_str() {
-            "deterministic" | "perimeter" => Some(Strategy::Deterministic),
-            "random" | "random-walk" => Some(Strategy::RandomWalk),
-            "gaussian" => Some(Strategy::Gaussian),
-            _ => None,
-        }
-    }
-
-    /// The ACT-R commands that set this strategy up after the model file
-    /// is loaded (see docs/navigation.md for the reasons of each value).
-    pub fn commands(self, p: &NavParams) -> String {
-        match self {
-            // No activation noise either: the strategy is deterministic, so
-            // its counting makes no errors.
-            Strategy::Deterministic => "(sgp :ans nil) (spp explore-right :u 2) (spp explore-straight :u 1) (spp explore-left :u 0)".into(),
-            Strategy::RandomWalk => format!(
-                "(sgp :egs {} :ul t) (spp rate-junctions :reward {}) (spp dead-end :reward {})",
-                p.random_egs, p.goal_reward, p.dead_end_reward
-            ),
-            Strategy::Gaussian => "(sgp :utility-offsets gaussian-perimeter)".into(),
-        }
-    }
-}
-
-impl std::fmt::Display for Strategy {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+/// The bundled model file (kept for callers of the old name).
+pub const MODEL: &str = BUNDLED_MODEL;
 
 #[derive(Debug, thiserror::Error)]
 pub enum NavError {
     #[error("the navigation model: {0}")]
     Model(#[from] actr_engine::EngineError),
+    #[error("{path}: {message}")]
+    ModelText { path: String, message: String },
     #[error("{0}")]
     Setup(String),
-}
-
-/// The model file, read once per process.
-fn model_forms() -> Result<&'static [actr_reader::Sexpr], NavError> {
-    static FORMS: std::sync::OnceLock<Result<Vec<actr_reader::Sexpr>, String>> =
-        std::sync::OnceLock::new();
-    FORMS
-        .get_or_init(|| {
-            actr_reader::read_all(MODEL).map_err(|e| format!("models/navigation.lisp:{e}"))
-        })
-        .as_deref()
-        .map_err(|e| NavError::Setup(e.clone()))
 }
 
 /// One simulated subject.
@@ -109,7 +47,10 @@ pub struct SubjectConfig {
     pub seed: u64,
     /// ACT-R time to run, in seconds (the paper: 4000).
     pub time_s: f64,
-    pub params: NavParams,
+    /// The model file.
+    pub model: Arc<ModelSource>,
+    /// Navigation and ACT-R parameters over the defaults.
+    pub settings: Settings,
     /// Print the ACT-R trace (to the given output).
     pub trace: bool,
     /// Pace model time to the wall clock (a real robot).
@@ -122,11 +63,20 @@ impl SubjectConfig {
             strategy,
             seed,
             time_s: 4000.0,
-            params: NavParams::default(),
+            model: bundled(),
+            settings: Settings::default(),
             trace: false,
             real_time: false,
         }
     }
+}
+
+/// The bundled model, parsed once per process.
+pub fn bundled() -> Arc<ModelSource> {
+    static BUNDLED: std::sync::OnceLock<Arc<ModelSource>> = std::sync::OnceLock::new();
+    BUNDLED
+        .get_or_init(|| Arc::new(ModelSource::bundled()))
+        .clone()
 }
 
 /// What one subject did.
@@ -147,6 +97,14 @@ pub struct SubjectResult {
     pub goal_distances: Vec<(usize, [i64; 4], i64)>,
 }
 
+/// The simulator's settings for a subject.
+pub fn sim_config(p: &NavParams) -> SimConfig {
+    let mut c = SimConfig::default();
+    c.body.speed_cm_s = p.speed_cm_s;
+    c.body.turn_deg_s = p.turn_deg_s;
+    c
+}
+
 /// Run one simulated subject in a maze with the exact simulator.
 pub fn run_subject(
     maze: Arc<Maze>,
@@ -155,7 +113,7 @@ pub fn run_subject(
 ) -> Result<SubjectResult, NavError> {
     let sim = Arc::new(Mutex::new(SimRobot::with_config(
         maze.clone(),
-        SimConfig::default(),
+        sim_config(&config.settings.nav),
     )));
     let shared: actr_robot::SharedRobot = sim.clone();
     let restart: host::Restart = {
@@ -171,6 +129,40 @@ pub fn run_subject(
     run_with_robot(maze, shared, Some(restart), config, output)
 }
 
+/// An engine with the robot's modules and the navigation host registered,
+/// ready to load a model file (also for `cognav run FILE --robot`).
+pub fn engine_for(
+    robot: actr_robot::SharedRobot,
+    state: &Arc<Mutex<host::NavState>>,
+    params: &NavParams,
+    strategy: Strategy,
+    output: Output,
+) -> Engine {
+    let mut engine = Engine::new(output);
+    let link = actr_robot::RobotLink::new(robot, actr_robot::RobotModulesConfig::default());
+    link.register(&mut engine);
+    host::register(&mut engine, state);
+    host::register_offsets(&mut engine, params, strategy);
+    engine
+}
+
+/// The strategy's settings, then the user's, on a loaded model.
+fn apply_settings(model: &mut Model, config: &SubjectConfig) -> Result<(), NavError> {
+    model.set_seed(config.seed);
+    let p = &config.settings.nav;
+    host::set_goal_constants(&mut model.k, p).map_err(NavError::Setup)?;
+    for s in config.strategy.settings(p) {
+        match s {
+            Setting::Param(n, v) => model.set_parameter(n, &v)?,
+            Setting::Production(prod, n, v) => model.set_production_parameter(prod, n, &v)?,
+        }
+    }
+    for (n, v) in &config.settings.actr {
+        model.set_parameter(n, v)?;
+    }
+    Ok(())
+}
+
 /// Run the model on any robot (the simulator, or a real brick when
 /// `restart` is `None`: then the subject's run ends at the goal).
 pub fn run_with_robot(
@@ -180,37 +172,25 @@ pub fn run_with_robot(
     config: &SubjectConfig,
     output: Output,
 ) -> Result<SubjectResult, NavError> {
-    let mut engine = Engine::new(output);
+    let state = Arc::new(Mutex::new(host::NavState::new(maze.clone(), restart)));
+    let mut engine = engine_for(robot, &state, &config.settings.nav, config.strategy, output);
     engine.options.quiet = !config.trace;
-    let link = actr_robot::RobotLink::new(robot, actr_robot::RobotModulesConfig::default());
-    link.register(&mut engine);
-    let state = Arc::new(Mutex::new(host::NavState::new(
-        maze.clone(),
-        config.strategy,
-        config.params.clone(),
-        restart,
-    )));
-    host::register(&mut engine, &state);
-    engine.load_forms(model_forms()?)?;
-    let setup = format!(
-        "(sgp :seed ({} 0)) {}",
-        config.seed,
-        config.strategy.commands(&config.params)
-    );
-    engine.load_str(&setup)?;
+    engine.load_forms(config.model.forms())?;
     let model = engine
         .model
         .as_mut()
         .ok_or_else(|| NavError::Setup("the model file defines no model".into()))?;
+    apply_settings(model, config)?;
     model.real_time = config.real_time;
     model.run(config.time_s);
     let firings = model.procedural.firings;
+    let decisions = host::decisions(&model.k);
     let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
     Ok(SubjectResult {
         strategy: config.strategy,
         seed: config.seed,
         runs: std::mem::take(&mut st.runs),
-        decisions: std::mem::take(&mut st.all_decisions),
+        decisions,
         firings,
         paths: std::mem::take(&mut st.paths),
         goal_distances: std::mem::take(&mut st.goal_distances),

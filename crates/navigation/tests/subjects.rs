@@ -10,59 +10,109 @@ fn env(name: &str) -> Arc<Maze> {
     Arc::new(environment(name).expect("a shipped environment"))
 }
 
+/// Subjects per environment and strategy in these tests (the default
+/// replication has 100; `cognav replicate` checks those by hand).
+const SUBJECTS: u64 = 3;
+
 #[test]
 fn every_strategy_finds_the_goal_in_every_environment_within_4000_s() {
     for name in ENVIRONMENTS {
         for strategy in Strategy::ALL {
-            let config = SubjectConfig::new(strategy, 7);
-            let r = run_subject(env(name), &config, Output::sink()).expect("the model runs");
-            let first = r.runs.first().unwrap_or_else(|| {
-                panic!("{strategy} in {name}: no run reached the goal in 4000 s")
-            });
-            assert!(first.goal_s <= 4000.0);
-            assert!(
-                first.walked_cm >= first.shortest_cm,
-                "{strategy} in {name}: walked less than the shortest path"
-            );
+            for seed in 1..=SUBJECTS {
+                let config = SubjectConfig::new(strategy, seed);
+                let r = run_subject(env(name), &config, Output::sink()).expect("the model runs");
+                let first = r.runs.first().unwrap_or_else(|| {
+                    panic!("{strategy} in {name}, seed {seed}: no run reached the goal in 4000 s")
+                });
+                assert!(first.goal_s <= 4000.0);
+                assert!(
+                    first.walked_cm >= first.shortest_cm,
+                    "{strategy} in {name}: walked less than the shortest path"
+                );
+                assert!(
+                    !r.decisions.is_empty(),
+                    "{strategy} in {name}: no decisions read from DM"
+                );
+            }
         }
     }
 }
 
+/// The cells of a subject's final solution: the path its last three runs
+/// take most often.
+fn final_path(maze: &Maze, r: &navigation::SubjectResult) -> Vec<Option<maze::Cell>> {
+    let tail: Vec<_> = r
+        .paths
+        .iter()
+        .rev()
+        .take(3)
+        .map(|p| {
+            let mut cells = p.cells(maze);
+            cells.dedup();
+            cells
+        })
+        .collect();
+    tail.iter()
+        .max_by_key(|c| tail.iter().filter(|d| d == c).count())
+        .cloned()
+        .unwrap_or_default()
+}
+
 #[test]
-fn the_deterministic_strategy_walks_the_identical_path_in_every_run() {
+fn the_deterministic_strategy_ends_on_the_same_path_for_95_percent_of_subjects() {
     for name in ["maze1-edge", "maze2-edge"] {
-        let runs: Vec<_> = (1..=3)
+        let maze = env(name);
+        let results: Vec<_> = (1..=20)
             .map(|seed| {
                 run_subject(
-                    env(name),
+                    maze.clone(),
                     &SubjectConfig::new(Strategy::Deterministic, seed),
                     Output::sink(),
                 )
                 .expect("runs")
             })
             .collect();
-        // Every subject (seed) walks the same runs.
-        for r in &runs[1..] {
-            let a: Vec<_> = runs[0]
-                .runs
-                .iter()
-                .map(|x| (x.goal_s, x.walked_cm))
-                .collect();
-            let b: Vec<_> = r.runs.iter().map(|x| (x.goal_s, x.walked_cm)).collect();
+        // The first run is completely deterministic.
+        for r in &results[1..] {
             assert_eq!(
-                a, b,
-                "{name}: the deterministic strategy depends on the seed"
+                r.runs[0].walked_cm, results[0].runs[0].walked_cm,
+                "{name}: run 1 differs"
             );
         }
-        // After the first run it settles on one solution: every later run
-        // walks the same distance in the same time.
-        let later = &runs[0].runs[1..];
-        assert!(later.len() > 3, "{name}: too few runs");
-        for w in later.windows(2) {
-            assert_eq!(w[0].walked_cm, w[1].walked_cm, "{name}: runs differ");
-            assert!(((w[0].goal_s - w[0].start_s) - (w[1].goal_s - w[1].start_s)).abs() < 1e-9);
-        }
+        let paths: Vec<_> = results.iter().map(|r| final_path(&maze, r)).collect();
+        let most = paths
+            .iter()
+            .map(|p| paths.iter().filter(|q| *q == p).count())
+            .max()
+            .unwrap_or(0);
+        assert!(
+            most * 100 >= 95 * paths.len(),
+            "{name}: only {most} of {} subjects end on the same path",
+            paths.len()
+        );
     }
+}
+
+#[test]
+fn decisions_say_whether_they_explored_and_whether_there_was_a_choice() {
+    let r = run_subject(
+        env("maze1-center"),
+        &SubjectConfig::new(Strategy::Gaussian, 2),
+        Output::sink(),
+    )
+    .expect("runs");
+    let d = &r.decisions;
+    assert!(d.iter().any(|x| x.choice == "EXPLORE"));
+    assert!(d.iter().any(|x| x.choice == "EXPLOIT"));
+    assert!(
+        d.iter().any(|x| x.weighed),
+        "no decision weighed exploring against exploiting"
+    );
+    assert!(d.iter().all(|x| x.real_choice == (x.choices >= 2)));
+    assert!(d.iter().all(|x| x.run >= 1 && x.run <= r.runs.len() + 1));
+    assert!(d
+        .windows(2)
+        .all(|w| (w[0].run, w[0].time_s) <= (w[1].run, w[1].time_s)));
 }
 
 #[test]
@@ -155,8 +205,6 @@ fn the_distance_computation_counts_with_human_like_errors() {
     assert!(r.runs.len() > 3);
     assert!(!r.goal_distances.is_empty(), "no distances computed");
     assert!(r.goal_distances.iter().all(|&(_, _, d)| d >= 0));
-    // Without noise (the deterministic strategy) the counts never change
-    // from one goal to the next …
     let changes = |r: &navigation::SubjectResult| {
         let mut n = 0;
         for a in &r.goal_distances {
@@ -169,8 +217,24 @@ fn the_distance_computation_counts_with_human_like_errors() {
         }
         n
     };
-    assert_eq!(changes(&r), 0, "exact counting changed a distance");
-    // … with activation noise, counting by retrieval errs now and then, so
+    // Without activation noise (the deterministic strategy) counting makes
+    // no errors: once the solution is settled, distances stop changing.
+    let settled: Vec<_> = r
+        .goal_distances
+        .iter()
+        .filter(|g| g.0 > r.runs.len() / 2)
+        .cloned()
+        .collect();
+    let late = navigation::SubjectResult {
+        goal_distances: settled,
+        ..r.clone()
+    };
+    assert_eq!(
+        changes(&late),
+        0,
+        "exact counting changed a distance on a settled path"
+    );
+    // With activation noise, counting by retrieval errs now and then, so
     // the distances of the same junctions change between runs.
     let noisy: usize = (1..=4)
         .map(|seed| {

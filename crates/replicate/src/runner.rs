@@ -13,7 +13,7 @@ use std::sync::{mpsc, Arc};
 
 use actr_engine::Output;
 use maze::Maze;
-use navigation::{NavParams, Strategy, SubjectConfig};
+use navigation::{Strategy, SubjectConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::record::{RunRow, SubjectRecord};
@@ -141,7 +141,6 @@ pub fn run_job(
     let seed = subject_seed(config.base_seed, &job.env, job.strategy, job.subject);
     let mut sc = SubjectConfig::new(job.strategy, seed);
     sc.time_s = config.time_s;
-    sc.params = NavParams::default();
     let result = navigation::run_subject(maze.clone(), &sc, Output::sink()).map_err(|e| {
         ReplicateError::Subject {
             env: job.env.clone(),
