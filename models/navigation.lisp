@@ -27,9 +27,11 @@
 ;;;                 A new performance is a new chunk (ACT-R does not change
 ;;;                 a chunk in memory): a way's value is the best of its
 ;;;                 chunks, found by comparing them as they are recalled.
-;;;   junction-use  (north east south west turn from choice weighed trip
-;;;                 order time): each use of a junction in a run, in order,
-;;;                 with its time; the rating at the goal walks them back.
+;;;   junction-use  (at-north at-east at-south at-west turn from choice
+;;;                 weighed trip order time): each use of a junction in a
+;;;                 run, in order, with its time; the rating at the goal
+;;;                 walks them back. (Its own slot names keep uses out of
+;;;                 the recognition's requests for junction chunks.)
 ;;;   waypoint, goal-distance: the distance computation (steps counted
 ;;;                 between junctions, each junction's distance to the goal).
 ;;;
@@ -73,8 +75,8 @@
               purges wall-cm dead-end very-poor loop-mark escape-after)
   (chunk-type compass facing right left back)
   (chunk-type junction north east south west turn performance)
-  (chunk-type junction-use north east south west turn from choice weighed
-              trip order time)
+  (chunk-type junction-use at-north at-east at-south at-west turn from choice
+              weighed trip order time)
   (chunk-type movement direction counter)
   (chunk-type obstacle distance)
   ;; Distance computation (after Act-Rientierung): numbers are chunks, a
@@ -613,7 +615,7 @@
 
   (p purge-mark
      =goal> state purge-mark very-poor =vp back-dir =b
-     =retrieval> north =n east =e south =s west =w turn =t
+     =retrieval> at-north =n at-east =e at-south =s at-west =w turn =t
      ?imaginal> state free
      ==>
      +imaginal> isa junction north =n east =e south =s west =w turn =t performance =vp
@@ -642,7 +644,7 @@
 
   (p loop-use
      =goal> state loop-use
-     =retrieval> north =n east =e south =s west =w turn =t
+     =retrieval> at-north =n at-east =e at-south =s at-west =w turn =t
      ==>
      +retrieval> isa junction north =n east =e south =s west =w turn =t
                  >= performance 0 :mp-value nil
@@ -700,7 +702,7 @@
      ==>
      !bind! =now (mp-time)
      !bind! =o (+ =u 1)
-     +imaginal> isa junction-use north =n east =e south =s west =w turn =t from =b
+     +imaginal> isa junction-use at-north =n at-east =e at-south =s at-west =w turn =t from =b
                 choice =c weighed =wd trip =r order =o time =now
      =goal> state depart uses =o)
 
@@ -810,7 +812,7 @@
 
   (p dead-mark
      =goal> state dead-mark dead-end =de
-     =retrieval> north =n east =e south =s west =w turn =t
+     =retrieval> at-north =n at-east =e at-south =s at-west =w turn =t
      ?imaginal> state free
      ==>
      +imaginal> isa junction north =n east =e south =s west =w turn =t performance =de
@@ -850,7 +852,7 @@
 
   (p rate-use
      =goal> state rate-use goal-time =g dead-end =de
-     =retrieval> north =n east =e south =s west =w turn =t time =u
+     =retrieval> at-north =n at-east =e at-south =s at-west =w turn =t time =u
      ==>
      !bind! =perf (- =g =u)
      +retrieval> isa junction north =n east =e south =s west =w turn =t

@@ -328,7 +328,10 @@ pub fn decisions(k: &Kernel) -> Vec<Decision> {
             continue;
         };
         let mut sig = [0i64; 4];
-        for (i, d) in DIRS.iter().enumerate() {
+        for (i, d) in ["AT-NORTH", "AT-EAST", "AT-SOUTH", "AT-WEST"]
+            .iter()
+            .enumerate()
+        {
             sig[i] = number_of(get(c, d)).unwrap_or(0.0) as i64;
         }
         let turn = name_of(k, get(c, "TURN")).unwrap_or_default();
