@@ -20,6 +20,16 @@ pub struct RunArgs {
     /// Silence the trace (model output and warnings still print).
     #[arg(short, long)]
     pub quiet: bool,
+    /// Give the model the robot's modules (nxt-motor, nxt-visual,
+    /// nxt-distance, nxt-touched) and the navigation host commands, on the
+    /// simulator in this maze (a built-in environment or a maze file).
+    #[arg(long, value_name = "MAZE")]
+    pub robot: Option<String>,
+    /// After loading, run the model for this many seconds of ACT-R time
+    /// (for files without a `run` form of their own, such as
+    /// models/navigation.lisp).
+    #[arg(long, value_name = "SECONDS")]
+    pub time: Option<f64>,
 }
 
 pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
@@ -38,7 +48,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
             )));
         }
     };
-    let mut engine = Engine::new(Output::stdio());
+    let mut engine = match &args.robot {
+        None => Engine::new(Output::stdio()),
+        Some(spec) => robot_engine(spec)?,
+    };
     if let Some(d) = &args.trace_detail {
         let level = Level::from_name(&d.to_ascii_uppercase()).ok_or_else(|| {
             bad_input(format!(
@@ -48,8 +61,60 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         engine.options.trace_detail = Some(level);
     }
     engine.options.quiet = args.quiet;
-    engine
-        .load_str(&source)
-        .map_err(|e| bad_input(format!("{}:{e}", args.file.display())))?;
+    engine.load_str(&source).map_err(|e| {
+        let text = e.to_string();
+        let robot_model = text.contains("NXT-") || text.contains("utility-offset function");
+        let hint = if args.robot.is_none() && robot_model {
+            " (this model uses the robot's modules: run it with --robot MAZE, or use `cognav navigate`)"
+        } else {
+            ""
+        };
+        bad_input(format!("{}:{e}{hint}", args.file.display()))
+    })?;
+    if let Some(t) = args.time {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(bad_input(format!(
+                "--time must be a positive number of seconds, not {t}"
+            )));
+        }
+        let model = engine
+            .model
+            .as_mut()
+            .ok_or_else(|| bad_input(format!("{} defines no model to run", args.file.display())))?;
+        model.run(t);
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// An engine with the robot's modules over the simulator in a maze, and
+/// the navigation host commands.
+fn robot_engine(spec: &str) -> anyhow::Result<Engine> {
+    use std::sync::{Arc, Mutex};
+    let maze = Arc::new(crate::cmd_navigate::load_maze(spec)?);
+    let params = navigation::NavParams::default();
+    let sim = Arc::new(Mutex::new(maze::SimRobot::with_config(
+        maze.clone(),
+        navigation::sim_config(&params),
+    )));
+    let restart: navigation::host::Restart = {
+        let sim = sim.clone();
+        let maze = maze.clone();
+        Box::new(move || {
+            let mut s = sim.lock().unwrap_or_else(|e| e.into_inner());
+            let path = s.take_path();
+            s.reset_to_start();
+            (maze.start_heading().name().to_string(), path)
+        })
+    };
+    let state = Arc::new(Mutex::new(navigation::host::NavState::new(
+        maze,
+        Some(restart),
+    )));
+    Ok(navigation::engine_for(
+        sim,
+        &state,
+        &params,
+        navigation::Strategy::Gaussian,
+        Output::stdio(),
+    ))
 }

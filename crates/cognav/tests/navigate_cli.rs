@@ -1,0 +1,91 @@
+//! `cognav navigate --model/--set` and `cognav run FILE --robot`: a
+//! researcher's ways into the navigation model.
+
+use std::process::{Command, Output};
+
+fn cognav(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cognav"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .output()
+        .expect("cognav runs")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn navigate_takes_a_model_file_and_parameters() {
+    let o = cognav(&[
+        "navigate",
+        "--maze",
+        "maze1-edge",
+        "--model",
+        "models/navigation.lisp",
+        "--set",
+        ":egs=0.2",
+        "--set",
+        "explore-scale=120",
+        "--time",
+        "400",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.lines().any(|l| l.trim_start().starts_with("1 ")),
+        "no run: {out}"
+    );
+}
+
+#[test]
+fn a_wrong_parameter_is_bad_input_naming_the_valid_ones() {
+    let o = cognav(&[
+        "navigate",
+        "--maze",
+        "maze1-edge",
+        "--set",
+        "explore-scal=1",
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        err.contains("explore-scale") && err.contains("wall-cm"),
+        "{err}"
+    );
+    let o = cognav(&["navigate", "--maze", "maze1-edge", "--set", ":egz=1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o).1);
+    let o = cognav(&[
+        "navigate",
+        "--maze",
+        "maze1-edge",
+        "--model",
+        "no-such.lisp",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("no-such.lisp"));
+}
+
+#[test]
+fn run_runs_the_navigation_model_with_the_robot_or_says_how() {
+    let o = cognav(&["run", "models/navigation.lisp"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("--robot"), "{}", text(&o).1);
+    let o = cognav(&[
+        "run",
+        "models/navigation.lisp",
+        "--robot",
+        "maze1-edge",
+        "--time",
+        "200",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("PRODUCTION-FIRED SEE-JUNCTION"),
+        "the robot never met a junction"
+    );
+}
