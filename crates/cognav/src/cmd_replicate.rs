@@ -44,6 +44,13 @@ pub struct ReplicateArgs {
     /// Human data to compare with (CSV: env,run,mean_pao; docs/replication.md).
     #[arg(long, value_name = "FILE.csv")]
     pub human: Option<PathBuf>,
+    /// The model file (default: the bundled models/navigation.lisp).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Set an ACT-R (`:egs=0.5`) or navigation (`explore-scale=120`)
+    /// parameter for every subject. Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
 }
 
 #[derive(clap::Args)]
@@ -193,6 +200,11 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
         shard: args.shard.as_deref().map(parse_shard).transpose()?,
         ..ReplicateConfig::default()
     };
+    let (model, _) = crate::cmd_navigate::model_and_settings(args.model.as_deref(), &args.set)?;
+    config.model_file = args.model.as_ref().map(|p| p.display().to_string());
+    config.model_fingerprint = model.fingerprint();
+    config.model = Some(model);
+    config.settings = args.set.clone();
     if !args.envs.is_empty() {
         for e in &args.envs {
             if maze::environment(e).is_none() {

@@ -35,3 +35,25 @@ pub fn report(result: anyhow::Result<ExitCode>) -> ExitCode {
         }
     }
 }
+
+/// A command-line error from clap as one line (with the possible values,
+/// if clap lists them), exit status 2; help and version print as clap does.
+pub fn clap_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp
+        | ErrorKind::DisplayVersion
+        | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+        _ => {
+            let text = e.render().to_string();
+            let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+            let mut msg = lines.next().unwrap_or("error: bad arguments").to_string();
+            if let Some(values) = lines.find(|l| l.starts_with("[possible values")) {
+                msg.push(' ');
+                msg.push_str(values);
+            }
+            eprintln!("{msg}");
+            ExitCode::from(2)
+        }
+    }
+}

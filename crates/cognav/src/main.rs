@@ -54,7 +54,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return exit::clap_error(e),
+    };
     let result = match cli.command {
         Command::Replicate(args) => cmd_replicate::run(args),
         Command::Merge(args) => cmd_replicate::merge(args),

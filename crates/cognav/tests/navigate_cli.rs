@@ -89,3 +89,53 @@ fn run_runs_the_navigation_model_with_the_robot_or_says_how() {
         "the robot never met a junction"
     );
 }
+
+#[test]
+fn replicate_takes_a_model_and_refuses_to_resume_when_it_changed() {
+    let dir = std::env::temp_dir().join(format!("cognav-model-resume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("my.lisp");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/navigation.lisp"
+    ))
+    .unwrap();
+    std::fs::write(&model, &text).unwrap();
+    let out = dir.join("report");
+    let (m, o) = (model.to_str().unwrap(), out.to_str().unwrap());
+    let args = [
+        "replicate",
+        "--model",
+        m,
+        "--env",
+        "maze1-edge",
+        "--set",
+        ":egs=0.5",
+        "--subjects",
+        "1",
+        "--time",
+        "300",
+        "--out",
+        o,
+    ];
+    let first = cognav(&args);
+    assert!(first.status.success(), "{}", text_of(&first));
+    // The same model resumes (nothing to do) …
+    assert!(cognav(&args).status.success());
+    // … one character more does not reuse the old rows.
+    std::fs::write(&model, format!("{text} ")).unwrap();
+    let changed = cognav(&args);
+    assert_eq!(changed.status.code(), Some(1), "{}", text_of(&changed));
+    assert!(
+        text_of(&changed).contains("another model"),
+        "{}",
+        text_of(&changed)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn text_of(o: &Output) -> String {
+    let (a, b) = text(o);
+    a + &b
+}

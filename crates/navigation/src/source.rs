@@ -77,6 +77,13 @@ impl ModelSource {
     }
 }
 
+/// Two sources are the same model when their texts are.
+impl PartialEq for ModelSource {
+    fn eq(&self, other: &Self) -> bool {
+        self.text == other.text
+    }
+}
+
 impl Default for ModelSource {
     fn default() -> Self {
         ModelSource::bundled()

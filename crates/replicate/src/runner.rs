@@ -57,6 +57,21 @@ pub struct ReplicateConfig {
     pub base_seed: u64,
     /// Only every `n`-th job, starting at `i`: (i, n).
     pub shard: Option<(usize, usize)>,
+    /// The model file (`None`: the bundled model) and the fingerprint of
+    /// its text: a changed model is another replication.
+    #[serde(default)]
+    pub model_file: Option<String>,
+    #[serde(default)]
+    pub model_fingerprint: String,
+    /// The `--set NAME=VALUE`s, in order.
+    #[serde(default)]
+    pub settings: Vec<String>,
+    /// The cognav version that ran it.
+    #[serde(default)]
+    pub version: String,
+    /// The model itself (not recorded; its fingerprint is).
+    #[serde(skip)]
+    pub model: Option<Arc<navigation::ModelSource>>,
 }
 
 impl Default for ReplicateConfig {
@@ -68,6 +83,11 @@ impl Default for ReplicateConfig {
             time_s: 4000.0,
             base_seed: 1,
             shard: None,
+            model_file: None,
+            model_fingerprint: navigation::bundled().fingerprint(),
+            settings: Vec::new(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            model: None,
         }
     }
 }
@@ -141,6 +161,16 @@ pub fn run_job(
     let seed = subject_seed(config.base_seed, &job.env, job.strategy, job.subject);
     let mut sc = SubjectConfig::new(job.strategy, seed);
     sc.time_s = config.time_s;
+    if let Some(m) = &config.model {
+        sc.model = m.clone();
+    }
+    sc.settings =
+        navigation::Settings::parse(config.settings.iter().map(String::as_str)).map_err(|e| {
+            ReplicateError::Data {
+                path: "settings".into(),
+                message: e.to_string(),
+            }
+        })?;
     let result = navigation::run_subject(maze.clone(), &sc, Output::sink()).map_err(|e| {
         ReplicateError::Subject {
             env: job.env.clone(),
@@ -249,15 +279,28 @@ pub fn run_all(
     let cfg_path = config_file(out);
     match std::fs::read_to_string(&cfg_path) {
         Ok(text) => {
-            let old: ReplicateConfig =
+            let mut old: ReplicateConfig =
                 serde_json::from_str(&text).map_err(|e| ReplicateError::Data {
                     path: cfg_path.display().to_string(),
                     message: e.to_string(),
                 })?;
+            // The model itself is not recorded; its fingerprint is compared.
+            old.model = config.model.clone();
             if &old != config {
+                let what = if old.model_fingerprint != config.model_fingerprint {
+                    "another model (its text differs)"
+                } else if old.settings != config.settings {
+                    "other --set parameters"
+                } else if old.version != config.version {
+                    "another cognav version"
+                } else {
+                    "other settings"
+                };
                 return Err(ReplicateError::Data {
                     path: out.display().to_string(),
-                    message: "holds a replication with other settings; choose another --out, or delete it".into(),
+                    message: format!(
+                        "holds a replication with {what}; choose another --out, or delete it"
+                    ),
                 });
             }
         }

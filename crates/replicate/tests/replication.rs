@@ -22,6 +22,7 @@ fn small() -> ReplicateConfig {
         time_s: 600.0,
         base_seed: 5,
         shard: None,
+        ..ReplicateConfig::default()
     }
 }
 
