@@ -103,7 +103,7 @@
 
   (define-chunks north east south west forwards
     forward stop turn-right turn-left turn-around on off
-    begin driving looking measure-front read-front orient turn-1 measure-right
+    begin driving looking measure-front read-front turn-1 measure-right
     read-right turn-2 measure-back read-back turn-3 measure-left read-left
     recognise recalling weigh choose decide exploit go use depart taken rated
     wall-orient wall-right wall-read-right wall-turn wall-left wall-read-left
@@ -226,22 +226,19 @@
   (p read-front-open
      =goal> state read-front heading =h wall-cm =w
      =nxt-distance> >= distance =w distance =d
+     =retrieval> isa compass facing =h right =r left =l back =b
      ==>
      !bind! =cells (floor (/ (+ =d 10) 50))
-     =goal> =h =cells state orient)
+     =goal> =h =cells straight-dir =h right-dir =r left-dir =l back-dir =b state turn-1)
 
   (p read-front-wall
      =goal> state read-front heading =h wall-cm =w
      =nxt-distance> < distance =w distance =d
-     ==>
-     !bind! =cells (floor (/ (+ =d 10) 50))
-     =goal> =h =cells straight-known wall state orient)
-
-  (p orient
-     =goal> state orient heading =h
      =retrieval> isa compass facing =h right =r left =l back =b
      ==>
-     =goal> straight-dir =h right-dir =r left-dir =l back-dir =b state turn-1)
+     !bind! =cells (floor (/ (+ =d 10) 50))
+     =goal> =h =cells straight-known wall
+            straight-dir =h right-dir =r left-dir =l back-dir =b state turn-1)
 
   (p turn-1
      =goal> state turn-1 right-dir =r counter =c
@@ -307,10 +304,13 @@
      =goal> state read-left)
 
   (p read-left-open
+     "The last reading; the use of the last junction, still in the imaginal
+      buffer, goes to memory before recognising."
      =goal> state read-left heading =h wall-cm =w
      =nxt-distance> >= distance =w distance =d
      ==>
      !bind! =cells (floor (/ (+ =d 10) 50))
+     -imaginal>
      =goal> =h =cells state recognise)
 
   (p read-left-wall
@@ -318,6 +318,7 @@
      =nxt-distance> < distance =w distance =d
      ==>
      !bind! =cells (floor (/ (+ =d 10) 50))
+     -imaginal>
      =goal> =h =cells left-known wall state recognise)
 
   ;; ------------------------------------------------------------------
@@ -326,14 +327,6 @@
   ;; one tells a way already taken (right, straight or left of the robot's
   ;; arrival) and a performance; the best (lowest) rated one is kept in the
   ;; goal as it is found.
-
-  (p file-use
-     "The use of the last junction, still in the imaginal buffer, goes to
-      memory before recognising."
-     =goal> state recognise
-     =imaginal>
-     ==>
-     -imaginal>)
 
   (p recall-junction
      =goal> state recognise north =n east =e south =s west =w

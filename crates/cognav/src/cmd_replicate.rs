@@ -24,7 +24,8 @@ pub struct ReplicateArgs {
     /// maze2-edge, maze2-center.
     #[arg(long = "env", value_name = "ENV")]
     pub envs: Vec<String>,
-    /// Only these strategies (repeatable): deterministic, random, gaussian.
+    /// Only these strategies (repeatable; crates/navigation/src/strategy.rs):
+    /// deterministic, random, gaussian.
     #[arg(long = "strategy", value_name = "STRATEGY")]
     pub strategies: Vec<String>,
     /// The base seed; every subject's seed is derived from it.
@@ -219,7 +220,8 @@ pub fn run(args: ReplicateArgs) -> anyhow::Result<ExitCode> {
         for s in &args.strategies {
             if navigation::Strategy::from_name(s).is_none() {
                 return Err(bad_input(format!(
-                    "unknown strategy {s} (deterministic, random or gaussian)"
+                    "unknown strategy {s} ({})",
+                    navigation::Strategy::names()
                 )));
             }
         }

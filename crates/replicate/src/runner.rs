@@ -129,7 +129,7 @@ impl ReplicateConfig {
             for s in &self.strategies {
                 let strategy = Strategy::from_name(s).ok_or_else(|| ReplicateError::Data {
                     path: "--strategy".into(),
-                    message: format!("unknown strategy {s} (deterministic, random or gaussian)"),
+                    message: format!("unknown strategy {s} ({})", Strategy::names()),
                 })?;
                 for subject in 0..self.subjects {
                     all.push(Job {
