@@ -108,7 +108,7 @@
     recognise recalling weigh choose decide exploit go use depart taken rated
     wall-orient wall-right wall-read-right wall-turn wall-left wall-read-left
     dead-recall dead-mark purge purge-mark loop loop-recall loop-use loop-check
-    loop-leave goal rate rate-recall rate-use rate-dead rate-better rate-file
+    loop-leave goal rate rate-use rate-dead rate-better rate-file
     restart explore poor wall right straight left back no)
 
   ;; The compass: which way is right, left and behind of each heading.
@@ -323,7 +323,8 @@
 
   ;; ------------------------------------------------------------------
   ;; Recognising the junction: retrieve the junction chunks with these
-  ;; distances again and again (each only once) until retrieval fails. Each
+  ;; distances again and again (each only once) until retrieval fails; each
+  ;; production that reads one asks for the next. Each
   ;; one tells a way already taken (right, straight or left of the robot's
   ;; arrival) and a performance; the best (lowest) rated one is kept in the
   ;; goal as it is found.
@@ -338,101 +339,133 @@
      =goal> state recalling)
 
   (p right-first-rated
-     =goal> state recalling right-dir =t best-perf nil
+     =goal> state recalling north =n east =e south =s west =w right-dir =t best-perf nil
      =retrieval> turn =t >= performance 0 performance =p
      ==>
-     =goal> state recognise right-known rated best-perf =p best-way right best-dir =t)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling right-known rated best-perf =p best-way right best-dir =t)
 
   (p right-better
-     =goal> state recalling right-dir =t best-perf =b
+     =goal> state recalling north =n east =e south =s west =w right-dir =t best-perf =b
      =retrieval> turn =t >= performance 0 < performance =b performance =p
      ==>
-     =goal> state recognise right-known rated best-perf =p best-way right best-dir =t)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling right-known rated best-perf =p best-way right best-dir =t)
 
   (p right-not-better
-     =goal> state recalling right-dir =t best-perf =b
+     =goal> state recalling north =n east =e south =s west =w right-dir =t best-perf =b
      =retrieval> turn =t >= performance =b
      ==>
-     =goal> state recognise right-known rated)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling right-known rated)
 
   (p right-unrated
-     =goal> state recalling right-dir =t right-known nil
+     =goal> state recalling north =n east =e south =s west =w right-dir =t right-known nil
      =retrieval> turn =t performance -1
      ==>
-     =goal> state recognise right-known taken)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling right-known taken)
 
   (p right-unrated-again
-     =goal> state recalling right-dir =t - right-known nil
+     =goal> state recalling north =n east =e south =s west =w right-dir =t - right-known nil
      =retrieval> turn =t performance -1
      ==>
-     =goal> state recognise)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling)
 
   (p straight-first-rated
-     =goal> state recalling straight-dir =t best-perf nil
+     =goal> state recalling north =n east =e south =s west =w straight-dir =t best-perf nil
      =retrieval> turn =t >= performance 0 performance =p
      ==>
-     =goal> state recognise straight-known rated best-perf =p best-way straight best-dir =t)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling straight-known rated best-perf =p best-way straight best-dir =t)
 
   (p straight-better
-     =goal> state recalling straight-dir =t best-perf =b
+     =goal> state recalling north =n east =e south =s west =w straight-dir =t best-perf =b
      =retrieval> turn =t >= performance 0 < performance =b performance =p
      ==>
-     =goal> state recognise straight-known rated best-perf =p best-way straight best-dir =t)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling straight-known rated best-perf =p best-way straight best-dir =t)
 
   (p straight-not-better
-     =goal> state recalling straight-dir =t best-perf =b
+     =goal> state recalling north =n east =e south =s west =w straight-dir =t best-perf =b
      =retrieval> turn =t >= performance =b
      ==>
-     =goal> state recognise straight-known rated)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling straight-known rated)
 
   (p straight-unrated
-     =goal> state recalling straight-dir =t straight-known nil
+     =goal> state recalling north =n east =e south =s west =w straight-dir =t straight-known nil
      =retrieval> turn =t performance -1
      ==>
-     =goal> state recognise straight-known taken)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling straight-known taken)
 
   (p straight-unrated-again
-     =goal> state recalling straight-dir =t - straight-known nil
+     =goal> state recalling north =n east =e south =s west =w straight-dir =t - straight-known nil
      =retrieval> turn =t performance -1
      ==>
-     =goal> state recognise)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling)
 
   (p left-first-rated
-     =goal> state recalling left-dir =t best-perf nil
+     =goal> state recalling north =n east =e south =s west =w left-dir =t best-perf nil
      =retrieval> turn =t >= performance 0 performance =p
      ==>
-     =goal> state recognise left-known rated best-perf =p best-way left best-dir =t)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling left-known rated best-perf =p best-way left best-dir =t)
 
   (p left-better
-     =goal> state recalling left-dir =t best-perf =b
+     =goal> state recalling north =n east =e south =s west =w left-dir =t best-perf =b
      =retrieval> turn =t >= performance 0 < performance =b performance =p
      ==>
-     =goal> state recognise left-known rated best-perf =p best-way left best-dir =t)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling left-known rated best-perf =p best-way left best-dir =t)
 
   (p left-not-better
-     =goal> state recalling left-dir =t best-perf =b
+     =goal> state recalling north =n east =e south =s west =w left-dir =t best-perf =b
      =retrieval> turn =t >= performance =b
      ==>
-     =goal> state recognise left-known rated)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling left-known rated)
 
   (p left-unrated
-     =goal> state recalling left-dir =t left-known nil
+     =goal> state recalling north =n east =e south =s west =w left-dir =t left-known nil
      =retrieval> turn =t performance -1
      ==>
-     =goal> state recognise left-known taken)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling left-known taken)
 
   (p left-unrated-again
-     =goal> state recalling left-dir =t - left-known nil
+     =goal> state recalling north =n east =e south =s west =w left-dir =t - left-known nil
      =retrieval> turn =t performance -1
      ==>
-     =goal> state recognise)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling)
 
   (p back-known
      "The way the robot came by is not weighed."
-     =goal> state recalling back-dir =t
+     =goal> state recalling north =n east =e south =s west =w back-dir =t
      =retrieval> turn =t
      ==>
-     =goal> state recognise)
+     +retrieval> isa junction north =n east =e south =s west =w
+                 - performance nil :recently-retrieved nil :mp-value nil
+     =goal> state recalling)
 
   (p recalled-all
      =goal> state recalling
@@ -831,17 +864,13 @@
      -imaginal>)
 
   (p rate-junctions
-     =goal> state rate uses =u
+     "Walk back the uses of this run: each step asks for the one before."
+     =goal> state rate uses =u run =r
      ?imaginal> state free buffer empty
-     ==>
-     =goal> state rate-recall probe =u)
-
-  (p rate-recall
-     =goal> state rate-recall run =r probe =o - probe 0
      ?retrieval> state free
      ==>
-     +retrieval> isa junction-use trip =r order =o :mp-value nil
-     =goal> state rate-use)
+     +retrieval> isa junction-use trip =r order =u :mp-value nil
+     =goal> state rate-use probe =u)
 
   (p rate-use
      =goal> state rate-use goal-time =g dead-end =de
@@ -853,20 +882,23 @@
      =goal> state rate-dead rate-perf =perf mark-north =n mark-east =e mark-south =s
             mark-west =w mark-turn =t)
 
-  (p rate-forgotten
-     =goal> state rate-use probe =o
+  (p rated-all
+     "No use left (order 0): every use of this run is rated."
+     =goal> state rate-use
      ?retrieval> buffer failure
+     ?imaginal> state free
      ==>
-     !bind! =p (- =o 1)
-     =goal> state rate-recall probe =p)
+     -imaginal>
+     =goal> state distances)
 
   (p rate-dead-end
      "A dead end stays a dead end."
-     =goal> state rate-dead probe =o
+     =goal> state rate-dead probe =o run =r
      =retrieval> isa junction
      ==>
      !bind! =p (- =o 1)
-     =goal> state rate-recall probe =p)
+     +retrieval> isa junction-use trip =r order =p :mp-value nil
+     =goal> state rate-use probe =p)
 
   (p rate-not-dead
      =goal> state rate-dead rate-perf =perf mark-north =n mark-east =e mark-south =s
@@ -879,28 +911,23 @@
 
   (p rate-keep-old
      "A rating as good is already known: keep it."
-     =goal> state rate-better probe =o
+     =goal> state rate-better probe =o run =r
      =retrieval> isa junction
      ==>
      !bind! =p (- =o 1)
-     =goal> state rate-recall probe =p)
+     +retrieval> isa junction-use trip =r order =p :mp-value nil
+     =goal> state rate-use probe =p)
 
   (p rate-store
-     =goal> state rate-better probe =o rate-perf =perf mark-north =n mark-east =e
+     =goal> state rate-better probe =o run =r rate-perf =perf mark-north =n mark-east =e
             mark-south =s mark-west =w mark-turn =t
      ?retrieval> buffer failure
      ?imaginal> state free
      ==>
      !bind! =p (- =o 1)
      +imaginal> isa junction north =n east =e south =s west =w turn =t performance =perf
-     =goal> state rate-recall probe =p)
-
-  (p rated-all
-     =goal> state rate-recall probe 0
-     ?imaginal> state free
-     ==>
-     -imaginal>
-     =goal> state distances)
+     +retrieval> isa junction-use trip =r order =p :mp-value nil
+     =goal> state rate-use probe =p)
 
   (p compute-distances
      "With the goal found, the distance of every known junction to the goal,
