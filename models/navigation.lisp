@@ -467,17 +467,13 @@
                  - performance nil :recently-retrieved nil :mp-value nil
      =goal> state recalling)
 
-  (p recalled-all
-     =goal> state recalling
-     ?retrieval> buffer failure
-     ==>
-     =goal> state waypoint)
-
-  ;; A waypoint: the steps counted from the last junction to this one.
+  ;; All recalled (the retrieval fails): a waypoint, the steps counted from
+  ;; the last junction to this one.
 
   (p note-waypoint
-     =goal> state waypoint from-north =fn from-east =fe from-south =fs from-west =fw
+     =goal> state recalling from-north =fn from-east =fe from-south =fs from-west =fw
             north =n east =e south =s west =w steps =st
+     ?retrieval> buffer failure
      ?imaginal> state free
      ==>
      +imaginal> isa waypoint from-north =fn from-east =fe from-south =fs from-west =fw
@@ -485,7 +481,8 @@
      =goal> state weigh from-north =n from-east =e from-south =s from-west =w steps n0)
 
   (p first-junction
-     =goal> state waypoint from-north nil north =n east =e south =s west =w
+     =goal> state recalling from-north nil north =n east =e south =s west =w
+     ?retrieval> buffer failure
      ==>
      =goal> state weigh from-north =n from-east =e from-south =s from-west =w steps n0)
 
