@@ -29,7 +29,8 @@ pub struct ReplicateArgs {
     /// maze1-edge, maze1-center, maze2-edge, maze2-center.
     #[arg(long = "env", value_name = "ENV")]
     pub envs: Vec<String>,
-    /// Only these strategies (repeatable; a repeat counts once):
+    /// Only these strategies (repeatable; a repeat counts once;
+    /// crates/navigation/src/strategy.rs):
     /// deterministic, random, gaussian.
     #[arg(long = "strategy", value_name = "STRATEGY")]
     pub strategies: Vec<String>,
@@ -51,6 +52,13 @@ pub struct ReplicateArgs {
     /// Human data to compare with (CSV: env,run,mean_pao; docs/replication.md).
     #[arg(long, value_name = "FILE.csv")]
     pub human: Option<PathBuf>,
+    /// The model file (default: the bundled models/navigation.lisp).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Set an ACT-R (`:egs=0.5`) or navigation (`explore-scale=120`)
+    /// parameter for every subject. Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
 }
 
 #[derive(clap::Args)]
@@ -252,6 +260,11 @@ fn config_of(args: &ReplicateArgs) -> anyhow::Result<ReplicateConfig> {
         shard: args.shard.as_deref().map(parse_shard).transpose()?,
         ..ReplicateConfig::default()
     };
+    let (model, _) = crate::cmd_navigate::model_and_settings(args.model.as_deref(), &args.set)?;
+    config.model_file = args.model.as_ref().map(|p| p.display().to_string());
+    config.model_fingerprint = model.fingerprint();
+    config.model = Some(model);
+    config.settings = args.set.clone();
     if !args.envs.is_empty() {
         for e in &args.envs {
             if maze::environment(e).is_none() {

@@ -42,6 +42,16 @@ pub struct RunArgs {
     /// (`dm`, `buffer-chunk`, …) and warnings still print.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Give the model the robot's modules (nxt-motor, nxt-visual,
+    /// nxt-distance, nxt-touched) and the navigation host commands, on the
+    /// simulator in this maze (a built-in environment or a maze file).
+    #[arg(long, value_name = "MAZE")]
+    pub robot: Option<String>,
+    /// After loading, run the model for this many seconds of ACT-R time
+    /// (for files without a `run` form of their own, such as
+    /// models/navigation.lisp).
+    #[arg(long, value_name = "SECONDS")]
+    pub time: Option<f64>,
 }
 
 /// Standard output, counting what is written (for the hint when a model
@@ -73,31 +83,80 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         Box::new(std::io::stderr()),
     );
     let status = output.status();
-    let mut engine = Engine::new(output);
+    let mut engine = match &args.robot {
+        None => Engine::new(output),
+        Some(spec) => robot_engine(spec, output)?,
+    };
     engine.options.trace_detail = args.trace_detail.map(Level::from);
     engine.options.quiet = args.quiet;
     let loaded = engine.load_forms(&forms);
     crate::out::check(&status)?;
     loaded.map_err(|e| {
         let mut message = e.to_string();
-        if message.contains("NXT-") {
+        let robot_model = message.contains("NXT-") || message.contains("utility-offset function");
+        if args.robot.is_none() && robot_model {
             message.push_str(
-                " (the robot's buffers exist when the model runs on the robot: cognav navigate)",
+                " (this model uses the robot's modules: run it with --robot MAZE, or use `cognav navigate`)",
             );
         }
         at(&message)
     })?;
+    if let Some(t) = args.time {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(bad_input(format!(
+                "--time must be a positive number of seconds, not {t}"
+            )));
+        }
+        let model = engine
+            .model_mut()
+            .ok_or_else(|| bad_input(format!("{} defines no model to run", args.file.display())))?;
+        model.run(t);
+        crate::out::check(&status)?;
+    }
     let runs = forms.iter().any(|f| {
         f.as_list()
             .and_then(|l| l.first())
             .and_then(|h| h.as_symbol())
             .is_some_and(|h| RUN_COMMANDS.contains(&h))
     });
-    if !runs && written.load(Ordering::Relaxed) == 0 {
+    if !runs && args.time.is_none() && written.load(Ordering::Relaxed) == 0 {
         crate::out::errln!(
             "note: {} printed nothing: it has no (run SECONDS) form, and ACT-R runs a model only when told to",
             args.file.display()
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// An engine with the robot's modules over the simulator in a maze, and
+/// the navigation host commands.
+fn robot_engine(spec: &str, output: Output) -> anyhow::Result<Engine> {
+    use std::sync::{Arc, Mutex};
+    let maze = Arc::new(crate::cmd_navigate::load_maze(spec)?);
+    let params = navigation::NavParams::default();
+    let sim = Arc::new(Mutex::new(maze::SimRobot::with_config(
+        maze.clone(),
+        navigation::sim_config(&params),
+    )));
+    let restart: navigation::host::Restart = {
+        let sim = sim.clone();
+        let maze = maze.clone();
+        Box::new(move || {
+            let mut s = sim.lock().unwrap_or_else(|e| e.into_inner());
+            let path = s.take_path();
+            s.reset_to_start();
+            (maze.start_heading().name().to_string(), path)
+        })
+    };
+    let state = Arc::new(Mutex::new(navigation::host::NavState::new(
+        maze,
+        Some(restart),
+    )));
+    Ok(navigation::engine_for(
+        sim,
+        &state,
+        &params,
+        navigation::Strategy::Gaussian,
+        output,
+    ))
 }

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use actr_engine::Output;
 use maze::Maze;
-use navigation::{NavParams, Strategy, SubjectConfig};
+use navigation::{Strategy, SubjectConfig};
 
 use crate::record::{RunRow, SubjectRecord};
 pub use crate::settings::ReplicateConfig;
@@ -136,7 +136,16 @@ pub fn run_job(
     let seed = subject_seed(config.base_seed, &job.env, job.strategy, job.subject);
     let mut sc = SubjectConfig::new(job.strategy, seed);
     sc.time_s = config.time_s;
-    sc.params = NavParams::default();
+    if let Some(m) = &config.model {
+        sc.model = m.clone();
+    }
+    sc.settings =
+        navigation::Settings::parse(config.settings.iter().map(String::as_str)).map_err(|e| {
+            ReplicateError::Data {
+                path: "settings".into(),
+                message: e.to_string(),
+            }
+        })?;
     let result = navigation::run_subject(maze.clone(), &sc, Output::sink()).map_err(|e| {
         ReplicateError::Subject {
             env: job.env.clone(),

@@ -46,6 +46,18 @@ pub struct ReplicateConfig {
     pub base_seed: u64,
     /// Only every `n`-th job, starting at `i`: (i, n).
     pub shard: Option<(usize, usize)>,
+    /// The model file (`None`: the bundled model) and the fingerprint of
+    /// its text: a changed model is another replication.
+    #[serde(default)]
+    pub model_file: Option<String>,
+    #[serde(default)]
+    pub model_fingerprint: String,
+    /// The `--set NAME=VALUE`s, in order.
+    #[serde(default)]
+    pub settings: Vec<String>,
+    /// The model itself (not recorded; its fingerprint is).
+    #[serde(skip)]
+    pub model: Option<std::sync::Arc<navigation::ModelSource>>,
 }
 
 impl Default for ReplicateConfig {
@@ -58,6 +70,10 @@ impl Default for ReplicateConfig {
             time_s: 4000.0,
             base_seed: 1,
             shard: None,
+            model_file: None,
+            model_fingerprint: navigation::bundled().fingerprint(),
+            settings: Vec::new(),
+            model: None,
         }
     }
 }
