@@ -126,9 +126,11 @@ fn replicate_takes_a_model_and_refuses_to_resume_when_it_changed() {
     // … one character more does not reuse the old rows.
     std::fs::write(&model, format!("{text} ")).unwrap();
     let changed = cognav(&args);
-    assert_eq!(changed.status.code(), Some(1), "{}", text_of(&changed));
+    // A folder holding another replication is bad input (exit status 2),
+    // and the refusal names what differs.
+    assert_eq!(changed.status.code(), Some(2), "{}", text_of(&changed));
     assert!(
-        text_of(&changed).contains("another model"),
+        text_of(&changed).contains("model_fingerprint"),
         "{}",
         text_of(&changed)
     );
