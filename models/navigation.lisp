@@ -83,9 +83,10 @@
   ;; number fact says which number follows which, adjacent numbers are
   ;; similar, so counting by retrieval sometimes skips or repeats a number.
   (chunk-type number-fact number next)
+  ;; (Their own slot names keep them out of the requests for junction chunks.)
   (chunk-type waypoint from-north from-east from-south from-west
-              north east south west steps)
-  (chunk-type goal-distance north east south west steps)
+              to-north to-east to-south to-west steps)
+  (chunk-type goal-distance at-north at-east at-south at-west steps)
   (define-chunks n0 n1 n2 n3 n4 n5 n6 n7 n8 n9 n10 n11 n12 n13 n14 n15 n16
     yes wait waypoint distances)
   (add-dm (f0 isa number-fact number n0 next n1) (f1 isa number-fact number n1 next n2)
@@ -477,7 +478,7 @@
      ?imaginal> state free
      ==>
      +imaginal> isa waypoint from-north =fn from-east =fe from-south =fs from-west =fw
-                north =n east =e south =s west =w steps =st
+                to-north =n to-east =e to-south =s to-west =w steps =st
      =goal> state weigh from-north =n from-east =e from-south =s from-west =w steps n0)
 
   (p first-junction

@@ -397,7 +397,10 @@ fn goal_distances(k: &Kernel, last: [i64; 4], to_goal: i64) -> Vec<([i64; 4], i6
         .iter()
         .filter_map(|n| slot(n))
         .collect();
-    let to_slots: Vec<_> = DIRS.iter().filter_map(|n| slot(n)).collect();
+    let to_slots: Vec<_> = ["TO-NORTH", "TO-EAST", "TO-SOUTH", "TO-WEST"]
+        .iter()
+        .filter_map(|n| slot(n))
+        .collect();
     if from_slots.len() < 4 || to_slots.len() < 4 {
         return Vec::new();
     }
@@ -457,7 +460,7 @@ fn goal_distances(k: &Kernel, last: [i64; 4], to_goal: i64) -> Vec<([i64; 4], i6
 
 /// Remember a junction's distance to the goal as a `goal-distance` chunk.
 fn store_goal_distance(k: &mut Kernel, sig: [i64; 4], d: i64) {
-    let mut slots: Vec<_> = DIRS
+    let mut slots: Vec<_> = ["AT-NORTH", "AT-EAST", "AT-SOUTH", "AT-WEST"]
         .iter()
         .zip(sig)
         .map(|(n, v)| (k.names.slot(n), Value::Int(v)))
