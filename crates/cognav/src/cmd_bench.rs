@@ -32,6 +32,17 @@ pub struct BenchArgs {
     /// (a shared machine's speed varies by a fifth from run to run).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub replicate_runs: u32,
+    /// Trials of the perceptual-motor workload.
+    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub pm_trials: u64,
+    /// Run only the perceptual-motor workload (a deterministic run to
+    /// profile, e.g. under `valgrind --tool=callgrind`).
+    #[arg(long)]
+    pub pm_only: bool,
+    /// Print the perceptual-motor model's trace (`:v t`) to stdout: a check
+    /// that a speed change leaves the model's behaviour as it was.
+    #[arg(long)]
+    pub pm_trace: bool,
 }
 
 /// The counting model of W1/W2 (counting wraps around at N so a run can be
@@ -135,6 +146,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         "reference",
         "target"
     )?;
+    let pm_trials = usize::try_from(args.pm_trials)?;
+    if args.pm_only {
+        perceptual_motor_row(pm_trials, args.pm_trace)?;
+        return Ok(ExitCode::SUCCESS);
+    }
     for (n, reference) in [(1_000usize, 3_000.0), (10_000, 400.0)] {
         let m = measure(&counting_model(n, "", None), target)?;
         let rate = m.firings as f64 / m.wall;
@@ -165,7 +181,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         "-",
         "-"
     )?;
-    perceptual_motor_row(10_000)?;
+    perceptual_motor_row(pm_trials, args.pm_trace)?;
     if !args.skip_replicate {
         let out =
             std::env::temp_dir().join(format!("cognav-bench-replicate-{}", std::process::id()));
@@ -277,11 +293,20 @@ impl Task for WordTask {
 }
 
 /// The PM row: trials per second beside ACT-R's cost for the same firings.
-fn perceptual_motor_row(trials: usize) -> anyhow::Result<()> {
-    let mut engine = Engine::new(Output::sink());
-    engine.options.quiet = true;
+fn perceptual_motor_row(trials: usize, trace: bool) -> anyhow::Result<()> {
+    let mut engine = Engine::new(if trace {
+        Output::stdio()
+    } else {
+        Output::sink()
+    });
+    engine.options.quiet = !trace;
+    let source = if trace {
+        PM_MODEL.replace("(sgp :v nil)", "(sgp :v t)")
+    } else {
+        PM_MODEL.to_string()
+    };
     engine
-        .load_str(PM_MODEL)
+        .load_str(&source)
         .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
     let model = engine
         .model_mut()
