@@ -332,20 +332,23 @@ struct Slots<'a> {
 }
 
 impl Slots<'_> {
-    fn all(&self, name: &str) -> Vec<Value> {
-        let Some(slot) = self.k.names.find_slot(name) else {
-            return Vec::new();
-        };
+    /// The values given to the slot `name`, in the order written (no
+    /// allocation: the motor module reads a request's slots several times).
+    fn values<'b>(&'b self, name: &str) -> impl Iterator<Item = Value> + 'b {
+        let slot = self.k.names.find_slot(name);
         self.req
             .slots
             .iter()
-            .filter(|s| s.slot == slot)
+            .filter(move |s| Some(s.slot) == slot)
             .filter_map(|s| s.value)
-            .collect()
+    }
+    fn count(&self, name: &str) -> usize {
+        self.values(name).count()
     }
     fn one(&self, name: &str) -> Option<Value> {
-        match self.all(name).as_slice() {
-            [v] => Some(*v),
+        let mut values = self.values(name);
+        match (values.next(), values.next()) {
+            (Some(v), None) => Some(v),
             _ => None,
         }
     }
@@ -463,7 +466,7 @@ impl MotorModule {
 
     /// Every feature of a full style, given once.
     fn features_given(slots: &Slots, cmd: &str, names: &[&str]) -> Result<(), String> {
-        match names.iter().find(|f| slots.all(f).len() != 1) {
+        match names.iter().find(|f| slots.count(f) != 1) {
             Some(f) => Err(format!(
                 "{cmd} request aborted because feature {f} is missing or specified multiple times"
             )),
@@ -945,35 +948,46 @@ impl MotorModule {
                 .map(|v| slots.k.princ(v))
                 .unwrap_or_default()
         };
+        // The trace text only when the line will print.
+        let text = |level: Level, f: &dyn Fn() -> String| {
+            if slots.k.would_trace(level) {
+                f()
+            } else {
+                String::new()
+            }
+        };
         Ok(match cmd {
             "CLEAR" => (Command::Clear, Level::Medium, "CLEAR".to_string()),
             "EXECUTE" => (Command::Execute, Level::Medium, "EXECUTE".to_string()),
-            "PREPARE" => {
-                let style = slots.name("STYLE").unwrap_or_default();
-                (
-                    Command::Prepare(req.clone()),
-                    Level::Low,
-                    slots.details(&format!("PREPARE {style}"), &["CMD", "STYLE"]),
-                )
-            }
+            "PREPARE" => (
+                Command::Prepare(req.clone()),
+                Level::Low,
+                text(Level::Low, &|| {
+                    let style = slots.name("STYLE").unwrap_or_default();
+                    slots.details(&format!("PREPARE {style}"), &["CMD", "STYLE"])
+                }),
+            ),
             "PUNCH" | "PECK" | "PECK-RECOIL" => {
                 let names: &[&str] = if cmd == "PUNCH" {
                     &["HAND", "FINGER"]
                 } else {
                     &["HAND", "FINGER", "R", "THETA"]
                 };
-                if let Some(f) = names.iter().find(|f| slots.all(f).len() != 1) {
+                if let Some(f) = names.iter().find(|f| slots.count(f) != 1) {
                     return Err(format!(
                         "{cmd} request aborted because feature {f} is missing or specified multiple times"
                     ));
                 }
-                let mut d = cmd.to_string();
-                for f in names {
-                    d.push_str(&format!(" {f} {}", princ(f).to_ascii_uppercase()));
-                }
+                let d = text(Level::Low, &|| {
+                    let mut d = cmd.to_string();
+                    for f in names {
+                        d.push_str(&format!(" {f} {}", princ(f).to_ascii_uppercase()));
+                    }
+                    d
+                });
                 (Command::Move(req.clone()), Level::Low, d)
             }
-            "PRESS-KEY" if slots.all("KEY").len() != 1 => {
+            "PRESS-KEY" if slots.count("KEY") != 1 => {
                 return Err(
                     "PRESS-KEY request aborted because feature KEY is missing or specified multiple times"
                         .into(),
@@ -982,12 +996,12 @@ impl MotorModule {
             "PRESS-KEY" => (
                 Command::Move(req.clone()),
                 Level::Low,
-                format!("PRESS-KEY KEY {}", princ("KEY")),
+                text(Level::Low, &|| format!("PRESS-KEY KEY {}", princ("KEY"))),
             ),
             "HAND-TO-HOME" | "MOVE-CURSOR" | "POINT-HAND-AT-KEY" => (
                 Command::Move(req.clone()),
                 Level::Low,
-                slots.details(cmd, &["CMD"]),
+                text(Level::Low, &|| slots.details(cmd, &["CMD"])),
             ),
             "CLICK-MOUSE" | "HAND-TO-MOUSE" | "HAND-TO-KEYPAD" => {
                 (Command::Move(req.clone()), Level::Low, cmd.to_string())
@@ -998,11 +1012,9 @@ impl MotorModule {
 
     /// The request's single `cmd`, after ACT-R's warnings.
     fn cmd_name(&self, k: &Kernel, req: &Request) -> Option<String> {
-        let values = Slots { k, req }.all("CMD");
-        match values.as_slice() {
-            [v] => Some(k.princ(*v).to_ascii_uppercase()),
-            _ => None,
-        }
+        Slots { k, req }
+            .one("CMD")
+            .map(|v| k.princ(v).to_ascii_uppercase())
     }
 
     /// `start-hand-at-mouse`: the right hand on the mouse (installed if
@@ -1054,7 +1066,7 @@ impl Module for MotorModule {
         _buffer: BufferId,
         req: &Request,
     ) -> Result<(), EngineError> {
-        let count = Slots { k, req }.all("CMD").len();
+        let count = Slots { k, req }.count("CMD");
         let Some(cmd) = self.cmd_name(k, req) else {
             k.warn(if count == 0 {
                 "Invalid command to motor module does not specify the cmd slot."
