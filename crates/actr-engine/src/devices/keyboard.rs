@@ -225,28 +225,71 @@ const KEYS: &[KeyDef] = &[
     (22, 6, &["enter", "keypad-enter"], false, None),
 ];
 
+/// The first key that each name (lower case) finds, and the first key of
+/// each cell: built once, so that a key press costs a lookup, not a scan of
+/// the table.
+struct KeyIndex {
+    by_name: std::collections::HashMap<String, usize>,
+    /// `cells[y][x]`: the index of the first key at the cell.
+    cells: [[Option<u8>; 23]; 7],
+}
+
+fn key_index() -> &'static KeyIndex {
+    static INDEX: std::sync::OnceLock<KeyIndex> = std::sync::OnceLock::new();
+    INDEX.get_or_init(|| {
+        let mut index = KeyIndex {
+            by_name: std::collections::HashMap::new(),
+            cells: [[None; 23]; 7],
+        };
+        for (i, k) in KEYS.iter().enumerate() {
+            let cell = &mut index.cells[usize::from(k.1)][usize::from(k.0)];
+            if cell.is_none() {
+                *cell = Some(i as u8);
+            }
+            if k.3 {
+                for n in k.2 {
+                    index.by_name.entry(n.to_ascii_lowercase()).or_insert(i);
+                }
+            }
+        }
+        index
+    })
+}
+
+/// The first key (that names find) named `name`, case-insensitively.
+fn key_named(name: &str) -> Option<&'static KeyDef> {
+    let index = key_index();
+    let found = if name.bytes().any(|b| b.is_ascii_uppercase()) {
+        index.by_name.get(&name.to_ascii_lowercase())
+    } else {
+        index.by_name.get(name)
+    };
+    found.map(|&i| &KEYS[i])
+}
+
 /// A key by name (case-insensitive): its stroke and start position.
 pub(crate) fn stroke_for(name: &str) -> Option<(Stroke, Home)> {
-    KEYS.iter()
-        .filter(|k| k.3)
-        .find(|k| k.2.iter().any(|n| n.eq_ignore_ascii_case(name)))
-        .and_then(|k| k.4)
+    key_named(name).and_then(|k| k.4)
 }
 
 /// The cell a key's name finds (case-insensitive).
 pub(crate) fn location_of(name: &str) -> Option<(f64, f64)> {
-    KEYS.iter()
-        .filter(|k| k.3)
-        .find(|k| k.2.iter().any(|n| n.eq_ignore_ascii_case(name)))
-        .map(|k| (f64::from(k.0), f64::from(k.1)))
+    key_named(name).map(|k| (f64::from(k.0), f64::from(k.1)))
+}
+
+/// The index in [`KEYS`] of the first key at a cell.
+fn key_index_at(x: f64, y: f64) -> Option<usize> {
+    let (x, y) = (x.round_ties_even(), y.round_ties_even());
+    if !(0.0..23.0).contains(&x) || !(0.0..7.0).contains(&y) {
+        return None;
+    }
+    key_index().cells[y as usize][x as usize].map(usize::from)
 }
 
 /// The key at a cell, as the keyboard prints it.
+#[cfg(test)]
 pub(crate) fn key_at(x: f64, y: f64) -> Option<&'static str> {
-    let (x, y) = (x.round_ties_even(), y.round_ties_even());
-    KEYS.iter()
-        .find(|k| f64::from(k.0) == x && f64::from(k.1) == y)
-        .map(|k| k.2[0])
+    key_index_at(x, y).map(|i| KEYS[i].2[0])
 }
 
 /// `install-device '("motor" "keyboard")`. The hands start at home; a
@@ -261,9 +304,10 @@ impl Kernel {
     /// A finger strikes the keyboard at `(x, y)`, `delay` ms from now:
     /// `output-key` then.
     pub(crate) fn keyboard_strike_after(&mut self, delay: u64, x: f64, y: f64) {
-        match key_at(x, y) {
-            Some(key) => {
-                let index = KEYS.iter().position(|k| k.2[0] == key).unwrap_or(0) as u64;
+        match key_index_at(x, y) {
+            Some(index) => {
+                let key = KEYS[index].2[0];
+                let index = index as u64;
                 // Only a line that prints needs the name.
         let model = if self.would_trace(crate::trace::Level::High) {
             self.model_name.to_ascii_uppercase()
