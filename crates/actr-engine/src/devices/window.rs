@@ -9,7 +9,7 @@ use super::{Cursor, VIEWING_DISTANCE_PX};
 use crate::error::EngineError;
 use crate::kernel::Kernel;
 use crate::model::Model;
-use crate::symbols::SlotId;
+use crate::symbols::{CachedSlot, SlotId};
 use crate::value::{format_f32, Value};
 use crate::vision::DeviceFeature;
 
@@ -110,6 +110,24 @@ pub(crate) struct Windows {
     open: Vec<Window>,
     next_window: u32,
     next_item: u64,
+    /// The slots of the features items show, interned at their first use.
+    slots: FeatureSlots,
+}
+
+/// The slot names [`feature`] fills, in the order it first interns them.
+#[derive(Clone, Copy, Debug)]
+struct FeatureSlots([CachedSlot; 9]);
+
+impl Default for FeatureSlots {
+    fn default() -> Self {
+        FeatureSlots(
+            [
+                "SCREEN-X", "SCREEN-Y", "DISTANCE", "KIND", "COLOR", "VALUE", "HEIGHT", "WIDTH",
+                "SIZE",
+            ]
+            .map(CachedSlot::new),
+        )
+    }
 }
 
 impl Windows {
@@ -305,18 +323,10 @@ fn size(width: i64, height: i64) -> f32 {
 }
 
 fn feature(k: &mut Kernel, s: Shape) -> DeviceFeature {
-    let mut slot = |n: &str| k.names.slot(n);
-    let (sx, sy, dist, kind_s, color_s, value_s, height_s, width_s, size_s) = (
-        slot("SCREEN-X"),
-        slot("SCREEN-Y"),
-        slot("DISTANCE"),
-        slot("KIND"),
-        slot("COLOR"),
-        slot("VALUE"),
-        slot("HEIGHT"),
-        slot("WIDTH"),
-        slot("SIZE"),
-    );
+    let mut cached = k.devices.windows.slots;
+    let [sx, sy, dist, kind_s, color_s, value_s, height_s, width_s, size_s] =
+        cached.0.each_mut().map(|c| c.get(&mut k.names));
+    k.devices.windows.slots = cached;
     let kind = Value::Chunk(k.chunk_for_name(s.kind));
     let color = Value::Chunk(k.chunk_for_name(&s.color.to_ascii_uppercase()));
     let value = |k: &mut Kernel, v: &ShapeValue| match v {
