@@ -200,20 +200,21 @@ fn words(line: &str, char_width: i64) -> Vec<(String, i64)> {
     };
     let mut out = Vec::new();
     let mut cursor = 0;
-    let chars: Vec<char> = line.chars().collect();
-    let mut i = 0;
-    while i < chars.len() {
-        let c = class(chars[i]);
-        let mut j = i;
-        while j < chars.len() && class(chars[j]) == c {
-            j += 1;
+    let mut chars = line.char_indices().peekable();
+    while let Some((start, first)) = chars.next() {
+        let c = class(first);
+        let (mut end, mut n) = (start + first.len_utf8(), 1);
+        while let Some(&(i, next)) = chars.peek() {
+            if class(next) != c {
+                break;
+            }
+            (end, n) = (i + next.len_utf8(), n + 1);
+            chars.next();
         }
-        let w = char_width * (j - i) as i64;
         if c != 1 {
-            out.push((chars[i..j].iter().collect(), cursor));
+            out.push((line[start..end].to_string(), cursor));
         }
-        cursor += w;
-        i = j;
+        cursor += char_width * n;
     }
     out
 }
@@ -262,8 +263,8 @@ fn text_shapes(
     out
 }
 
-fn shapes(win: &WindowSpec, kind: &ItemKind) -> Vec<Shape> {
-    let (wx, wy) = (win.x, win.y);
+/// The shapes of an item in a window whose corner is at `(wx, wy)`.
+fn shapes((wx, wy): (i64, i64), kind: &ItemKind) -> Vec<Shape> {
     match kind {
         ItemKind::Text {
             text,
@@ -348,11 +349,12 @@ fn feature(k: &mut Kernel, s: Shape) -> DeviceFeature {
         (size_s, Value::Float(f64::from(size(s.width, s.height)))),
     ];
     location_slots.sort_by_key(|&(sl, _)| sl);
-    let mut object_slots = vec![
+    let mut object_slots = Vec::with_capacity(8);
+    object_slots.extend([
         (color_s, color),
         (height_s, Value::Int(s.height)),
         (width_s, Value::Int(s.width)),
-    ];
+    ]);
     if let Some(v) = object_value {
         object_slots.push((value_s, v));
     }
@@ -373,8 +375,8 @@ fn feature(k: &mut Kernel, s: Shape) -> DeviceFeature {
     }
 }
 
-fn show_item(k: &mut Kernel, spec: &WindowSpec, item: &mut Item) {
-    for s in shapes(spec, &item.kind) {
+fn show_item(k: &mut Kernel, corner: (i64, i64), item: &mut Item) {
+    for s in shapes(corner, &item.kind) {
         let f = feature(k, s);
         item.features.push(k.add_device_feature(f));
     }
@@ -428,7 +430,7 @@ pub(crate) fn install(k: &mut Kernel, id: WindowId) {
         });
     }
     for item in &mut items {
-        show_item(k, &spec, item);
+        show_item(k, (spec.x, spec.y), item);
     }
     if let Some(w) = k.devices.windows.get_mut(id) {
         w.items = items;
@@ -467,8 +469,9 @@ fn add_item(k: &mut Kernel, id: WindowId, kind: ItemKind) -> ItemId {
         features: Vec::new(),
     };
     if w.installed {
-        let spec = w.spec.clone();
-        show_item(k, &spec, &mut item);
+        // The corner, not a clone of the whole spec (its title is a String).
+        let corner = (w.spec.x, w.spec.y);
+        show_item(k, corner, &mut item);
     }
     if let Some(w) = k.devices.windows.get_mut(id) {
         w.items.push(item);
@@ -523,12 +526,18 @@ pub(crate) fn remove_items(k: &mut Kernel, w: WindowId, items: &[ItemId]) {
     let Some(win) = k.devices.windows.get_mut(w) else {
         return;
     };
-    let (mut gone, kept): (Vec<Item>, Vec<Item>) = std::mem::take(&mut win.items)
-        .into_iter()
-        .partition(|i| items.contains(&i.id));
-    win.items = kept;
-    for item in &mut gone {
-        hide_item(k, item);
+    // The features of the items that go, in the items' order (no new
+    // vectors of items: a trial's task removes one item per key press).
+    let mut features = Vec::new();
+    win.items.retain_mut(|i| {
+        let goes = items.contains(&i.id);
+        if goes {
+            features.append(&mut i.features);
+        }
+        !goes
+    });
+    for id in features {
+        k.delete_visicon_feature(id);
     }
 }
 
@@ -587,7 +596,7 @@ pub(crate) fn modify_text(
     if let Some(s) = color {
         *nc = s.to_string();
     }
-    let new_shapes = shapes(&spec, &new_kind);
+    let new_shapes = shapes((spec.x, spec.y), &new_kind);
     if new_shapes.len() > 1 || it.features.len() > 1 {
         k.warn("Cannot modify a text item which has or will have multiple features.");
         return;
@@ -1171,7 +1180,7 @@ mod tests {
             color: "black".into(),
             font_size: 12,
         };
-        let s = shapes(&win, &hello);
+        let s = shapes((win.x, win.y), &hello);
         assert_eq!(
             (s[0].x, s[0].y, s[0].width, s[0].height),
             (329, 326, 35, 10)
@@ -1181,7 +1190,7 @@ mod tests {
             to: (100, 30),
             color: "black".into(),
         };
-        let s = shapes(&win, &line);
+        let s = shapes((win.x, win.y), &line);
         assert_eq!(
             (s[0].x, s[0].y, s[0].width, s[0].height),
             (355, 320, 90, 20)
