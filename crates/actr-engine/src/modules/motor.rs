@@ -317,6 +317,12 @@ fn polar(from: (f64, f64), to: (f64, f64)) -> (f64, f64) {
     (r, if r == 0.0 { 0.0 } else { dy.atan2(dx) })
 }
 
+/// A name in upper case, in place (one allocation, not two).
+fn upper(mut s: String) -> String {
+    s.make_ascii_uppercase();
+    s
+}
+
 fn time_text(ms: Ms) -> String {
     format_f32(ms as f32 / 1000.0)
 }
@@ -353,7 +359,7 @@ impl Slots<'_> {
         }
     }
     fn name(&self, name: &str) -> Option<String> {
-        self.one(name).map(|v| self.k.princ(v).to_ascii_uppercase())
+        self.one(name).map(|v| upper(self.k.princ(v)))
     }
     fn number(&self, name: &str) -> Option<f64> {
         self.one(name).and_then(Value::as_number)
@@ -1012,9 +1018,7 @@ impl MotorModule {
 
     /// The request's single `cmd`, after ACT-R's warnings.
     fn cmd_name(&self, k: &Kernel, req: &Request) -> Option<String> {
-        Slots { k, req }
-            .one("CMD")
-            .map(|v| k.princ(v).to_ascii_uppercase())
+        Slots { k, req }.one("CMD").map(|v| upper(k.princ(v)))
     }
 
     /// `start-hand-at-mouse`: the right hand on the mouse (installed if
@@ -1111,7 +1115,7 @@ impl Module for MotorModule {
         value: Option<Value>,
     ) -> Option<bool> {
         let want = value
-            .map(|v| k.princ(v).to_ascii_uppercase())
+            .map(|v| upper(k.princ(v)))
             .unwrap_or_else(|| "NIL".into());
         let state = |busy: bool| match want.as_str() {
             "BUSY" => busy,
