@@ -20,6 +20,7 @@ use crate::error::EngineError;
 use crate::kernel::Kernel;
 use crate::module::{BufferDef, Module, ModuleId, Request};
 use crate::sched::Priority;
+use crate::symbols::SlotId;
 use crate::time::{seconds_to_ms, Ms};
 use crate::trace::Level;
 use crate::value::{format_f32, Value};
@@ -279,6 +280,30 @@ pub(crate) struct MotorModule {
     /// Hand moves waiting for their MOVE-A-HAND event.
     hand_moves: VecDeque<(Hand, HandState)>,
     commands: VecDeque<Command>,
+    ids: SlotIds,
+}
+
+/// The ids of the slots every `press-key` reads (CMD three times, KEY
+/// twice), kept once found. Found, never interned: a slot interned here
+/// would change the numbering of names.
+#[derive(Default)]
+struct SlotIds {
+    cmd: std::cell::Cell<Option<SlotId>>,
+    key: std::cell::Cell<Option<SlotId>>,
+}
+
+impl SlotIds {
+    fn find(&self, k: &Kernel, name: &str) -> Option<SlotId> {
+        let cell = match name {
+            "CMD" => &self.cmd,
+            "KEY" => &self.key,
+            _ => return k.names.find_slot(name),
+        };
+        if cell.get().is_none() {
+            cell.set(k.names.find_slot(name));
+        }
+        cell.get()
+    }
 }
 
 impl Default for MotorModule {
@@ -300,6 +325,7 @@ impl Default for MotorModule {
             cursor_next: None,
             hand_moves: VecDeque::new(),
             commands: VecDeque::new(),
+            ids: SlotIds::default(),
         }
     }
 }
@@ -335,13 +361,14 @@ fn ms(seconds: f32) -> Ms {
 struct Slots<'a> {
     k: &'a Kernel,
     req: &'a Request,
+    ids: &'a SlotIds,
 }
 
 impl Slots<'_> {
     /// The values given to the slot `name`, in the order written (no
     /// allocation: the motor module reads a request's slots several times).
     fn values<'b>(&'b self, name: &str) -> impl Iterator<Item = Value> + 'b {
-        let slot = self.k.names.find_slot(name);
+        let slot = self.ids.find(self.k, name);
         self.req
             .slots
             .iter()
@@ -436,7 +463,11 @@ impl MotorModule {
         req: &Request,
         warnings: &mut Vec<String>,
     ) -> Result<Movement, String> {
-        let slots = Slots { k, req };
+        let slots = Slots {
+            k,
+            req,
+            ids: &self.ids,
+        };
         let (style, hand, finger, r, theta) = match cmd {
             "PUNCH" | "PECK" | "PECK-RECOIL" => Self::styled(&slots, cmd)?,
             "PRESS-KEY" => self.press_key(&slots, warnings)?,
@@ -632,7 +663,11 @@ impl MotorModule {
     }
 
     fn cursor_movement(&self, k: &Kernel, req: &Request) -> Result<(Style, f64, f64), String> {
-        let slots = Slots { k, req };
+        let slots = Slots {
+            k,
+            req,
+            ids: &self.ids,
+        };
         if self.hand(Hand::Right).on(k) != Some(HandDevice::Mouse) {
             return Err("Hand is not on a cursor device in request to move-cursor.".into());
         }
@@ -904,7 +939,13 @@ impl MotorModule {
                 }
             }
             Command::Prepare(req) => {
-                let style = Slots { k, req: &req }.name("STYLE").unwrap_or_default();
+                let style = Slots {
+                    k,
+                    req: &req,
+                    ids: &self.ids,
+                }
+                .name("STYLE")
+                .unwrap_or_default();
                 if !matches!(style.as_str(), "PUNCH" | "PECK" | "PECK-RECOIL") {
                     k.warn(&format!("Motor module cannot prepare the style {style}."));
                     return;
@@ -1018,7 +1059,13 @@ impl MotorModule {
 
     /// The request's single `cmd`, after ACT-R's warnings.
     fn cmd_name(&self, k: &Kernel, req: &Request) -> Option<String> {
-        Slots { k, req }.one("CMD").map(|v| upper(k.princ(v)))
+        Slots {
+            k,
+            req,
+            ids: &self.ids,
+        }
+        .one("CMD")
+        .map(|v| upper(k.princ(v)))
     }
 
     /// `start-hand-at-mouse`: the right hand on the mouse (installed if
@@ -1070,7 +1117,12 @@ impl Module for MotorModule {
         _buffer: BufferId,
         req: &Request,
     ) -> Result<(), EngineError> {
-        let count = Slots { k, req }.count("CMD");
+        let count = Slots {
+            k,
+            req,
+            ids: &self.ids,
+        }
+        .count("CMD");
         let Some(cmd) = self.cmd_name(k, req) else {
             k.warn(if count == 0 {
                 "Invalid command to motor module does not specify the cmd slot."
@@ -1080,7 +1132,11 @@ impl Module for MotorModule {
             return Ok(());
         };
         let planned = {
-            let slots = Slots { k, req };
+            let slots = Slots {
+                k,
+                req,
+                ids: &self.ids,
+            };
             Self::plan(&slots, &cmd)
         };
         let (command, level, details) = match planned {
