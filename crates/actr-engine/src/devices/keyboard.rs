@@ -363,6 +363,19 @@ mod tests {
     }
 
     #[test]
+    fn names_find_the_first_key_that_names_find() {
+        assert_eq!(location_of("RETURN"), Some((12.0, 4.0)));
+        assert_eq!(location_of("Space"), Some((5.0, 6.0)));
+        assert_eq!(location_of("enter"), Some((22.0, 5.0)));
+        assert_eq!(location_of("keypad-0"), Some((19.0, 6.0)));
+        assert_eq!(location_of("F1"), Some((2.0, 0.0)));
+        assert_eq!(location_of("no-such-key"), None);
+        assert_eq!(key_at(22.0, 6.0), Some("enter"));
+        assert_eq!(key_at(22.6, 4.0), None, "past the last column");
+        assert_eq!(key_at(-0.4, 0.2), Some("ESC"));
+    }
+
+    #[test]
     fn cells_name_their_first_key() {
         assert_eq!(key_at(6.0, 6.0), Some("space"));
         assert_eq!(key_at(13.0, 4.0), Some("return"));
