@@ -6,8 +6,9 @@
 use actr_reader::{Sexpr, SexprKind, Span};
 
 use super::{Cursor, VIEWING_DISTANCE_PX};
+use crate::chunk::ChunkId;
 use crate::error::EngineError;
-use crate::kernel::Kernel;
+use crate::kernel::{CachedChunk, Kernel};
 use crate::model::Model;
 use crate::symbols::{CachedSlot, SlotId};
 use crate::value::{format_f32, Value};
@@ -112,6 +113,47 @@ pub(crate) struct Windows {
     next_item: u64,
     /// The slots of the features items show, interned at their first use.
     slots: FeatureSlots,
+    /// The chunks of the kinds TEXT, OVAL and LINE, found at first use.
+    kinds: FeatureKinds,
+    /// The last colour shown and its chunk (an experiment's items mostly
+    /// share one); chunks are never renamed or removed.
+    color: Option<(String, ChunkId)>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct FeatureKinds([CachedChunk; 3]);
+
+impl Default for FeatureKinds {
+    fn default() -> Self {
+        FeatureKinds(["TEXT", "OVAL", "LINE"].map(CachedChunk::new))
+    }
+}
+
+impl FeatureKinds {
+    fn chunk(k: &mut Kernel, kind: &'static str) -> ChunkId {
+        let i = match kind {
+            "TEXT" => 0,
+            "OVAL" => 1,
+            "LINE" => 2,
+            _ => return k.chunk_for_name(kind),
+        };
+        let mut cached = k.devices.windows.kinds.0[i];
+        let id = cached.get(k);
+        k.devices.windows.kinds.0[i] = cached;
+        id
+    }
+}
+
+/// The chunk of a colour name (upper-cased, as `chunk_for_name` finds it).
+fn color_chunk(k: &mut Kernel, color: &str) -> ChunkId {
+    if let Some((name, id)) = &k.devices.windows.color {
+        if name == color {
+            return *id;
+        }
+    }
+    let id = k.chunk_for_name(&color.to_ascii_uppercase());
+    k.devices.windows.color = Some((color.to_string(), id));
+    id
 }
 
 /// The slot names [`feature`] fills, in the order it first interns them.
@@ -328,8 +370,8 @@ fn feature(k: &mut Kernel, s: Shape) -> DeviceFeature {
     let [sx, sy, dist, kind_s, color_s, value_s, height_s, width_s, size_s] =
         cached.0.each_mut().map(|c| c.get(&mut k.names));
     k.devices.windows.slots = cached;
-    let kind = Value::Chunk(k.chunk_for_name(s.kind));
-    let color = Value::Chunk(k.chunk_for_name(&s.color.to_ascii_uppercase()));
+    let kind = Value::Chunk(FeatureKinds::chunk(k, s.kind));
+    let color = Value::Chunk(color_chunk(k, &s.color));
     let value = |k: &mut Kernel, v: &ShapeValue| match v {
         ShapeValue::Kind => kind,
         ShapeValue::Text(t) => Value::Str(k.names.string(t)),
