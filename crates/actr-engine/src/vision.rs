@@ -396,6 +396,9 @@ pub struct VisionModule {
     /// The stuffing spec `set-visloc-default` gave (else `screen-x lowest
     /// :attended new`), and one a request will set.
     stuff_spec: Option<Request>,
+    /// The default stuffing spec, built at its first use (its names are
+    /// found then, as before), not once per visicon change.
+    default_stuff: Option<Request>,
     pending_default: Option<Request>,
     /// The centre for `:nearest clockwise`/`counterclockwise`
     /// (`set-visual-center-point`).
@@ -571,9 +574,9 @@ impl VisionModule {
             .find_symbol(":ATTENDED")
             .and_then(|s| request.param(s))
             .map(|v| match v {
-                Value::Symbol(s) => k.names.symbol_name(s).to_string(),
-                Value::Chunk(c) => k.chunk_name(c).to_string(),
-                _ => "T".to_string(),
+                Value::Symbol(s) => k.names.symbol_name(s),
+                Value::Chunk(c) => k.chunk_name(c),
+                _ => "T",
             });
         let is_named = |v: Option<Value>, name: &str| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == name);
         let mut matches: Vec<usize> = (0..k.visicon.features.len())
@@ -594,10 +597,7 @@ impl VisionModule {
                         &k.names,
                     )
                 });
-                slots_ok
-                    && attended_param
-                        .as_deref()
-                        .is_none_or(|want| self.attended_status_ok(k, f, want))
+                slots_ok && attended_param.is_none_or(|want| self.attended_status_ok(k, f, want))
             })
             .collect();
         for s in &request.slots {
@@ -651,25 +651,25 @@ impl VisionModule {
         if k.buffer(buffer).chunk.is_some() || k.visicon.features.is_empty() {
             return;
         }
-        let spec = match &self.stuff_spec {
-            Some(spec) => spec.clone(),
-            None => {
-                let x = self.names.screen_x.get(&mut k.names);
-                let lowest = self.names.lowest.get(k);
-                let new = self.names.new.get(&mut k.names);
-                let attended = self.names.attended.get(&mut k.names);
-                Request {
-                    slots: vec![crate::module::SlotSpec {
-                        modifier: Modifier::Eq,
-                        slot: x,
-                        value: Some(Value::Chunk(lowest)),
-                    }],
-                    params: vec![(attended, Value::Symbol(new))],
-                    ..Request::default()
-                }
-            }
+        if self.stuff_spec.is_none() && self.default_stuff.is_none() {
+            let x = self.names.screen_x.get(&mut k.names);
+            let lowest = self.names.lowest.get(k);
+            let new = self.names.new.get(&mut k.names);
+            let attended = self.names.attended.get(&mut k.names);
+            self.default_stuff = Some(Request {
+                slots: vec![crate::module::SlotSpec {
+                    modifier: Modifier::Eq,
+                    slot: x,
+                    value: Some(Value::Chunk(lowest)),
+                }],
+                params: vec![(attended, Value::Symbol(new))],
+                ..Request::default()
+            });
+        }
+        let Some(spec) = self.stuff_spec.as_ref().or(self.default_stuff.as_ref()) else {
+            return;
         };
-        let matches = self.find_matches(k, &spec);
+        let matches = self.find_matches(k, spec);
         if let Some(i) = self.choose(k, matches, true) {
             let loc = k.visicon.features[i].location;
             k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, loc, false);
