@@ -49,6 +49,17 @@ pub struct BenchArgs {
     /// with a fixed run, for `cognav run` under callgrind) and stop.
     #[arg(long, value_name = "DIR")]
     pub write_models: Option<std::path::PathBuf>,
+    /// Trials of the perceptual-motor workload.
+    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub pm_trials: u64,
+    /// Run only the perceptual-motor workload (a deterministic run to
+    /// profile, e.g. under `valgrind --tool=callgrind`).
+    #[arg(long)]
+    pub pm_only: bool,
+    /// Print the perceptual-motor model's trace (`:v t`) to stdout: a check
+    /// that a speed change leaves the model's behaviour as it was.
+    #[arg(long)]
+    pub pm_trace: bool,
 }
 
 /// The workloads as model files with a fixed run: (file name, text).
@@ -367,6 +378,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     outln!("cognav bench — figures from this machine ({} cores); the reference (ACT-R 7.27.7 under SBCL) for comparison", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))?;
     Table::header()?;
     let mut table = Table::default();
+    let pm_trials = usize::try_from(args.pm_trials)?;
+    if args.pm_only {
+        perceptual_motor_row(&mut table, pm_trials, args.pm_trace)?;
+        return Ok(ExitCode::SUCCESS);
+    }
     for (n, reference) in [(1_000usize, 3_000.0), (10_000, 400.0)] {
         progress(&format!("W1 counting, N = {n}"));
         let m = measure(&counting_model(n, "", None), target)?;
@@ -391,7 +407,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         Target::AtLeast(200_000.0),
     )?;
     progress("PM perceptual-motor trials");
-    perceptual_motor_row(&mut table, 10_000)?;
+    perceptual_motor_row(&mut table, pm_trials, args.pm_trace)?;
     progress("R retrieval among 1000 candidates");
     let m = measure(&candidates_model(1_000), target)?;
     table.row(
@@ -494,11 +510,20 @@ impl Task for WordTask {
 }
 
 /// The PM row: trials per second beside ACT-R's cost for the same firings.
-fn perceptual_motor_row(table: &mut Table, trials: usize) -> anyhow::Result<()> {
-    let mut engine = Engine::new(Output::sink());
-    engine.options.quiet = true;
+fn perceptual_motor_row(table: &mut Table, trials: usize, trace: bool) -> anyhow::Result<()> {
+    let mut engine = Engine::new(if trace {
+        Output::stdio()
+    } else {
+        Output::sink()
+    });
+    engine.options.quiet = !trace;
+    let source = if trace {
+        PM_MODEL.replace("(sgp :v nil)", "(sgp :v t)")
+    } else {
+        PM_MODEL.to_string()
+    };
     engine
-        .load_str(PM_MODEL)
+        .load_str(&source)
         .map_err(|e| anyhow::anyhow!("benchmark model: {e}"))?;
     let model = engine
         .model_mut()

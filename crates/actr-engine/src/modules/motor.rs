@@ -20,6 +20,7 @@ use crate::error::EngineError;
 use crate::kernel::Kernel;
 use crate::module::{BufferDef, Module, ModuleId, Request};
 use crate::sched::Priority;
+use crate::symbols::SlotId;
 use crate::time::{seconds_to_ms, Ms};
 use crate::trace::Level;
 use crate::value::{format_f32, Value};
@@ -279,6 +280,30 @@ pub(crate) struct MotorModule {
     /// Hand moves waiting for their MOVE-A-HAND event.
     hand_moves: VecDeque<(Hand, HandState)>,
     commands: VecDeque<Command>,
+    ids: SlotIds,
+}
+
+/// The ids of the slots every `press-key` reads (CMD three times, KEY
+/// twice), kept once found. Found, never interned: a slot interned here
+/// would change the numbering of names.
+#[derive(Default)]
+struct SlotIds {
+    cmd: std::cell::Cell<Option<SlotId>>,
+    key: std::cell::Cell<Option<SlotId>>,
+}
+
+impl SlotIds {
+    fn find(&self, k: &Kernel, name: &str) -> Option<SlotId> {
+        let cell = match name {
+            "CMD" => &self.cmd,
+            "KEY" => &self.key,
+            _ => return k.names.find_slot(name),
+        };
+        if cell.get().is_none() {
+            cell.set(k.names.find_slot(name));
+        }
+        cell.get()
+    }
 }
 
 impl Default for MotorModule {
@@ -300,6 +325,7 @@ impl Default for MotorModule {
             cursor_next: None,
             hand_moves: VecDeque::new(),
             commands: VecDeque::new(),
+            ids: SlotIds::default(),
         }
     }
 }
@@ -317,6 +343,12 @@ fn polar(from: (f64, f64), to: (f64, f64)) -> (f64, f64) {
     (r, if r == 0.0 { 0.0 } else { dy.atan2(dx) })
 }
 
+/// A name in upper case, in place (one allocation, not two).
+fn upper(mut s: String) -> String {
+    s.make_ascii_uppercase();
+    s
+}
+
 fn time_text(ms: Ms) -> String {
     format_f32(ms as f32 / 1000.0)
 }
@@ -329,28 +361,32 @@ fn ms(seconds: f32) -> Ms {
 struct Slots<'a> {
     k: &'a Kernel,
     req: &'a Request,
+    ids: &'a SlotIds,
 }
 
 impl Slots<'_> {
-    fn all(&self, name: &str) -> Vec<Value> {
-        let Some(slot) = self.k.names.find_slot(name) else {
-            return Vec::new();
-        };
+    /// The values given to the slot `name`, in the order written (no
+    /// allocation: the motor module reads a request's slots several times).
+    fn values<'b>(&'b self, name: &str) -> impl Iterator<Item = Value> + 'b {
+        let slot = self.ids.find(self.k, name);
         self.req
             .slots
             .iter()
-            .filter(|s| s.slot == slot)
+            .filter(move |s| Some(s.slot) == slot)
             .filter_map(|s| s.value)
-            .collect()
+    }
+    fn count(&self, name: &str) -> usize {
+        self.values(name).count()
     }
     fn one(&self, name: &str) -> Option<Value> {
-        match self.all(name).as_slice() {
-            [v] => Some(*v),
+        let mut values = self.values(name);
+        match (values.next(), values.next()) {
+            (Some(v), None) => Some(v),
             _ => None,
         }
     }
     fn name(&self, name: &str) -> Option<String> {
-        self.one(name).map(|v| self.k.princ(v).to_ascii_uppercase())
+        self.one(name).map(|v| upper(self.k.princ(v)))
     }
     fn number(&self, name: &str) -> Option<f64> {
         self.one(name).and_then(Value::as_number)
@@ -427,7 +463,11 @@ impl MotorModule {
         req: &Request,
         warnings: &mut Vec<String>,
     ) -> Result<Movement, String> {
-        let slots = Slots { k, req };
+        let slots = Slots {
+            k,
+            req,
+            ids: &self.ids,
+        };
         let (style, hand, finger, r, theta) = match cmd {
             "PUNCH" | "PECK" | "PECK-RECOIL" => Self::styled(&slots, cmd)?,
             "PRESS-KEY" => self.press_key(&slots, warnings)?,
@@ -463,7 +503,7 @@ impl MotorModule {
 
     /// Every feature of a full style, given once.
     fn features_given(slots: &Slots, cmd: &str, names: &[&str]) -> Result<(), String> {
-        match names.iter().find(|f| slots.all(f).len() != 1) {
+        match names.iter().find(|f| slots.count(f) != 1) {
             Some(f) => Err(format!(
                 "{cmd} request aborted because feature {f} is missing or specified multiple times"
             )),
@@ -623,7 +663,11 @@ impl MotorModule {
     }
 
     fn cursor_movement(&self, k: &Kernel, req: &Request) -> Result<(Style, f64, f64), String> {
-        let slots = Slots { k, req };
+        let slots = Slots {
+            k,
+            req,
+            ids: &self.ids,
+        };
         if self.hand(Hand::Right).on(k) != Some(HandDevice::Mouse) {
             return Err("Hand is not on a cursor device in request to move-cursor.".into());
         }
@@ -895,7 +939,13 @@ impl MotorModule {
                 }
             }
             Command::Prepare(req) => {
-                let style = Slots { k, req: &req }.name("STYLE").unwrap_or_default();
+                let style = Slots {
+                    k,
+                    req: &req,
+                    ids: &self.ids,
+                }
+                .name("STYLE")
+                .unwrap_or_default();
                 if !matches!(style.as_str(), "PUNCH" | "PECK" | "PECK-RECOIL") {
                     k.warn(&format!("Motor module cannot prepare the style {style}."));
                     return;
@@ -945,35 +995,46 @@ impl MotorModule {
                 .map(|v| slots.k.princ(v))
                 .unwrap_or_default()
         };
+        // The trace text only when the line will print.
+        let text = |level: Level, f: &dyn Fn() -> String| {
+            if slots.k.would_trace(level) {
+                f()
+            } else {
+                String::new()
+            }
+        };
         Ok(match cmd {
             "CLEAR" => (Command::Clear, Level::Medium, "CLEAR".to_string()),
             "EXECUTE" => (Command::Execute, Level::Medium, "EXECUTE".to_string()),
-            "PREPARE" => {
-                let style = slots.name("STYLE").unwrap_or_default();
-                (
-                    Command::Prepare(req.clone()),
-                    Level::Low,
-                    slots.details(&format!("PREPARE {style}"), &["CMD", "STYLE"]),
-                )
-            }
+            "PREPARE" => (
+                Command::Prepare(req.clone()),
+                Level::Low,
+                text(Level::Low, &|| {
+                    let style = slots.name("STYLE").unwrap_or_default();
+                    slots.details(&format!("PREPARE {style}"), &["CMD", "STYLE"])
+                }),
+            ),
             "PUNCH" | "PECK" | "PECK-RECOIL" => {
                 let names: &[&str] = if cmd == "PUNCH" {
                     &["HAND", "FINGER"]
                 } else {
                     &["HAND", "FINGER", "R", "THETA"]
                 };
-                if let Some(f) = names.iter().find(|f| slots.all(f).len() != 1) {
+                if let Some(f) = names.iter().find(|f| slots.count(f) != 1) {
                     return Err(format!(
                         "{cmd} request aborted because feature {f} is missing or specified multiple times"
                     ));
                 }
-                let mut d = cmd.to_string();
-                for f in names {
-                    d.push_str(&format!(" {f} {}", princ(f).to_ascii_uppercase()));
-                }
+                let d = text(Level::Low, &|| {
+                    let mut d = cmd.to_string();
+                    for f in names {
+                        d.push_str(&format!(" {f} {}", princ(f).to_ascii_uppercase()));
+                    }
+                    d
+                });
                 (Command::Move(req.clone()), Level::Low, d)
             }
-            "PRESS-KEY" if slots.all("KEY").len() != 1 => {
+            "PRESS-KEY" if slots.count("KEY") != 1 => {
                 return Err(
                     "PRESS-KEY request aborted because feature KEY is missing or specified multiple times"
                         .into(),
@@ -982,12 +1043,12 @@ impl MotorModule {
             "PRESS-KEY" => (
                 Command::Move(req.clone()),
                 Level::Low,
-                format!("PRESS-KEY KEY {}", princ("KEY")),
+                text(Level::Low, &|| format!("PRESS-KEY KEY {}", princ("KEY"))),
             ),
             "HAND-TO-HOME" | "MOVE-CURSOR" | "POINT-HAND-AT-KEY" => (
                 Command::Move(req.clone()),
                 Level::Low,
-                slots.details(cmd, &["CMD"]),
+                text(Level::Low, &|| slots.details(cmd, &["CMD"])),
             ),
             "CLICK-MOUSE" | "HAND-TO-MOUSE" | "HAND-TO-KEYPAD" => {
                 (Command::Move(req.clone()), Level::Low, cmd.to_string())
@@ -998,11 +1059,13 @@ impl MotorModule {
 
     /// The request's single `cmd`, after ACT-R's warnings.
     fn cmd_name(&self, k: &Kernel, req: &Request) -> Option<String> {
-        let values = Slots { k, req }.all("CMD");
-        match values.as_slice() {
-            [v] => Some(k.princ(*v).to_ascii_uppercase()),
-            _ => None,
+        Slots {
+            k,
+            req,
+            ids: &self.ids,
         }
+        .one("CMD")
+        .map(|v| upper(k.princ(v)))
     }
 
     /// `start-hand-at-mouse`: the right hand on the mouse (installed if
@@ -1054,7 +1117,12 @@ impl Module for MotorModule {
         _buffer: BufferId,
         req: &Request,
     ) -> Result<(), EngineError> {
-        let count = Slots { k, req }.all("CMD").len();
+        let count = Slots {
+            k,
+            req,
+            ids: &self.ids,
+        }
+        .count("CMD");
         let Some(cmd) = self.cmd_name(k, req) else {
             k.warn(if count == 0 {
                 "Invalid command to motor module does not specify the cmd slot."
@@ -1064,7 +1132,11 @@ impl Module for MotorModule {
             return Ok(());
         };
         let planned = {
-            let slots = Slots { k, req };
+            let slots = Slots {
+                k,
+                req,
+                ids: &self.ids,
+            };
             Self::plan(&slots, &cmd)
         };
         let (command, level, details) = match planned {
@@ -1099,7 +1171,7 @@ impl Module for MotorModule {
         value: Option<Value>,
     ) -> Option<bool> {
         let want = value
-            .map(|v| k.princ(v).to_ascii_uppercase())
+            .map(|v| upper(k.princ(v)))
             .unwrap_or_else(|| "NIL".into());
         let state = |busy: bool| match want.as_str() {
             "BUSY" => busy,
