@@ -391,6 +391,10 @@ pub struct VisionModule {
     pending: Option<EventId>,
     /// The feature attended now, and the location used to attend it.
     attended: Option<(u64, ChunkId)>,
+    /// The location attention stays at when encoding found no object there
+    /// (ACT-R's current marker without an object): a later display change at
+    /// it re-encodes.
+    lost: Option<ChunkId>,
     /// Visual finsts: (feature id, time set), most recent first.
     finsts: Vec<(u64, Ms)>,
     /// The stuffing spec `set-visloc-default` gave (else `screen-x lowest
@@ -780,6 +784,7 @@ impl Module for VisionModule {
                 }
                 self.busy = false;
                 self.attended = None;
+                self.lost = None;
                 self.visual_error = false;
                 // As every PM module's clear: the preparation state is busy
                 // for one feature preparation time.
@@ -880,26 +885,31 @@ impl Module for VisionModule {
                     Level::Medium,
                     || "visicon-update".into(),
                 );
-                // The attended feature changed or disappeared: re-encode.
-                if let Some((id, _)) = self.attended {
-                    if changed.contains(&id) && !self.busy {
-                        let latency = seconds_to_ms(f64::from(k.params.visual_attention_latency))
-                            .max(0) as Ms;
-                        self.busy = true;
-                        let loc = self.attended.map(|(_, l)| l);
-                        let name = loc
-                            .map(|l| k.names.symbol_name(k.chunks.own_name(l)).to_string())
-                            .unwrap_or_default();
-                        self.pending = Some(k.schedule_module_event(
-                            me,
-                            latency,
-                            Priority::num(0),
-                            REENCODE,
-                            0,
-                            Level::Medium,
-                            || format!("Encoding-complete {name} NIL"),
-                        ));
-                    }
+                // The attended feature changed or disappeared, or something
+                // changed at the attended location without an object:
+                // re-encode.
+                let reencode = match (self.attended, self.lost) {
+                    (Some((id, l)), _) => changed.contains(&id).then_some(l),
+                    (None, Some(l)) => self
+                        .feature_at(k, l)
+                        .is_some_and(|id| changed.contains(&id))
+                        .then_some(l),
+                    (None, None) => None,
+                };
+                if let Some(loc) = reencode.filter(|_| !self.busy) {
+                    let latency =
+                        seconds_to_ms(f64::from(k.params.visual_attention_latency)).max(0) as Ms;
+                    self.busy = true;
+                    let name = k.names.symbol_name(k.chunks.own_name(loc)).to_string();
+                    self.pending = Some(k.schedule_module_event(
+                        me,
+                        latency,
+                        Priority::num(0),
+                        REENCODE,
+                        0,
+                        Level::Medium,
+                        || format!("Encoding-complete {name} NIL"),
+                    ));
                 }
             }
             VISICON_UPDATE => {}
@@ -952,9 +962,9 @@ impl Module for VisionModule {
             ENCODING_COMPLETE | REENCODE => {
                 self.pending = None;
                 self.busy = false;
-                let loc = match (code, self.target, self.attended) {
-                    (ENCODING_COMPLETE, Some(t), _) => t,
-                    (_, _, Some((_, l))) => l,
+                let loc = match (code, self.target, self.attended, self.lost) {
+                    (ENCODING_COMPLETE, Some(t), _, _) => t,
+                    (_, _, Some((_, l)), _) | (_, _, None, Some(l)) => l,
                     _ => return,
                 };
                 self.encode(k, me, loc, code == REENCODE);
@@ -1014,10 +1024,9 @@ impl VisionModule {
         let Some(buffer) = self.visual_buffer else {
             return;
         };
-        let id = if again {
-            self.still_attended(k)
-        } else {
-            self.feature_at(k, loc)
+        let id = match (again, self.attended) {
+            (true, Some(_)) => self.still_attended(k),
+            _ => self.feature_at(k, loc),
         };
         let found = id.and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
         match found {
@@ -1030,6 +1039,7 @@ impl VisionModule {
                     .new_name(&mut k.names, f.object_type.unwrap_or("CHUNK"));
                 let object = k.chunks.create(name, slots);
                 self.attended = Some((f.id, loc));
+                self.lost = None;
                 self.finsts.retain(|&(id, _)| id != f.id);
                 self.finsts.insert(0, (f.id, k.now));
                 self.finsts.truncate(k.params.visual_num_finsts);
@@ -1037,6 +1047,7 @@ impl VisionModule {
             }
             None => {
                 self.attended = None;
+                self.lost = Some(loc);
                 self.visual_error = true;
                 if k.would_trace(Level::Medium) {
                     k.trace_line(me, "No visual-object found");

@@ -15,10 +15,8 @@ fn masked_same(a: &str, b: &str) -> bool {
 #[test]
 #[ignore = "line 48: run-full-time replies [0.5,2,null], the reference [0.5,5,null] (its event \
             count includes internal events the engine does not have); with counts masked, line \
-            142: at 1.738 the reference re-encodes the still-attended location when the second \
-            letter appears (1.823 Encoding-complete VISUAL-LOCATION0-0 NIL), the engine's \
-            vision module does not after the failed re-encoding at 1.323 and fires NOTICE-LETTER \
-            at 1.788"]
+            172: the reference retrieves X-MAPPING at 2.289, the engine at 2.423 (a different \
+            retrieval latency in the second trial)"]
 fn choice_rt_full_replay() {
     let addr = common::start_server();
     let t = transcript("choice-rt.transcript");
@@ -50,6 +48,19 @@ fn choice_rt_first_trial_except_event_counts() {
     let compared =
         common::replay_with(addr, &t, 141, masked_same).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(compared, 70);
+}
+
+/// The second trial's start: the failed re-encoding at 1.323 leaves vision
+/// at the location, so the second letter appearing there at 1.738 is
+/// re-encoded (1.823 Encoding-complete VISUAL-LOCATION0-0) before
+/// NOTICE-LETTER fires at 1.873; except the runs' event counts.
+#[test]
+fn choice_rt_second_trial_re_encodes_the_attended_location() {
+    let addr = common::start_server();
+    let t = transcript("choice-rt.transcript");
+    let compared =
+        common::replay_with(addr, &t, 171, masked_same).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(compared, 85);
 }
 
 fn replay_all_masked(name: &str) {

@@ -22,13 +22,20 @@ fn response_times_follow_the_motor_preparation() {
     // Attend (50 ms) + encode (85) + press-key fires (50) + preparation
     // (50 per feature) + initiation (50) + key closure (10): 3 features for
     // the first punch, none for the same key again, 2 for the other hand.
+    // From the second trial on, the letter appears where attention stayed
+    // after the failed re-encoding of the cleared window: vision re-encodes
+    // it first (85 ms busy), as ACT-R does, before `attend` can fire.
     let trials = choice_reaction::run_experiment(12, Output::sink()).expect("the example runs");
     for (i, t) in trials.iter().enumerate() {
-        let features = match i {
-            0 => 3,
-            _ if trials[i - 1].key == t.key => 0,
-            _ => 2,
+        let (features, reencoding) = match i {
+            0 => (3, 0),
+            _ if trials[i - 1].key == t.key => (0, 85),
+            _ => (2, 85),
         };
-        assert_eq!(t.rt_ms, 245 + 50 * features, "trial {i}: {t:?}");
+        assert_eq!(
+            t.rt_ms,
+            245 + reencoding + 50 * features,
+            "trial {i}: {t:?}"
+        );
     }
 }
