@@ -768,6 +768,10 @@ fn install_device(env: &mut Env, device: Option<&Json>) -> Reply {
             Some(()) => Ok(vec![result]),
             None => Err("install-device needs a model".into()),
         },
+        ["speech", "microphone"] => match env.with_tc(|tc| tc.install_microphone()) {
+            Some(()) => Ok(vec![result]),
+            None => Err("install-device needs a model".into()),
+        },
         _ => Err(format!(
             "install-device of {} is not implemented yet",
             device.map_or("nil".into(), Json::to_string)
@@ -939,20 +943,24 @@ fn focus(host: &mut EngineHost, command: &str, args: &[Json]) -> Reply {
 // ----- the model's side --------------------------------------------------------
 
 /// The task every served model runs: its device signals become the
-/// protocol's signals (`output-key` with the model's name and the key),
-/// whose client monitors are called while the model waits.
+/// protocol's signals (`output-key` with the model's name and the key,
+/// `output-speech` with the model's name and the text), whose client
+/// monitors are called while the model waits.
 struct RemoteTask {
     hub: Arc<Hub>,
 }
 
 impl Task for RemoteTask {
     fn signal(&mut self, tc: &mut TaskContext, signal: Signal) {
-        if let Signal::Key(key) = signal {
-            let model = ActValue::Name(tc.model_name().to_ascii_uppercase());
-            let args = [model, ActValue::Str(key.to_string())];
-            self.hub
-                .signal_from_engine("output-key", &args, &mut Nested::Task(tc));
-        }
+        let (name, text) = match signal {
+            Signal::Key(key) => ("output-key", key),
+            Signal::Speech(text) => ("output-speech", text),
+            _ => return,
+        };
+        let model = ActValue::Name(tc.model_name().to_ascii_uppercase());
+        let args = [model, ActValue::Str(text.to_string())];
+        self.hub
+            .signal_from_engine(name, &args, &mut Nested::Task(tc));
     }
 }
 

@@ -128,3 +128,52 @@ fn chunk_and_buffer_slots() {
     assert!(read.starts_with(r#"{"result": [""#), "{read}");
     assert_eq!(ev(&mut c, 8, r#"["get-time", false]"#), ok(8, "[100]"));
 }
+
+/// The microphone installed with `install-device ["speech","microphone"]`
+/// hands the model's speech to the client's `output-speech` monitors, in
+/// the blocked run's context (a nested get-time gets the time of speech).
+#[test]
+fn output_speech_reaches_the_monitors_of_the_microphone() {
+    let dir = std::env::temp_dir().join(format!("actr-remote-speech-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let model = dir.join("talker.lisp");
+    std::fs::write(
+        &model,
+        r#"(clear-all)
+(define-model talker
+  (sgp :v nil)
+  (chunk-type step state)
+  (define-chunks (s1 isa step state speak))
+  (p speak =goal> state speak ?vocal> state free ==> =goal> state done
+     +vocal> cmd speak string "hi there")
+  (goal-focus s1))
+"#,
+    )
+    .expect("model file");
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    let path = serde_json::to_string(&model.to_string_lossy()).expect("path");
+    c.call(&format!(
+        r#"{{"method": "evaluate", "params": ["load-act-r-model", false, {path}], "id": 1}}"#
+    ));
+    assert_eq!(
+        c.call(r#"{"method": "evaluate", "params": ["install-device", false, ["speech", "microphone"]], "id": 2}"#),
+        r#"{"result": [["speech","microphone"]], "error": null, "id": 2}"#
+    );
+    c.call(r#"{"method": "add", "params": ["heard", "heard"], "id": 3}"#);
+    c.call(r#"{"method": "monitor", "params": ["output-speech", "heard"], "id": 4}"#);
+    c.send(r#"{"method": "evaluate", "params": ["run", false, 3], "id": 5}"#);
+    // Request at 0.05, 3 features (0.15), initiation (0.05): heard at 0.25.
+    assert_eq!(
+        c.recv().unwrap(),
+        r#"{"method": "evaluate", "params": ["heard","TALKER","TALKER","hi there"], "id": 1}"#
+    );
+    assert_eq!(
+        c.call(r#"{"method": "evaluate", "params": ["get-time", "TALKER", true], "id": 6}"#),
+        r#"{"result": [250], "error": null, "id": 6}"#
+    );
+    c.send(r#"{"id": 1, "result": [null], "error": null}"#);
+    let reply = c.recv().unwrap();
+    assert!(reply.ends_with(r#""error": null, "id": 5}"#), "{reply}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -81,9 +81,8 @@ fn paired_reward_replay_except_event_counts() {
 }
 
 #[test]
-#[ignore = "line 28: install-device [\"speech\",\"microphone\"] is not implemented (the task API \
-            installs no microphone and sends no output-speech signal); later it needs \
-            schedule-event-relative with a client command and new-tone-sound"]
+#[ignore = "line 44: schedule-event-relative (with a client command as the action) is not \
+            implemented; later it needs new-tone-sound"]
 fn tone_naming_replay_except_event_counts() {
     replay_all_masked("tone-naming.transcript");
 }

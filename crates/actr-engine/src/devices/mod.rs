@@ -73,6 +73,8 @@ pub enum Signal<'a> {
     Button(ItemId),
     /// An event the task scheduled with [`TaskContext::schedule`].
     Event(u64),
+    /// `output-speech`: the microphone heard the model say the text.
+    Speech(&'a str),
 }
 
 /// A task written in Rust: the experiment a model runs in. It hears every
@@ -162,6 +164,11 @@ impl TaskContext<'_> {
     /// Install the keyboard (`install-device '("motor" "keyboard")`).
     pub fn install_keyboard(&mut self) {
         keyboard::install(self.k);
+    }
+    /// Install the microphone (`install-device '("speech" "microphone")`):
+    /// the model's speech reaches the tasks as [`Signal::Speech`].
+    pub fn install_microphone(&mut self) {
+        self.k.devices.microphone = true;
     }
 }
 

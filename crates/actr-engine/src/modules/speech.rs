@@ -606,6 +606,7 @@ impl Module for Microphone {
             for f in &mut self.monitors {
                 f(k, &model, &text);
             }
+            k.signal_tasks(crate::devices::Signal::Speech(&text));
         }
     }
     crate::module_any!();
