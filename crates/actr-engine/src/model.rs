@@ -578,6 +578,26 @@ impl Model {
         }
     }
 
+    /// The chunk a `goal-focus` has scheduled for the goal buffer and that
+    /// is not there yet (the latest, if several): what `mod-focus` then
+    /// modifies and names.
+    pub fn pending_goal_focus(&self) -> Option<crate::chunk::ChunkId> {
+        let goal = self.k.find_buffer("GOAL")?;
+        self.k
+            .queue
+            .waiting()
+            .filter_map(|(seq, e)| match e.action {
+                Action::SetBufferChunk { buffer, chunk, .. }
+                    if buffer == goal && e.module == ModuleId::GOAL =>
+                {
+                    Some((seq, chunk))
+                }
+                _ => None,
+            })
+            .max_by_key(|&(seq, _)| seq)
+            .map(|(_, chunk)| chunk)
+    }
+
     /// `(goal-focus chunk)`.
     pub fn goal_focus(&mut self, chunk: crate::chunk::ChunkId) -> Result<(), EngineError> {
         let goal = self

@@ -217,6 +217,14 @@ impl<A> Queue<A> {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// The actions still waiting, each with its scheduling sequence number
+    /// (in no particular order).
+    pub fn waiting(&self) -> impl Iterator<Item = (u64, &A)> {
+        self.slots
+            .iter()
+            .filter_map(|s| s.action.as_ref().map(|a| (s.seq, a)))
+    }
 }
 
 #[cfg(test)]
@@ -268,5 +276,18 @@ mod tests {
         assert_eq!(q.next_time(), Some(2));
         assert_eq!(q.pop(), Some((2, 'b')));
         assert_eq!(q.pop(), None);
+    }
+
+    #[test]
+    fn waiting_lists_neither_cancelled_nor_executed_events() {
+        let mut q = Queue::default();
+        let a = q.schedule(1, Priority::num(0), 'a');
+        q.schedule(2, Priority::num(0), 'b');
+        q.schedule(3, Priority::num(0), 'c');
+        q.cancel(a);
+        q.pop();
+        let mut left: Vec<char> = q.waiting().map(|(_, c)| *c).collect();
+        left.sort_unstable();
+        assert_eq!(left, ['c']);
     }
 }

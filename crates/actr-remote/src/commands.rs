@@ -934,7 +934,11 @@ fn focus(host: &mut EngineHost, command: &str, args: &[Json]) -> Reply {
         return Ok(vec![ActValue::Nil]);
     };
     let k = &model.k;
-    let goal = k.find_buffer("GOAL").and_then(|b| k.buffer(b).chunk);
+    // A goal-focus still waiting (the model definition's, before the first
+    // run) is the goal chunk the reference names.
+    let goal = model
+        .pending_goal_focus()
+        .or_else(|| k.find_buffer("GOAL").and_then(|b| k.buffer(b).chunk));
     Ok(vec![goal.map_or(ActValue::Nil, |c| {
         ActValue::Name(k.names.symbol_name(k.chunks.name(c)).to_string())
     })])

@@ -72,10 +72,24 @@ fn replay_all_masked(name: &str) {
     assert_eq!(compared, expected);
 }
 
+/// paired-reward's first trial and the second's start: `mod-focus` before
+/// the first run names the model definition's pending goal-focus chunk
+/// (`["TASK-GOAL"]`), later the goal buffer's copy (`["GOAL-CHUNK0"]`);
+/// except the runs' event counts.
 #[test]
-#[ignore = "line 48: mod-focus before the first run replies [null], the reference [\"TASK-GOAL\"] \
-            (the goal-focus of the model definition is still pending; the engine's API does not \
-            show the pending chunk); later it needs trigger-reward inside the key callback and spp"]
+fn paired_reward_first_trial_except_event_counts() {
+    let addr = common::start_server();
+    let t = transcript("paired-reward.transcript");
+    let compared =
+        common::replay_with(addr, &t, 159, masked_same).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(compared, 79);
+}
+
+#[test]
+#[ignore = "line 160: at 2.585 the reference re-encodes the attended location and finds the new \
+            item there (SET-BUFFER-CHUNK VISUAL TEXT2 NIL), the engine finds no visual object (the \
+            attended feature was deleted); later it needs trigger-reward inside the key callback \
+            and spp"]
 fn paired_reward_replay_except_event_counts() {
     replay_all_masked("paired-reward.transcript");
 }
