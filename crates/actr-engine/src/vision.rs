@@ -1024,8 +1024,10 @@ impl VisionModule {
         let Some(buffer) = self.visual_buffer else {
             return;
         };
+        // Re-encoding looks at the attended location: the attended feature
+        // if it is still near, else whatever feature is there now.
         let id = match (again, self.attended) {
-            (true, Some(_)) => self.still_attended(k),
+            (true, Some(_)) => self.still_attended(k).or_else(|| self.feature_at(k, loc)),
             _ => self.feature_at(k, loc),
         };
         let found = id.and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());

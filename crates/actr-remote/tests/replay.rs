@@ -72,24 +72,26 @@ fn replay_all_masked(name: &str) {
     assert_eq!(compared, expected);
 }
 
-/// paired-reward's first trial and the second's start: `mod-focus` before
-/// the first run names the model definition's pending goal-focus chunk
-/// (`["TASK-GOAL"]`), later the goal buffer's copy (`["GOAL-CHUNK0"]`);
-/// except the runs' event counts.
+/// paired-reward's study phase (six trials): `mod-focus` before the first
+/// run names the model definition's pending goal-focus chunk
+/// (`["TASK-GOAL"]`), later the goal buffer's copy (`["GOAL-CHUNK0"]`); each
+/// new pair is re-encoded where attention stayed (2.585 `SET-BUFFER-CHUNK
+/// VISUAL TEXT2 NIL`: the new item at the attended location); except the
+/// runs' event counts.
 #[test]
-fn paired_reward_first_trial_except_event_counts() {
+fn paired_reward_study_phase_except_event_counts() {
     let addr = common::start_server();
     let t = transcript("paired-reward.transcript");
     let compared =
-        common::replay_with(addr, &t, 159, masked_same).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(compared, 79);
+        common::replay_with(addr, &t, 601, masked_same).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(compared, 300);
 }
 
 #[test]
-#[ignore = "line 160: at 2.585 the reference re-encodes the attended location and finds the new \
-            item there (SET-BUFFER-CHUNK VISUAL TEXT2 NIL), the engine finds no visual object (the \
-            attended feature was deleted); later it needs trigger-reward inside the key callback \
-            and spp"]
+#[ignore = "line 602: the permute-list after the study phase replies [3,1,2,4,5,0], the \
+            reference [4,3,1,0,5,2] (the model's random stream was drawn a different number of \
+            times during the six study trials); later it needs trigger-reward inside the key \
+            callback and spp"]
 fn paired_reward_replay_except_event_counts() {
     replay_all_masked("paired-reward.transcript");
 }
