@@ -15,10 +15,8 @@ fn masked_same(a: &str, b: &str) -> bool {
 #[test]
 #[ignore = "line 48: run-full-time replies [0.5,2,null], the reference [0.5,5,null] (its event \
             count includes internal events the engine does not have); with counts masked, line \
-            142: at 1.738 the reference re-encodes the still-attended location when the second \
-            letter appears (1.823 Encoding-complete VISUAL-LOCATION0-0 NIL), the engine's \
-            vision module does not after the failed re-encoding at 1.323 and fires NOTICE-LETTER \
-            at 1.788"]
+            172: the reference retrieves X-MAPPING at 2.289, the engine at 2.423 (a different \
+            retrieval latency in the second trial)"]
 fn choice_rt_full_replay() {
     let addr = common::start_server();
     let t = transcript("choice-rt.transcript");
@@ -52,6 +50,19 @@ fn choice_rt_first_trial_except_event_counts() {
     assert_eq!(compared, 70);
 }
 
+/// The second trial's start: the failed re-encoding at 1.323 leaves vision
+/// at the location, so the second letter appearing there at 1.738 is
+/// re-encoded (1.823 Encoding-complete VISUAL-LOCATION0-0) before
+/// NOTICE-LETTER fires at 1.873; except the runs' event counts.
+#[test]
+fn choice_rt_second_trial_re_encodes_the_attended_location() {
+    let addr = common::start_server();
+    let t = transcript("choice-rt.transcript");
+    let compared =
+        common::replay_with(addr, &t, 171, masked_same).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(compared, 85);
+}
+
 fn replay_all_masked(name: &str) {
     let addr = common::start_server();
     let t = transcript(name);
@@ -61,18 +72,33 @@ fn replay_all_masked(name: &str) {
     assert_eq!(compared, expected);
 }
 
+/// paired-reward's study phase (six trials): `mod-focus` before the first
+/// run names the model definition's pending goal-focus chunk
+/// (`["TASK-GOAL"]`), later the goal buffer's copy (`["GOAL-CHUNK0"]`); each
+/// new pair is re-encoded where attention stayed (2.585 `SET-BUFFER-CHUNK
+/// VISUAL TEXT2 NIL`: the new item at the attended location); except the
+/// runs' event counts.
 #[test]
-#[ignore = "line 48: mod-focus before the first run replies [null], the reference [\"TASK-GOAL\"] \
-            (the goal-focus of the model definition is still pending; the engine's API does not \
-            show the pending chunk); later it needs trigger-reward inside the key callback and spp"]
+fn paired_reward_study_phase_except_event_counts() {
+    let addr = common::start_server();
+    let t = transcript("paired-reward.transcript");
+    let compared =
+        common::replay_with(addr, &t, 601, masked_same).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(compared, 300);
+}
+
+#[test]
+#[ignore = "line 602: the permute-list after the study phase replies [3,1,2,4,5,0], the \
+            reference [4,3,1,0,5,2] (the model's random stream was drawn a different number of \
+            times during the six study trials); later it needs trigger-reward inside the key \
+            callback and spp"]
 fn paired_reward_replay_except_event_counts() {
     replay_all_masked("paired-reward.transcript");
 }
 
 #[test]
-#[ignore = "line 28: install-device [\"speech\",\"microphone\"] is not implemented (the task API \
-            installs no microphone and sends no output-speech signal); later it needs \
-            schedule-event-relative with a client command and new-tone-sound"]
+#[ignore = "line 44: schedule-event-relative (with a client command as the action) is not \
+            implemented; later it needs new-tone-sound"]
 fn tone_naming_replay_except_event_counts() {
     replay_all_masked("tone-naming.transcript");
 }
