@@ -270,32 +270,35 @@ fn perimeter_claim(maze: &str, paper: f64, reading: &str, share: &Share) -> Clai
 fn deterministic_claim(strategy: &str, groups: &[GroupStats]) -> Claim {
     let det: Vec<&GroupStats> = groups.iter().filter(|g| g.strategy == strategy).collect();
     let n: usize = det.iter().map(|g| g.subjects).sum();
-    let rep = det
-        .iter()
-        .map(|g| g.repeating_share * g.subjects as f64)
-        .sum::<f64>()
-        / n.max(1) as f64;
-    let by_env: Vec<f64> = det.iter().map(|g| g.repeating_share).collect();
-    let same = det.iter().all(|g| g.identical_subjects);
+    let weighted = |f: fn(&GroupStats) -> f64| {
+        det.iter().map(|g| f(g) * g.subjects as f64).sum::<f64>() / n.max(1) as f64
+    };
+    // The paper: "some differences can be seen during the exploration
+    // phase, every run leads to the same suboptimal solution": the
+    // solution the subjects end on, not every run from the second on.
+    let same = weighted(|g| g.same_solution_share);
+    let rep = weighted(|g| g.repeating_share);
+    let by_env: Vec<f64> = det.iter().map(|g| g.same_solution_share).collect();
+    let lowest = by_env.iter().copied().fold(f64::INFINITY, f64::min);
     let (verdict, reason) = if n < MIN_SUBJECTS {
         (
             Verdict::NotComparable,
             format!("{n} subjects: fewer than {MIN_SUBJECTS}"),
         )
-    } else if rep >= 0.95 {
+    } else if lowest >= 0.95 {
         (
             Verdict::Reproduced,
             format!(
-                "{} of subjects (at least 95 %) repeat one path from run 2 on",
-                pct(rep)
+                "in every environment at least 95 % of subjects end on its most common solution ({} overall)",
+                pct(same)
             ),
         )
     } else {
         (
             Verdict::NotReproduced,
             format!(
-                "only {} of subjects repeat one path from run 2 on",
-                pct(rep)
+                "in some environment only {} of subjects end on its most common solution",
+                pct(lowest)
             ),
         )
     };
@@ -304,14 +307,14 @@ fn deterministic_claim(strategy: &str, groups: &[GroupStats]) -> Claim {
         strategy: strategy.into(),
         paper: "yes".into(),
         ours: format!(
-            "{} repeat from run 2; subjects {}",
-            pct(rep),
-            if same { "identical" } else { "differ" }
+            "{} end on the same solution; {} repeat one path from run 2",
+            pct(same),
+            pct(rep)
         ),
         spread: format!(
             "by environment {}",
             pct_range(
-                by_env.iter().copied().fold(f64::INFINITY, f64::min),
+                lowest,
                 by_env.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             )
         ),

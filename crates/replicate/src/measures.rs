@@ -58,6 +58,10 @@ pub struct GroupStats {
     /// all subjects walked the very same runs.
     pub repeating_share: f64,
     pub identical_subjects: bool,
+    /// The paper's reading of "every run leads to the same solution": the
+    /// share of subjects whose last run walked the group's most common last
+    /// solution (its distance, to the centimetre).
+    pub same_solution_share: f64,
 }
 
 /// Where the subjects of one environment and strategy walked: mean visits
@@ -258,6 +262,7 @@ pub fn summarize(records: &[SubjectRecord], time_s: f64) -> Summary {
                 .collect::<Vec<_>>()
         };
         let identical = rs.windows(2).all(|w| runs_of(w[0]) == runs_of(w[1]));
+        let same_solution = same_solution_share(&rs);
         groups.push(GroupStats {
             env: env.clone(),
             strategy: strategy.clone(),
@@ -272,6 +277,7 @@ pub fn summarize(records: &[SubjectRecord], time_s: f64) -> Summary {
             last_pao: mean(&lasts),
             repeating_share: rs.iter().filter(|r| repeats(r)).count() as f64 / n.max(1) as f64,
             identical_subjects: identical,
+            same_solution_share: same_solution,
         });
         let max_runs = rs.iter().map(|r| r.runs.len()).max().unwrap_or(0);
         let points = (1..=max_runs)
@@ -442,6 +448,22 @@ fn sensitivity(records: &[SubjectRecord], time_s: f64) -> Vec<Sensitivity> {
         .collect()
 }
 
+/// The share of subjects whose last run walked the most common last
+/// distance of the group (rounded to the centimetre; subjects that never
+/// reached the goal count as other solutions).
+fn same_solution_share(rs: &[&SubjectRecord]) -> f64 {
+    let lasts: Vec<i64> = rs
+        .iter()
+        .filter_map(|r| r.runs.last().map(|x| x.walked_cm.round() as i64))
+        .collect();
+    let mut counts: std::collections::BTreeMap<i64, usize> = Default::default();
+    for d in &lasts {
+        *counts.entry(*d).or_default() += 1;
+    }
+    let most = counts.values().copied().max().unwrap_or(0);
+    most as f64 / rs.len().max(1) as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -479,6 +501,21 @@ mod tests {
             height: 0,
             firings: 0,
         }
+    }
+
+    #[test]
+    fn the_same_solution_is_the_last_run_whatever_the_exploration() {
+        // Exploration differs, the last runs agree for three of four.
+        let a = subject("deterministic", 0, &[900.0, 400.0, 300.0]);
+        let b = subject("deterministic", 1, &[700.0, 500.0, 600.0, 300.0]);
+        let c = subject("deterministic", 2, &[800.0, 300.0]);
+        let d = subject("deterministic", 3, &[800.0, 350.0]);
+        let share = same_solution_share(&[&a, &b, &c, &d]);
+        assert!((share - 0.75).abs() < 1e-12, "{share}");
+        // A subject that never reached the goal is no shared solution.
+        let none = subject("deterministic", 4, &[]);
+        let share = same_solution_share(&[&a, &c, &none]);
+        assert!((share - 2.0 / 3.0).abs() < 1e-12, "{share}");
     }
 
     #[test]
