@@ -25,8 +25,8 @@ pub struct ReplicateArgs {
     /// 100 000).
     #[arg(long, default_value_t = 4000.0)]
     pub time: f64,
-    /// Only these environments (repeatable; a repeat counts once):
-    /// maze1-edge, maze1-center, maze2-edge, maze2-center.
+    /// Only these environments (repeatable; a repeat counts once): a maze
+    /// file, or maze1-edge, maze1-center, maze2-edge, maze2-center.
     #[arg(long = "env", value_name = "ENV")]
     pub envs: Vec<String>,
     /// Only these strategies (repeatable; a repeat counts once;
@@ -182,7 +182,7 @@ fn finish(
         .map(|g| g.env.clone())
         .collect::<std::collections::BTreeSet<_>>()
         .into_iter()
-        .filter_map(|e| maze::environment(&e).map(|m| (e, m)))
+        .filter_map(|e| replicate::settings::load_env(&e).ok().map(|m| (e, m)))
         .collect();
     report::write_report(
         out,
@@ -267,9 +267,7 @@ fn config_of(args: &ReplicateArgs) -> anyhow::Result<ReplicateConfig> {
     config.settings = args.set.clone();
     if !args.envs.is_empty() {
         for e in &args.envs {
-            if maze::environment(e).is_none() {
-                return Err(bad_input(ReplicateError::UnknownEnv(e.clone())));
-            }
+            replicate::settings::load_env(e).map_err(bad_input)?;
         }
         config.envs = once(args.envs.clone());
     }
@@ -287,6 +285,12 @@ fn config_of(args: &ReplicateArgs) -> anyhow::Result<ReplicateConfig> {
             .collect();
     }
     config.validate().map_err(cli_error)?;
+    config.env_fingerprints = config
+        .envs
+        .iter()
+        .map(|e| replicate::settings::env_fingerprint(e))
+        .collect::<Result<_, _>>()
+        .map_err(cli_error)?;
     Ok(config)
 }
 

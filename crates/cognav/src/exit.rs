@@ -51,6 +51,20 @@ pub fn report(result: anyhow::Result<ExitCode>) -> ExitCode {
     }
 }
 
+/// A command-line usage error from clap as one line, with the possible
+/// values if clap lists them; exit status 2.
+pub fn usage_error(e: &clap::Error) -> ExitCode {
+    let text = e.render().to_string();
+    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+    let mut msg = lines.next().unwrap_or("error: bad arguments").to_string();
+    if let Some(values) = lines.find(|l| l.starts_with("[possible values")) {
+        msg.push(' ');
+        msg.push_str(values);
+    }
+    crate::out::errln!("{}", sanitize(&msg));
+    ExitCode::from(2)
+}
+
 /// The error and its causes, each once (a wrapper that prints its source
 /// in its own message does not get it repeated), made safe for a terminal.
 pub fn displayed(err: &anyhow::Error) -> String {

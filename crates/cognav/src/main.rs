@@ -76,12 +76,13 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            // --help and --version print to standard output and succeed;
-            // usage errors are bad input (exit status 2).
-            let printed = e.print();
+            // Usage errors are bad input: one line (with the possible
+            // values, if clap lists them), exit status 2.
             if e.use_stderr() {
-                return ExitCode::from(2);
+                return exit::usage_error(&e);
             }
+            // --help and --version print to standard output and succeed.
+            let printed = e.print();
             return exit::report(
                 printed
                     .map(|()| ExitCode::SUCCESS)

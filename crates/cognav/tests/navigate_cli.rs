@@ -141,3 +141,46 @@ fn text_of(o: &Output) -> String {
     let (a, b) = text(o);
     a + &b
 }
+
+#[test]
+fn replicate_takes_a_maze_file_and_refuses_to_resume_when_it_changed() {
+    let dir = std::env::temp_dir().join(format!("cognav-env-file-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let maze = dir.join("my.maze");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../mazes/maze1-edge.maze"
+    ))
+    .unwrap();
+    std::fs::write(&maze, &text).unwrap();
+    let out = dir.join("report");
+    let (m, o) = (maze.to_str().unwrap(), out.to_str().unwrap());
+    let args = [
+        "replicate",
+        "--env",
+        m,
+        "--strategy",
+        "gaussian",
+        "--subjects",
+        "1",
+        "--time",
+        "300",
+        "--out",
+        o,
+    ];
+    let first = cognav(&args);
+    assert!(first.status.success(), "{}", text_of(&first));
+    assert!(out.join("index.html").exists());
+    // The same file resumes; a changed file is another replication.
+    assert!(cognav(&args).status.success());
+    std::fs::write(&maze, format!("{text}\n# changed\n")).unwrap();
+    let changed = cognav(&args);
+    assert_eq!(changed.status.code(), Some(2), "{}", text_of(&changed));
+    assert!(
+        text_of(&changed).contains("env_fingerprints"),
+        "{}",
+        text_of(&changed)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -24,7 +24,7 @@ pub use crate::store::{read_subjects, subjects_file};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReplicateError {
-    #[error("unknown environment {0} (maze1-edge, maze1-center, maze2-edge, maze2-center)")]
+    #[error("unknown environment {0} (a maze file, or maze1-edge, maze1-center, maze2-edge, maze2-center)")]
     UnknownEnv(String),
     #[error("unknown strategy {0} ({names})", names = strategy_names())]
     UnknownStrategy(String),
@@ -301,7 +301,7 @@ impl Replication {
         progress(found, total);
         let mut mazes: Vec<(String, Arc<Maze>)> = Vec::new();
         for e in &self.config.envs {
-            let m = maze::environment(e).ok_or_else(|| ReplicateError::UnknownEnv(e.clone()))?;
+            let m = crate::settings::load_env(e)?;
             mazes.push((e.clone(), Arc::new(m)));
         }
         let config = &self.config;

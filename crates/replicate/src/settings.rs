@@ -58,6 +58,11 @@ pub struct ReplicateConfig {
     /// The model itself (not recorded; its fingerprint is).
     #[serde(skip)]
     pub model: Option<std::sync::Arc<navigation::ModelSource>>,
+    /// The fingerprint of each environment's maze text, in the order of
+    /// `envs` (an environment is a built-in name or a maze file: a changed
+    /// file is another replication).
+    #[serde(default)]
+    pub env_fingerprints: Vec<String>,
 }
 
 impl Default for ReplicateConfig {
@@ -74,8 +79,33 @@ impl Default for ReplicateConfig {
             model_fingerprint: navigation::bundled().fingerprint(),
             settings: Vec::new(),
             model: None,
+            env_fingerprints: Vec::new(),
         }
     }
+}
+
+/// An environment: a built-in name or a maze file, read and parsed.
+pub fn load_env(env: &str) -> Result<maze::Maze, ReplicateError> {
+    maze::Maze::resolve(env)
+        .map(|(m, _)| m)
+        .map_err(|e| match e {
+            maze::LoadError::Unknown { .. } => ReplicateError::UnknownEnv(env.to_string()),
+            other => ReplicateError::Settings(other.to_string()),
+        })
+}
+
+/// The fingerprint of an environment's maze text (FNV-1a, as the model's).
+pub fn env_fingerprint(env: &str) -> Result<String, ReplicateError> {
+    let (_, text) = maze::Maze::resolve(env).map_err(|e| match e {
+        maze::LoadError::Unknown { .. } => ReplicateError::UnknownEnv(env.to_string()),
+        other => ReplicateError::Settings(other.to_string()),
+    })?;
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    Ok(format!("{h:016x}"))
 }
 
 impl ReplicateConfig {
@@ -117,9 +147,7 @@ impl ReplicateConfig {
             return bad("no environment or no strategy to run".into());
         }
         for (i, e) in self.envs.iter().enumerate() {
-            if maze::environment(e).is_none() {
-                return Err(ReplicateError::UnknownEnv(e.clone()));
-            }
+            load_env(e)?;
             if self.envs[..i].contains(e) {
                 return bad(format!("environment {e} given twice"));
             }
