@@ -108,8 +108,10 @@ pub struct ProbeArgs {
 
 #[derive(clap::Args)]
 pub struct EmulateArgs {
-    /// Serve on a new pseudo-terminal (the only way there is).
+    /// Serve on a new pseudo-terminal. That is the only way there is, so
+    /// it is also what happens without the flag (kept for scripts).
     #[arg(long)]
+    #[allow(dead_code)]
     pty: bool,
     /// Carry the maze's simulated robot: motors move it, sensors read its
     /// maze (a maze file, or a built-in environment such as maze1-edge).
@@ -321,11 +323,6 @@ fn static_body(args: &EmulateArgs, map: &PortMap) -> anyhow::Result<StaticBody> 
 }
 
 fn emulate(args: EmulateArgs) -> anyhow::Result<ExitCode> {
-    if !args.pty {
-        return Err(bad_input(
-            "nxt emulate: nothing to serve on; give --pty (a pseudo-terminal)",
-        ));
-    }
     let map = args.ports.port_map()?;
     let body: Box<dyn EmulatedBody> = match &args.maze {
         Some(file) => {

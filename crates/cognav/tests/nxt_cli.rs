@@ -286,7 +286,6 @@ fn emulate_carries_a_maze() {
 #[test]
 fn bad_input_exits_with_status_2() {
     let cases: &[&[&str]] = &[
-        &["nxt", "emulate"],
         &["nxt", "emulate", "--pty", "--maze", "/nonexistent/maze.txt"],
         &["nxt", "emulate", "--pty", "--floor", "purple"],
         &["nxt", "emulate", "--pty", "--color-sensor", "7"],
