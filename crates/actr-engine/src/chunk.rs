@@ -55,8 +55,16 @@ pub struct Chunk {
 
 impl Chunk {
     pub fn get(&self, slot: SlotId) -> Option<Value> {
-        // Chunks have a handful of slots: a forward scan of the sorted list
-        // beats a binary search (fewer mispredicted branches).
+        // Most chunks have a handful of slots: a forward scan of the sorted
+        // list beats a binary search (fewer mispredicted branches). A wide
+        // goal chunk (the navigation model's has dozens) is searched.
+        if self.slots.len() > 12 {
+            return self
+                .slots
+                .binary_search_by_key(&slot, |&(s, _)| s)
+                .ok()
+                .map(|i| self.slots[i].1);
+        }
         for &(s, v) in &self.slots {
             if s >= slot {
                 return (s == slot).then_some(v);

@@ -255,6 +255,14 @@ impl Procedural {
         if p.full_buffers.iter().any(|&b| k.buffer(b).chunk.is_none()) {
             return false;
         }
+        // The constant tests first: most candidates fail one of them.
+        for t in &p.const_tests {
+            let chunk = k.buffer(t.buffer).chunk.expect("checked full above");
+            let have = k.chunks.chunk(chunk).get(t.slot);
+            if !test_value(k, t.modifier, have, t.want) {
+                return false;
+            }
+        }
         let b = &mut self.scratch;
         b.clear();
         b.resize(p.var_names.len(), None);
@@ -279,14 +287,11 @@ impl Procedural {
                             Some(val) => b[v.0 as usize] = Some(val),
                             None => return false,
                         }
-                    } else if let (SlotRef::Fixed(s), Pattern::Const(want)) = (t.slot, t.value) {
-                        if !test_value(k, t.modifier, ch.get(s), Some(want)) {
-                            return false;
-                        }
-                    } else if let (SlotRef::Fixed(s), Pattern::Nil) = (t.slot, t.value) {
-                        if !test_value(k, t.modifier, ch.get(s), None) {
-                            return false;
-                        }
+                    } else if matches!(
+                        (t.slot, t.value),
+                        (SlotRef::Fixed(_), Pattern::Const(_) | Pattern::Nil)
+                    ) {
+                        // Tested above (`const_tests`).
                     } else {
                         deferred = true;
                     }

@@ -121,6 +121,16 @@ pub enum RhsAction {
     Stop,
 }
 
+/// A slot test with nothing to bind: `buffer`'s chunk's `slot` against a
+/// constant (`Some`) or nil (`None`).
+#[derive(Clone, Copy, Debug)]
+pub struct ConstTest {
+    pub buffer: BufferId,
+    pub slot: SlotId,
+    pub modifier: Modifier,
+    pub want: Option<Value>,
+}
+
 #[derive(Clone, Debug)]
 pub struct Production {
     pub name: SymbolId,
@@ -148,6 +158,10 @@ pub struct Production {
     /// The buffers the conditions test, which must all hold a chunk: checked
     /// before any slot test, as an empty one is the commonest mismatch.
     pub full_buffers: Vec<BufferId>,
+    /// The buffer tests against a constant or nil in a fixed slot, in LHS
+    /// order: matching tries them before binding any variable, as a
+    /// mismatch of the goal's state is the commonest reason to fail.
+    pub const_tests: Vec<ConstTest>,
     /// The definition as read, for `pp`.
     pub source: String,
     /// Some test binds its value through a variable slot name.
@@ -821,6 +835,33 @@ impl Compiler<'_> {
                 _ => None,
             })
             .collect();
+        let const_tests = conditions
+            .iter()
+            .filter_map(|c| match c {
+                Condition::Buffer { buffer, tests, .. } => Some((*buffer, tests)),
+                _ => None,
+            })
+            .flat_map(|(buffer, tests)| {
+                tests
+                    .iter()
+                    .filter(|t| !t.binds)
+                    .filter_map(move |t| match (t.slot, t.value) {
+                        (SlotRef::Fixed(slot), Pattern::Const(v)) => Some(ConstTest {
+                            buffer,
+                            slot,
+                            modifier: t.modifier,
+                            want: Some(v),
+                        }),
+                        (SlotRef::Fixed(slot), Pattern::Nil) => Some(ConstTest {
+                            buffer,
+                            slot,
+                            modifier: t.modifier,
+                            want: None,
+                        }),
+                        _ => None,
+                    })
+            })
+            .collect();
         let has = |f: fn(&Condition) -> bool| conditions.iter().any(f);
         let has_bind = has(|c| matches!(c, Condition::Bind(..)));
         let has_query = has(|c| matches!(c, Condition::Query { .. }));
@@ -843,6 +884,7 @@ impl Compiler<'_> {
             utility: None,
             key,
             full_buffers,
+            const_tests,
             source: form.to_string(),
             binds_variable_slots,
             has_bind,
