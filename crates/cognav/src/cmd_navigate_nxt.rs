@@ -26,6 +26,7 @@ use robot::{Color, Millis, MotionCommand, MotionState, Robot, Touch};
 
 use crate::cmd_navigate::NavigateArgs;
 use crate::exit::bad_input;
+use crate::out::outln;
 
 type Brick = NxtRobot<Box<dyn Transport>>;
 
@@ -180,7 +181,9 @@ pub fn run(
     }));
     let shared: actr_robot::SharedRobot = watched.clone();
     let progress = Progress::start(watch.clone());
-    let result = navigation::run_with_robot(maze.clone(), shared, None, &config, Output::stdio());
+    let output = Output::stdio();
+    let written = output.status();
+    let result = navigation::run_with_robot(maze.clone(), shared, None, &config, output);
     progress.finish();
 
     // Whatever happened, the motors stop now; the brick must confirm it.
@@ -195,6 +198,13 @@ pub fn run(
     drop(w);
     let earlier = lock(&watch).stop.clone();
     let stop = StopReport::new(&final_stop, earlier, &nxt_config);
+    // A closed or full standard output ends the run (nobody reads its
+    // trace): the motors are stopped above; say so, and exit as every
+    // command does on a closed pipe.
+    if let Err(e) = crate::out::check(&written) {
+        crate::out::errln!("{}", stop.text);
+        return Err(e.into());
+    }
     let result = match result {
         Ok(r) => r,
         Err(e) => {
@@ -230,12 +240,9 @@ fn print_runs(
     runs: &[navigation::RunRecord],
     odometer: Option<f64>,
     failed: bool,
-) -> std::io::Result<()> {
-    let mut out = std::io::stdout().lock();
-    writeln!(out, "{header}")?;
-    writeln!(
-        out,
-        "{:>4} {:>12} {:>12} {:>10} {:>8}",
+) -> anyhow::Result<()> {
+    outln!("{header}")?;
+    outln!("{:>4} {:>12} {:>12} {:>10} {:>8}",
         "run", "start (s)", "goal (s)", "driven cm", "PAO"
     )?;
     for r in runs {
@@ -243,9 +250,7 @@ fn print_runs(
             Some(cm) if runs.len() == 1 => format!("{cm:.0}"),
             _ => "–".to_string(),
         };
-        writeln!(
-            out,
-            "{:>4} {:>12.3} {:>12.3} {:>10} {:>8}",
+        outln!("{:>4} {:>12.3} {:>12.3} {:>10} {:>8}",
             r.index, r.start_s, r.goal_s, driven, "–"
         )?;
     }
@@ -255,14 +260,12 @@ fn print_runs(
         } else {
             "in the time given"
         };
-        writeln!(out, "(no run reached the goal {why})")?;
+        outln!("(no run reached the goal {why})")?;
     }
-    writeln!(
-        out,
-        "# driven cm: straight driving measured by the wheels' rotation counters (odometry); \
+    outln!("# driven cm: straight driving measured by the wheels' rotation counters (odometry); \
          PAO needs the path in maze cells, which a brick does not know"
     )?;
-    out.flush()
+    Ok(())
 }
 
 /// Whether the brick confirmed that the motors are stopped, in words.
