@@ -242,16 +242,26 @@ fn print_runs(
     failed: bool,
 ) -> anyhow::Result<()> {
     outln!("{header}")?;
-    outln!("{:>4} {:>12} {:>12} {:>10} {:>8}",
-        "run", "start (s)", "goal (s)", "driven cm", "PAO"
+    outln!(
+        "{:>4} {:>12} {:>12} {:>10} {:>8}",
+        "run",
+        "start (s)",
+        "goal (s)",
+        "driven cm",
+        "PAO"
     )?;
     for r in runs {
         let driven = match odometer {
             Some(cm) if runs.len() == 1 => format!("{cm:.0}"),
             _ => "–".to_string(),
         };
-        outln!("{:>4} {:>12.3} {:>12.3} {:>10} {:>8}",
-            r.index, r.start_s, r.goal_s, driven, "–"
+        outln!(
+            "{:>4} {:>12.3} {:>12.3} {:>10} {:>8}",
+            r.index,
+            r.start_s,
+            r.goal_s,
+            driven,
+            "–"
         )?;
     }
     if runs.is_empty() {
@@ -262,7 +272,8 @@ fn print_runs(
         };
         outln!("(no run reached the goal {why})")?;
     }
-    outln!("# driven cm: straight driving measured by the wheels' rotation counters (odometry); \
+    outln!(
+        "# driven cm: straight driving measured by the wheels' rotation counters (odometry); \
          PAO needs the path in maze cells, which a brick does not know"
     )?;
     Ok(())
