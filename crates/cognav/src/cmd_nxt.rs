@@ -111,7 +111,6 @@ pub struct EmulateArgs {
     /// Serve on a new pseudo-terminal. That is the only way there is, so
     /// it is also what happens without the flag (kept for scripts).
     #[arg(long)]
-    #[allow(dead_code)]
     pty: bool,
     /// Carry the maze's simulated robot: motors move it, sensors read its
     /// maze (a maze file, or a built-in environment such as maze1-edge).

@@ -162,8 +162,6 @@ fn cli_error(e: ReplicateError) -> anyhow::Error {
     }
 }
 
-/// Print to standard output; a closed pipe (`… | head`) ends the command
-/// quietly, as Unix tools do (everything is on disk by then).
 /// Write the report, then print the claims (so a closed pipe loses
 /// nothing).
 fn finish(
@@ -266,9 +264,7 @@ fn config_of(args: &ReplicateArgs) -> anyhow::Result<ReplicateConfig> {
     config.model = Some(model);
     config.settings = args.set.clone();
     if !args.envs.is_empty() {
-        for e in &args.envs {
-            replicate::settings::load_env(e).map_err(bad_input)?;
-        }
+        // Each is read and checked by `validate` below.
         config.envs = once(args.envs.clone());
     }
     if !args.strategies.is_empty() {

@@ -138,16 +138,7 @@ fn robot_engine(spec: &str, output: Output) -> anyhow::Result<Engine> {
         maze.clone(),
         navigation::sim_config(&params),
     )));
-    let restart: navigation::host::Restart = {
-        let sim = sim.clone();
-        let maze = maze.clone();
-        Box::new(move || {
-            let mut s = sim.lock().unwrap_or_else(|e| e.into_inner());
-            let path = s.take_path();
-            s.reset_to_start();
-            (maze.start_heading().name().to_string(), path)
-        })
-    };
+    let restart = navigation::restart_at_start(&sim, &maze);
     let state = Arc::new(Mutex::new(navigation::host::NavState::new(
         maze,
         Some(restart),

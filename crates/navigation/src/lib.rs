@@ -24,7 +24,7 @@ pub mod strategy;
 
 pub use host::{Decision, RunRecord, HOST_COMMANDS};
 pub use settings::{NavParams, Settings, SettingsError, NAV_PARAMETERS};
-pub use source::{ModelSource, BUNDLED_MODEL};
+pub use source::{fingerprint, ModelSource, BUNDLED_MODEL};
 pub use strategy::{Setting, Strategy, STRATEGIES};
 
 /// The bundled model file (kept for callers of the old name).
@@ -111,6 +111,19 @@ pub fn sim_config(p: &NavParams) -> SimConfig {
     c
 }
 
+/// The experimenter's `restart` on the simulator: the walked path is
+/// handed over and the robot is put back at the start, facing its heading.
+pub fn restart_at_start(sim: &Arc<Mutex<SimRobot>>, maze: &Arc<Maze>) -> host::Restart {
+    let sim = sim.clone();
+    let maze = maze.clone();
+    Box::new(move || {
+        let mut s = sim.lock().unwrap_or_else(|e| e.into_inner());
+        let path = s.take_path();
+        s.reset_to_start();
+        (maze.start_heading().name().to_string(), path)
+    })
+}
+
 /// Run one simulated subject in a maze with the exact simulator.
 pub fn run_subject(
     maze: Arc<Maze>,
@@ -122,16 +135,7 @@ pub fn run_subject(
         sim_config(&config.settings.nav),
     )));
     let shared: actr_robot::SharedRobot = sim.clone();
-    let restart: host::Restart = {
-        let sim = sim.clone();
-        let maze = maze.clone();
-        Box::new(move || {
-            let mut s = sim.lock().unwrap_or_else(|e| e.into_inner());
-            let path = s.take_path();
-            s.reset_to_start();
-            (maze.start_heading().name().to_string(), path)
-        })
-    };
+    let restart = restart_at_start(&sim, &maze);
     run_with_robot(maze, shared, Some(restart), config, output)
 }
 

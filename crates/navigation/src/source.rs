@@ -68,13 +68,19 @@ impl ModelSource {
     /// A hash of the text (FNV-1a, 64 bits, hex): any change to the file
     /// changes it, so records can tell which model made them.
     pub fn fingerprint(&self) -> String {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.text.bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        format!("{h:016x}")
+        fingerprint(&self.text)
     }
+}
+
+/// A hash of a text (FNV-1a, 64 bits, hex), for the model and the maze
+/// files a replication's settings record.
+pub fn fingerprint(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 /// Two sources are the same model when their texts are.

@@ -84,28 +84,22 @@ impl Default for ReplicateConfig {
     }
 }
 
-/// An environment: a built-in name or a maze file, read and parsed.
-pub fn load_env(env: &str) -> Result<maze::Maze, ReplicateError> {
-    maze::Maze::resolve(env)
-        .map(|(m, _)| m)
-        .map_err(|e| match e {
-            maze::LoadError::Unknown { .. } => ReplicateError::UnknownEnv(env.to_string()),
-            other => ReplicateError::Settings(other.to_string()),
-        })
-}
-
-/// The fingerprint of an environment's maze text (FNV-1a, as the model's).
-pub fn env_fingerprint(env: &str) -> Result<String, ReplicateError> {
-    let (_, text) = maze::Maze::resolve(env).map_err(|e| match e {
+/// An environment, a built-in name or a maze file: its maze and its text.
+fn resolve_env(env: &str) -> Result<(maze::Maze, String), ReplicateError> {
+    maze::Maze::resolve(env).map_err(|e| match e {
         maze::LoadError::Unknown { .. } => ReplicateError::UnknownEnv(env.to_string()),
         other => ReplicateError::Settings(other.to_string()),
-    })?;
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    Ok(format!("{h:016x}"))
+    })
+}
+
+/// An environment's maze, read and parsed.
+pub fn load_env(env: &str) -> Result<maze::Maze, ReplicateError> {
+    resolve_env(env).map(|(m, _)| m)
+}
+
+/// The fingerprint of an environment's maze text (as the model's).
+pub fn env_fingerprint(env: &str) -> Result<String, ReplicateError> {
+    resolve_env(env).map(|(_, text)| navigation::fingerprint(&text))
 }
 
 impl ReplicateConfig {
