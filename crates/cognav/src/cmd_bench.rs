@@ -12,6 +12,8 @@
 //!   window, the model attends it, reads it and presses its key; 10 000
 //!   trials. ACT-R spends about 60–100 µs per production firing on the
 //!   tutorial models; the target is 100 times its speed at 60 µs.
+//! * The default replication (1 200 subjects of 4 000 s), the median of
+//!   `--replicate-runs` runs; target under 12 s on 2 cores (issue 11).
 //! * D — `add-dm` of 100 000 and 1 000 000 chunks (read and load), whose
 //!   ratio shows whether chunk creation is linear, and a run that grows
 //!   declarative memory to 400 000 chunks.
@@ -381,7 +383,8 @@ fn replication(table: &mut Table, runs: u32) -> anyhow::Result<()> {
         median,
         1,
         None,
-        Target::AtMost(10.0),
+        // Issue 11: the default replication stays under 12 s on a 2-core machine.
+        Target::AtMost(12.0),
     )?;
     outln!(
         "  (median of {} runs, {:.1}–{:.1} s; {:.0} production firings per second of wall time)",
