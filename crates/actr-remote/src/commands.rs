@@ -1159,6 +1159,32 @@ fn find_item(agi: &Agi, item: &Json) -> Option<(usize, usize)> {
     })
 }
 
+/// The window and index of the item `arg` names when it is of the kind
+/// `is_kind` accepts (and in window `only_in`, when given); else the lock
+/// is let go and a warning says the item is not `expected` (the caller
+/// answers `[nil]`).
+fn item_of_kind<'a>(
+    env: &mut Env,
+    agi: std::sync::MutexGuard<'a, Agi>,
+    arg: Option<&Json>,
+    is_kind: impl Fn(&ItemKind) -> bool,
+    only_in: Option<usize>,
+    expected: &str,
+) -> Result<(std::sync::MutexGuard<'a, Agi>, usize, usize), ()> {
+    let found = arg.and_then(|a| find_item(&agi, a)).filter(|&(w, i)| {
+        only_in.is_none_or(|only| only == w) && is_kind(&agi.windows[w].items[i].kind)
+    });
+    if let Some((w, i)) = found {
+        return Ok((agi, w, i));
+    }
+    drop(agi);
+    env.warn(&format!(
+        "{} is not {expected}",
+        arg.map_or("nil".into(), Json::to_string)
+    ));
+    Err(())
+}
+
 /// Show a changed item again: the engine's copy is replaced.
 fn reshow(env: &mut Env, rec: &mut WindowRec, i: usize) {
     let Some(id) = rec.engine else {
@@ -1178,17 +1204,18 @@ fn reshow(env: &mut Env, rec: &mut WindowRec, i: usize) {
 /// `[line]`; null keeps that end.
 fn modify_line(env: &mut Env, args: &[Json]) -> Reply {
     let hub = env.hub();
-    let mut agi = lock(&hub.agi);
-    let found = args.first().and_then(|l| find_item(&agi, l));
-    let Some((w, i)) =
-        found.filter(|&(w, i)| matches!(agi.windows[w].items[i].kind, ItemKind::Line { .. }))
-    else {
-        drop(agi);
-        env.warn(&format!(
-            "{} is not a line of an open window",
-            args.first().map_or("nil".into(), Json::to_string)
-        ));
-        return Ok(vec![ActValue::Nil]);
+    let is_line = |k: &ItemKind| matches!(k, ItemKind::Line { .. });
+    let found = item_of_kind(
+        env,
+        lock(&hub.agi),
+        args.first(),
+        is_line,
+        None,
+        "a line of an open window",
+    );
+    let (mut agi, w, i) = match found {
+        Ok(found) => found,
+        Err(()) => return Ok(vec![ActValue::Nil]),
     };
     let rec = &mut agi.windows[w];
     if let ItemKind::Line { from, to, color } = &mut rec.items[i].kind {
@@ -1216,17 +1243,18 @@ fn modify_text(env: &mut Env, args: &[Json]) -> Reply {
         }
     };
     let hub = env.hub();
-    let mut agi = lock(&hub.agi);
-    let found = args.first().and_then(|t| find_item(&agi, t));
-    let Some((w, i)) =
-        found.filter(|&(w, i)| matches!(agi.windows[w].items[i].kind, ItemKind::Text { .. }))
-    else {
-        drop(agi);
-        env.warn(&format!(
-            "{} is not a text item of an open window",
-            args.first().map_or("nil".into(), Json::to_string)
-        ));
-        return Ok(vec![ActValue::Nil]);
+    let is_text = |k: &ItemKind| matches!(k, ItemKind::Text { .. });
+    let found = item_of_kind(
+        env,
+        lock(&hub.agi),
+        args.first(),
+        is_text,
+        None,
+        "a text item of an open window",
+    );
+    let (mut agi, w, i) = match found {
+        Ok(found) => found,
+        Err(()) => return Ok(vec![ActValue::Nil]),
     };
     let rec = &mut agi.windows[w];
     let mut only_text = true;
@@ -1268,13 +1296,19 @@ fn remove_items(env: &mut Env, args: &[Json]) -> Reply {
     };
     let mut indices = Vec::new();
     for item in &args[1..] {
-        match find_item(&agi, item) {
-            Some((iw, i)) if iw == w => indices.push(i),
-            _ => {
-                drop(agi);
-                env.warn(&format!("{item} is not an item of the window"));
-                return Ok(vec![ActValue::Nil]);
+        match item_of_kind(
+            env,
+            agi,
+            Some(item),
+            |_| true,
+            Some(w),
+            "an item of the window",
+        ) {
+            Ok((found, _, i)) => {
+                agi = found;
+                indices.push(i);
             }
+            Err(()) => return Ok(vec![ActValue::Nil]),
         }
     }
     indices.sort_unstable();
