@@ -292,7 +292,7 @@ impl Model {
         self.run_until_limit(Some(limit), true)
     }
 
-    fn run_until_limit(&mut self, limit_ms: Option<u64>, full_time: bool) -> StopReason {
+    pub(crate) fn run_until_limit(&mut self, limit_ms: Option<u64>, full_time: bool) -> StopReason {
         let wall_start = std::time::Instant::now();
         let model_start = self.k.now;
         let pace = |t: u64| {
@@ -324,6 +324,13 @@ impl Model {
                         pace(limit);
                     }
                     self.k.now = limit;
+                    // The reference holds the clock to the limit with a
+                    // dummy event, which it runs and counts, whenever it
+                    // stops there: always in run-full-time, in run when
+                    // events are left.
+                    if full_time || self.k.queue.next_time().is_some() {
+                        self.k.unscheduled_events += 1;
+                    }
                     self.end_run("time limit reached");
                     return StopReason::TimeLimit;
                 }

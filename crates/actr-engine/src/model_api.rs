@@ -66,6 +66,12 @@ impl Model {
     pub fn end_stepped_run(&mut self, reason: &str) {
         self.end_run(reason);
     }
+    /// `(run-until-time seconds)` with the end as absolute model time in
+    /// ms: like [`Model::run_full_time`], the clock advances to the end,
+    /// events or not.
+    pub fn run_full_until(&mut self, end_ms: u64) -> crate::StopReason {
+        self.run_until_limit(Some(end_ms), true)
+    }
     /// The production named `name`, if the model has one.
     pub fn production_id(&self, name: &str) -> Option<ProductionId> {
         let sym = self.k.names.find_symbol(name)?;

@@ -534,7 +534,7 @@ impl EngineHost {
         self.task_added = true;
         let (t0, e0) = (model.kernel().now(), model.reference_event_count());
         model.set_real_time(real_time);
-        let stop = match how {
+        match how {
             RunKind::Run => model.run(time),
             RunKind::FullTime => model.run_full_time(time),
             RunKind::UntilTime => {
@@ -551,23 +551,14 @@ impl EngineHost {
                     );
                     return Ok(vec![ActValue::Float(0.0), ActValue::Int(0), ActValue::Nil]);
                 }
-                model.run_until(Some(end))
+                model.run_full_until(end)
             }
         };
         model.set_real_time(false);
         let elapsed_ms = model.kernel().now() - t0;
-        // The reference holds the clock to the end with a dummy event, which
-        // it runs and counts: in run-full-time and run-until-time always, in
-        // run when the time ran out with events left.
-        let dummy = match how {
-            RunKind::Run => {
-                u64::from(stop == actr_engine::StopReason::TimeLimit && model.has_pending_events())
-            }
-            RunKind::FullTime | RunKind::UntilTime => 1,
-        };
         Ok(vec![
             ActValue::Float(elapsed_ms as f32 / 1000.0),
-            ActValue::Int((model.reference_event_count() - e0 + dummy) as i64),
+            ActValue::Int((model.reference_event_count() - e0) as i64),
             ActValue::Nil,
         ])
     }

@@ -13,9 +13,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use actr_engine::{
-    Engine, Model, Output, Signal, StopReason, Task, TaskContext, WindowId, WindowSpec,
-};
+use actr_engine::{Engine, Model, Output, Signal, Task, TaskContext, WindowId, WindowSpec};
 use serde_json::{json, Value as Json};
 
 fn repo() -> PathBuf {
@@ -239,18 +237,13 @@ impl InProcess {
             self.task_added = true;
         }
         let (t0, e0) = (self.now(), self.model().reference_event_count());
-        let stop = if full_time {
-            self.model().run_full_time(seconds)
+        if full_time {
+            self.model().run_full_time(seconds);
         } else {
-            self.model().run(seconds)
-        };
-        // The reference's count: its dummy event holds the clock to the
-        // end of a run-full-time, and of a run that ran out of time with
-        // events left.
-        let dummy =
-            full_time || (stop == StopReason::TimeLimit && self.model().has_pending_events());
+            self.model().run(seconds);
+        }
         let (t1, e1) = (self.now(), self.model().reference_event_count());
-        self.runs.push(json!([t1 - t0, e1 - e0 + u64::from(dummy)]));
+        self.runs.push(json!([t1 - t0, e1 - e0]));
     }
 
     fn trace_lines(&self) -> Vec<String> {

@@ -1049,6 +1049,8 @@ impl Module for VisionModule {
                     None => {
                         self.location_error = true;
                         k.set_buffer_failure(buffer, true);
+                        // The reference prints this line from an event of its own.
+                        k.unscheduled_events += 1;
                         if k.would_trace(Level::Low) {
                             k.trace_line(me, "find-loc-failure");
                         }
@@ -1219,6 +1221,8 @@ impl VisionModule {
                 self.attended = None;
                 self.lost = Some(loc);
                 self.visual_error = true;
+                // The reference prints this line from an event of its own.
+                k.unscheduled_events += 1;
                 if k.would_trace(Level::Medium) {
                     k.trace_line(me, "No visual-object found");
                 }
