@@ -40,6 +40,10 @@ const BUILTINS: &[(&str, &str)] = &[
         "Load the last loaded model file again. Params: {compile}",
     ),
     (
+        "load-act-r-code",
+        "Load a file of model commands into the current state. Params: pathname {compile}",
+    ),
+    (
         "reset",
         "Reset the models to their initial state. Params: none",
     ),
@@ -201,6 +205,14 @@ const BUILTINS: &[(&str, &str)] = &[
         "Put a copy of a chunk into a buffer. Params: buffer chunk-or-description {requested}",
     ),
     ("clear-buffer", "Clear a buffer. Params: buffer"),
+    (
+        "schedule-set-buffer-chunk",
+        "Schedule a chunk to be put into a buffer. Params: buffer chunk-name delay {<module, priority, output, time-in-ms, requested>}",
+    ),
+    (
+        "extend-possible-slots",
+        "Make a name a possible slot of chunks. Params: slot-name {warn}",
+    ),
     ("copy-chunk", "Copy a chunk. Params: chunk-name"),
     (
         "start-hand-at-mouse",
@@ -485,6 +497,35 @@ impl EngineHost {
         }
     }
 
+    /// `load-act-r-code file {compile}`: the file's commands executed in
+    /// the current state, as the reference's Lisp loads a file (a file with
+    /// `clear-all` or `define-model` makes a new model); `reload` still
+    /// loads the last model file.
+    fn load_code(&mut self, args: &[Json]) -> Reply {
+        let Some(path) = args.first().and_then(Json::as_str) else {
+            return Err("load-act-r-code needs a file name".into());
+        };
+        let file = self.model_dir.join(resolve_logical_path(path));
+        let text = std::fs::read_to_string(&file)
+            .map_err(|e| format!("cannot read the code file {}: {e}", file.display()))?;
+        let forms = actr_reader::read_all(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+        let defines_a_model = forms.iter().any(|f| {
+            let head = f
+                .as_list()
+                .and_then(|l| l.first())
+                .and_then(|h| h.as_symbol());
+            head.is_some_and(|h| h == "CLEAR-ALL" || h == "DEFINE-MODEL")
+        });
+        let output = self.output();
+        let engine = self.engine.get_or_insert_with(|| Engine::new(output));
+        let loaded = engine.load_str(&text);
+        if defines_a_model {
+            self.model_loaded();
+        }
+        loaded.map_err(|e| format!("{}: {e}", file.display()))?;
+        Ok(vec![ActValue::True])
+    }
+
     fn load_file(&mut self, file: PathBuf) -> Reply {
         let text = std::fs::read_to_string(&file)
             .map_err(|e| format!("cannot read the model file {}: {e}", file.display()))?;
@@ -565,8 +606,10 @@ impl EngineHost {
     /// `run-n-events count` and `run-until-condition command`: the run
     /// stepped one event at a time; `[elapsed, events, break]`. The
     /// condition (a client's command) is called before each event with the
-    /// event's time in seconds; a true reply stops the run before it.
-    fn run_stepped(&mut self, how: Stepped) -> Reply {
+    /// event's time in seconds; a true reply stops the run before it. In
+    /// real time each event waits for the wall clock to reach its time
+    /// (counted from the run's start), as a real-time `run` does.
+    fn run_stepped(&mut self, how: Stepped, real_time: bool) -> Reply {
         let hub = self.hub.clone();
         let added = self.task_added;
         let Some(model) = self.engine.as_mut().and_then(Engine::model_mut) else {
@@ -589,6 +632,7 @@ impl EngineHost {
             Stepped::Events(_) => None,
         };
         let (t0, e0) = (model.kernel().now(), model.reference_event_count());
+        let wall_start = std::time::Instant::now();
         let mut steps = 0u64;
         let mut broke = false;
         let reason = loop {
@@ -615,6 +659,10 @@ impl EngineHost {
                 _ => {}
             }
             steps += 1;
+            if real_time {
+                let due = wall_start + std::time::Duration::from_millis(t - t0);
+                std::thread::sleep(due.saturating_duration_since(std::time::Instant::now()));
+            }
             if model.run_next_event() {
                 broke = true;
                 break "a break event was reached";
@@ -730,6 +778,7 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
     match command {
         "act-r-version" => Ok(vec![ActValue::Str(VERSION.into())]),
         "load-act-r-model"
+        | "load-act-r-code"
         | "reload"
         | "reset"
         | "run"
@@ -748,9 +797,12 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
             };
             match command {
                 "load-act-r-model" => host.load(args),
+                "load-act-r-code" => host.load_code(args),
                 "reload" => host.reload(),
                 "run-n-events" => match arg(0).and_then(Json::as_f64) {
-                    Some(n) if n >= 1.0 => host.run_stepped(Stepped::Events(n as u64)),
+                    Some(n) if n >= 1.0 => {
+                        host.run_stepped(Stepped::Events(n as u64), truthy(arg(1)))
+                    }
                     _ => {
                         host.hub.warn(
                             "run-n-events needs a count greater than zero.",
@@ -760,7 +812,9 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
                     }
                 },
                 "run-until-condition" => match arg(0).and_then(Json::as_str) {
-                    Some(name) => host.run_stepped(Stepped::Condition(name.to_string())),
+                    Some(name) => {
+                        host.run_stepped(Stepped::Condition(name.to_string()), truthy(arg(1)))
+                    }
                     None => Err("run-until-condition needs a command name".into()),
                 },
                 "reset" => host.reset(),
@@ -855,7 +909,9 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
         | "copy-chunk"
         | "start-hand-at-mouse"
         | "add-dm"
-        | "define-chunks" => {
+        | "define-chunks"
+        | "schedule-set-buffer-chunk"
+        | "extend-possible-slots" => {
             let Env::Top(host) = env else {
                 return Err(format!(
                     "{command} inside a callback during a run is not implemented yet"
@@ -1575,6 +1631,125 @@ fn lisp_text(v: &ActValue) -> String {
 }
 
 /// Run one of the engine's model-file commands with these arguments.
+/// `schedule-set-buffer-chunk buffer chunk delay {<module, priority,
+/// output, time-in-ms, requested>}`, between runs: the chunk (a name) put
+/// into the buffer after the delay, as the model-file command does;
+/// `[event-number]`, the server's own count as `schedule-event` returns.
+fn schedule_set_buffer_chunk(host: &mut EngineHost, args: &[Json]) -> Reply {
+    const WHAT: &str = "schedule-set-buffer-chunk";
+    let hub = host.hub.clone();
+    let warn = |text: String| {
+        hub.warn(&text, &mut Nested::Defer);
+        Ok(vec![ActValue::Nil])
+    };
+    let opts = match options(
+        args.get(3),
+        &["module", "priority", "output", "time-in-ms", "requested"],
+    ) {
+        Ok(o) => o,
+        Err(e) => return warn(e),
+    };
+    let opt = |name: &str| opts.iter().find(|(k, _)| k == name).map(|(_, v)| v);
+    let level = match opt("output") {
+        None | Some(Json::Bool(true)) => actr_engine::Level::Low,
+        Some(Json::String(o)) => match actr_engine::Level::from_name(&o.to_ascii_uppercase()) {
+            Some(level) => level,
+            None if o.eq_ignore_ascii_case("t") => actr_engine::Level::Low,
+            None => {
+                return Err(format!(
+                    "{WHAT}: output {o} is not implemented (t, low, medium or high)"
+                ))
+            }
+        },
+        Some(o) => {
+            return Err(format!(
+                "{WHAT}: output {o} is not implemented (t, low, medium or high)"
+            ))
+        }
+    };
+    let requested = opt("requested").is_none_or(|r| truthy(Some(r)));
+    let module_name = match opt("module") {
+        Some(Json::String(m)) => m.trim_start_matches(':').to_string(),
+        _ => "NONE".to_string(),
+    };
+    let Some(model) = host.engine.as_mut().and_then(Engine::model_mut) else {
+        return Err(format!("{WHAT} needs a model"));
+    };
+    let k = model.kernel_mut();
+    let buffer_name = args.first().map(text_of).unwrap_or_default();
+    let Some(buffer) = k.find_buffer(&buffer_name.to_ascii_uppercase()) else {
+        return warn(format!("{buffer_name} is not a buffer for {WHAT}"));
+    };
+    let chunk = match args.get(1) {
+        Some(Json::String(name)) => {
+            let sym = k.names().find_symbol(&name.to_ascii_uppercase());
+            match sym.and_then(|s| k.chunks().find(s)) {
+                Some(c) => c,
+                None => return warn(format!("{name} is not a chunk for {WHAT}")),
+            }
+        }
+        Some(other) => {
+            return Err(format!(
+                "{WHAT} of a chunk description ({other}) is not implemented: give a chunk name"
+            ))
+        }
+        None => return Err(format!("{WHAT} needs a buffer, a chunk and a delay")),
+    };
+    let Some(delay) = args.get(2).and_then(Json::as_f64).filter(|d| *d >= 0.0) else {
+        return warn(format!(
+            "{WHAT}: the delay must be a number not below zero, not {}",
+            args.get(2).map_or("nil".into(), Json::to_string)
+        ));
+    };
+    let delay = if truthy(opt("time-in-ms")) {
+        delay.round() as u64
+    } else {
+        actr_engine::seconds_to_ms(delay).max(0) as u64
+    };
+    let Some(module) = k.module_id(&module_name) else {
+        return warn(format!("{module_name} is not a module for {WHAT}"));
+    };
+    let priority = actr_engine::Priority::num(schedule::priority_of(opt("priority")));
+    k.schedule_set_buffer_chunk_at(module, delay, priority, buffer, chunk, requested, level);
+    let number = lock(&hub.calls).next_event_number();
+    Ok(vec![ActValue::Int(number as i64)])
+}
+
+/// `extend-possible-slots slot {warn}`, between runs: the name becomes a
+/// slot name of the model; `[SLOT]`. A name that already is one stays so,
+/// with a warning unless warn is false.
+fn extend_possible_slots(host: &mut EngineHost, args: &[Json]) -> Reply {
+    let name = match args.first() {
+        Some(Json::String(n)) if !n.is_empty() && !n.starts_with(':') => n.to_ascii_uppercase(),
+        other => {
+            host.hub.warn(
+                &format!(
+                    "Invalid slot name {} for extend-possible-slots.",
+                    other.map_or("nil".into(), Json::to_string)
+                ),
+                &mut Nested::Defer,
+            );
+            return Ok(vec![ActValue::Nil]);
+        }
+    };
+    let warn = args.get(1).is_none_or(|w| truthy(Some(w)));
+    let Some(model) = host.engine.as_mut().and_then(Engine::model_mut) else {
+        return Err("extend-possible-slots needs a model".into());
+    };
+    let names = model.kernel_mut().names_mut();
+    if names.find_slot(&name).is_some() {
+        if warn {
+            host.hub.warn(
+                &format!("{name} is already the name of a slot in the current model."),
+                &mut Nested::Defer,
+            );
+        }
+    } else {
+        names.slot(&name);
+    }
+    Ok(vec![ActValue::Name(name)])
+}
+
 fn engine_command(engine: &mut Engine, head: &str, args: &[ActValue]) -> Result<(), String> {
     let mut text = format!("({head}");
     for a in args {
@@ -1910,6 +2085,8 @@ fn model_command(host: &mut EngineHost, command: &str, args: &[Json]) -> Reply {
     };
     match command {
         "spp" => spp(host, args),
+        "schedule-set-buffer-chunk" => schedule_set_buffer_chunk(host, args),
+        "extend-possible-slots" => extend_possible_slots(host, args),
         "mod-chunk"
         | "set-buffer-chunk"
         | "clear-buffer"

@@ -250,3 +250,224 @@ fn mod_focus_and_goal_focus_inside_a_callback() {
         ok(8, r#"["DONE"]"#)
     );
 }
+
+/// A temporary file with `text`, its path as a JSON string.
+fn temp_file(tag: &str, name: &str, text: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("actr-remote-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let file = dir.join(name);
+    std::fs::write(&file, text).expect("file");
+    serde_json::to_string(&file.to_string_lossy()).expect("path")
+}
+
+#[test]
+fn load_act_r_code_runs_a_file_in_the_current_state() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    let model = temp_file(
+        "code",
+        "model.lisp",
+        "(clear-all) (define-model coded (sgp :v nil) (chunk-type item size) \
+         (add-dm (first-item isa item size 1)))",
+    );
+    let more = temp_file(
+        "code",
+        "more.lisp",
+        "(add-dm (second-item isa item size 2))",
+    );
+    assert_eq!(
+        ev(
+            &mut c,
+            1,
+            &format!(r#"["load-act-r-code", false, {model}]"#)
+        ),
+        ok(1, "[true]")
+    );
+    assert_eq!(
+        ev(&mut c, 2, r#"["current-model", false]"#),
+        ok(2, r#"["CODED"]"#)
+    );
+    // A file without clear-all adds to the model as it is.
+    assert_eq!(
+        ev(&mut c, 3, &format!(r#"["load-act-r-code", false, {more}]"#)),
+        ok(3, "[true]")
+    );
+    for (id, chunk, size) in [(4, "first-item", 1), (5, "second-item", 2)] {
+        assert_eq!(
+            ev(
+                &mut c,
+                id,
+                &format!(r#"["chunk-slot-value", false, "{chunk}", "size"]"#)
+            ),
+            ok(id, &format!("[{size}]"))
+        );
+    }
+    // reload reloads model files only: none was loaded.
+    assert_eq!(ev(&mut c, 6, r#"["reload", false]"#), ok(6, "[null]"));
+    let missing = ev(
+        &mut c,
+        7,
+        r#"["load-act-r-code", false, "no-such-file.lisp"]"#,
+    );
+    assert!(missing.contains("cannot read the code file"), "{missing}");
+}
+
+#[test]
+fn extend_possible_slots_names_the_slot() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    ev(
+        &mut c,
+        1,
+        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
+    );
+    c.call(r#"{"method": "add", "params": ["warned", "warned"], "id": 2}"#);
+    c.call(r#"{"method": "monitor", "params": ["warning-trace", "warned"], "id": 3}"#);
+    c.send(
+        r#"{"method": "evaluate", "params": ["extend-possible-slots", false, "colour"], "id": 4}"#,
+    );
+    let (warnings, reply) = collect_until_reply(&mut c, 4);
+    assert_eq!(reply, ok(4, r#"["COLOUR"]"#));
+    assert!(warnings.is_empty(), "{warnings:?}");
+    // Already a slot (here: one of the model's chunk types): a warning,
+    // unless warn is false.
+    c.send(
+        r#"{"method": "evaluate", "params": ["extend-possible-slots", false, "letter"], "id": 5}"#,
+    );
+    let (warnings, reply) = collect_until_reply(&mut c, 5);
+    assert_eq!(reply, ok(5, r#"["LETTER"]"#));
+    assert_eq!(warnings.len(), 1);
+    assert!(
+        warnings[0].contains("LETTER is already the name of a slot"),
+        "{warnings:?}"
+    );
+    c.send(r#"{"method": "evaluate", "params": ["extend-possible-slots", false, "letter", false], "id": 6}"#);
+    let (warnings, _) = collect_until_reply(&mut c, 6);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    // The new slot is usable in a chunk.
+    ev(
+        &mut c,
+        7,
+        r#"["define-chunks", false, ["patch", "colour", "red"]]"#,
+    );
+    assert_eq!(
+        ev(
+            &mut c,
+            8,
+            r#"["chunk-slot-value", false, "patch", "colour"]"#
+        ),
+        ok(8, r#"["RED"]"#)
+    );
+    c.send(
+        r#"{"method": "evaluate", "params": ["extend-possible-slots", false, ":bad"], "id": 9}"#,
+    );
+    let (warnings, reply) = collect_until_reply(&mut c, 9);
+    assert_eq!(reply, ok(9, "[null]"));
+    assert!(warnings[0].contains("Invalid slot name"), "{warnings:?}");
+}
+
+#[test]
+fn schedule_set_buffer_chunk_puts_the_chunk_in_after_the_delay() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    ev(
+        &mut c,
+        1,
+        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
+    );
+    c.call(r#"{"method": "add", "params": ["trace", "trace"], "id": 2}"#);
+    c.call(r#"{"method": "monitor", "params": ["model-trace", "trace"], "id": 3}"#);
+    let number = ev(
+        &mut c,
+        4,
+        r#"["schedule-set-buffer-chunk", false, "retrieval", "o-mapping", 200, [["time-in-ms", true], ["requested", false]]]"#,
+    );
+    assert!(number.starts_with(r#"{"result": ["#), "{number}");
+    c.send(r#"{"method": "evaluate", "params": ["run-full-time", false, 0.5], "id": 5}"#);
+    let (calls, _) = collect_until_reply(&mut c, 5);
+    assert!(
+        calls.iter().any(|m| m.contains(
+            "     0.200   NONE                   SET-BUFFER-CHUNK RETRIEVAL O-MAPPING NIL\\n"
+        )),
+        "{calls:?}"
+    );
+    assert_eq!(
+        ev(
+            &mut c,
+            6,
+            r#"["buffer-slot-value", false, "retrieval", "letter"]"#
+        ),
+        ok(6, r#"["'O'"]"#)
+    );
+    // A module's column, a priority, seconds.
+    ev(
+        &mut c,
+        7,
+        r#"["schedule-set-buffer-chunk", false, "retrieval", "x-mapping", 0.1, [["module", ":declarative"], ["priority", ":max"]]]"#,
+    );
+    c.send(r#"{"method": "evaluate", "params": ["run-full-time", false, 0.5], "id": 8}"#);
+    let (calls, _) = collect_until_reply(&mut c, 8);
+    assert!(
+        calls.iter().any(|m| m.contains(
+            "     0.600   DECLARATIVE            SET-BUFFER-CHUNK RETRIEVAL X-MAPPING\\n"
+        )),
+        "{calls:?}"
+    );
+    // Not a buffer, not a chunk: a warning and null.
+    assert_eq!(
+        ev(
+            &mut c,
+            9,
+            r#"["schedule-set-buffer-chunk", false, "nowhere", "o-mapping", 0]"#
+        ),
+        ok(9, "[null]")
+    );
+    assert_eq!(
+        ev(
+            &mut c,
+            10,
+            r#"["schedule-set-buffer-chunk", false, "retrieval", "nothing", 0]"#
+        ),
+        ok(10, "[null]")
+    );
+}
+
+#[test]
+fn an_unknown_command_gets_the_error_naming_it() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    assert_eq!(
+        ev(&mut c, 1, r#"["no-such-command", false]"#),
+        r#"{"result": null, "error": {"message": "Command \"no-such-command\" not found in the table and cannot be executed."}, "id": 1}"#
+    );
+}
+
+#[test]
+fn a_real_time_stepped_run_keeps_to_the_wall_clock() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    ev(
+        &mut c,
+        1,
+        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
+    );
+    ev(
+        &mut c,
+        2,
+        r#"["schedule-set-buffer-chunk", false, "retrieval", "o-mapping", 0.3]"#,
+    );
+    let start = std::time::Instant::now();
+    let reply = ev(&mut c, 3, r#"["run-n-events", false, 100, true]"#);
+    let wall = start.elapsed();
+    assert!(reply.starts_with(r#"{"result": [0.3,"#), "{reply}");
+    assert!(wall >= std::time::Duration::from_millis(300), "{wall:?}");
+    // Not in real time: at once.
+    ev(
+        &mut c,
+        4,
+        r#"["schedule-set-buffer-chunk", false, "retrieval", "x-mapping", 5]"#,
+    );
+    let start = std::time::Instant::now();
+    ev(&mut c, 5, r#"["run-n-events", false, 100]"#);
+    assert!(start.elapsed() < std::time::Duration::from_secs(4));
+}

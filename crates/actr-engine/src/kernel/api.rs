@@ -11,6 +11,45 @@ use crate::time::Ms;
 use crate::value::Value;
 
 impl Kernel {
+    /// The module whose trace column is `name` (`GOAL`, `NONE`): how the
+    /// remote interface's `module` options name modules.
+    pub fn module_id(&self, name: &str) -> Option<crate::module::ModuleId> {
+        self.module_names
+            .iter()
+            .position(|n| n.eq_ignore_ascii_case(name))
+            .map(|i| crate::module::ModuleId(i as u32))
+    }
+    /// `schedule-set-buffer-chunk`: `chunk` put into `buffer` `delay` ms
+    /// from now, the event traced at `level` under `module`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn schedule_set_buffer_chunk_at(
+        &mut self,
+        module: crate::module::ModuleId,
+        delay: Ms,
+        priority: crate::sched::Priority,
+        buffer: crate::buffer::BufferId,
+        chunk: ChunkId,
+        requested: bool,
+        level: crate::trace::Level,
+    ) -> crate::sched::EventId {
+        let action = super::Action::SetBufferChunk {
+            buffer,
+            chunk,
+            requested,
+        };
+        self.schedule(
+            delay,
+            priority,
+            super::Event {
+                module,
+                level,
+                maintenance: false,
+                action,
+                detail: None,
+            },
+        )
+    }
+
     /// The model time in ms.
     pub fn now(&self) -> Ms {
         self.now

@@ -29,6 +29,11 @@ impl ScheduledCalls {
     pub(crate) fn clear(&mut self) {
         self.calls.clear();
     }
+    /// The next of the server's event numbers (what `schedule-*` return).
+    pub(crate) fn next_event_number(&mut self) -> u64 {
+        self.next += 1;
+        self.next
+    }
 }
 
 const OPTIONS: &[&str] = &[
@@ -86,12 +91,7 @@ pub(super) fn schedule(env: &mut Env, command: &str, args: &[Json]) -> Reply {
         Some(Json::Array(a)) => a.clone(),
         Some(v) => vec![v.clone()],
     };
-    let priority = match opt("priority") {
-        Some(Json::String(s)) if s.eq_ignore_ascii_case(":max") => i64::MAX,
-        Some(Json::String(s)) if s.eq_ignore_ascii_case(":min") => i64::MIN,
-        Some(v) => v.as_f64().map_or(0, |p| p.round() as i64),
-        None => 0,
-    };
+    let priority = priority_of(opt("priority"));
     let level = match opt("output") {
         None | Some(Json::Bool(true)) => Some(Level::Low),
         Some(Json::String(s)) => match s.to_ascii_lowercase().as_str() {
@@ -109,8 +109,7 @@ pub(super) fn schedule(env: &mut Env, command: &str, args: &[Json]) -> Reply {
     let hub = env.hub();
     let code = {
         let mut calls = lock(&hub.calls);
-        calls.next += 1;
-        let code = calls.next;
+        let code = calls.next_event_number();
         calls.calls.insert(code, (action.to_string(), params));
         code
     };
@@ -120,6 +119,16 @@ pub(super) fn schedule(env: &mut Env, command: &str, args: &[Json]) -> Reply {
         None => tc.schedule(delay, code),
     });
     Ok(vec![ActValue::Int(code as i64)])
+}
+
+/// A `priority` option: a number, `:max` or `:min`; 0 when absent.
+pub(super) fn priority_of(v: Option<&Json>) -> i64 {
+    match v {
+        Some(Json::String(s)) if s.eq_ignore_ascii_case(":max") => i64::MAX,
+        Some(Json::String(s)) if s.eq_ignore_ascii_case(":min") => i64::MIN,
+        Some(v) => v.as_f64().map_or(0, |p| p.round() as i64),
+        None => 0,
+    }
 }
 
 /// The trace text of a scheduled call: the action and its params as Lisp
