@@ -19,6 +19,7 @@ use crate::table::{CommandTable, Implementation, MonitorStyle};
 use crate::value::ActValue;
 
 mod schedule;
+mod viewer;
 pub(crate) use schedule::ScheduledCalls;
 
 /// The version string clients ask first.
@@ -116,6 +117,18 @@ const BUILTINS: &[(&str, &str)] = &[
     (
         "install-device",
         "Install a device for the current model. Params: device-list",
+    ),
+    (
+        "add-virtual-window-handler",
+        "Add a handler told of the visible windows' changes. Params: interface-cmd {display-handler?}",
+    ),
+    (
+        "remove-virtual-window-handler",
+        "Remove a window handler. Params: interface-cmd",
+    ),
+    (
+        "visible-virtual-window-mouse-click",
+        "A person's click in a visible window. Params: window-title x y",
     ),
     (
         "visible-virtuals-available?",
@@ -266,6 +279,9 @@ struct WindowRec {
     spec: WindowSpec,
     engine: Option<WindowId>,
     items: Vec<ItemRec>,
+    /// The window handlers that draw it (a visible window a handler
+    /// agreed to display), told of each change.
+    viewers: Vec<String>,
 }
 
 /// An item of a window: what it shows, its name for the client
@@ -282,6 +298,7 @@ enum ItemKind {
         x: i64,
         y: i64,
         color: String,
+        font_size: i64,
     },
     /// A button and the command a click calls (name and params).
     Button {
@@ -299,7 +316,9 @@ impl ItemRec {
     /// Show the item in an engine window.
     fn show(&mut self, tc: &mut TaskContext, w: WindowId) {
         self.engine = Some(match &self.kind {
-            ItemKind::Text { text, x, y, color } => tc.add_text(w, text, *x, *y, color),
+            ItemKind::Text {
+                text, x, y, color, ..
+            } => tc.add_text(w, text, *x, *y, color),
             ItemKind::Button { spec, .. } => tc.add_button(w, spec),
             ItemKind::Line { from, to, color } => tc.add_line(w, *from, *to, color),
         });
@@ -311,6 +330,10 @@ impl ItemRec {
 #[derive(Default)]
 pub(crate) struct Agi {
     windows: Vec<WindowRec>,
+    handlers: Vec<viewer::Handler>,
+    /// Changes for the viewers, sent when the command is done: the
+    /// handlers and the action.
+    notices: Vec<(Vec<String>, Vec<ActValue>)>,
     next_text: u64,
     next_button: u64,
     next_line: u64,
@@ -773,7 +796,15 @@ impl Env<'_, '_> {
 }
 
 /// Evaluate one command.
+/// Evaluate a server command; the window handlers then hear of the
+/// windows it changed.
 fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
+    let result = evaluate_command(env, command, args);
+    viewer::flush(env);
+    result
+}
+
+fn evaluate_command(env: &mut Env, command: &str, args: &[Json]) -> Reply {
     let arg = |i: usize| args.get(i);
     match command {
         "act-r-version" => Ok(vec![ActValue::Str(VERSION.into())]),
@@ -861,7 +892,14 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
         "modify-text-for-exp-window" => modify_text(env, args),
         "remove-items-from-exp-window" => remove_items(env, args),
         "install-device" => install_device(env, arg(0)),
-        "visible-virtuals-available?" => Ok(vec![ActValue::Nil]),
+        "visible-virtuals-available?" => Ok(vec![if viewer::check(env).is_empty() {
+            ActValue::Nil
+        } else {
+            ActValue::True
+        }]),
+        "add-virtual-window-handler" => viewer::add_handler(env, args),
+        "remove-virtual-window-handler" => viewer::remove_handler(env, args),
+        "visible-virtual-window-mouse-click" => viewer::mouse_click(env, args),
         "correlation" | "mean-deviation" => statistic(env, command, args),
         "print-warning" => {
             let text = arg(0).map(text_of).unwrap_or_default();
@@ -997,7 +1035,12 @@ fn open_window(env: &mut Env, args: &[Json]) -> Reply {
         .iter()
         .find(|(k, _)| k == "visible")
         .is_none_or(|(_, v)| truthy(Some(v)));
-    if visible {
+    let viewers = if visible {
+        viewer::check(env)
+    } else {
+        Vec::new()
+    };
+    if visible && viewers.is_empty() {
         env.warn("No handler available for displaying a visible window.  Using a virtual window instead.");
     }
     let spec = WindowSpec {
@@ -1011,13 +1054,28 @@ fn open_window(env: &mut Env, args: &[Json]) -> Reply {
     let mut agi = lock(&hub.agi);
     // A window of that title is closed first (the real server's behaviour).
     if let Some(i) = agi.find(Some(&Json::String(title.into()))) {
+        agi.notice(
+            i,
+            vec![ActValue::Str("close".into()), ActValue::Str(title.into())],
+        );
         agi.windows.remove(i);
     }
+    let open = vec![
+        ActValue::Str("open".into()),
+        ActValue::Str(title.into()),
+        ActValue::Int(spec.x),
+        ActValue::Int(spec.y),
+        ActValue::Int(spec.width),
+        ActValue::Int(spec.height),
+    ];
     agi.windows.push(WindowRec {
         spec,
         engine: None,
         items: Vec::new(),
+        viewers,
     });
+    let w = agi.windows.len() - 1;
+    agi.notice(w, open);
     Ok(vec![device_list(title)])
 }
 
@@ -1055,6 +1113,7 @@ fn add_text(env: &mut Env, args: &[Json]) -> Reply {
         x: int_option(&opts, "x", 0),
         y: int_option(&opts, "y", 0),
         color,
+        font_size: int_option(&opts, "font-size", 12),
     };
     let name = format!("TEXT-VDI-{}", agi.next_text);
     agi.next_text += 1;
@@ -1073,6 +1132,7 @@ fn add_item(env: &mut Env, agi: &mut Agi, w: usize, name: String, kind: ItemKind
         env.with_tc(|tc| item.show(tc, id));
     }
     let title = agi.windows[w].spec.title.clone();
+    agi.notice(w, viewer::item_action(&title, &item));
     agi.windows[w].items.push(item);
     ActValue::List(vec![ActValue::Str(title), ActValue::Name(name)])
 }
@@ -1273,6 +1333,7 @@ fn modify_line(env: &mut Env, args: &[Json]) -> Reply {
         }
     }
     reshow(env, rec, i);
+    agi.notice_changed(w, i);
     Ok(vec![ActValue::from_json(&args[0])])
 }
 
@@ -1305,10 +1366,18 @@ fn modify_text(env: &mut Env, args: &[Json]) -> Reply {
     };
     let rec = &mut agi.windows[w];
     let mut only_text = true;
-    if let ItemKind::Text { text, x, y, color } = &mut rec.items[i].kind {
+    if let ItemKind::Text {
+        text,
+        x,
+        y,
+        color,
+        font_size,
+    } = &mut rec.items[i].kind
+    {
         for (k, v) in &opts {
             match k.as_str() {
                 "text" => *text = text_of(v),
+                "font-size" => *font_size = v.as_f64().map_or(*font_size, |f| f.round() as i64),
                 "x" => *x = v.as_f64().map_or(*x, |f| f.round() as i64),
                 "y" => *y = v.as_f64().map_or(*y, |f| f.round() as i64),
                 "color" => *color = v.as_str().map_or(color.clone(), str::to_string),
@@ -1325,6 +1394,7 @@ fn modify_text(env: &mut Env, args: &[Json]) -> Reply {
         }
         _ => reshow(env, rec, i),
     }
+    agi.notice_changed(w, i);
     Ok(vec![ActValue::from_json(&args[0])])
 }
 
@@ -1365,11 +1435,16 @@ fn remove_items(env: &mut Env, args: &[Json]) -> Reply {
         .iter()
         .filter_map(|&i| rec.items[i].engine)
         .collect();
+    let mut removed = Vec::new();
     for &i in indices.iter().rev() {
-        rec.items.remove(i);
+        removed.push(rec.items.remove(i).name);
     }
     if let Some(id) = rec.engine {
         env.with_tc(|tc| tc.remove_items(id, &engine_items));
+    }
+    let title = rec.spec.title.clone();
+    for name in removed.iter().rev() {
+        agi.notice(w, viewer::remove_action(&title, name));
     }
     Ok(vec![ActValue::True])
 }
@@ -1377,15 +1452,31 @@ fn remove_items(env: &mut Env, args: &[Json]) -> Reply {
 /// A click on a window's button (the engine's signal): call its action.
 fn button_clicked(hub: &Arc<Hub>, tc: &mut TaskContext, item: ItemId) {
     let action = {
-        let agi = lock(&hub.agi);
-        agi.windows
-            .iter()
-            .flat_map(|w| &w.items)
-            .find_map(|it| match &it.kind {
-                ItemKind::Button { action, .. } if it.engine == Some(item) => action.clone(),
+        let mut agi = lock(&hub.agi);
+        let found = agi.windows.iter().enumerate().find_map(|(w, rec)| {
+            let it = rec.items.iter().find(|it| it.engine == Some(item))?;
+            match &it.kind {
+                ItemKind::Button { action, .. } => Some((w, it.name.clone(), action.clone())),
                 _ => None,
-            })
+            }
+        });
+        found.and_then(|(w, name, action)| {
+            let title = agi.windows[w].spec.title.clone();
+            agi.notice(
+                w,
+                vec![
+                    ActValue::Str("click".into()),
+                    ActValue::Str(title),
+                    ActValue::Str(name),
+                ],
+            );
+            action
+        })
     };
+    viewer::flush(&mut Env::Task {
+        hub: hub.clone(),
+        tc,
+    });
     if let Some((command, params)) = action {
         schedule::call_command(hub, tc, &command, &params);
     }
@@ -1399,7 +1490,11 @@ fn clear_window(env: &mut Env, window: Option<&Json>) -> Reply {
         env.warn("No window available for clear-exp-window.");
         return Ok(vec![ActValue::Nil]);
     };
-    agi.windows[w].items.clear();
+    let items = std::mem::take(&mut agi.windows[w].items);
+    let title = agi.windows[w].spec.title.clone();
+    for item in &items {
+        agi.notice(w, viewer::remove_action(&title, &item.name));
+    }
     if let Some(id) = agi.windows[w].engine {
         env.with_tc(|tc| tc.clear_window(id));
     }

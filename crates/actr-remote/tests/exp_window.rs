@@ -239,3 +239,118 @@ fn lines_and_text_are_added_changed_and_removed() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Answer every call with `[true]` until the reply to `id` comes; the
+/// calls' params after the private name and the model.
+fn answer_until_reply(c: &mut Client, id: u32) -> (Vec<serde_json::Value>, String) {
+    let mut calls = Vec::new();
+    loop {
+        let msg = c.recv().unwrap();
+        let v: serde_json::Value = serde_json::from_str(&msg).expect("json");
+        if v.get("method").is_none() {
+            assert_eq!(v["id"], id, "{msg}");
+            return (calls, msg);
+        }
+        c.send(&format!(
+            r#"{{"id": {}, "result": [true], "error": null}}"#,
+            v["id"]
+        ));
+        calls.push(v["params"][2].clone());
+    }
+}
+
+#[test]
+fn a_window_handler_hears_of_a_visible_windows_changes() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    ev(
+        &mut c,
+        1,
+        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
+    );
+    // Not a command yet: null.
+    assert_eq!(
+        ev(&mut c, 2, r#"["add-virtual-window-handler", false, "vv"]"#),
+        ok(2, "[null]")
+    );
+    c.call(r#"{"method": "add", "params": ["vv", "vv"], "id": 3}"#);
+    assert_eq!(
+        ev(&mut c, 4, r#"["add-virtual-window-handler", false, "vv"]"#),
+        ok(4, "[true]")
+    );
+    c.send(r#"{"method": "evaluate", "params": ["visible-virtuals-available?", false], "id": 5}"#);
+    let (calls, reply) = answer_until_reply(&mut c, 5);
+    assert_eq!(calls, [serde_json::json!(["check"])]);
+    assert_eq!(reply, ok(5, "[true]"));
+    c.send(r#"{"method": "evaluate", "params": ["open-exp-window", false, "Seen", [["visible", true], ["x", 10], ["y", 20], ["width", 200], ["height", 100]]], "id": 6}"#);
+    let (calls, reply) = answer_until_reply(&mut c, 6);
+    // No "no handler" warning: the handler draws it.
+    assert_eq!(
+        calls,
+        [
+            serde_json::json!(["check"]),
+            serde_json::json!(["open", "Seen", 10, 20, 200, 100])
+        ]
+    );
+    assert_eq!(reply, ok(6, r#"[["vision","exp-window","Seen"]]"#));
+    c.send(r#"{"method": "evaluate", "params": ["add-text-to-exp-window", false, "Seen", "hi", [["x", 5], ["y", 6], ["color", "blue"], ["font-size", 14]]], "id": 7}"#);
+    let (calls, reply) = answer_until_reply(&mut c, 7);
+    let name = serde_json::from_str::<serde_json::Value>(&reply).unwrap()["result"][0][1].clone();
+    assert_eq!(
+        calls,
+        [serde_json::json!([
+            "text", "Seen", name, 5, 6, "hi", "blue", 14
+        ])]
+    );
+    c.send(r#"{"method": "evaluate", "params": ["add-line-to-exp-window", false, "Seen", [1, 2], [3, 4]], "id": 8}"#);
+    let (calls, reply) = answer_until_reply(&mut c, 8);
+    let line = serde_json::from_str::<serde_json::Value>(&reply).unwrap()["result"][0][1].clone();
+    assert_eq!(
+        calls,
+        [serde_json::json!([
+            "line", "Seen", line, 1, 2, 3, 4, "black"
+        ])]
+    );
+    c.send(&format!(
+        r#"{{"method": "evaluate", "params": ["remove-items-from-exp-window", false, "Seen", {line}], "id": 9}}"#
+    ));
+    let (calls, _) = answer_until_reply(&mut c, 9);
+    assert_eq!(calls, [serde_json::json!(["remove", "Seen", line])]);
+    c.send(r#"{"method": "evaluate", "params": ["clear-exp-window", false, "Seen"], "id": 10}"#);
+    let (calls, _) = answer_until_reply(&mut c, 10);
+    assert_eq!(calls, [serde_json::json!(["remove", "Seen", name])]);
+    // A person's click on a button calls its action.
+    c.call(r#"{"method": "add", "params": ["pressed", "pressed"], "id": 11}"#);
+    c.send(r#"{"method": "evaluate", "params": ["add-button-to-exp-window", false, "Seen", [["text", "ok"], ["x", 50], ["y", 50], ["width", 40], ["height", 20], ["action", ["pressed", 7]]]], "id": 12}"#);
+    let (calls, reply) = answer_until_reply(&mut c, 12);
+    let button = serde_json::from_str::<serde_json::Value>(&reply).unwrap()["result"][0][1].clone();
+    assert_eq!(
+        calls,
+        [serde_json::json!([
+            "button", "Seen", button, 50, 50, 40, 20, "ok", "gray"
+        ])]
+    );
+    c.send(r#"{"method": "evaluate", "params": ["visible-virtual-window-mouse-click", false, "Seen", 60, 55], "id": 13}"#);
+    let (calls, reply) = answer_until_reply(&mut c, 13);
+    assert_eq!(reply, ok(13, "[true]"));
+    assert_eq!(
+        calls,
+        [
+            serde_json::json!(["click", "Seen", button]),
+            serde_json::json!(7)
+        ]
+    );
+    // Removed: a new visible window is not drawn.
+    assert_eq!(
+        ev(
+            &mut c,
+            14,
+            r#"["remove-virtual-window-handler", false, "vv"]"#
+        ),
+        ok(14, "[true]")
+    );
+    assert_eq!(
+        ev(&mut c, 15, r#"["visible-virtuals-available?", false]"#),
+        ok(15, "[null]")
+    );
+}
