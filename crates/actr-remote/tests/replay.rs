@@ -22,8 +22,10 @@ fn choice_rt_full_replay_except_event_counts() {
 }
 
 #[test]
-#[ignore = "line 48: run-full-time replies [0.5,3,null], the reference [0.5,5,null] (its event \
-            count includes internal events the engine does not have)"]
+#[ignore = "line 48: the first run-full-time 0.5 replies [0.5,3,null], the reference \
+            [0.5,5,null]; each later run-full-time 0.5 counts 7 events (the reference 8) and each \
+            run 3 six fewer than the reference (five in the first trial): internal events of the \
+            reference the engine does not have or count, not worked out (docs/remote.md)"]
 fn choice_rt_full_replay() {
     let addr = common::start_server();
     let t = transcript("choice-rt.transcript");
@@ -104,9 +106,10 @@ fn paired_reward_study_phase_and_first_test_except_event_counts() {
 }
 
 #[test]
-#[ignore = "line 736: the reference's model guesses (JUST-GUESS) where the engine's recalls \
-            (TRY-RECALL): the reference draws one more random number per test trial (a draw \
-            injected in each key callback makes the trials match; see docs/remote.md)"]
+#[ignore = "line 736: at 18.320 the reference's model fires JUST-GUESS where the engine's \
+            fires TRY-RECALL: the reference draws one more number from the model's stream per \
+            test trial, between the guess's key press and the next trial's utility noise (a draw \
+            injected in each key callback makes the trials match), not worked out (docs/remote.md)"]
 fn paired_reward_replay_except_event_counts() {
     replay_all_masked("paired-reward.transcript");
 }
@@ -131,9 +134,9 @@ fn tone_naming_replay_except_event_counts_and_ids() {
 }
 
 #[test]
-#[ignore = "line 44: schedule-event-relative replies the server's own event id [1], the \
-            reference [5] (its count of every event made); line 142: the first run counts 47 \
-            events, the reference 50 (later runs: one fewer than the reference's)"]
+#[ignore = "line 44: schedule-event-relative replies the server's own event number [1], \
+            the reference [5] (its count of every event made, internal ones included); the first \
+            run counts 47 events, the reference 50, each later run one fewer than the reference"]
 fn tone_naming_replay_byte_for_byte() {
     let addr = common::start_server();
     let t = transcript("tone-naming.transcript");

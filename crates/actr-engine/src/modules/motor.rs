@@ -790,7 +790,14 @@ impl MotorModule {
 
     /// Where a finger lands on the hand's device, before the movement.
     fn strike(&self, k: &mut Kernel, delay: Ms, hand: Hand, at: (f64, f64), finger: Finger) {
-        match self.hand(hand).on(k) {
+        let device = self.hand(hand).on(k);
+        if device.is_some() {
+            // The reference tells the device from an event of its own (a
+            // silent notify-motor-device), which then makes the key's or
+            // the click's event: one event more than here.
+            k.unscheduled_events += 1;
+        }
+        match device {
             Some(HandDevice::Mouse) => {
                 let dir = if hand == Hand::Left { -1.0 } else { 1.0 };
                 let (dx, dy) = (at.0 - MOUSE_AT.0, at.1 - MOUSE_AT.1);
