@@ -69,7 +69,7 @@ impl Model {
     /// `(run-until-time seconds)` with the end as absolute model time in
     /// ms: like [`Model::run_full_time`], the clock advances to the end,
     /// events or not.
-    pub fn run_full_until(&mut self, end_ms: u64) -> crate::StopReason {
+    pub fn run_full_until(&mut self, end_ms: u64) -> crate::model::StopReason {
         self.run_until_limit(Some(end_ms), true)
     }
     /// The production named `name`, if the model has one.
