@@ -19,6 +19,7 @@ use crate::table::{CommandTable, Implementation, MonitorStyle};
 use crate::value::ActValue;
 
 mod schedule;
+mod viewer;
 pub(crate) use schedule::ScheduledCalls;
 
 /// The version string clients ask first.
@@ -38,6 +39,10 @@ const BUILTINS: &[(&str, &str)] = &[
     (
         "reload",
         "Load the last loaded model file again. Params: {compile}",
+    ),
+    (
+        "load-act-r-code",
+        "Load a file of model commands into the current state. Params: pathname {compile}",
     ),
     (
         "reset",
@@ -112,6 +117,18 @@ const BUILTINS: &[(&str, &str)] = &[
     (
         "install-device",
         "Install a device for the current model. Params: device-list",
+    ),
+    (
+        "add-virtual-window-handler",
+        "Add a handler told of the visible windows' changes. Params: interface-cmd {display-handler?}",
+    ),
+    (
+        "remove-virtual-window-handler",
+        "Remove a window handler. Params: interface-cmd",
+    ),
+    (
+        "visible-virtual-window-mouse-click",
+        "A person's click in a visible window. Params: window-title x y",
     ),
     (
         "visible-virtuals-available?",
@@ -201,6 +218,14 @@ const BUILTINS: &[(&str, &str)] = &[
         "Put a copy of a chunk into a buffer. Params: buffer chunk-or-description {requested}",
     ),
     ("clear-buffer", "Clear a buffer. Params: buffer"),
+    (
+        "schedule-set-buffer-chunk",
+        "Schedule a chunk to be put into a buffer. Params: buffer chunk-name delay {<module, priority, output, time-in-ms, requested>}",
+    ),
+    (
+        "extend-possible-slots",
+        "Make a name a possible slot of chunks. Params: slot-name {warn}",
+    ),
     ("copy-chunk", "Copy a chunk. Params: chunk-name"),
     (
         "start-hand-at-mouse",
@@ -254,6 +279,9 @@ struct WindowRec {
     spec: WindowSpec,
     engine: Option<WindowId>,
     items: Vec<ItemRec>,
+    /// The window handlers that draw it (a visible window a handler
+    /// agreed to display), told of each change.
+    viewers: Vec<String>,
 }
 
 /// An item of a window: what it shows, its name for the client
@@ -270,6 +298,7 @@ enum ItemKind {
         x: i64,
         y: i64,
         color: String,
+        font_size: i64,
     },
     /// A button and the command a click calls (name and params).
     Button {
@@ -287,7 +316,9 @@ impl ItemRec {
     /// Show the item in an engine window.
     fn show(&mut self, tc: &mut TaskContext, w: WindowId) {
         self.engine = Some(match &self.kind {
-            ItemKind::Text { text, x, y, color } => tc.add_text(w, text, *x, *y, color),
+            ItemKind::Text {
+                text, x, y, color, ..
+            } => tc.add_text(w, text, *x, *y, color),
             ItemKind::Button { spec, .. } => tc.add_button(w, spec),
             ItemKind::Line { from, to, color } => tc.add_line(w, *from, *to, color),
         });
@@ -299,6 +330,10 @@ impl ItemRec {
 #[derive(Default)]
 pub(crate) struct Agi {
     windows: Vec<WindowRec>,
+    handlers: Vec<viewer::Handler>,
+    /// Changes for the viewers, sent when the command is done: the
+    /// handlers and the action.
+    notices: Vec<(Vec<String>, Vec<ActValue>)>,
     next_text: u64,
     next_button: u64,
     next_line: u64,
@@ -485,6 +520,35 @@ impl EngineHost {
         }
     }
 
+    /// `load-act-r-code file {compile}`: the file's commands executed in
+    /// the current state, as the reference's Lisp loads a file (a file with
+    /// `clear-all` or `define-model` makes a new model); `reload` still
+    /// loads the last model file.
+    fn load_code(&mut self, args: &[Json]) -> Reply {
+        let Some(path) = args.first().and_then(Json::as_str) else {
+            return Err("load-act-r-code needs a file name".into());
+        };
+        let file = self.model_dir.join(resolve_logical_path(path));
+        let text = std::fs::read_to_string(&file)
+            .map_err(|e| format!("cannot read the code file {}: {e}", file.display()))?;
+        let forms = actr_reader::read_all(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+        let defines_a_model = forms.iter().any(|f| {
+            let head = f
+                .as_list()
+                .and_then(|l| l.first())
+                .and_then(|h| h.as_symbol());
+            head.is_some_and(|h| h == "CLEAR-ALL" || h == "DEFINE-MODEL")
+        });
+        let output = self.output();
+        let engine = self.engine.get_or_insert_with(|| Engine::new(output));
+        let loaded = engine.load_str(&text);
+        if defines_a_model {
+            self.model_loaded();
+        }
+        loaded.map_err(|e| format!("{}: {e}", file.display()))?;
+        Ok(vec![ActValue::True])
+    }
+
     fn load_file(&mut self, file: PathBuf) -> Reply {
         let text = std::fs::read_to_string(&file)
             .map_err(|e| format!("cannot read the model file {}: {e}", file.display()))?;
@@ -534,7 +598,7 @@ impl EngineHost {
         self.task_added = true;
         let (t0, e0) = (model.kernel().now(), model.reference_event_count());
         model.set_real_time(real_time);
-        let stop = match how {
+        match how {
             RunKind::Run => model.run(time),
             RunKind::FullTime => model.run_full_time(time),
             RunKind::UntilTime => {
@@ -551,31 +615,24 @@ impl EngineHost {
                     );
                     return Ok(vec![ActValue::Float(0.0), ActValue::Int(0), ActValue::Nil]);
                 }
-                model.run_until(Some(end))
+                model.run_full_until(end)
             }
         };
         model.set_real_time(false);
         let elapsed_ms = model.kernel().now() - t0;
-        // The reference holds the clock to the end with a dummy event, which
-        // it runs and counts: in run-full-time and run-until-time always, in
-        // run when the time ran out with events left.
-        let dummy = match how {
-            RunKind::Run => {
-                u64::from(stop == actr_engine::StopReason::TimeLimit && model.has_pending_events())
-            }
-            RunKind::FullTime | RunKind::UntilTime => 1,
-        };
         Ok(vec![
             ActValue::Float(elapsed_ms as f32 / 1000.0),
-            ActValue::Int((model.reference_event_count() - e0 + dummy) as i64),
+            ActValue::Int((model.reference_event_count() - e0) as i64),
             ActValue::Nil,
         ])
     }
     /// `run-n-events count` and `run-until-condition command`: the run
     /// stepped one event at a time; `[elapsed, events, break]`. The
     /// condition (a client's command) is called before each event with the
-    /// event's time in seconds; a true reply stops the run before it.
-    fn run_stepped(&mut self, how: Stepped) -> Reply {
+    /// event's time in seconds; a true reply stops the run before it. In
+    /// real time each event waits for the wall clock to reach its time
+    /// (counted from the run's start), as a real-time `run` does.
+    fn run_stepped(&mut self, how: Stepped, real_time: bool) -> Reply {
         let hub = self.hub.clone();
         let added = self.task_added;
         let Some(model) = self.engine.as_mut().and_then(Engine::model_mut) else {
@@ -598,6 +655,7 @@ impl EngineHost {
             Stepped::Events(_) => None,
         };
         let (t0, e0) = (model.kernel().now(), model.reference_event_count());
+        let wall_start = std::time::Instant::now();
         let mut steps = 0u64;
         let mut broke = false;
         let reason = loop {
@@ -624,6 +682,10 @@ impl EngineHost {
                 _ => {}
             }
             steps += 1;
+            if real_time {
+                let due = wall_start + std::time::Duration::from_millis(t - t0);
+                std::thread::sleep(due.saturating_duration_since(std::time::Instant::now()));
+            }
             if model.run_next_event() {
                 broke = true;
                 break "a break event was reached";
@@ -734,11 +796,20 @@ impl Env<'_, '_> {
 }
 
 /// Evaluate one command.
+/// Evaluate a server command; the window handlers then hear of the
+/// windows it changed.
 fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
+    let result = evaluate_command(env, command, args);
+    viewer::flush(env);
+    result
+}
+
+fn evaluate_command(env: &mut Env, command: &str, args: &[Json]) -> Reply {
     let arg = |i: usize| args.get(i);
     match command {
         "act-r-version" => Ok(vec![ActValue::Str(VERSION.into())]),
         "load-act-r-model"
+        | "load-act-r-code"
         | "reload"
         | "reset"
         | "run"
@@ -757,9 +828,12 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
             };
             match command {
                 "load-act-r-model" => host.load(args),
+                "load-act-r-code" => host.load_code(args),
                 "reload" => host.reload(),
                 "run-n-events" => match arg(0).and_then(Json::as_f64) {
-                    Some(n) if n >= 1.0 => host.run_stepped(Stepped::Events(n as u64)),
+                    Some(n) if n >= 1.0 => {
+                        host.run_stepped(Stepped::Events(n as u64), truthy(arg(1)))
+                    }
                     _ => {
                         host.hub.warn(
                             "run-n-events needs a count greater than zero.",
@@ -769,7 +843,9 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
                     }
                 },
                 "run-until-condition" => match arg(0).and_then(Json::as_str) {
-                    Some(name) => host.run_stepped(Stepped::Condition(name.to_string())),
+                    Some(name) => {
+                        host.run_stepped(Stepped::Condition(name.to_string()), truthy(arg(1)))
+                    }
                     None => Err("run-until-condition needs a command name".into()),
                 },
                 "reset" => host.reset(),
@@ -816,7 +892,14 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
         "modify-text-for-exp-window" => modify_text(env, args),
         "remove-items-from-exp-window" => remove_items(env, args),
         "install-device" => install_device(env, arg(0)),
-        "visible-virtuals-available?" => Ok(vec![ActValue::Nil]),
+        "visible-virtuals-available?" => Ok(vec![if viewer::check(env).is_empty() {
+            ActValue::Nil
+        } else {
+            ActValue::True
+        }]),
+        "add-virtual-window-handler" => viewer::add_handler(env, args),
+        "remove-virtual-window-handler" => viewer::remove_handler(env, args),
+        "visible-virtual-window-mouse-click" => viewer::mouse_click(env, args),
         "correlation" | "mean-deviation" => statistic(env, command, args),
         "print-warning" => {
             let text = arg(0).map(text_of).unwrap_or_default();
@@ -864,7 +947,9 @@ fn evaluate(env: &mut Env, command: &str, args: &[Json]) -> Reply {
         | "copy-chunk"
         | "start-hand-at-mouse"
         | "add-dm"
-        | "define-chunks" => {
+        | "define-chunks"
+        | "schedule-set-buffer-chunk"
+        | "extend-possible-slots" => {
             let Env::Top(host) = env else {
                 return Err(format!(
                     "{command} inside a callback during a run is not implemented yet"
@@ -950,7 +1035,12 @@ fn open_window(env: &mut Env, args: &[Json]) -> Reply {
         .iter()
         .find(|(k, _)| k == "visible")
         .is_none_or(|(_, v)| truthy(Some(v)));
-    if visible {
+    let viewers = if visible {
+        viewer::check(env)
+    } else {
+        Vec::new()
+    };
+    if visible && viewers.is_empty() {
         env.warn("No handler available for displaying a visible window.  Using a virtual window instead.");
     }
     let spec = WindowSpec {
@@ -964,13 +1054,28 @@ fn open_window(env: &mut Env, args: &[Json]) -> Reply {
     let mut agi = lock(&hub.agi);
     // A window of that title is closed first (the real server's behaviour).
     if let Some(i) = agi.find(Some(&Json::String(title.into()))) {
+        agi.notice(
+            i,
+            vec![ActValue::Str("close".into()), ActValue::Str(title.into())],
+        );
         agi.windows.remove(i);
     }
+    let open = vec![
+        ActValue::Str("open".into()),
+        ActValue::Str(title.into()),
+        ActValue::Int(spec.x),
+        ActValue::Int(spec.y),
+        ActValue::Int(spec.width),
+        ActValue::Int(spec.height),
+    ];
     agi.windows.push(WindowRec {
         spec,
         engine: None,
         items: Vec::new(),
+        viewers,
     });
+    let w = agi.windows.len() - 1;
+    agi.notice(w, open);
     Ok(vec![device_list(title)])
 }
 
@@ -1008,6 +1113,7 @@ fn add_text(env: &mut Env, args: &[Json]) -> Reply {
         x: int_option(&opts, "x", 0),
         y: int_option(&opts, "y", 0),
         color,
+        font_size: int_option(&opts, "font-size", 12),
     };
     let name = format!("TEXT-VDI-{}", agi.next_text);
     agi.next_text += 1;
@@ -1026,6 +1132,7 @@ fn add_item(env: &mut Env, agi: &mut Agi, w: usize, name: String, kind: ItemKind
         env.with_tc(|tc| item.show(tc, id));
     }
     let title = agi.windows[w].spec.title.clone();
+    agi.notice(w, viewer::item_action(&title, &item));
     agi.windows[w].items.push(item);
     ActValue::List(vec![ActValue::Str(title), ActValue::Name(name)])
 }
@@ -1159,6 +1266,32 @@ fn find_item(agi: &Agi, item: &Json) -> Option<(usize, usize)> {
     })
 }
 
+/// The window and index of the item `arg` names when it is of the kind
+/// `is_kind` accepts (and in window `only_in`, when given); else the lock
+/// is let go and a warning says the item is not `expected` (the caller
+/// answers `[nil]`).
+fn item_of_kind<'a>(
+    env: &mut Env,
+    agi: std::sync::MutexGuard<'a, Agi>,
+    arg: Option<&Json>,
+    is_kind: impl Fn(&ItemKind) -> bool,
+    only_in: Option<usize>,
+    expected: &str,
+) -> Result<(std::sync::MutexGuard<'a, Agi>, usize, usize), ()> {
+    let found = arg.and_then(|a| find_item(&agi, a)).filter(|&(w, i)| {
+        only_in.is_none_or(|only| only == w) && is_kind(&agi.windows[w].items[i].kind)
+    });
+    if let Some((w, i)) = found {
+        return Ok((agi, w, i));
+    }
+    drop(agi);
+    env.warn(&format!(
+        "{} is not {expected}",
+        arg.map_or("nil".into(), Json::to_string)
+    ));
+    Err(())
+}
+
 /// Show a changed item again: the engine's copy is replaced.
 fn reshow(env: &mut Env, rec: &mut WindowRec, i: usize) {
     let Some(id) = rec.engine else {
@@ -1178,17 +1311,18 @@ fn reshow(env: &mut Env, rec: &mut WindowRec, i: usize) {
 /// `[line]`; null keeps that end.
 fn modify_line(env: &mut Env, args: &[Json]) -> Reply {
     let hub = env.hub();
-    let mut agi = lock(&hub.agi);
-    let found = args.first().and_then(|l| find_item(&agi, l));
-    let Some((w, i)) =
-        found.filter(|&(w, i)| matches!(agi.windows[w].items[i].kind, ItemKind::Line { .. }))
-    else {
-        drop(agi);
-        env.warn(&format!(
-            "{} is not a line of an open window",
-            args.first().map_or("nil".into(), Json::to_string)
-        ));
-        return Ok(vec![ActValue::Nil]);
+    let is_line = |k: &ItemKind| matches!(k, ItemKind::Line { .. });
+    let found = item_of_kind(
+        env,
+        lock(&hub.agi),
+        args.first(),
+        is_line,
+        None,
+        "a line of an open window",
+    );
+    let (mut agi, w, i) = match found {
+        Ok(found) => found,
+        Err(()) => return Ok(vec![ActValue::Nil]),
     };
     let rec = &mut agi.windows[w];
     if let ItemKind::Line { from, to, color } = &mut rec.items[i].kind {
@@ -1199,6 +1333,7 @@ fn modify_line(env: &mut Env, args: &[Json]) -> Reply {
         }
     }
     reshow(env, rec, i);
+    agi.notice_changed(w, i);
     Ok(vec![ActValue::from_json(&args[0])])
 }
 
@@ -1216,24 +1351,33 @@ fn modify_text(env: &mut Env, args: &[Json]) -> Reply {
         }
     };
     let hub = env.hub();
-    let mut agi = lock(&hub.agi);
-    let found = args.first().and_then(|t| find_item(&agi, t));
-    let Some((w, i)) =
-        found.filter(|&(w, i)| matches!(agi.windows[w].items[i].kind, ItemKind::Text { .. }))
-    else {
-        drop(agi);
-        env.warn(&format!(
-            "{} is not a text item of an open window",
-            args.first().map_or("nil".into(), Json::to_string)
-        ));
-        return Ok(vec![ActValue::Nil]);
+    let is_text = |k: &ItemKind| matches!(k, ItemKind::Text { .. });
+    let found = item_of_kind(
+        env,
+        lock(&hub.agi),
+        args.first(),
+        is_text,
+        None,
+        "a text item of an open window",
+    );
+    let (mut agi, w, i) = match found {
+        Ok(found) => found,
+        Err(()) => return Ok(vec![ActValue::Nil]),
     };
     let rec = &mut agi.windows[w];
     let mut only_text = true;
-    if let ItemKind::Text { text, x, y, color } = &mut rec.items[i].kind {
+    if let ItemKind::Text {
+        text,
+        x,
+        y,
+        color,
+        font_size,
+    } = &mut rec.items[i].kind
+    {
         for (k, v) in &opts {
             match k.as_str() {
                 "text" => *text = text_of(v),
+                "font-size" => *font_size = v.as_f64().map_or(*font_size, |f| f.round() as i64),
                 "x" => *x = v.as_f64().map_or(*x, |f| f.round() as i64),
                 "y" => *y = v.as_f64().map_or(*y, |f| f.round() as i64),
                 "color" => *color = v.as_str().map_or(color.clone(), str::to_string),
@@ -1250,6 +1394,7 @@ fn modify_text(env: &mut Env, args: &[Json]) -> Reply {
         }
         _ => reshow(env, rec, i),
     }
+    agi.notice_changed(w, i);
     Ok(vec![ActValue::from_json(&args[0])])
 }
 
@@ -1268,13 +1413,19 @@ fn remove_items(env: &mut Env, args: &[Json]) -> Reply {
     };
     let mut indices = Vec::new();
     for item in &args[1..] {
-        match find_item(&agi, item) {
-            Some((iw, i)) if iw == w => indices.push(i),
-            _ => {
-                drop(agi);
-                env.warn(&format!("{item} is not an item of the window"));
-                return Ok(vec![ActValue::Nil]);
+        match item_of_kind(
+            env,
+            agi,
+            Some(item),
+            |_| true,
+            Some(w),
+            "an item of the window",
+        ) {
+            Ok((found, _, i)) => {
+                agi = found;
+                indices.push(i);
             }
+            Err(()) => return Ok(vec![ActValue::Nil]),
         }
     }
     indices.sort_unstable();
@@ -1284,11 +1435,16 @@ fn remove_items(env: &mut Env, args: &[Json]) -> Reply {
         .iter()
         .filter_map(|&i| rec.items[i].engine)
         .collect();
+    let mut removed = Vec::new();
     for &i in indices.iter().rev() {
-        rec.items.remove(i);
+        removed.push(rec.items.remove(i).name);
     }
     if let Some(id) = rec.engine {
         env.with_tc(|tc| tc.remove_items(id, &engine_items));
+    }
+    let title = rec.spec.title.clone();
+    for name in removed.iter().rev() {
+        agi.notice(w, viewer::remove_action(&title, name));
     }
     Ok(vec![ActValue::True])
 }
@@ -1296,15 +1452,31 @@ fn remove_items(env: &mut Env, args: &[Json]) -> Reply {
 /// A click on a window's button (the engine's signal): call its action.
 fn button_clicked(hub: &Arc<Hub>, tc: &mut TaskContext, item: ItemId) {
     let action = {
-        let agi = lock(&hub.agi);
-        agi.windows
-            .iter()
-            .flat_map(|w| &w.items)
-            .find_map(|it| match &it.kind {
-                ItemKind::Button { action, .. } if it.engine == Some(item) => action.clone(),
+        let mut agi = lock(&hub.agi);
+        let found = agi.windows.iter().enumerate().find_map(|(w, rec)| {
+            let it = rec.items.iter().find(|it| it.engine == Some(item))?;
+            match &it.kind {
+                ItemKind::Button { action, .. } => Some((w, it.name.clone(), action.clone())),
                 _ => None,
-            })
+            }
+        });
+        found.and_then(|(w, name, action)| {
+            let title = agi.windows[w].spec.title.clone();
+            agi.notice(
+                w,
+                vec![
+                    ActValue::Str("click".into()),
+                    ActValue::Str(title),
+                    ActValue::Str(name),
+                ],
+            );
+            action
+        })
     };
+    viewer::flush(&mut Env::Task {
+        hub: hub.clone(),
+        tc,
+    });
     if let Some((command, params)) = action {
         schedule::call_command(hub, tc, &command, &params);
     }
@@ -1318,7 +1490,11 @@ fn clear_window(env: &mut Env, window: Option<&Json>) -> Reply {
         env.warn("No window available for clear-exp-window.");
         return Ok(vec![ActValue::Nil]);
     };
-    agi.windows[w].items.clear();
+    let items = std::mem::take(&mut agi.windows[w].items);
+    let title = agi.windows[w].spec.title.clone();
+    for item in &items {
+        agi.notice(w, viewer::remove_action(&title, &item.name));
+    }
     if let Some(id) = agi.windows[w].engine {
         env.with_tc(|tc| tc.clear_window(id));
     }
@@ -1550,6 +1726,125 @@ fn lisp_text(v: &ActValue) -> String {
 }
 
 /// Run one of the engine's model-file commands with these arguments.
+/// `schedule-set-buffer-chunk buffer chunk delay {<module, priority,
+/// output, time-in-ms, requested>}`, between runs: the chunk (a name) put
+/// into the buffer after the delay, as the model-file command does;
+/// `[event-number]`, the server's own count as `schedule-event` returns.
+fn schedule_set_buffer_chunk(host: &mut EngineHost, args: &[Json]) -> Reply {
+    const WHAT: &str = "schedule-set-buffer-chunk";
+    let hub = host.hub.clone();
+    let warn = |text: String| {
+        hub.warn(&text, &mut Nested::Defer);
+        Ok(vec![ActValue::Nil])
+    };
+    let opts = match options(
+        args.get(3),
+        &["module", "priority", "output", "time-in-ms", "requested"],
+    ) {
+        Ok(o) => o,
+        Err(e) => return warn(e),
+    };
+    let opt = |name: &str| opts.iter().find(|(k, _)| k == name).map(|(_, v)| v);
+    let level = match opt("output") {
+        None | Some(Json::Bool(true)) => actr_engine::Level::Low,
+        Some(Json::String(o)) => match actr_engine::Level::from_name(&o.to_ascii_uppercase()) {
+            Some(level) => level,
+            None if o.eq_ignore_ascii_case("t") => actr_engine::Level::Low,
+            None => {
+                return Err(format!(
+                    "{WHAT}: output {o} is not implemented (t, low, medium or high)"
+                ))
+            }
+        },
+        Some(o) => {
+            return Err(format!(
+                "{WHAT}: output {o} is not implemented (t, low, medium or high)"
+            ))
+        }
+    };
+    let requested = opt("requested").is_none_or(|r| truthy(Some(r)));
+    let module_name = match opt("module") {
+        Some(Json::String(m)) => m.trim_start_matches(':').to_string(),
+        _ => "NONE".to_string(),
+    };
+    let Some(model) = host.engine.as_mut().and_then(Engine::model_mut) else {
+        return Err(format!("{WHAT} needs a model"));
+    };
+    let k = model.kernel_mut();
+    let buffer_name = args.first().map(text_of).unwrap_or_default();
+    let Some(buffer) = k.find_buffer(&buffer_name.to_ascii_uppercase()) else {
+        return warn(format!("{buffer_name} is not a buffer for {WHAT}"));
+    };
+    let chunk = match args.get(1) {
+        Some(Json::String(name)) => {
+            let sym = k.names().find_symbol(&name.to_ascii_uppercase());
+            match sym.and_then(|s| k.chunks().find(s)) {
+                Some(c) => c,
+                None => return warn(format!("{name} is not a chunk for {WHAT}")),
+            }
+        }
+        Some(other) => {
+            return Err(format!(
+                "{WHAT} of a chunk description ({other}) is not implemented: give a chunk name"
+            ))
+        }
+        None => return Err(format!("{WHAT} needs a buffer, a chunk and a delay")),
+    };
+    let Some(delay) = args.get(2).and_then(Json::as_f64).filter(|d| *d >= 0.0) else {
+        return warn(format!(
+            "{WHAT}: the delay must be a number not below zero, not {}",
+            args.get(2).map_or("nil".into(), Json::to_string)
+        ));
+    };
+    let delay = if truthy(opt("time-in-ms")) {
+        delay.round() as u64
+    } else {
+        actr_engine::seconds_to_ms(delay).max(0) as u64
+    };
+    let Some(module) = k.module_id(&module_name) else {
+        return warn(format!("{module_name} is not a module for {WHAT}"));
+    };
+    let priority = actr_engine::Priority::num(schedule::priority_of(opt("priority")));
+    k.schedule_set_buffer_chunk_at(module, delay, priority, buffer, chunk, requested, level);
+    let number = lock(&hub.calls).next_event_number();
+    Ok(vec![ActValue::Int(number as i64)])
+}
+
+/// `extend-possible-slots slot {warn}`, between runs: the name becomes a
+/// slot name of the model; `[SLOT]`. A name that already is one stays so,
+/// with a warning unless warn is false.
+fn extend_possible_slots(host: &mut EngineHost, args: &[Json]) -> Reply {
+    let name = match args.first() {
+        Some(Json::String(n)) if !n.is_empty() && !n.starts_with(':') => n.to_ascii_uppercase(),
+        other => {
+            host.hub.warn(
+                &format!(
+                    "Invalid slot name {} for extend-possible-slots.",
+                    other.map_or("nil".into(), Json::to_string)
+                ),
+                &mut Nested::Defer,
+            );
+            return Ok(vec![ActValue::Nil]);
+        }
+    };
+    let warn = args.get(1).is_none_or(|w| truthy(Some(w)));
+    let Some(model) = host.engine.as_mut().and_then(Engine::model_mut) else {
+        return Err("extend-possible-slots needs a model".into());
+    };
+    let names = model.kernel_mut().names_mut();
+    if names.find_slot(&name).is_some() {
+        if warn {
+            host.hub.warn(
+                &format!("{name} is already the name of a slot in the current model."),
+                &mut Nested::Defer,
+            );
+        }
+    } else {
+        names.slot(&name);
+    }
+    Ok(vec![ActValue::Name(name)])
+}
+
 fn engine_command(engine: &mut Engine, head: &str, args: &[ActValue]) -> Result<(), String> {
     let mut text = format!("({head}");
     for a in args {
@@ -1885,6 +2180,8 @@ fn model_command(host: &mut EngineHost, command: &str, args: &[Json]) -> Reply {
     };
     match command {
         "spp" => spp(host, args),
+        "schedule-set-buffer-chunk" => schedule_set_buffer_chunk(host, args),
+        "extend-possible-slots" => extend_possible_slots(host, args),
         "mod-chunk"
         | "set-buffer-chunk"
         | "clear-buffer"
