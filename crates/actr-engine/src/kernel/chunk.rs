@@ -1,14 +1,18 @@
 //! Chunks in an arena, addressed by [`ChunkId`], and chunk types.
 //!
 //! *Architecture invariant:* a `ChunkId` stays valid for the life of the
-//! model. Chunks are never removed; a buffer copy that merges into a
+//! model. Ids are never removed or reused; a buffer copy that merges into a
 //! declarative chunk becomes an alias of it ([`Chunk::alias`]) and every
-//! comparison resolves aliases first.
+//! comparison resolves aliases first. A merged copy whose name stands for
+//! the declarative chunk reads as that chunk, so its own slots are
+//! released ([`release`]; what a long run keeps: docs/cli.md).
 
 use crate::symbols::FxHashMap as HashMap;
 
 use crate::symbols::{Names, SlotId, SymbolId};
 use crate::value::Value;
+
+mod release;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ChunkId(pub u32);
@@ -125,6 +129,8 @@ pub struct ChunkStore {
     unnormalized: crate::symbols::FxHashSet<ChunkId>,
     /// Those of them that the end of the run normalizes.
     normalize_at_run_end: Vec<ChunkId>,
+    /// How many merged copies had their slots released ([`release`]).
+    released: usize,
 }
 
 /// The entry of [`ChunkStore::by_name`] for a symbol that names no chunk.
@@ -142,8 +148,15 @@ impl ChunkStore {
     pub fn is_empty(&self) -> bool {
         self.chunks.is_empty()
     }
+    /// A chunk, as its name stands: a merged copy whose name is normalized
+    /// reads as the chunk it merged into (ACT-R's name alias).
+    #[inline]
     pub fn chunk(&self, id: ChunkId) -> &Chunk {
-        &self.chunks[id.0 as usize]
+        let c = &self.chunks[id.0 as usize];
+        if c.alias.is_some() {
+            return self.merged_chunk(id, c);
+        }
+        c
     }
     pub fn chunk_mut(&mut self, id: ChunkId) -> &mut Chunk {
         &mut self.chunks[id.0 as usize]
@@ -164,11 +177,11 @@ impl ChunkStore {
     /// The name printed for a chunk (that of the chunk it was merged into,
     /// unless the name is not normalized yet).
     pub fn name(&self, id: ChunkId) -> SymbolId {
-        let c = self.chunk(id);
+        let c = &self.chunks[id.0 as usize];
         if c.alias.is_some() && !self.unnormalized.is_empty() && self.unnormalized.contains(&id) {
             return c.name;
         }
-        self.chunk(self.resolve(id)).name
+        self.chunks[self.resolve(id).0 as usize].name
     }
 
     /// Make `copy` an alias of `target` (a merge). `normalize` says when its
@@ -177,7 +190,7 @@ impl ChunkStore {
     pub(crate) fn merge_into(&mut self, copy: ChunkId, target: ChunkId, normalize: Option<bool>) {
         self.chunk_mut(copy).alias = Some(target);
         match normalize {
-            Some(true) => {}
+            Some(true) => self.release_slots(copy),
             Some(false) => {
                 self.unnormalized.insert(copy);
                 self.normalize_at_run_end.push(copy);
@@ -193,11 +206,12 @@ impl ChunkStore {
     pub(crate) fn normalize_names(&mut self) {
         for c in std::mem::take(&mut self.normalize_at_run_end) {
             self.unnormalized.remove(&c);
+            self.release_slots(c);
         }
     }
     /// The chunk's own name, even if it was merged.
     pub fn own_name(&self, id: ChunkId) -> SymbolId {
-        self.chunk(id).name
+        self.chunks[id.0 as usize].name
     }
 
     /// Room for `n` more chunks (a large `add-dm`).

@@ -29,6 +29,7 @@ mod host;
 mod limits;
 mod matching;
 mod mechanisms;
+mod memory;
 mod models;
 mod pm_sound;
 mod post_event;
