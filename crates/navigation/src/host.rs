@@ -504,9 +504,8 @@ fn store_goal_distance(k: &mut Kernel, names: &GoalDistanceSlots, sig: [i64; 4],
     let mut slots = Vec::with_capacity(5);
     slots.extend(names.at.iter().zip(sig).map(|(s, v)| (*s, Value::Int(v))));
     slots.push((names.steps, Value::Int(d)));
+    // A distance already known merges into its chunk (a reference), as a
+    // cleared buffer copy would: the new chunk's slots are given back.
     let c = k.new_chunk("GOAL-DISTANCE", slots);
-    match k.dm_find_equal(c) {
-        Some(existing) => k.dm_add_reference(existing),
-        None => k.dm_add(c),
-    }
+    k.dm_store(c);
 }

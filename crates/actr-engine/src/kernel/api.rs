@@ -61,6 +61,13 @@ impl Kernel {
         let name = self.chunks.new_name(&mut self.names, prefix);
         self.chunks.create(name, slots)
     }
+    /// Store a chunk the caller made (not in a buffer, not in declarative
+    /// memory) as a cleared buffer copy is stored: merged into an equal DM
+    /// chunk, which gets a reference (the chunk's name becomes an alias and
+    /// its slots are released), or added as a new DM chunk.
+    pub fn dm_store(&mut self, chunk: ChunkId) {
+        self.dm_store_cleared(chunk, false);
+    }
     /// The symbol `T`.
     pub fn symbol_t(&self) -> SymbolId {
         self.sym_t
@@ -79,7 +86,9 @@ impl Dm {
 }
 
 impl Chunk {
-    /// The chunk's own name (a merged copy keeps its own).
+    /// The record's name. [`ChunkStore::chunk`] of a merged copy whose name
+    /// is normalized gives the chunk it merged into: the copy's own name is
+    /// [`ChunkStore::own_name`].
     pub fn name(&self) -> SymbolId {
         self.name
     }
