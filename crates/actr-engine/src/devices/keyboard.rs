@@ -229,7 +229,8 @@ const KEYS: &[KeyDef] = &[
 /// each cell: built once, so that a key press costs a lookup, not a scan of
 /// the table.
 struct KeyIndex {
-    by_name: std::collections::HashMap<String, usize>,
+    /// Fx-hashed: a press looks its key up by a name of a letter or two.
+    by_name: crate::symbols::FxHashMap<String, usize>,
     /// `cells[y][x]`: the index of the first key at the cell.
     cells: [[Option<u8>; 23]; 7],
 }
@@ -238,7 +239,7 @@ fn key_index() -> &'static KeyIndex {
     static INDEX: std::sync::OnceLock<KeyIndex> = std::sync::OnceLock::new();
     INDEX.get_or_init(|| {
         let mut index = KeyIndex {
-            by_name: std::collections::HashMap::new(),
+            by_name: crate::symbols::FxHashMap::default(),
             cells: [[None; 23]; 7],
         };
         for (i, k) in KEYS.iter().enumerate() {
@@ -315,7 +316,7 @@ impl Kernel {
             String::new()
         };
                 self.schedule_device_event(
-                    crate::modules::column_id("KEYBOARD"),
+                    keyboard_column(),
                     delay,
                     OUTPUT_KEY,
                     index,
@@ -327,6 +328,13 @@ impl Kernel {
             )),
         }
     }
+}
+
+/// The KEYBOARD column's module id, found once in the table of built-in
+/// modules (a fixed table: the same id for every model).
+fn keyboard_column() -> ModuleId {
+    static ID: std::sync::OnceLock<ModuleId> = std::sync::OnceLock::new();
+    *ID.get_or_init(|| crate::modules::column_id("KEYBOARD"))
 }
 
 /// The module of the KEYBOARD column: delivers `output-key`.

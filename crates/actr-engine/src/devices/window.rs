@@ -118,6 +118,10 @@ pub(crate) struct Windows {
     /// The last colour shown and its chunk (an experiment's items mostly
     /// share one); chunks are never renamed or removed.
     color: Option<(String, ChunkId)>,
+    /// The features of removed items, gathered at each removal.
+    spare_features: Vec<u64>,
+    /// The last item size computed: width, height, square degrees.
+    last_size: Option<(i64, i64, f32)>,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -209,28 +213,31 @@ fn round(x: f64) -> i64 {
     x.round_ties_even() as i64
 }
 
-struct Shape {
+/// A shape of an item, its texts borrowed from the item (no copies per
+/// feature shown).
+struct Shape<'a> {
     kind: &'static str,
     x: i64,
     y: i64,
     width: i64,
     height: i64,
-    color: String,
+    color: &'a str,
     /// The location chunk's value and the object's.
-    location_value: ShapeValue,
-    object_value: Option<ShapeValue>,
+    location_value: ShapeValue<'a>,
+    object_value: Option<ShapeValue<'a>>,
     ends: Option<[i64; 4]>,
 }
 
-enum ShapeValue {
+enum ShapeValue<'a> {
     Kind,
-    Text(String),
+    Text(&'a str),
     Number(i64),
 }
 
 /// The words (and runs of other marks) of one line of text, with their
-/// x offsets from the line's start, 7 pixels a character at 12 points.
-fn words(line: &str, char_width: i64) -> Vec<(String, i64)> {
+/// x offsets from the line's start, 7 pixels a character at 12 points;
+/// found as they are taken (no list per line).
+fn words(line: &str, char_width: i64) -> impl Iterator<Item = (&str, i64)> {
     let class = |c: char| {
         if c.is_alphanumeric() {
             0
@@ -240,43 +247,47 @@ fn words(line: &str, char_width: i64) -> Vec<(String, i64)> {
             2
         }
     };
-    let mut out = Vec::new();
     let mut cursor = 0;
     let mut chars = line.char_indices().peekable();
-    while let Some((start, first)) = chars.next() {
-        let c = class(first);
-        let (mut end, mut n) = (start + first.len_utf8(), 1);
-        while let Some(&(i, next)) = chars.peek() {
-            if class(next) != c {
-                break;
+    std::iter::from_fn(move || {
+        while let Some((start, first)) = chars.next() {
+            let c = class(first);
+            let (mut end, mut n) = (start + first.len_utf8(), 1);
+            while let Some(&(i, next)) = chars.peek() {
+                if class(next) != c {
+                    break;
+                }
+                (end, n) = (i + next.len_utf8(), n + 1);
+                chars.next();
             }
-            (end, n) = (i + next.len_utf8(), n + 1);
-            chars.next();
+            let at = cursor;
+            cursor += char_width * n;
+            if c != 1 {
+                return Some((&line[start..end], at));
+            }
         }
-        if c != 1 {
-            out.push((line[start..end].to_string(), cursor));
-        }
-        cursor += char_width * n;
-    }
-    out
+        None
+    })
 }
 
-fn text_shapes(
-    text: &str,
+fn text_shapes<'a>(
+    text: &'a str,
     origin: (i64, i64),
     font_size: i64,
-    color: &str,
+    color: &'a str,
     centred: bool,
-) -> Vec<Shape> {
+) -> Vec<Shape<'a>> {
     let text_height = round(font_size as f64 / 1.2);
     let char_width = round(font_size as f64 / (12.0 / 7.0));
     let line_height = round(text_height as f64 / 0.8).max(text_height + 1);
-    let lines: Vec<&str> = text.split('\n').collect();
-    let mut out = Vec::new();
-    for (n, line) in lines.iter().enumerate() {
+    // As many lines as `split` gives, counted without collecting them.
+    let line_count = text.bytes().filter(|&b| b == b'\n').count() + 1;
+    // Room for a line's word or two without growing.
+    let mut out = Vec::with_capacity(line_count);
+    for (n, line) in text.split('\n').enumerate() {
         let (start, y) = if centred {
             let width = char_width * line.chars().count() as i64;
-            let top = round(origin.1 as f64 - 0.5 * line_height as f64 * (lines.len() - 1) as f64);
+            let top = round(origin.1 as f64 - 0.5 * line_height as f64 * (line_count - 1) as f64);
             (
                 origin.0 - round(width as f64 / 2.0),
                 top + n as i64 * line_height,
@@ -295,7 +306,7 @@ fn text_shapes(
                 y,
                 width: w,
                 height: text_height,
-                color: color.to_string(),
+                color,
                 location_value: ShapeValue::Kind,
                 object_value: Some(ShapeValue::Text(word)),
                 ends: None,
@@ -306,7 +317,7 @@ fn text_shapes(
 }
 
 /// The shapes of an item in a window whose corner is at `(wx, wy)`.
-fn shapes((wx, wy): (i64, i64), kind: &ItemKind) -> Vec<Shape> {
+fn shapes((wx, wy): (i64, i64), kind: &ItemKind) -> Vec<Shape<'_>> {
     match kind {
         ItemKind::Text {
             text,
@@ -325,9 +336,9 @@ fn shapes((wx, wy): (i64, i64), kind: &ItemKind) -> Vec<Shape> {
                 y: cy,
                 width: b.width,
                 height: b.height,
-                color: b.color.clone(),
+                color: &b.color,
                 location_value: ShapeValue::Kind,
-                object_value: (!label.is_empty()).then(|| ShapeValue::Text(b.text.clone())),
+                object_value: (!label.is_empty()).then_some(ShapeValue::Text(&b.text)),
                 ends: None,
             }];
             out.extend(label);
@@ -350,7 +361,7 @@ fn shapes((wx, wy): (i64, i64), kind: &ItemKind) -> Vec<Shape> {
                 y: wx + (from.1 + to.1).div_euclid(2),
                 width: (from.0 - to.0).abs(),
                 height: (from.1 - to.1).abs(),
-                color: color.clone(),
+                color,
                 location_value: ShapeValue::Number(a),
                 object_value: Some(ShapeValue::Number(a)),
                 ends: Some([wx + from.0, wy + from.1, wx + to.0, wy + to.1]),
@@ -367,13 +378,26 @@ pub(crate) fn size(width: i64, height: i64) -> f32 {
     0.01 * ((a / 0.01).round_ties_even() as f32)
 }
 
+/// [`size`], remembered for the last width and height (an experiment's
+/// items mostly share their font and length: two arc tangents saved).
+fn item_size(k: &mut Kernel, width: i64, height: i64) -> f32 {
+    match k.devices.windows.last_size {
+        Some((w, h, a)) if (w, h) == (width, height) => a,
+        _ => {
+            let a = size(width, height);
+            k.devices.windows.last_size = Some((width, height, a));
+            a
+        }
+    }
+}
+
 fn feature(k: &mut Kernel, s: Shape) -> DeviceFeature {
     let mut cached = k.devices.windows.slots;
     let [sx, sy, dist, kind_s, color_s, value_s, height_s, width_s, size_s] =
         cached.0.each_mut().map(|c| c.get(&mut k.names));
     k.devices.windows.slots = cached;
     let kind = Value::Chunk(FeatureKinds::chunk(k, s.kind));
-    let color = Value::Chunk(color_chunk(k, &s.color));
+    let color = Value::Chunk(color_chunk(k, s.color));
     let value = |k: &mut Kernel, v: &ShapeValue| match v {
         ShapeValue::Kind => kind,
         ShapeValue::Text(t) => Value::Str(k.names.string(t)),
@@ -390,7 +414,10 @@ fn feature(k: &mut Kernel, s: Shape) -> DeviceFeature {
         (value_s, location_value),
         (height_s, Value::Int(s.height)),
         (width_s, Value::Int(s.width)),
-        (size_s, Value::Float(f64::from(size(s.width, s.height)))),
+        (
+            size_s,
+            Value::Float(f64::from(item_size(k, s.width, s.height))),
+        ),
     ];
     location_slots.sort_by_key(|&(sl, _)| sl);
     let mut object_slots = Vec::with_capacity(8);
@@ -567,12 +594,13 @@ pub(crate) fn add_line(
 }
 
 pub(crate) fn remove_items(k: &mut Kernel, w: WindowId, items: &[ItemId]) {
+    // The features of the items that go, in the items' order (no new
+    // vectors of items: a trial's task removes one item per key press),
+    // gathered in the windows' spare list.
+    let mut features = std::mem::take(&mut k.devices.windows.spare_features);
     let Some(win) = k.devices.windows.get_mut(w) else {
         return;
     };
-    // The features of the items that go, in the items' order (no new
-    // vectors of items: a trial's task removes one item per key press).
-    let mut features = Vec::new();
     win.items.retain_mut(|i| {
         let goes = items.contains(&i.id);
         if goes {
@@ -580,9 +608,11 @@ pub(crate) fn remove_items(k: &mut Kernel, w: WindowId, items: &[ItemId]) {
         }
         !goes
     });
-    for id in features {
+    for &id in &features {
         k.delete_visicon_feature(id);
     }
+    features.clear();
+    k.devices.windows.spare_features = features;
 }
 
 /// `clear-exp-window`: every item goes.
@@ -645,7 +675,8 @@ pub(crate) fn modify_text(
         k.warn("Cannot modify a text item which has or will have multiple features.");
         return;
     }
-    it.kind = new_kind;
+    // A copy: the new shapes borrow `new_kind`'s texts.
+    it.kind = new_kind.clone();
     let old = it.features.clone();
     if !installed {
         return;
@@ -1205,12 +1236,12 @@ mod tests {
     #[test]
     fn words_are_seven_pixels_a_character() {
         assert_eq!(
-            words("pick one", 7),
-            vec![("pick".to_string(), 0), ("one".to_string(), 35)]
+            words("pick one", 7).collect::<Vec<_>>(),
+            vec![("pick", 0), ("one", 35)]
         );
         assert_eq!(
-            words("a,b", 7),
-            vec![("a".into(), 0), (",".into(), 7), ("b".into(), 14)]
+            words("a,b", 7).collect::<Vec<_>>(),
+            vec![("a", 0), (",", 7), ("b", 14)]
         );
     }
 

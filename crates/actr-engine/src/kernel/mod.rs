@@ -656,6 +656,17 @@ impl Kernel {
         }
     }
 
+    /// [`Kernel::princ`] borrowed from the names where it can be (a
+    /// string's, chunk's or symbol's text), made only for numbers.
+    pub(crate) fn princ_text(&self, v: Value) -> std::borrow::Cow<'_, str> {
+        match v {
+            Value::Str(s) => self.names.string_text(s).into(),
+            Value::Chunk(c) => self.chunk_name(c).into(),
+            Value::Symbol(s) => self.names.symbol_name(s).into(),
+            _ => self.prin1(v).into(),
+        }
+    }
+
     /// A value as Lisp's `prin1` prints it (strings with quotes).
     pub fn prin1(&self, v: Value) -> String {
         match v {

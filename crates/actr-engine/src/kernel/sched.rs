@@ -194,11 +194,22 @@ impl<A> Queue<A> {
     /// Remove a scheduled event; it will not run.
     pub fn cancel(&mut self, id: EventId) {
         // Only an event still waiting can be cancelled: its slot still holds
-        // its action (a slot is reused only after its event left the heap).
-        if let Some(s) = self.slots.get_mut(id.slot as usize) {
-            if s.seq == id.seq && s.action.take().is_some() {
-                self.cancelled += 1;
+        // its action (a slot is reused only after its event left the queue).
+        let Some(s) = self.slots.get_mut(id.slot as usize) else {
+            return;
+        };
+        if s.seq != id.seq || s.action.take().is_none() {
+            return;
+        }
+        // A key in the sorted list leaves it at once (a short scan; the
+        // others keep their order), so the list's top is always live and
+        // its slot is free again; a key in the heap waits until it comes up.
+        match self.near.iter().rposition(|k| k.seq == id.seq) {
+            Some(i) => {
+                self.near.remove(i);
+                self.free.push(id.slot);
             }
+            None => self.cancelled += 1,
         }
     }
 
@@ -207,7 +218,16 @@ impl<A> Queue<A> {
         self.slots[slot as usize].action.take()
     }
 
+    /// Pop the cancelled keys on top (most calls find none cancelled).
+    #[inline]
     fn drop_cancelled(&mut self) {
+        if self.cancelled > 0 {
+            self.drop_cancelled_on_top();
+        }
+    }
+
+    #[inline]
+    fn drop_cancelled_on_top(&mut self) {
         while self.cancelled > 0 {
             let Some(top) = self.top() else { break };
             if self.slots[top.slot as usize].action.is_some() {
@@ -343,6 +363,41 @@ mod tests {
         let rest: Vec<_> = std::iter::from_fn(|| q.pop()).collect();
         let want: Vec<_> = expected.iter().map(|e| (e.0, e.2)).collect();
         assert_eq!(rest, want);
+    }
+
+    #[test]
+    fn cancelling_in_the_list_and_the_heap_keeps_the_order() {
+        // Enough events to fill the sorted list and spill into the heap;
+        // every third cancelled, some twice: the rest run in full order.
+        let mut q = Queue::default();
+        let mut ids = Vec::new();
+        let mut expected = Vec::new();
+        for i in 0..200u64 {
+            let time = (i * 7919) % 53;
+            let priority = Priority::num(((i * 13) % 3) as i64 - 1);
+            ids.push(q.schedule(time, priority, i));
+            if i % 3 != 0 {
+                expected.push((time, std::cmp::Reverse(priority), i));
+            }
+        }
+        for (i, id) in ids.iter().enumerate() {
+            if i % 3 == 0 {
+                q.cancel(*id);
+                q.cancel(*id);
+            }
+        }
+        // A freed slot taken by a new event: the old handle no longer
+        // cancels it.
+        let late = q.schedule(60, Priority::num(0), 1000);
+        expected.push((60, std::cmp::Reverse(Priority::num(0)), 1000));
+        q.cancel(ids[0]);
+        assert!(q.waiting().any(|(_, &a)| a == 1000));
+        expected.sort();
+        let got: Vec<_> = std::iter::from_fn(|| q.pop()).collect();
+        let want: Vec<_> = expected.iter().map(|e| (e.0, e.2)).collect();
+        assert_eq!(got, want);
+        q.cancel(late);
+        assert_eq!(q.next_time(), None);
     }
 
     #[test]

@@ -6,6 +6,7 @@
 //! states are what `?manual>` asks; a request while preparation is busy
 //! jams the module. Movements act on the keyboard and mouse devices.
 
+use std::borrow::Cow;
 use std::collections::VecDeque;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -545,7 +546,10 @@ impl MotorModule {
     fn press_key(&self, slots: &Slots, warnings: &mut Vec<String>) -> Result<Features, String> {
         let k = slots.k;
         Self::features_given(slots, "PRESS-KEY", &["KEY"])?;
-        let key = slots.one("KEY").map(|v| k.princ(v)).unwrap_or_default();
+        let key = slots
+            .one("KEY")
+            .map(|v| k.princ_text(v))
+            .unwrap_or_default();
         if !k.devices.keyboard_installed() {
             return Err(
                 "No keyboard device installed for motor module.  Press-key action ignored.".into(),
@@ -650,6 +654,15 @@ impl MotorModule {
     fn movement_or_warn(&self, k: &mut Kernel, cmd: &str, req: &Request) -> Option<Movement> {
         let mut warnings = Vec::new();
         let result = self.movement(k, cmd, req, &mut warnings);
+        Self::warned(k, warnings, result)
+    }
+
+    /// Print a movement's warnings, then its refusal if it has one.
+    fn warned(
+        k: &mut Kernel,
+        warnings: Vec<String>,
+        result: Result<Movement, String>,
+    ) -> Option<Movement> {
         for w in warnings {
             k.warn(&w);
         }
@@ -933,8 +946,7 @@ impl MotorModule {
                     k.warn(&format!("Module :MOTOR jammed at time {t}"));
                     return;
                 }
-                let cmd = self.cmd_name(k, &req).unwrap_or_default();
-                if let Some(mv) = self.movement_or_warn(k, &cmd, &req) {
+                if let Some(mv) = self.move_of_request(k, &req) {
                     self.prepare(k, me, mv);
                 }
             }
@@ -1057,15 +1069,35 @@ impl MotorModule {
         })
     }
 
-    /// The request's single `cmd`, after ACT-R's warnings.
-    fn cmd_name(&self, k: &Kernel, req: &Request) -> Option<String> {
-        Slots {
+    /// The request's single `cmd` in upper case, borrowed from the name
+    /// when it is one already (no text made per request).
+    fn cmd_name<'k>(&self, k: &'k Kernel, req: &Request) -> Option<Cow<'k, str>> {
+        let v = Slots {
             k,
             req,
             ids: &self.ids,
         }
-        .one("CMD")
-        .map(|v| upper(k.princ(v)))
+        .one("CMD")?;
+        let name = match v {
+            Value::Chunk(c) => k.chunk_name(c),
+            Value::Symbol(s) => k.names.symbol_name(s),
+            _ => return Some(Cow::Owned(upper(k.princ(v)))),
+        };
+        Some(if name.bytes().any(|b| b.is_ascii_lowercase()) {
+            Cow::Owned(name.to_ascii_uppercase())
+        } else {
+            Cow::Borrowed(name)
+        })
+    }
+
+    /// The movement of a `Command::Move` request, its warnings printed.
+    fn move_of_request(&self, k: &mut Kernel, req: &Request) -> Option<Movement> {
+        let mut warnings = Vec::new();
+        let result = {
+            let cmd = self.cmd_name(k, req).unwrap_or_default();
+            self.movement(k, &cmd, req, &mut warnings)
+        };
+        Self::warned(k, warnings, result)
     }
 
     /// `start-hand-at-mouse`: the right hand on the mouse (installed if
@@ -1123,21 +1155,27 @@ impl Module for MotorModule {
             ids: &self.ids,
         }
         .count("CMD");
-        let Some(cmd) = self.cmd_name(k, req) else {
-            k.warn(if count == 0 {
-                "Invalid command to motor module does not specify the cmd slot."
-            } else {
-                "Invalid command to motor module specifies the cmd slot multiple times."
-            });
-            return Ok(());
-        };
         let planned = {
+            let Some(cmd) = self.cmd_name(k, req) else {
+                k.warn(if count == 0 {
+                    "Invalid command to motor module does not specify the cmd slot."
+                } else {
+                    "Invalid command to motor module specifies the cmd slot multiple times."
+                });
+                return Ok(());
+            };
             let slots = Slots {
                 k,
                 req,
                 ids: &self.ids,
             };
-            Self::plan(&slots, &cmd)
+            let planned = Self::plan(&slots, &cmd);
+            if planned.is_ok() {
+                // Reused: the last command's text keeps its buffer.
+                self.last_command.clear();
+                self.last_command.push_str(&cmd);
+            }
+            planned
         };
         let (command, level, details) = match planned {
             Ok(p) => p,
@@ -1148,7 +1186,6 @@ impl Module for MotorModule {
         };
         self.commands.push_back(command);
         k.schedule_module_event(me, 0, Priority::num(0), STYLE, 0, level, || details);
-        self.last_command = cmd;
         Ok(())
     }
     fn busy(&self) -> bool {

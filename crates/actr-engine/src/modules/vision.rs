@@ -15,7 +15,7 @@ use crate::kernel::Kernel;
 use crate::model::Model;
 use crate::module::{BufferDef, Modifier, Module, ModuleId, Request};
 use crate::sched::{EventId, Priority};
-use crate::symbols::SlotId;
+use crate::symbols::{SlotId, SymbolId};
 use crate::time::{seconds_to_ms, Ms};
 use crate::trace::Level;
 use crate::value::Value;
@@ -135,6 +135,16 @@ pub(crate) const CHUNK_TYPES: &[crate::modules::TypeDef] = &[
             ("END2-Y", None),
         ],
     ),
+];
+
+/// The commands the visual buffer takes.
+const VISUAL_COMMANDS: &[&str] = &[
+    "MOVE-ATTENTION",
+    "CLEAR",
+    "START-TRACKING",
+    "ASSIGN-FINST",
+    "CLEAR-SCENE-CHANGE",
+    "CLEAR-ALL-FINSTS",
 ];
 
 /// Slots that describe where a feature is, not what it is.
@@ -359,10 +369,13 @@ enum Nearest {
 }
 
 impl Nearest {
-    fn of_request(k: &Kernel, request: &Request) -> Option<Nearest> {
-        let value = k
-            .names
-            .find_symbol(":NEAREST")
+    fn of_request(k: &Kernel, names: &VisionNames, request: &Request) -> Option<Nearest> {
+        if request.params.is_empty() {
+            return None;
+        }
+        let value = names
+            .found_nearest
+            .find(&k.names)
             .and_then(|s| request.param(s))?;
         let name = match value {
             Value::Chunk(c) => k.chunk_name(c),
@@ -447,6 +460,9 @@ pub struct VisionModule {
     /// the chunk leaves the buffer (the reference drops an event whose
     /// precondition fails before it runs, so a run can end before it).
     erase: Option<EventId>,
+    /// The visicon's list of changed features, kept between display
+    /// changes for its capacity.
+    changed_spare: Vec<u64>,
 }
 
 /// Names the module uses on every request, found at their first use.
@@ -457,6 +473,58 @@ struct VisionNames {
     lowest: crate::kernel::CachedChunk,
     new: crate::symbols::CachedSymbol,
     attended: crate::symbols::CachedSymbol,
+    /// SCREEN-X and SCREEN-Y as found (never interned: the vision chunk
+    /// types define them), for the tests of every encoding.
+    found_x: Found<SlotId>,
+    found_y: Found<SlotId>,
+    /// The request parameters and values find-location looks for at every
+    /// search (found, not interned: a name a model never used is not one
+    /// of its symbols).
+    found_attended: Found<SymbolId>,
+    found_nearest: Found<SymbolId>,
+    found_center: Found<SymbolId>,
+    found_lowest: Found<SymbolId>,
+    found_highest: Found<SymbolId>,
+    found_current: Found<SymbolId>,
+    found_visloc_default: Found<SlotId>,
+}
+
+/// A name found without interning it, remembered once found (ids never
+/// change; a name not found yet is looked for again).
+struct Found<Id> {
+    name: &'static str,
+    id: std::cell::Cell<Option<Id>>,
+}
+
+impl<Id: Copy> Found<Id> {
+    fn new(name: &'static str) -> Self {
+        Found {
+            name,
+            id: std::cell::Cell::new(None),
+        }
+    }
+    fn get_or(&self, find: impl FnOnce(&str) -> Option<Id>) -> Option<Id> {
+        if self.id.get().is_none() {
+            self.id.set(find(self.name));
+        }
+        self.id.get()
+    }
+}
+
+impl Found<SlotId> {
+    fn find(&self, names: &crate::symbols::Names) -> Option<SlotId> {
+        self.get_or(|n| names.find_slot(n))
+    }
+}
+
+impl Found<SymbolId> {
+    fn find(&self, names: &crate::symbols::Names) -> Option<SymbolId> {
+        self.get_or(|n| names.find_symbol(n))
+    }
+    /// Whether `v` is the chunk of this name (as `chunk_name(c) == name`).
+    fn is_chunk(&self, k: &Kernel, v: Option<Value>) -> bool {
+        matches!(v, Some(Value::Chunk(c)) if Some(k.chunks.name(c)) == self.find(&k.names))
+    }
 }
 
 impl Default for VisionNames {
@@ -468,6 +536,15 @@ impl Default for VisionNames {
             lowest: crate::kernel::CachedChunk::new("LOWEST"),
             new: crate::symbols::CachedSymbol::new("NEW"),
             attended: crate::symbols::CachedSymbol::new(":ATTENDED"),
+            found_x: Found::new("SCREEN-X"),
+            found_y: Found::new("SCREEN-Y"),
+            found_attended: Found::new(":ATTENDED"),
+            found_nearest: Found::new(":NEAREST"),
+            found_center: Found::new(":CENTER"),
+            found_lowest: Found::new("LOWEST"),
+            found_highest: Found::new("HIGHEST"),
+            found_current: Found::new("CURRENT"),
+            found_visloc_default: Found::new("SET-VISLOC-DEFAULT"),
         }
     }
 }
@@ -538,8 +615,7 @@ impl VisionModule {
     /// value in the attended location (a slot it lacks, or no attended
     /// location, drops the test); `None` when there is no `current`.
     fn with_current_values(&self, k: &Kernel, request: &Request) -> Option<Request> {
-        let is_current =
-            |v: Option<Value>| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == "CURRENT");
+        let is_current = |v: Option<Value>| self.names.found_current.is_chunk(k, v);
         if !request.slots.iter().any(|s| is_current(s.value)) {
             return None;
         }
@@ -593,7 +669,7 @@ impl VisionModule {
     /// `:nearest` (pm spec §6.2): keep the matches closest to the attended
     /// location (or a given location) by the measure named.
     fn keep_nearest(&self, k: &Kernel, request: &Request, matches: &mut Vec<usize>) {
-        let Some(nearest) = Nearest::of_request(k, request) else {
+        let Some(nearest) = Nearest::of_request(k, &self.names, request) else {
             return;
         };
         let default_z = f64::from(k.params.viewing_distance) * f64::from(k.params.pixels_per_inch);
@@ -616,8 +692,9 @@ impl VisionModule {
     /// `:center` (a location, or an object's screen-pos), else the visual
     /// center point.
     fn center_of(&self, k: &Kernel, request: &Request) -> (f64, f64) {
-        k.names
-            .find_symbol(":CENTER")
+        self.names
+            .found_center
+            .find(&k.names)
             .and_then(|s| request.param(s))
             .and_then(Value::as_chunk)
             .and_then(|c| {
@@ -634,16 +711,21 @@ impl VisionModule {
     /// The features passing the `:attended` filter, the slot tests and the
     /// `lowest`/`highest` tests in the order written.
     fn filter_matches(&self, k: &Kernel, request: &Request) -> Vec<usize> {
-        let attended_param = k
+        let attended_param = self
             .names
-            .find_symbol(":ATTENDED")
+            .found_attended
+            .find(&k.names)
             .and_then(|s| request.param(s))
             .map(|v| match v {
                 Value::Symbol(s) => k.names.symbol_name(s),
                 Value::Chunk(c) => k.chunk_name(c),
                 _ => "T",
             });
-        let is_named = |v: Option<Value>, name: &str| matches!(v, Some(Value::Chunk(c)) if k.chunk_name(c) == name);
+        let (lowest, highest, current) = (
+            &self.names.found_lowest,
+            &self.names.found_highest,
+            &self.names.found_current,
+        );
         // Request variables: a value whose name starts with & (`screen-x &x
         // screen-y &x`) is bound by its first `=` test to the feature's
         // value, and the other tests of it compare with that.
@@ -676,9 +758,9 @@ impl VisionModule {
                     }
                 }
                 let slots_ok = request.slots.iter().all(|s| {
-                    if is_named(s.value, "LOWEST")
-                        || is_named(s.value, "HIGHEST")
-                        || is_named(s.value, "CURRENT")
+                    if lowest.is_chunk(k, s.value)
+                        || highest.is_chunk(k, s.value)
+                        || current.is_chunk(k, s.value)
                     {
                         return true;
                     }
@@ -702,8 +784,8 @@ impl VisionModule {
             })
             .collect();
         for s in &request.slots {
-            let lowest = is_named(s.value, "LOWEST");
-            if !lowest && !is_named(s.value, "HIGHEST") {
+            let lowest = lowest.is_chunk(k, s.value);
+            if !lowest && !highest.is_chunk(k, s.value) {
                 continue;
             }
             let value_of = |i: usize| {
@@ -819,7 +901,7 @@ impl Module for VisionModule {
         request: &Request,
     ) -> Result<(), EngineError> {
         if Some(buffer) == self.location_buffer {
-            let default_slot = k.names.find_slot("SET-VISLOC-DEFAULT");
+            let default_slot = self.names.found_visloc_default.find(&k.names);
             if let Some(slot) = default_slot.filter(|&s| request.slot_value(s).is_some()) {
                 // `+visual-location> set-visloc-default t ...`: the other
                 // slots become the stuffing spec.
@@ -852,18 +934,26 @@ impl Module for VisionModule {
         }
         // The visual buffer: cmd move-attention / clear / start-tracking.
         let cmd_slot = self.names.cmd.get(&mut k.names);
-        let cmd = request
-            .slot_value(cmd_slot)
-            .and_then(|s| s.value)
-            .and_then(Value::as_chunk)
-            .map(|c| k.chunk_name(c).to_string())
-            .or_else(|| {
-                request
-                    .chunk_type
-                    .map(|t| k.names.symbol_name(k.chunks.chunk_type(t).name).to_string())
-            })
-            .unwrap_or_default();
-        match cmd.as_str() {
+        // The command as one of the known names (no text made per request;
+        // an unknown one is copied for its warning).
+        let (cmd, unknown) = {
+            let name = request
+                .slot_value(cmd_slot)
+                .and_then(|s| s.value)
+                .and_then(Value::as_chunk)
+                .map(|c| k.chunk_name(c))
+                .or_else(|| {
+                    request
+                        .chunk_type
+                        .map(|t| k.names.symbol_name(k.chunks.chunk_type(t).name))
+                })
+                .unwrap_or_default();
+            match VISUAL_COMMANDS.iter().find(|&&c| c == name) {
+                Some(&c) => (c, String::new()),
+                None => ("", name.to_string()),
+            }
+        };
+        match cmd {
             "MOVE-ATTENTION" => {
                 if self.busy {
                     k.warn("A visual attention shift was requested while the vision module was busy; the request is ignored.");
@@ -881,7 +971,7 @@ impl Module for VisionModule {
                 self.busy = true;
                 self.visual_error = false;
                 self.target = Some(loc);
-                let name = k.names.symbol_name(k.chunks.own_name(loc)).to_string();
+                let detail = Self::location_detail(k, Level::High, "Move-attention", loc);
                 k.schedule_module_event(
                     me,
                     0,
@@ -889,7 +979,7 @@ impl Module for VisionModule {
                     MOVE_ATTENTION,
                     0,
                     Level::High,
-                    || format!("Move-attention {name} NIL"),
+                    || detail.unwrap_or_default(),
                 );
             }
             "CLEAR" => {
@@ -920,9 +1010,9 @@ impl Module for VisionModule {
                     self.finsts.clear();
                 }
             }
-            other => {
+            _ => {
                 k.warn(&format!(
-                    "Invalid command {other} sent to the visual buffer"
+                    "Invalid command {unknown} sent to the visual buffer"
                 ));
             }
         }
@@ -988,7 +1078,10 @@ impl Module for VisionModule {
         match code {
             PROC_DISPLAY => {
                 k.visicon.pending = false;
-                let changed = std::mem::take(&mut k.visicon.changed);
+                // Swapped with the spare list, given back below: no new
+                // vector per display change.
+                let mut changed = std::mem::take(&mut self.changed_spare);
+                std::mem::swap(&mut changed, &mut k.visicon.changed);
                 self.stuff(k, me);
                 k.schedule_module_event(
                     me,
@@ -1014,7 +1107,7 @@ impl Module for VisionModule {
                     let latency =
                         seconds_to_ms(f64::from(k.params.visual_attention_latency)).max(0) as Ms;
                     self.busy = true;
-                    let name = k.names.symbol_name(k.chunks.own_name(loc)).to_string();
+                    let detail = Self::location_detail(k, Level::Medium, "Encoding-complete", loc);
                     self.pending = Some(k.schedule_module_event(
                         me,
                         latency,
@@ -1022,9 +1115,11 @@ impl Module for VisionModule {
                         REENCODE,
                         0,
                         Level::Medium,
-                        || format!("Encoding-complete {name} NIL"),
+                        || detail.unwrap_or_default(),
                     ));
                 }
+                changed.clear();
+                self.changed_spare = changed;
             }
             VISICON_UPDATE => {}
             SET_VISLOC_DEFAULT => {
@@ -1062,7 +1157,7 @@ impl Module for VisionModule {
                 if let Some(n) = k.params.randomize_time {
                     latency = k.rng.randomize_time_ms(latency, i64::from(n)).max(0);
                 }
-                let name = k.names.symbol_name(k.chunks.own_name(loc)).to_string();
+                let detail = Self::location_detail(k, Level::Medium, "Encoding-complete", loc);
                 self.pending = Some(k.schedule_module_event(
                     me,
                     latency as Ms,
@@ -1070,7 +1165,7 @@ impl Module for VisionModule {
                     ENCODING_COMPLETE,
                     0,
                     Level::Medium,
-                    || format!("Encoding-complete {name} NIL"),
+                    || detail.unwrap_or_default(),
                 ));
             }
             ENCODING_COMPLETE | REENCODE => {
@@ -1107,14 +1202,23 @@ impl Module for VisionModule {
 }
 
 impl VisionModule {
+    /// `HEAD LOCATION NIL`, the trace text of an attention event, made only
+    /// when a line at `level` will print.
+    fn location_detail(k: &Kernel, level: Level, head: &str, loc: ChunkId) -> Option<String> {
+        k.would_trace(level).then(|| {
+            let name = k.names.symbol_name(k.chunks.own_name(loc));
+            format!("{head} {name} NIL")
+        })
+    }
+
     /// The feature a location chunk stands for: the same chunk, or one at
     /// the same screen position.
     fn feature_at(&self, k: &Kernel, loc: ChunkId) -> Option<u64> {
         if let Some(id) = k.visicon_feature_of_location(loc) {
             return Some(id);
         }
-        let x = k.names.find_slot("SCREEN-X")?;
-        let y = k.names.find_slot("SCREEN-Y")?;
+        let x = self.names.found_x.find(&k.names)?;
+        let y = self.names.found_y.find(&k.names)?;
         let c = k.chunks.chunk(loc);
         let (lx, ly) = (c.get(x)?, c.get(y)?);
         k.visicon
@@ -1192,9 +1296,9 @@ impl VisionModule {
                 .or_else(|| self.feature_near(k, loc)),
             _ => self.feature_at(k, loc),
         };
-        let found = id.and_then(|id| k.visicon.features.iter().find(|f| f.id == id).cloned());
+        let found = id.and_then(|id| k.visicon.features.iter().position(|f| f.id == id));
         match found {
-            Some(f) => {
+            Some(i) => {
                 if again {
                     // The reference picks the re-encoded object at random
                     // among those there, drawing from the model's stream
@@ -1202,16 +1306,21 @@ impl VisionModule {
                     k.rng.random_int(1);
                 }
                 let pos = self.names.screen_pos.get(&mut k.names);
-                let mut slots = f.object_slots.clone();
+                // The object's slots with room for its screen-pos (one
+                // allocation, no copy of the whole feature).
+                let f = &k.visicon.features[i];
+                let (fid, object_type) = (f.id, f.object_type);
+                let mut slots = Vec::with_capacity(f.object_slots.len() + 1);
+                slots.extend_from_slice(&f.object_slots);
                 slots.push((pos, Value::Chunk(loc)));
                 let name = k
                     .chunks
-                    .new_name(&mut k.names, f.object_type.unwrap_or("CHUNK"));
+                    .new_name(&mut k.names, object_type.unwrap_or("CHUNK"));
                 let object = k.chunks.create(name, slots);
-                self.attended = Some((f.id, loc));
+                self.attended = Some((fid, loc));
                 self.lost = None;
-                self.finsts.retain(|&(id, _)| id != f.id);
-                self.finsts.insert(0, (f.id, k.now));
+                self.finsts.retain(|&(id, _)| id != fid);
+                self.finsts.insert(0, (fid, k.now));
                 self.finsts.truncate(k.params.visual_num_finsts);
                 k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, object, !again);
             }
