@@ -46,6 +46,23 @@ pub struct Visicon {
     pending: bool,
     /// Features changed since the last proc-display (ids).
     changed: Vec<u64>,
+    /// The slots every added feature is looked at for.
+    slots: VisiconSlots,
+}
+
+/// The ids of [`FEATURE_SLOTS`], each found (never interned) at its first
+/// need, then kept: the robot adds features at every view, and each
+/// look-up hashed the name.
+#[derive(Clone, Debug, Default)]
+struct VisiconSlots([Option<SlotId>; FEATURE_SLOTS.len()]);
+
+impl VisiconSlots {
+    fn find(&mut self, names: &crate::symbols::Names, i: usize) -> Option<SlotId> {
+        if self.0[i].is_none() {
+            self.0[i] = names.find_slot(FEATURE_SLOTS[i]);
+        }
+        self.0[i]
+    }
 }
 
 const PROC_DISPLAY: u32 = 1;
@@ -147,8 +164,17 @@ const VISUAL_COMMANDS: &[&str] = &[
     "CLEAR-ALL-FINSTS",
 ];
 
-/// Slots that describe where a feature is, not what it is.
-const LOCATION_ONLY: &[&str] = &["SCREEN-X", "SCREEN-Y", "DISTANCE", "SIZE"];
+/// The slots an added feature is looked at for: the first four describe
+/// where a feature is, not what it is (its object does not get them), the
+/// last two give its size.
+const FEATURE_SLOTS: [&str; 6] = [
+    "SCREEN-X", "SCREEN-Y", "DISTANCE", "SIZE", "WIDTH", "HEIGHT",
+];
+const LOCATION_ONLY: usize = 4;
+const DISTANCE: usize = 2;
+const SIZE: usize = 3;
+const WIDTH: usize = 4;
+const HEIGHT: usize = 5;
 
 impl Kernel {
     fn schedule_proc_display(&mut self) {
@@ -173,21 +199,21 @@ impl Kernel {
         // As the reference documents: without a distance the feature gets
         // the default one (the viewing distance in pixels), without a size
         // one computed from its width and height, or 1.0 without those.
-        let find = |k: &Kernel, slots: &[(SlotId, Value)], name: &str| {
-            let s = k.names.find_slot(name)?;
+        let find = |k: &mut Kernel, slots: &[(SlotId, Value)], i: usize| {
+            let s = k.visicon.slots.find(&k.names, i)?;
             slots.iter().find(|(t, _)| *t == s).map(|&(_, v)| v)
         };
         // Room for the two default slots (one growth, not two).
         slots.reserve(2);
-        if find(self, &slots, "DISTANCE").is_none() {
+        if find(self, &slots, DISTANCE).is_none() {
             let z =
                 f64::from(self.params.viewing_distance) * f64::from(self.params.pixels_per_inch);
             slots.push((self.names.slot("DISTANCE"), Value::Int(z.round() as i64)));
         }
-        if find(self, &slots, "SIZE").is_none() {
+        if find(self, &slots, SIZE).is_none() {
             let dims = (
-                find(self, &slots, "WIDTH").and_then(Value::as_number),
-                find(self, &slots, "HEIGHT").and_then(Value::as_number),
+                find(self, &slots, WIDTH).and_then(Value::as_number),
+                find(self, &slots, HEIGHT).and_then(Value::as_number),
             );
             let size = match dims {
                 (Some(w), Some(h)) => {
@@ -256,9 +282,15 @@ impl Kernel {
     }
 
     fn object_slots(&mut self, slots: &[(SlotId, Value)]) -> Vec<(SlotId, Value)> {
+        // A slot is a location's when it is the slot of one of those names
+        // (a name not found yet names no slot of the feature).
+        let mut location_only = [None; LOCATION_ONLY];
+        for (i, id) in location_only.iter_mut().enumerate() {
+            *id = self.visicon.slots.find(&self.names, i);
+        }
         slots
             .iter()
-            .filter(|(s, _)| !LOCATION_ONLY.contains(&self.names.slot_name(*s)))
+            .filter(|(s, _)| !location_only.contains(&Some(*s)))
             .copied()
             .collect()
     }
@@ -463,6 +495,8 @@ pub struct VisionModule {
     /// The visicon's list of changed features, kept between display
     /// changes for its capacity.
     changed_spare: Vec<u64>,
+    /// The list of matching features, kept between searches.
+    spare_matches: std::cell::Cell<Vec<usize>>,
 }
 
 /// Names the module uses on every request, found at their first use.
@@ -606,7 +640,9 @@ impl VisionModule {
             }
             None => request,
         };
-        let mut matches = self.filter_matches(k, request);
+        let mut matches = self.spare_matches.take();
+        matches.clear();
+        self.filter_matches(k, request, &mut matches);
         self.keep_nearest(k, request, &mut matches);
         matches
     }
@@ -710,7 +746,7 @@ impl VisionModule {
 
     /// The features passing the `:attended` filter, the slot tests and the
     /// `lowest`/`highest` tests in the order written.
-    fn filter_matches(&self, k: &Kernel, request: &Request) -> Vec<usize> {
+    fn filter_matches(&self, k: &Kernel, request: &Request, matches: &mut Vec<usize>) {
         let attended_param = self
             .names
             .found_attended
@@ -739,50 +775,48 @@ impl VisionModule {
             .iter()
             .any(|s| request_variable(s.value).is_some());
         let mut bound: Vec<(Value, Value)> = Vec::new();
-        let mut matches: Vec<usize> = (0..k.visicon.features.len())
-            .filter(|&i| {
-                let f = &k.visicon.features[i];
-                bound.clear();
-                if has_variables {
-                    for s in &request.slots {
-                        let Some(var) = request_variable(s.value) else {
-                            continue;
-                        };
-                        if s.modifier != Modifier::Eq || bound.iter().any(|(b, _)| *b == var) {
-                            continue;
-                        }
-                        match f.match_value(k, s.slot) {
-                            Some(v) => bound.push((var, v)),
-                            None => return false,
-                        }
+        matches.extend((0..k.visicon.features.len()).filter(|&i| {
+            let f = &k.visicon.features[i];
+            bound.clear();
+            if has_variables {
+                for s in &request.slots {
+                    let Some(var) = request_variable(s.value) else {
+                        continue;
+                    };
+                    if s.modifier != Modifier::Eq || bound.iter().any(|(b, _)| *b == var) {
+                        continue;
+                    }
+                    match f.match_value(k, s.slot) {
+                        Some(v) => bound.push((var, v)),
+                        None => return false,
                     }
                 }
-                let slots_ok = request.slots.iter().all(|s| {
-                    if lowest.is_chunk(k, s.value)
-                        || highest.is_chunk(k, s.value)
-                        || current.is_chunk(k, s.value)
-                    {
-                        return true;
-                    }
-                    let want = match request_variable(s.value) {
-                        Some(var) => match bound.iter().find(|(b, _)| *b == var) {
-                            Some(&(_, v)) => Some(v),
-                            // Never bound by an `=` test: no constraint.
-                            None => return true,
-                        },
-                        None => s.value,
-                    };
-                    crate::chunk::slot_test(
-                        s.modifier,
-                        f.match_value(k, s.slot),
-                        want,
-                        &k.chunks,
-                        &k.names,
-                    )
-                });
-                slots_ok && attended_param.is_none_or(|want| self.attended_status_ok(k, f, want))
-            })
-            .collect();
+            }
+            let slots_ok = request.slots.iter().all(|s| {
+                if lowest.is_chunk(k, s.value)
+                    || highest.is_chunk(k, s.value)
+                    || current.is_chunk(k, s.value)
+                {
+                    return true;
+                }
+                let want = match request_variable(s.value) {
+                    Some(var) => match bound.iter().find(|(b, _)| *b == var) {
+                        Some(&(_, v)) => Some(v),
+                        // Never bound by an `=` test: no constraint.
+                        None => return true,
+                    },
+                    None => s.value,
+                };
+                crate::chunk::slot_test(
+                    s.modifier,
+                    f.match_value(k, s.slot),
+                    want,
+                    &k.chunks,
+                    &k.names,
+                )
+            });
+            slots_ok && attended_param.is_none_or(|want| self.attended_status_ok(k, f, want))
+        }));
         for s in &request.slots {
             let lowest = lowest.is_chunk(k, s.value);
             if !lowest && !highest.is_chunk(k, s.value) {
@@ -804,7 +838,6 @@ impl VisionModule {
                 matches.retain(|&i| value_of(i) == Some(b));
             }
         }
-        matches
     }
 
     /// Choose among matches as the reference does: those with the newest
@@ -813,7 +846,10 @@ impl VisionModule {
     /// `objs-max-val` leaves them (the visicon order reversed); stuffing
     /// sorts them by name first.
     fn choose(&self, k: &mut Kernel, mut matches: Vec<usize>, stuffing: bool) -> Option<usize> {
-        let newest = matches.iter().map(|&i| k.visicon.features[i].onset).max()?;
+        let Some(newest) = matches.iter().map(|&i| k.visicon.features[i].onset).max() else {
+            self.spare_matches.set(matches);
+            return None;
+        };
         matches.retain(|&i| k.visicon.features[i].onset == newest);
         if stuffing {
             matches.sort_by(|&a, &b| {
@@ -824,7 +860,9 @@ impl VisionModule {
             matches.reverse();
         }
         let r = k.rng.random_int(matches.len() as u64) as usize;
-        matches.get(r).copied()
+        let chosen = matches.get(r).copied();
+        self.spare_matches.set(matches);
+        chosen
     }
 
     fn stuff(&mut self, k: &mut Kernel, me: ModuleId) {
