@@ -96,6 +96,8 @@ pub struct NavState {
     /// The distance computation at each goal: (run, junction signature,
     /// counted steps to the goal).
     pub goal_distances: Vec<(usize, [i64; 4], i64)>,
+    /// The waypoints' edges read so far (for the distance computation).
+    waypoints: WaypointEdges,
     pub paths: Vec<PathRecorder>,
     pub(crate) paths_kept: crate::PathsKept,
     pub(crate) observer: Option<Arc<dyn crate::SubjectObserver>>,
@@ -112,6 +114,7 @@ impl NavState {
             run_start_ms: 0,
             runs: Vec::new(),
             goal_distances: Vec::new(),
+            waypoints: WaypointEdges::default(),
             paths: Vec::new(),
             paths_kept: crate::PathsKept::All,
             observer: None,
@@ -173,7 +176,7 @@ pub fn register(engine: &mut Engine, state: &Arc<Mutex<NavState>>) {
         let last = signature(a)?;
         let to_goal =
             steps_of(k, a.get(4).copied().flatten()).ok_or("steps must be a number chunk")?;
-        let distances = goal_distances(k, last, to_goal);
+        let distances = goal_distances(k, &mut st.waypoints, last, to_goal);
         let run = st.run;
         let slots = GoalDistanceSlots::new(k);
         for (sig, d) in &distances {
@@ -411,76 +414,158 @@ fn steps_of(k: &Kernel, v: Option<Value>) -> Option<i64> {
     }
 }
 
-/// Dijkstra over the waypoints in declarative memory (the newest waypoint
-/// of each pair of junctions counts), from the goal.
-fn goal_distances(k: &Kernel, last: [i64; 4], to_goal: i64) -> Vec<([i64; 4], i64)> {
-    let slot = |n: &str| k.names().find_slot(n);
-    let (Some(steps), Some(fnorth)) = (slot("STEPS"), slot("FROM-NORTH")) else {
-        return Vec::new();
-    };
-    let from_slots: Vec<_> = ["FROM-NORTH", "FROM-EAST", "FROM-SOUTH", "FROM-WEST"]
-        .iter()
-        .filter_map(|n| slot(n))
-        .collect();
-    let to_slots: Vec<_> = ["TO-NORTH", "TO-EAST", "TO-SOUTH", "TO-WEST"]
-        .iter()
-        .filter_map(|n| slot(n))
-        .collect();
-    if from_slots.len() < 4 || to_slots.len() < 4 {
-        return Vec::new();
-    }
-    let sig_of = |c: ChunkId, slots: &[actr_engine::SlotId]| -> Option<[i64; 4]> {
-        let ch = k.chunks().chunk(c);
-        let mut out = [0i64; 4];
-        for (i, s) in slots.iter().enumerate() {
-            out[i] = number_of(ch.get(*s))? as i64;
-        }
-        Some(out)
-    };
-    let mut edges: Vec<([i64; 4], [i64; 4], i64)> = Vec::new();
-    for &c in k.dm().with_slot(fnorth) {
-        let (Some(a), Some(b), Some(w)) = (
-            sig_of(c, &from_slots),
-            sig_of(c, &to_slots),
-            steps_of(k, k.chunks().chunk(c).get(steps)),
-        ) else {
-            continue;
+/// The waypoint edges between junctions, read from declarative memory
+/// (the newest waypoint of each pair of junctions counts), kept between
+/// goals: waypoints only join DM, so each goal reads only the new ones.
+#[derive(Default)]
+pub(crate) struct WaypointEdges {
+    /// How many chunks of DM's `FROM-NORTH` list were read, and the last
+    /// of them (a list that no longer starts with them is read again).
+    read: usize,
+    last_read: Option<ChunkId>,
+    /// (junction, junction, steps), in the order the pairs first appeared.
+    edges: Vec<([i64; 4], [i64; 4], i64)>,
+}
+
+/// The slots a waypoint is read by.
+struct WaypointSlots {
+    steps: actr_engine::SlotId,
+    from: [actr_engine::SlotId; 4],
+    to: [actr_engine::SlotId; 4],
+}
+
+impl WaypointSlots {
+    fn find(k: &Kernel) -> Option<WaypointSlots> {
+        let slot = |n: &str| k.names().find_slot(n);
+        let four = |names: [&str; 4]| -> Option<[actr_engine::SlotId; 4]> {
+            Some([
+                slot(names[0])?,
+                slot(names[1])?,
+                slot(names[2])?,
+                slot(names[3])?,
+            ])
         };
-        match edges
-            .iter_mut()
-            .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a))
-        {
-            Some(e) => e.2 = w,
-            None => edges.push((a, b, w)),
-        }
+        Some(WaypointSlots {
+            steps: slot("STEPS")?,
+            from: four(["FROM-NORTH", "FROM-EAST", "FROM-SOUTH", "FROM-WEST"])?,
+            to: four(["TO-NORTH", "TO-EAST", "TO-SOUTH", "TO-WEST"])?,
+        })
     }
-    let mut dist: Vec<([i64; 4], i64)> = vec![(last, to_goal)];
-    let mut done: Vec<[i64; 4]> = Vec::new();
-    while let Some((i, &(node, d))) = dist
-        .iter()
-        .enumerate()
-        .filter(|(_, (n, _))| !done.contains(n))
-        .min_by_key(|(_, (_, d))| *d)
-    {
-        let _ = i;
-        done.push(node);
-        for &(a, b, w) in &edges {
-            let other = if a == node {
-                b
-            } else if b == node {
-                a
-            } else {
+}
+
+impl WaypointEdges {
+    /// Bring the edges up to date with the waypoints in DM.
+    fn update(&mut self, k: &Kernel, slots: &WaypointSlots) {
+        let list = k.dm().with_slot(slots.from[0]);
+        let still_prefix = self.read <= list.len()
+            && (self.read == 0 || Some(list[self.read - 1]) == self.last_read);
+        if !still_prefix {
+            *self = WaypointEdges::default();
+        }
+        let sig_of = |c: ChunkId, of: &[actr_engine::SlotId; 4]| -> Option<[i64; 4]> {
+            let ch = k.chunks().chunk(c);
+            let mut out = [0i64; 4];
+            for (o, s) in out.iter_mut().zip(of) {
+                *o = number_of(ch.get(*s))? as i64;
+            }
+            Some(out)
+        };
+        for &c in &list[self.read..] {
+            let (Some(a), Some(b), Some(w)) = (
+                sig_of(c, &slots.from),
+                sig_of(c, &slots.to),
+                steps_of(k, k.chunks().chunk(c).get(slots.steps)),
+            ) else {
                 continue;
             };
+            match self
+                .edges
+                .iter_mut()
+                .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a))
+            {
+                Some(e) => e.2 = w,
+                None => self.edges.push((a, b, w)),
+            }
+        }
+        self.read = list.len();
+        self.last_read = list.last().copied();
+    }
+}
+
+/// Dijkstra over the waypoints in declarative memory, from the goal: each
+/// known junction with its counted steps to the goal, in the order the
+/// search reached them.
+fn goal_distances(
+    k: &Kernel,
+    cache: &mut WaypointEdges,
+    last: [i64; 4],
+    to_goal: i64,
+) -> Vec<([i64; 4], i64)> {
+    let Some(slots) = WaypointSlots::find(k) else {
+        return Vec::new();
+    };
+    cache.update(k, &slots);
+    shortest_steps(&cache.edges, last, to_goal)
+}
+
+/// Dijkstra's search over `edges` from `start` (at distance `d0`): the
+/// nodes in the order they were first reached, with their distances. The
+/// next node settled is the first unsettled one of least distance in that
+/// order.
+fn shortest_steps(
+    edges: &[([i64; 4], [i64; 4], i64)],
+    start: [i64; 4],
+    d0: i64,
+) -> Vec<([i64; 4], i64)> {
+    // Nodes by number; each node's edges (other end, steps) in edge order.
+    let mut nodes: Vec<[i64; 4]> = vec![start];
+    let node_of = |n: [i64; 4], nodes: &mut Vec<[i64; 4]>| -> usize {
+        match nodes.iter().position(|&x| x == n) {
+            Some(i) => i,
+            None => {
+                nodes.push(n);
+                nodes.len() - 1
+            }
+        }
+    };
+    let ends: Vec<(usize, usize, i64)> = edges
+        .iter()
+        .map(|&(a, b, w)| (node_of(a, &mut nodes), node_of(b, &mut nodes), w))
+        .collect();
+    let mut adjacent: Vec<Vec<(usize, i64)>> = vec![Vec::new(); nodes.len()];
+    for &(a, b, w) in &ends {
+        adjacent[a].push((b, w));
+        if b != a {
+            adjacent[b].push((a, w));
+        }
+    }
+    // The search's list: (node, distance, settled), and each node's place.
+    let mut dist: Vec<(usize, i64, bool)> = vec![(0, d0, false)];
+    let mut place: Vec<Option<usize>> = vec![None; nodes.len()];
+    place[0] = Some(0);
+    loop {
+        let mut next: Option<usize> = None;
+        for (i, &(_, d, settled)) in dist.iter().enumerate() {
+            if !settled && next.is_none_or(|j| d < dist[j].1) {
+                next = Some(i);
+            }
+        }
+        let Some(i) = next else { break };
+        dist[i].2 = true;
+        let (node, d) = (dist[i].0, dist[i].1);
+        for &(other, w) in &adjacent[node] {
             let nd = d + w;
-            match dist.iter_mut().find(|(n, _)| *n == other) {
-                Some(e) if e.1 <= nd => {}
-                Some(e) => e.1 = nd,
-                None => dist.push((other, nd)),
+            match place[other] {
+                Some(p) if dist[p].1 <= nd => {}
+                Some(p) => dist[p].1 = nd,
+                None => {
+                    place[other] = Some(dist.len());
+                    dist.push((other, nd, false));
+                }
             }
         }
     }
-    dist
+    dist.into_iter().map(|(n, d, _)| (nodes[n], d)).collect()
 }
 
 /// The slots of a `goal-distance` chunk, named once per computation (it
