@@ -75,7 +75,8 @@ pub struct Dm {
     /// DM chunks in insertion order.
     pub(crate) members: Vec<ChunkId>,
     by_slot_value: HashMap<(SlotId, ValueKey), Postings>,
-    by_slot: HashMap<SlotId, Vec<ChunkId>>,
+    /// The DM chunks having each slot, indexed by slot id (ids are dense).
+    by_slot: Vec<Vec<ChunkId>>,
     /// Keyed by the content hash itself (already well mixed).
     by_content: std::collections::HashMap<u64, Postings, PrehashedBuildHasher>,
     /// Declarative finsts: (chunk, time set), most recent first.
@@ -88,6 +89,8 @@ pub struct Dm {
     pub(crate) last_retrieval: Option<RetrievalRecord>,
     /// A reused buffer for a chunk's slot signature.
     signature: Vec<SlotId>,
+    /// A reused buffer for sorting candidates in visit order.
+    pub(crate) visit_scratch: Vec<(u64, ChunkId)>,
 }
 
 impl Dm {
@@ -104,7 +107,17 @@ impl Dm {
         self.by_content.reserve(n);
     }
     pub fn with_slot(&self, slot: SlotId) -> &[ChunkId] {
-        self.by_slot.get(&slot).map(Vec::as_slice).unwrap_or(&[])
+        self.by_slot
+            .get(slot.0 as usize)
+            .map(Vec::as_slice)
+            .unwrap_or(&[])
+    }
+    fn with_slot_mut(&mut self, slot: SlotId) -> &mut Vec<ChunkId> {
+        let at = slot.0 as usize;
+        if at >= self.by_slot.len() {
+            self.by_slot.resize_with(at + 1, Vec::new);
+        }
+        &mut self.by_slot[at]
     }
     pub(crate) fn with_slot_value(&self, slot: SlotId, key: ValueKey) -> &[ChunkId] {
         self.by_slot_value
@@ -126,17 +139,26 @@ impl Kernel {
 
     /// The DM chunk with exactly the same slots and values, if any.
     pub fn dm_find_equal(&self, chunk: ChunkId) -> Option<ChunkId> {
+        self.dm_find_equal_hashed(chunk).0
+    }
+
+    /// [`Kernel::dm_find_equal`], with the chunk's content hash (for
+    /// [`Kernel::dm_add_hashed`] when none is found).
+    fn dm_find_equal_hashed(&self, chunk: ChunkId) -> (Option<ChunkId>, u64) {
         let slots = &self.chunks.chunk(chunk).slots;
         let hash = self.content_hash(slots);
-        let candidates = self.dm.by_content.get(&hash)?;
-        candidates.as_slice().iter().copied().find(|&c| {
+        let Some(candidates) = self.dm.by_content.get(&hash) else {
+            return (None, hash);
+        };
+        let found = candidates.as_slice().iter().copied().find(|&c| {
             let other = &self.chunks.chunk(c).slots;
             c != chunk
                 && other.len() == slots.len()
                 && other.iter().zip(slots).all(|(&(s1, v1), &(s2, v2))| {
                     s1 == s2 && values_equal(v1, v2, &self.chunks, &self.names)
                 })
-        })
+        });
+        (found, hash)
     }
 
     /// Add a chunk to DM as a new memory, created now.
@@ -144,9 +166,14 @@ impl Kernel {
         if self.chunks.chunk(chunk).in_dm() {
             return;
         }
+        let hash = self.content_hash(&self.chunks.chunk(chunk).slots);
+        self.dm_add_hashed(chunk, hash);
+    }
+
+    /// [`Kernel::dm_add`] of a chunk not in DM whose content hash is known.
+    fn dm_add_hashed(&mut self, chunk: ChunkId, hash: u64) {
         let now = self.now as i64;
         let order = self.dm.members.len() as u32;
-        let hash = self.content_hash(&self.chunks.chunk(chunk).slots);
         let mut signature = std::mem::take(&mut self.dm.signature);
         signature.clear();
         for i in 0..self.chunks.chunk(chunk).slots.len() {
@@ -154,7 +181,7 @@ impl Kernel {
             signature.push(s);
             let key = ValueKey::of(v, &self.chunks, &self.names);
             post(&mut self.dm.by_slot_value, (s, key), chunk);
-            self.dm.by_slot.entry(s).or_default().push(chunk);
+            self.dm.with_slot_mut(s).push(chunk);
             if let Value::Chunk(j) = v {
                 let j = self.chunks.resolve(j);
                 self.chunks.chunk_mut(j).fan_in += 1;
@@ -199,12 +226,10 @@ impl Kernel {
                     list.remove(chunk);
                 }
                 if value.is_none() {
-                    if let Some(list) = self.dm.by_slot.get_mut(&slot) {
-                        list.retain(|&c| c != chunk);
-                    }
+                    self.dm.with_slot_mut(slot).retain(|&c| c != chunk);
                 }
             } else if value.is_some() {
-                self.dm.by_slot.entry(slot).or_default().push(chunk);
+                self.dm.with_slot_mut(slot).push(chunk);
             }
         }
         self.chunks.chunk_mut(chunk).set(slot, value);
@@ -242,7 +267,10 @@ impl Kernel {
     /// a reference), or store it. A reused buffer chunk is stored as a copy
     /// (`GOAL-CHUNK0-0`), a buffer copy is stored itself (`I1-0`).
     pub(crate) fn dm_store_cleared(&mut self, chunk: ChunkId, reuse: bool) {
-        if let Some(existing) = self.dm_find_equal(chunk) {
+        // One content hash for the look-up and the storing (a copy has
+        // the same contents).
+        let (equal, hash) = self.dm_find_equal_hashed(chunk);
+        if let Some(existing) = equal {
             self.dm_add_reference(existing);
             if !reuse {
                 let normalize = match (self.params.ncnar, self.params.dcnn) {
@@ -258,9 +286,9 @@ impl Kernel {
             self.dm_add_reference(chunk);
         } else if reuse {
             let copy = self.copy_chunk(chunk);
-            self.dm_add(copy);
+            self.dm_add_hashed(copy, hash);
         } else {
-            self.dm_add(chunk);
+            self.dm_add_hashed(chunk, hash);
         }
     }
 

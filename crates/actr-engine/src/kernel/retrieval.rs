@@ -1,10 +1,11 @@
 //! Retrieval: the candidate set, the activation equation and the choice
 //! (spec §3.2–3.7).
 
-use crate::chunk::{values_equal, ChunkId, ValueKey};
+use crate::chunk::{values_equal, ChunkId, ChunkStore, ValueKey};
 use crate::kernel::Kernel;
 use crate::module::{Modifier, Request, SlotSpec};
 use crate::params::NegativeSji;
+use crate::symbols::{Names, SlotId, SymbolId};
 use crate::trace::Level;
 use crate::value::{format_f32, Value};
 
@@ -86,6 +87,38 @@ impl Kernel {
     pub(crate) fn exact_matches_into(&self, request: &Request, out: &mut Vec<ChunkId>) {
         let finst = self.finst_requirement(request);
         let (list, implied) = self.dm_candidates(request);
+        // The tests the list does not imply, prepared once, in slot order
+        // (a candidate's sorted slots are then read in one pass).
+        let mut tests = [ExactTest::NONE; MAX_EXACT_TESTS];
+        let mut n = 0;
+        for (i, spec) in request.slots.iter().enumerate() {
+            if Some(i) == implied {
+                continue;
+            }
+            if n == MAX_EXACT_TESTS {
+                n = usize::MAX;
+                break;
+            }
+            tests[n] = ExactTest::of(spec, &self.chunks, &self.names);
+            n += 1;
+        }
+        if n != usize::MAX {
+            let tests = &mut tests[..n];
+            tests.sort_by_key(|t| t.slot);
+            let tests = &*tests;
+            out.extend(
+                list.iter()
+                    .copied()
+                    .filter(|&c| {
+                        debug_assert!(
+                            implied.is_none_or(|i| self.slot_matches(c, &request.slots[i]))
+                        );
+                        self.passes_exact_tests(c, tests)
+                    })
+                    .filter(|&c| self.passes_finst_filter(c, finst)),
+            );
+            return;
+        }
         out.extend(
             list.iter()
                 .copied()
@@ -99,6 +132,35 @@ impl Kernel {
                 })
                 .filter(|&c| self.passes_finst_filter(c, finst)),
         );
+    }
+
+    /// Does a DM chunk pass every one of `tests` (sorted by slot)?
+    fn passes_exact_tests(&self, c: ChunkId, tests: &[ExactTest]) -> bool {
+        let chunk = self.chunks.chunk(c);
+        if chunk.slots.len() > 12 {
+            // A wide chunk (a goal's copy), each slot by binary search: the
+            // tests of a slot's presence first, as they tell other types'
+            // chunks apart.
+            let test = |t: &ExactTest| t.holds(chunk.get(t.slot), &self.chunks, &self.names);
+            let nil = |t: &&ExactTest| matches!(t.want, Want::Nil);
+            return tests.iter().filter(nil).all(test)
+                && tests.iter().filter(|t| !nil(t)).all(test);
+        }
+        let mut slots = chunk.slots.iter();
+        let mut at = slots.next();
+        tests.iter().all(|t| {
+            while let Some(&(s, _)) = at {
+                if s >= t.slot {
+                    break;
+                }
+                at = slots.next();
+            }
+            let have = match at {
+                Some(&(s, v)) if s == t.slot => Some(v),
+                _ => None,
+            };
+            t.holds(have, &self.chunks, &self.names)
+        })
     }
 
     /// The partial-matching candidate set: the slot signature, inequality
@@ -410,6 +472,38 @@ impl Kernel {
         )
     }
 
+    /// Sort DM chunks as [`Kernel::visit_key`] orders them (`reversed`:
+    /// the other way), each chunk's key read once (a comparison sort reads
+    /// two per comparison).
+    fn sort_in_visit_order(&mut self, list: &mut [ChunkId], reversed: bool) {
+        if list.len() < 2 {
+            return;
+        }
+        // (group, order) in one number: the visit order is its decreasing
+        // order.
+        let rank = |c: ChunkId| {
+            self.chunks
+                .chunk(c)
+                .dm
+                .as_deref()
+                .map_or(0, |d| u64::from(d.group) << 32 | u64::from(d.order))
+        };
+        let mut keyed = std::mem::take(&mut self.dm.visit_scratch);
+        keyed.clear();
+        keyed.extend(list.iter().map(|&c| (rank(c), c)));
+        // Stable, as the sorts by `visit_key` were (chunks outside DM share
+        // a key).
+        if reversed {
+            keyed.sort_by_key(|&(r, _)| r);
+        } else {
+            keyed.sort_by_key(|&(r, _)| std::cmp::Reverse(r));
+        }
+        for (to, &(_, c)) in list.iter_mut().zip(&keyed) {
+            *to = c;
+        }
+        self.dm.visit_scratch = keyed;
+    }
+
     /// Does a chunk have the slot signature a request asks for (every slot
     /// it fills present, every slot it wants nil absent)?
     fn has_signature(&self, c: ChunkId, request: &Request) -> bool {
@@ -452,7 +546,7 @@ impl Kernel {
         if mp.is_some() {
             let c = &mut candidates;
             self.partial_candidates_into(request, c);
-            c.sort_by_key(|&x| std::cmp::Reverse(self.visit_key(x)));
+            self.sort_in_visit_order(c, true);
             if high {
                 let mut pool: Vec<ChunkId> = self
                     .dm_candidates_by_signature(request)
@@ -490,7 +584,7 @@ impl Kernel {
             }
         } else {
             self.exact_matches_into(request, &mut candidates);
-            candidates.sort_by_key(|&x| self.visit_key(x));
+            self.sort_in_visit_order(&mut candidates, false);
         }
         let now = self.now as i64;
         if !esc {
@@ -623,5 +717,154 @@ impl Kernel {
             self.print_raw(&format!("{l}\n"));
         }
         result
+    }
+}
+
+/// Requests with more slot tests than this use [`Kernel::slot_matches`].
+const MAX_EXACT_TESTS: usize = 12;
+
+/// A request's slot value prepared for testing many chunks: a chunk
+/// resolved, a string folded, a number as a float (as
+/// [`values_equal`] compares them).
+#[derive(Clone, Copy, Debug)]
+enum Want {
+    Nil,
+    Chunk(ChunkId),
+    Num(f64),
+    Str(u32),
+    Symbol(SymbolId),
+}
+
+impl Want {
+    /// `values_equal(want, have)` for the value this was prepared from.
+    fn equals(self, have: Value, chunks: &ChunkStore, names: &Names) -> bool {
+        match (self, have) {
+            (Want::Chunk(w), Value::Chunk(h)) => h == w || chunks.resolve(h) == w,
+            (Want::Num(w), h) => h.as_number() == Some(w),
+            (Want::Str(w), Value::Str(h)) => names.folded(h) == w,
+            (Want::Symbol(w), Value::Symbol(h)) => h == w,
+            _ => false,
+        }
+    }
+}
+
+/// One slot test of an exact request, prepared once per request: the same
+/// outcome as [`crate::chunk::slot_test`] of its spec for every value.
+#[derive(Clone, Copy, Debug)]
+struct ExactTest {
+    slot: SlotId,
+    modifier: Modifier,
+    want: Want,
+}
+
+impl ExactTest {
+    const NONE: ExactTest = ExactTest {
+        slot: SlotId(0),
+        modifier: Modifier::Eq,
+        want: Want::Nil,
+    };
+
+    fn of(spec: &SlotSpec, chunks: &ChunkStore, names: &Names) -> ExactTest {
+        let want = match spec.value {
+            None => Want::Nil,
+            Some(Value::Chunk(c)) => Want::Chunk(chunks.resolve(c)),
+            Some(Value::Int(i)) => Want::Num(i as f64),
+            Some(Value::Float(f)) => Want::Num(f),
+            Some(Value::Str(s)) => Want::Str(names.folded(s)),
+            Some(Value::Symbol(s)) => Want::Symbol(s),
+        };
+        ExactTest {
+            slot: spec.slot,
+            modifier: spec.modifier,
+            want,
+        }
+    }
+
+    /// Does a chunk whose slot holds `have` pass?
+    fn holds(&self, have: Option<Value>, chunks: &ChunkStore, names: &Names) -> bool {
+        match (self.modifier, self.want, have) {
+            (Modifier::Eq, Want::Nil, h) => h.is_none(),
+            (Modifier::Ne, Want::Nil, h) => h.is_some(),
+            (Modifier::Eq, w, Some(h)) => w.equals(h, chunks, names),
+            (Modifier::Eq, _, None) => false,
+            (Modifier::Ne, w, Some(h)) => !w.equals(h, chunks, names),
+            (Modifier::Ne, _, None) => true,
+            (m, Want::Num(b), Some(h)) => match h.as_number() {
+                Some(a) => match m {
+                    Modifier::Lt => a < b,
+                    Modifier::Gt => a > b,
+                    Modifier::Le => a <= b,
+                    _ => a >= b,
+                },
+                None => false,
+            },
+            _ => false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chunk::slot_test;
+
+    #[test]
+    fn a_prepared_test_is_the_slot_test() {
+        // Every modifier, every kind of wanted and held value (nil, equal
+        // and unequal numbers of both kinds, chunks and a merged alias,
+        // strings differing in case, symbols): the same outcome.
+        let mut names = Names::default();
+        let mut chunks = ChunkStore::default();
+        let a = chunks.create(names.symbol("A"), vec![]);
+        let b = chunks.create(names.symbol("B"), vec![]);
+        let a_copy = chunks.create(names.symbol("A-0"), vec![]);
+        chunks.merge_into(a_copy, a, Some(true));
+        let s1 = names.string("Word");
+        let s2 = names.string("WORD");
+        let s3 = names.string("other");
+        let values = [
+            None,
+            Some(Value::Int(3)),
+            Some(Value::Int(4)),
+            Some(Value::Float(3.0)),
+            Some(Value::Float(3.5)),
+            Some(Value::Float(f64::NAN)),
+            Some(Value::Chunk(a)),
+            Some(Value::Chunk(b)),
+            Some(Value::Chunk(a_copy)),
+            Some(Value::Str(s1)),
+            Some(Value::Str(s2)),
+            Some(Value::Str(s3)),
+            Some(Value::Symbol(names.symbol("T"))),
+            Some(Value::Symbol(names.symbol("U"))),
+        ];
+        let slot = names.slot("S");
+        let mut compared = 0;
+        for modifier in [
+            Modifier::Eq,
+            Modifier::Ne,
+            Modifier::Lt,
+            Modifier::Gt,
+            Modifier::Le,
+            Modifier::Ge,
+        ] {
+            for want in values {
+                let spec = SlotSpec {
+                    modifier,
+                    slot,
+                    value: want,
+                };
+                let test = ExactTest::of(&spec, &chunks, &names);
+                for have in values {
+                    assert_eq!(
+                        test.holds(have, &chunks, &names),
+                        slot_test(modifier, have, want, &chunks, &names),
+                        "{modifier:?} want {want:?} have {have:?}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+        assert_eq!(compared, 6 * values.len() * values.len());
     }
 }
