@@ -100,11 +100,14 @@ impl Dm {
     pub fn is_empty(&self) -> bool {
         self.members.is_empty()
     }
-    /// Room for `n` more chunks in the member list and the content index
-    /// (an `add-dm` of many chunks grows them once, not by doubling).
+    /// Room for `n` more chunks in the member list, the content index and
+    /// the value index (an `add-dm` of many chunks grows them once, not by
+    /// doubling: a doubling rehashes every entry, in random order, and the
+    /// last one of a million-chunk load moves 900 k entries).
     pub(crate) fn reserve(&mut self, n: usize) {
         self.members.reserve(n);
         self.by_content.reserve(n);
+        self.by_slot_value.reserve(n);
     }
     pub fn with_slot(&self, slot: SlotId) -> &[ChunkId] {
         self.by_slot

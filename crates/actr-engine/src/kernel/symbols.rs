@@ -74,6 +74,11 @@ impl Interner {
     pub fn name(&self, id: u32) -> &str {
         &self.names[id as usize]
     }
+    /// Room for `n` more names.
+    pub(crate) fn reserve(&mut self, n: usize) {
+        self.names.reserve(n);
+        self.ids.reserve(n);
+    }
     pub fn len(&self) -> usize {
         self.names.len()
     }
@@ -95,6 +100,10 @@ pub struct Names {
 impl Names {
     pub fn symbol(&mut self, name: &str) -> SymbolId {
         SymbolId(self.symbols.intern(name))
+    }
+    /// Room for `n` more symbols (the names of a large `add-dm`).
+    pub(crate) fn reserve_symbols(&mut self, n: usize) {
+        self.symbols.reserve(n);
     }
     pub fn find_symbol(&self, name: &str) -> Option<SymbolId> {
         self.symbols.get(name).map(SymbolId)

@@ -1287,6 +1287,7 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
     let mut made = Vec::with_capacity(args.len());
     let mut pending = Vec::with_capacity(args.len());
     k.chunks.reserve(args.len());
+    k.names.reserve_symbols(args.len());
     for spec in args {
         let (name, body): (Option<&str>, &[Sexpr]) = match &spec.kind {
             SexprKind::Symbol(s) => (Some(s.as_str()), &[]),
