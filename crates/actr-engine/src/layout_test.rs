@@ -11,7 +11,10 @@ use std::path::{Path, PathBuf};
 fn folder_of(first: &str) -> &str {
     match first {
         "kernel" | "buffer" | "chunk" | "dm" | "module" | "params" | "random" | "retrieval"
-        | "sched" | "symbols" | "time" | "trace" | "value" | "module_any" => "kernel",
+        | "sched" | "symbols" | "time" | "trace" | "value" | "module_any" | "module_copy"
+        // The module contract's trait, named by `module_copy!` as a user's
+        // crate names it.
+        | "Module" => "kernel",
         "loader" | "inspect" | "typed" => "loader",
         "procedural" | "eval" | "format" | "production" => "procedural",
         "modules" | "declarative" | "goal" | "imaginal" | "vision" => "modules",

@@ -57,7 +57,7 @@ pub use devices::{Cursor, ItemId, Signal, Task, TaskContext, WindowId, WindowSpe
 pub use error::EngineError;
 pub use eval::HostCommand;
 pub use kernel::{CachedChunk, Kernel};
-pub use loader::{Engine, RunOptions};
+pub use loader::{CompiledModel, Engine, RunOptions};
 pub use model::{Model, PostEventHook, StopReason};
 pub use model_api::ProductionId;
 pub use module::{BufferDef, Modifier, Module, ModuleId, Request, SlotSpec};

@@ -224,6 +224,50 @@ impl Model {
         model
     }
 
+    /// A copy of this model writing to `output`, whose user modules are
+    /// `user` (fresh instances, bound to the copy's host state, in the
+    /// order of this model's) made copies of this model's; the host
+    /// commands and utility offsets are left for the caller to add. `None`
+    /// if something cannot be copied: a module ([`Module::copy_from`]), a
+    /// task, a post-event hook, a queue shared with other models.
+    pub(crate) fn copy_with(
+        &self,
+        user: Vec<Box<dyn Module + Send>>,
+        output: Output,
+    ) -> Option<Model> {
+        let builtin = crate::modules::BUILTIN_MODULES;
+        if !self.post_event_hooks.is_empty() || self.modules.len() != builtin.len() + user.len() {
+            return None;
+        }
+        let mut user = user.into_iter();
+        let mut modules: Modules = Vec::with_capacity(self.modules.len());
+        for (i, template) in self.modules.iter().enumerate() {
+            let Some(template) = template else {
+                modules.push(None);
+                continue;
+            };
+            let mut fresh = match builtin.get(i) {
+                Some(row) => (row.make?)(),
+                None => user.next()?,
+            };
+            if !fresh.copy_from(&**template) {
+                return None;
+            }
+            modules.push(Some(fresh));
+        }
+        Some(Model {
+            k: self.k.try_copy(output)?,
+            modules,
+            procedural: self.procedural.clone(),
+            hosts: Hosts::default(),
+            offsets: UtilityOffsets::default(),
+            events: self.events,
+            real_time: self.real_time,
+            clear_listeners: self.clear_listeners.clone(),
+            post_event_hooks: Vec::new(),
+        })
+    }
+
     pub fn module<T: 'static>(&self) -> Option<&T> {
         self.modules
             .iter()

@@ -330,7 +330,7 @@ impl Kernel {
 }
 
 /// The module of the KEYBOARD column: delivers `output-key`.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct KeyboardDevice;
 
 impl Module for KeyboardDevice {
@@ -345,6 +345,7 @@ impl Module for KeyboardDevice {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 #[cfg(test)]

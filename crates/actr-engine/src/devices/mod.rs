@@ -48,6 +48,18 @@ pub struct Devices {
 }
 
 impl Devices {
+    /// A copy for a copied model; none while a task listens (a task is the
+    /// host's, not copied).
+    pub(crate) fn try_copy(&self) -> Option<Devices> {
+        self.tasks.is_empty().then(|| Devices {
+            keyboard: self.keyboard,
+            cursor: self.cursor,
+            needs_mouse: self.needs_mouse,
+            microphone: self.microphone,
+            windows: self.windows.clone(),
+            tasks: Vec::new(),
+        })
+    }
     pub fn keyboard_installed(&self) -> bool {
         self.keyboard
     }
@@ -306,7 +318,7 @@ impl Kernel {
 
 /// The module of the `NONE` column: runs the tasks' traced events
 /// ([`TaskContext::schedule_traced`]).
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct TracedTaskRunner;
 
 impl Module for TracedTaskRunner {
@@ -319,10 +331,11 @@ impl Module for TracedTaskRunner {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 /// The module of the `TASK` column: runs the tasks' scheduled events.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct TaskRunner;
 
 impl Module for TaskRunner {
@@ -335,4 +348,5 @@ impl Module for TaskRunner {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }

@@ -93,7 +93,7 @@ impl Kernel {
 
 /// The module of the MOUSE column: carries out moves and clicks, and owns
 /// `:needs-mouse` (kept here too, for `sgp` to print).
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct MouseDevice {
     needs_mouse: bool,
 }
@@ -151,6 +151,7 @@ impl Module for MouseDevice {
         (name == "NEEDS-MOUSE").then(|| if self.needs_mouse { "T" } else { "NIL" }.to_string())
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 #[cfg(test)]

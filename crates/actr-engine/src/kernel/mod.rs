@@ -211,6 +211,43 @@ impl Kernel {
         }
     }
 
+    /// A copy writing to `output`, for a copy of the model (a model file
+    /// compiled once, copied per subject); `None` when it cannot be copied:
+    /// its queue shares a sequence with other models, or a task listens.
+    pub(crate) fn try_copy(&self, output: Output) -> Option<Kernel> {
+        if self.queue.shares_sequence() {
+            return None;
+        }
+        Some(Kernel {
+            names: self.names.clone(),
+            chunks: self.chunks.clone(),
+            dm: self.dm.clone(),
+            visicon: self.visicon.clone(),
+            devices: self.devices.try_copy()?,
+            audicon: self.audicon.clone(),
+            buffers: self.buffers.clone(),
+            buffer_by_name: self.buffer_by_name.clone(),
+            queue: self.queue.clone(),
+            now: self.now,
+            params: self.params.clone(),
+            rng: self.rng.clone(),
+            output,
+            module_names: self.module_names.clone(),
+            specs: self.specs.clone(),
+            free_specs: self.free_specs.clone(),
+            spare_slots: self.spare_slots.clone(),
+            cleared: self.cleared.clone(),
+            break_requested: self.break_requested,
+            model_name: self.model_name.clone(),
+            model_column: self.model_column,
+            sym_t: self.sym_t,
+            quiet: self.quiet,
+            detail_override: self.detail_override,
+            unscheduled_events: self.unscheduled_events,
+            skipped_events: self.skipped_events,
+        })
+    }
+
     // ----- buffers -------------------------------------------------------
 
     pub(crate) fn add_buffer(&mut self, module: ModuleId, def: &BufferDef) -> BufferId {

@@ -247,6 +247,16 @@ pub trait Module: Any {
     fn get_param(&self, _name: &str) -> Option<String> {
         None
     }
+    /// Become a copy of `template`, a module of the same type in a compiled
+    /// model ([`crate::Engine::instantiate`]: a model file compiled once,
+    /// copied for each subject), while keeping the host state this instance
+    /// was made with (a robot, say). False (the default): this module cannot
+    /// be copied, so its model cannot be compiled once. A module that holds
+    /// no host state and is `Clone` implements it with [`module_copy!`].
+    fn copy_from(&mut self, template: &dyn Module) -> bool {
+        let _ = template;
+        false
+    }
     fn as_any(&self) -> &dyn Any;
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
@@ -260,6 +270,23 @@ macro_rules! module_any {
         }
         fn as_any_mut(&mut self) -> &mut dyn ::std::any::Any {
             self
+        }
+    };
+}
+
+/// Implements [`Module::copy_from`] for a module that is `Clone` and holds
+/// no host state: the copy is a clone of the template.
+#[macro_export]
+macro_rules! module_copy {
+    () => {
+        fn copy_from(&mut self, template: &dyn $crate::Module) -> bool {
+            match template.as_any().downcast_ref::<Self>() {
+                Some(t) => {
+                    *self = ::std::clone::Clone::clone(t);
+                    true
+                }
+                None => false,
+            }
         }
     };
 }

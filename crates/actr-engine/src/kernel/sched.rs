@@ -82,12 +82,14 @@ impl Ord for Key {
 const NEAR_CAPACITY: usize = 64;
 
 /// An action waiting in the slab, with the sequence number of its event.
+#[derive(Clone)]
 struct Slot<A> {
     seq: u64,
     action: Option<A>,
 }
 
 /// A priority queue of actions of type `A`.
+#[derive(Clone)]
 pub struct Queue<A> {
     /// Up to [`NEAR_CAPACITY`] keys sorted so that the last runs first.
     near: Vec<Key>,
@@ -224,6 +226,11 @@ impl<A> Queue<A> {
     /// queues share. The events already waiting keep their order and come
     /// after every event the counter numbered before (they were scheduled
     /// later); their handles stay valid.
+    /// Whether the sequence numbers are shared with other models' queues.
+    pub fn shares_sequence(&self) -> bool {
+        self.shared_seq.is_some()
+    }
+
     pub fn share_sequence(&mut self, counter: &Arc<AtomicU64>) {
         if self.shared_seq.is_some() {
             return;

@@ -8,8 +8,11 @@
 //! kernel, the procedural system's compiler, the modules' table of
 //! commands and parameters); nothing below uses the loader.
 
+mod compiled;
 pub(crate) mod inspect;
 pub mod typed;
+
+pub use compiled::CompiledModel;
 
 use crate::buffer::print_buffer;
 use crate::kernel::forms::{chunk_value, spec_value};
@@ -39,7 +42,7 @@ pub type HostFactory = Box<dyn Fn() -> crate::eval::HostCommand + Send>;
 pub type OffsetFactory = Box<dyn Fn() -> UtilityOffset + Send>;
 
 /// Options that override what a model file says.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunOptions {
     pub trace_detail: Option<Level>,
     /// No trace (`cognav run -q`): the model's output (`!output!`) and

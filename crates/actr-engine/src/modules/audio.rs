@@ -275,7 +275,7 @@ impl Kernel {
 }
 
 /// The audio module's state.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct AudioModule {
     location_buffer: Option<BufferId>,
     aural_buffer: Option<BufferId>,
@@ -817,6 +817,7 @@ impl Module for AudioModule {
         Some(crate::value::format_f32(x))
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 impl AudioModule {

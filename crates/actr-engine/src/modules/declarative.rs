@@ -16,7 +16,7 @@ const START: u32 = 1;
 const RETRIEVED: u32 = 2;
 const FAILURE: u32 = 3;
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct DeclarativeModule {
     busy: bool,
     error: bool,
@@ -202,4 +202,5 @@ impl Module for DeclarativeModule {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }

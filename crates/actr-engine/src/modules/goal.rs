@@ -8,7 +8,7 @@ use crate::module::{BufferDef, Module, ModuleId, Request};
 use crate::sched::Priority;
 use crate::trace::Level;
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct GoalModule;
 
 impl Module for GoalModule {
@@ -63,4 +63,5 @@ impl Module for GoalModule {
         Ok(())
     }
     crate::module_any!();
+    crate::module_copy!();
 }

@@ -9,7 +9,7 @@ use crate::sched::Priority;
 use crate::time::seconds_to_ms;
 use crate::trace::Level;
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct ImaginalModule {
     busy: bool,
     error: bool,
@@ -105,4 +105,5 @@ impl Module for ImaginalModule {
         self.error
     }
     crate::module_any!();
+    crate::module_copy!();
 }

@@ -263,6 +263,7 @@ const SET_HAND: u32 = 5;
 const CHANGE_STATE: u32 = 6;
 
 /// The motor module's state.
+#[derive(Clone)]
 pub(crate) struct MotorModule {
     params: Params,
     preparation: bool,
@@ -286,7 +287,7 @@ pub(crate) struct MotorModule {
 /// The ids of the slots every `press-key` reads (CMD three times, KEY
 /// twice), kept once found. Found, never interned: a slot interned here
 /// would change the numbering of names.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct SlotIds {
     cmd: std::cell::Cell<Option<SlotId>>,
     key: std::cell::Cell<Option<SlotId>>,
@@ -1278,6 +1279,7 @@ impl Module for MotorModule {
         Some(format_f32(x))
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 /// The table's handler of the motor module's commands.

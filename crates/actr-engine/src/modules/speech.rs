@@ -135,7 +135,7 @@ impl SpeechParams {
 }
 
 /// The speech module's state.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct SpeechModule {
     params: SpeechParams,
     preparation_busy: bool,
@@ -575,6 +575,7 @@ impl Module for SpeechModule {
         })
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 const OUTPUT_SPEECH: u32 = 1;
@@ -608,6 +609,14 @@ impl Module for Microphone {
             }
             k.signal_tasks(crate::devices::Signal::Speech(&text));
         }
+    }
+    /// A copy hears no one: one is made only of a microphone without
+    /// monitors (they are a task's closures, not copied).
+    fn copy_from(&mut self, template: &dyn Module) -> bool {
+        template
+            .as_any()
+            .downcast_ref::<Microphone>()
+            .is_some_and(|t| t.monitors.is_empty() && self.monitors.is_empty())
     }
     crate::module_any!();
 }

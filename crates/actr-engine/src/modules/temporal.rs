@@ -42,7 +42,7 @@ impl Default for TemporalParams {
     }
 }
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct TemporalModule {
     params: TemporalParams,
     buffer: Option<BufferId>,
@@ -307,6 +307,7 @@ impl Module for TemporalModule {
         })
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 #[cfg(test)]

@@ -409,7 +409,7 @@ impl Nearest {
 }
 
 /// The vision module's state.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct VisionModule {
     location_buffer: Option<BufferId>,
     visual_buffer: Option<BufferId>,
@@ -450,6 +450,7 @@ pub struct VisionModule {
 }
 
 /// Names the module uses on every request, found at their first use.
+#[derive(Clone)]
 struct VisionNames {
     cmd: crate::symbols::CachedSlot,
     screen_pos: crate::symbols::CachedSlot,
@@ -1104,6 +1105,7 @@ impl Module for VisionModule {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 impl VisionModule {

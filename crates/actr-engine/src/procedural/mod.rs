@@ -38,7 +38,7 @@ pub type Hosts = crate::symbols::FxHashMap<String, crate::eval::HostCommand>;
 /// Utility offset functions by name (looked up for every matching production).
 pub type UtilityOffsets = crate::symbols::FxHashMap<String, UtilityOffset>;
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Procedural {
     pub productions: Vec<Production>,
     pub by_name: HashMap<SymbolId, u32>,
@@ -67,7 +67,7 @@ pub struct Procedural {
 /// several of them test with `=` against a constant or nil (the goal's
 /// `counting`, `has-new` …), so conflict resolution tests only those that
 /// can match. The second test stays among the production's constant tests.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct ProductionIndex {
     groups: Vec<(
         BufferId,
@@ -78,7 +78,7 @@ struct ProductionIndex {
 }
 
 /// The productions of one key value.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct KeyGroup {
     /// Those without a test of the second slot.
     any: Vec<u32>,

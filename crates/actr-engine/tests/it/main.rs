@@ -19,9 +19,12 @@
 //!   match;
 //! * [`utility`]: utility learning (spec §4.4);
 //! * [`choices`]: the reference's random choices: production ties with
-//!   and without `:er`, the visual location found among matches.
+//!   and without `:er`, the visual location found among matches;
+//! * [`compiled`]: a model compiled once and copied runs as the file
+//!   loaded afresh.
 
 mod choices;
+mod compiled;
 mod determinism;
 mod devices;
 mod grouped;
