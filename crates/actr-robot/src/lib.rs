@@ -115,6 +115,44 @@ impl RobotLink {
     fn wiring(&self) -> MutexGuard<'_, Wiring> {
         self.wiring.lock().unwrap_or_else(|e| e.into_inner())
     }
+
+    /// What the modules of a compiled model learnt through their link at
+    /// load (the touch and vision modules' ids, a failure), for the link of
+    /// a copy's modules.
+    fn adopt(&self, template: &RobotLink) {
+        if Arc::ptr_eq(&self.wiring, &template.wiring) {
+            return;
+        }
+        let (touch, vision) = {
+            let w = template.wiring();
+            (w.touch, w.vision)
+        };
+        let mut w = self.wiring();
+        w.touch = w.touch.or(touch);
+        w.vision = w.vision.or(vision);
+        if template.failed.load(std::sync::atomic::Ordering::Relaxed) {
+            self.failed
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+}
+
+/// A robot module's [`Module::copy_from`]: the template's state, this
+/// module's robot (a model compiled once, copied for each subject with the
+/// subject's own robot).
+fn copy_bound<T: Module + Clone>(
+    me: &mut T,
+    template: &dyn Module,
+    link: fn(&mut T) -> &mut RobotLink,
+) -> bool {
+    let Some(t) = template.as_any().downcast_ref::<T>() else {
+        return false;
+    };
+    let mine = link(me).clone();
+    *me = t.clone();
+    let theirs = std::mem::replace(link(me), mine);
+    link(me).adopt(&theirs);
+    true
 }
 
 /// A robot failure: stop the motors, warn (saying whether the robot
@@ -171,6 +209,7 @@ const TURN_POLL: u32 = 2;
 const REPLAN: u32 = 100;
 
 /// `NXT-MOTOR`: the drive.
+#[derive(Clone)]
 pub struct MotorModule {
     link: RobotLink,
     buffer: Option<BufferId>,
@@ -343,6 +382,9 @@ impl Module for MotorModule {
     fn busy(&self) -> bool {
         self.busy
     }
+    fn copy_from(&mut self, template: &dyn Module) -> bool {
+        copy_bound(self, template, |m: &mut MotorModule| &mut m.link)
+    }
     actr_engine::module_any!();
 }
 
@@ -352,6 +394,7 @@ const TOUCH_POLL: u32 = 1;
 const TOUCH_CHANGED: u32 = 2;
 
 /// `NXT-TOUCH`: the two bumper touch sensors.
+#[derive(Clone)]
 pub struct TouchModule {
     link: RobotLink,
     last: bool,
@@ -462,6 +505,9 @@ impl Module for TouchModule {
             _ => {}
         }
     }
+    fn copy_from(&mut self, template: &dyn Module) -> bool {
+        copy_bound(self, template, |m: &mut TouchModule| &mut m.link)
+    }
     actr_engine::module_any!();
 }
 
@@ -470,6 +516,7 @@ impl Module for TouchModule {
 const COLOR_POLL: u32 = 1;
 
 /// `NXT-VISION`: the colour sensor, reporting through the visicon.
+#[derive(Clone)]
 pub struct VisionModule {
     link: RobotLink,
     on: bool,
@@ -482,6 +529,7 @@ pub struct VisionModule {
 
 /// The names of the visicon feature a colour shows as, found at their first
 /// use (in the order the feature names them).
+#[derive(Clone)]
 struct FeatureNames {
     screen_x: CachedSlot,
     screen_y: CachedSlot,
@@ -634,6 +682,9 @@ impl Module for VisionModule {
             _ => {}
         }
     }
+    fn copy_from(&mut self, template: &dyn Module) -> bool {
+        copy_bound(self, template, |m: &mut VisionModule| &mut m.link)
+    }
     actr_engine::module_any!();
 }
 
@@ -642,6 +693,7 @@ impl Module for VisionModule {
 const READ: u32 = 1;
 
 /// `NXT-DISTANCE`: the ultrasonic sensor.
+#[derive(Clone)]
 pub struct DistanceModule {
     link: RobotLink,
     buffer: Option<BufferId>,
@@ -721,12 +773,64 @@ impl Module for DistanceModule {
     fn busy(&self) -> bool {
         self.busy
     }
+    fn copy_from(&mut self, template: &dyn Module) -> bool {
+        copy_bound(self, template, |m: &mut DistanceModule| &mut m.link)
+    }
     actr_engine::module_any!();
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A model that drives forwards for a second.
+    const DRIVE: &str = "(clear-all)
+      (define-model drive (sgp :esc t :trace-detail medium)
+        (chunk-type go state) (define-chunks (g isa go state start))
+        (p go =goal> state start ==> +nxt-motor> cmd forward =goal> state going)
+        (goal-focus g))";
+
+    fn sim() -> Arc<Mutex<maze::SimRobot>> {
+        let (maze, _) = maze::Maze::resolve("maze2-center").unwrap();
+        Arc::new(Mutex::new(maze::SimRobot::new(Arc::new(maze))))
+    }
+
+    fn engine_on(
+        robot: &Arc<Mutex<maze::SimRobot>>,
+        output: actr_engine::Output,
+    ) -> actr_engine::Engine {
+        let mut e = actr_engine::Engine::new(output);
+        let shared: SharedRobot = robot.clone();
+        RobotLink::new(shared, RobotModulesConfig::default()).register(&mut e);
+        e
+    }
+
+    fn pose(r: &Arc<Mutex<maze::SimRobot>>) -> Option<robot::Pose> {
+        r.lock().unwrap().pose()
+    }
+
+    #[test]
+    fn a_copy_of_a_compiled_model_drives_its_own_robot() {
+        let forms = actr_reader::read_all(DRIVE).unwrap();
+        let template = sim();
+        let start = pose(&template);
+        let compiled = engine_on(&template, actr_engine::Output::sink())
+            .compile(&forms)
+            .expect("the robot modules copy");
+        let (fresh_robot, copied_robot) = (sim(), sim());
+        let (out, fresh, _) = actr_engine::Output::capture();
+        let mut e = engine_on(&fresh_robot, out);
+        e.load_forms(&forms).unwrap();
+        e.model_mut().unwrap().run(1.0);
+        let (out, copied, _) = actr_engine::Output::capture();
+        let mut e = engine_on(&copied_robot, out);
+        e.instantiate(&compiled).unwrap().run(1.0);
+        assert!(fresh.text().contains("PRODUCTION-FIRED GO"), "{}", fresh.text());
+        assert_eq!(copied.text(), fresh.text());
+        assert_eq!(pose(&template), start, "the template's robot stays put");
+        assert_ne!(pose(&copied_robot), start, "the copy's robot drove");
+        assert_eq!(pose(&copied_robot), pose(&fresh_robot));
+    }
 
     #[test]
     fn polls_stay_on_the_grid_and_skip_what_cannot_change() {
