@@ -228,13 +228,32 @@ impl Model {
     /// `user` (fresh instances, bound to the copy's host state, in the
     /// order of this model's) made copies of this model's; the host
     /// commands and utility offsets are left for the caller to add. `None`
-    /// if something cannot be copied: a module ([`Module::copy_from`]), a
-    /// task, a post-event hook, a queue shared with other models.
+    /// if something cannot be copied (see [`Model::copy_modules`], a task,
+    /// a queue shared with other models).
     pub(crate) fn copy_with(
         &self,
         user: Vec<Box<dyn Module + Send>>,
         output: Output,
     ) -> Option<Model> {
+        let modules = self.copy_modules(user)?;
+        Some(Model {
+            k: self.k.try_copy(output)?,
+            modules,
+            procedural: self.procedural.clone(),
+            hosts: Hosts::default(),
+            offsets: UtilityOffsets::default(),
+            events: self.events,
+            real_time: self.real_time,
+            clear_listeners: self.clear_listeners.clone(),
+            post_event_hooks: Vec::new(),
+        })
+    }
+
+    /// The modules of a copy ([`Model::copy_with`]): the built-in ones
+    /// made afresh, the user's given, each made a copy of this model's.
+    /// `None` if one cannot be ([`Module::copy_from`]) or the model has a
+    /// post-event hook (the host's, not copied).
+    pub(crate) fn copy_modules(&self, user: Vec<Box<dyn Module + Send>>) -> Option<Modules> {
         let builtin = crate::modules::BUILTIN_MODULES;
         if !self.post_event_hooks.is_empty() || self.modules.len() != builtin.len() + user.len() {
             return None;
@@ -255,17 +274,7 @@ impl Model {
             }
             modules.push(Some(fresh));
         }
-        Some(Model {
-            k: self.k.try_copy(output)?,
-            modules,
-            procedural: self.procedural.clone(),
-            hosts: Hosts::default(),
-            offsets: UtilityOffsets::default(),
-            events: self.events,
-            real_time: self.real_time,
-            clear_listeners: self.clear_listeners.clone(),
-            post_event_hooks: Vec::new(),
-        })
+        Some(modules)
     }
 
     pub fn module<T: 'static>(&self) -> Option<&T> {

@@ -51,7 +51,7 @@ impl Devices {
     /// A copy for a copied model; none while a task listens (a task is the
     /// host's, not copied).
     pub(crate) fn try_copy(&self) -> Option<Devices> {
-        self.tasks.is_empty().then(|| Devices {
+        (!self.has_tasks()).then(|| Devices {
             keyboard: self.keyboard,
             cursor: self.cursor,
             needs_mouse: self.needs_mouse,
@@ -59,6 +59,10 @@ impl Devices {
             windows: self.windows.clone(),
             tasks: Vec::new(),
         })
+    }
+    /// Whether a task listens.
+    pub(crate) fn has_tasks(&self) -> bool {
+        !self.tasks.is_empty()
     }
     pub fn keyboard_installed(&self) -> bool {
         self.keyboard

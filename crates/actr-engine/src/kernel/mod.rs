@@ -211,11 +211,16 @@ impl Kernel {
         }
     }
 
+    /// Whether [`Kernel::try_copy`] can copy it.
+    pub(crate) fn copyable(&self) -> bool {
+        !self.queue.shares_sequence() && !self.devices.has_tasks()
+    }
+
     /// A copy writing to `output`, for a copy of the model (a model file
     /// compiled once, copied per subject); `None` when it cannot be copied:
     /// its queue shares a sequence with other models, or a task listens.
     pub(crate) fn try_copy(&self, output: Output) -> Option<Kernel> {
-        if self.queue.shares_sequence() {
+        if !self.copyable() {
             return None;
         }
         Some(Kernel {

@@ -125,9 +125,10 @@ impl Engine {
         let (Some(model), Some(definition)) = (self.models.pop(), self.definitions.pop()) else {
             return Err(copy_refused("it defines no model"));
         };
-        // Refused now rather than at the first copy.
+        // Refused now rather than at the first copy (the modules are what
+        // may refuse; the kernel's and procedural system's state copy).
         let user = self.module_factories.iter().map(|f| f()).collect();
-        if model.copy_with(user, Output::sink()).is_none() {
+        if !model.k.copyable() || model.copy_modules(user).is_none() {
             return Err(copy_refused(
                 "a module, a task or a post-event hook of it cannot be copied",
             ));
