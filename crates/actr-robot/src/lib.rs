@@ -825,7 +825,11 @@ mod tests {
         let (out, copied, _) = actr_engine::Output::capture();
         let mut e = engine_on(&copied_robot, out);
         e.instantiate(&compiled).unwrap().run(1.0);
-        assert!(fresh.text().contains("PRODUCTION-FIRED GO"), "{}", fresh.text());
+        assert!(
+            fresh.text().contains("PRODUCTION-FIRED GO"),
+            "{}",
+            fresh.text()
+        );
         assert_eq!(copied.text(), fresh.text());
         assert_eq!(pose(&template), start, "the template's robot stays put");
         assert_ne!(pose(&copied_robot), start, "the copy's robot drove");

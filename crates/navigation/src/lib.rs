@@ -17,6 +17,7 @@ use std::sync::{Arc, Mutex};
 use actr_engine::{Engine, Model, Output};
 use maze::{Maze, PathRecorder, SimConfig, SimRobot};
 
+mod compiled;
 pub mod host;
 pub mod observe;
 pub mod record;
@@ -161,7 +162,16 @@ pub fn run_subject(
     )));
     let shared: actr_robot::SharedRobot = sim.clone();
     let restart = restart_at_start(&sim, &maze);
-    run_with_robot(maze, shared, Some(restart), config, output)
+    let body = sim_config(&config.settings.nav);
+    run_observed(
+        maze,
+        shared,
+        Some(restart),
+        config,
+        output,
+        None,
+        Some(&body),
+    )
 }
 
 /// An engine with the robot's modules and the navigation host registered,
@@ -207,7 +217,7 @@ pub fn run_with_robot(
     config: &SubjectConfig,
     output: Output,
 ) -> Result<SubjectResult, NavError> {
-    run_observed(maze, robot, restart, config, output, None)
+    run_observed(maze, robot, restart, config, output, None, None)
 }
 
 /// [`run_subject`], with the run's event log ([`record`]).
@@ -243,10 +253,14 @@ pub fn record_with_robot(
     let mut recorder = record::Recorder::new(&maze, config, kind, estimated);
     let robot = recorder.tap_robot(robot, &maze, &config.settings.nav);
     let output = recorder.tap_output(output, config.trace);
-    let result = run_observed(maze, robot, restart, config, output, Some(&recorder))?;
+    let result = run_observed(maze, robot, restart, config, output, Some(&recorder), None)?;
     Ok((result, recorder.finish()))
 }
 
+/// Run a subject; `body`: the simulator's settings when the robot is a
+/// fresh `SimRobot` at the start, which lets the subject run a copy of the
+/// model compiled once for that body ([`compiled`]) — a robot of another
+/// kind, or one a recorder taps, loads the file.
 fn run_observed(
     maze: Arc<Maze>,
     robot: actr_robot::SharedRobot,
@@ -254,6 +268,7 @@ fn run_observed(
     config: &SubjectConfig,
     output: Output,
     recorder: Option<&record::Recorder>,
+    body: Option<&SimConfig>,
 ) -> Result<SubjectResult, NavError> {
     let mut nav = host::NavState::new(maze.clone(), restart);
     nav.observer = config.observer.clone();
@@ -264,10 +279,18 @@ fn run_observed(
     // A recorder reads the trace, so the engine prints it (to the
     // recorder, and on only if asked).
     engine.options.quiet = !config.trace && recorder.is_none();
-    engine.load_forms(config.model.forms())?;
-    let model = engine
-        .model_mut()
-        .ok_or_else(|| NavError::Setup("the model file defines no model".into()))?;
+    let model = match body {
+        Some(body) => config
+            .model
+            .templates
+            .load(&mut engine, &maze, body, config)?,
+        None => {
+            engine.load_forms(config.model.forms())?;
+            engine
+                .model_mut()
+                .ok_or_else(|| NavError::Setup("the model file defines no model".into()))?
+        }
+    };
     apply_settings(model, config)?;
     model.set_real_time(config.real_time);
     if let Some(r) = recorder {

@@ -10,13 +10,27 @@ use crate::NavError;
 /// The bundled model file's text.
 pub const BUNDLED_MODEL: &str = include_str!("../../../models/navigation.lisp");
 
-/// A model file, read and parsed.
-#[derive(Clone, Debug)]
+/// A model file, read and parsed (and compiled once for each body it runs
+/// with, as subjects need it: `compiled.rs`).
+#[derive(Debug)]
 pub struct ModelSource {
     /// Where it came from: `None` for the bundled model.
     pub path: Option<PathBuf>,
     text: String,
     forms: Vec<Sexpr>,
+    pub(crate) templates: crate::compiled::Templates,
+}
+
+/// A clone compiles again when it runs (compiled models are not cloned).
+impl Clone for ModelSource {
+    fn clone(&self) -> ModelSource {
+        ModelSource {
+            path: self.path.clone(),
+            text: self.text.clone(),
+            forms: self.forms.clone(),
+            templates: Default::default(),
+        }
+    }
 }
 
 impl ModelSource {
@@ -30,7 +44,12 @@ impl ModelSource {
             path: name,
             message: e.to_string(),
         })?;
-        Ok(ModelSource { path, text, forms })
+        Ok(ModelSource {
+            path,
+            text,
+            forms,
+            templates: Default::default(),
+        })
     }
 
     /// The model bundled with cognav.

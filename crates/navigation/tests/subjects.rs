@@ -250,3 +250,41 @@ fn the_distance_computation_counts_with_human_like_errors() {
         .sum();
     assert!(noisy > 0, "noisy counting never erred");
 }
+
+/// The trace, warnings and firings of a subject.
+fn traced(run: impl FnOnce(Output) -> navigation::SubjectResult) -> (String, String, u64) {
+    let (out, trace, warnings) = Output::capture();
+    let r = run(out);
+    (trace.text(), warnings.text(), r.firings)
+}
+
+#[test]
+fn a_subject_runs_the_same_from_the_model_compiled_once_as_from_the_file() {
+    let maze = env("maze2-center");
+    let mut config = SubjectConfig::new(Strategy::Gaussian, 3);
+    config.time_s = 1500.0;
+    config.trace = true;
+    // A source of its own: compiled by the first subject here.
+    config.model = Arc::new(navigation::ModelSource::bundled());
+    // From the file: a robot run_subject does not know loads it.
+    let loaded = traced(|out| {
+        let sim = Arc::new(Mutex::new(SimRobot::with_config(
+            maze.clone(),
+            navigation::sim_config(&config.settings.nav),
+        )));
+        let restart = navigation::restart_at_start(&sim, &maze);
+        run_with_robot(maze.clone(), sim, Some(restart), &config, out).expect("runs")
+    });
+    assert!(
+        loaded.0.contains("PRODUCTION-FIRED START-RUN"),
+        "{}",
+        loaded.0
+    );
+    for subject in ["the first (compiling)", "the second"] {
+        let copied = traced(|out| run_subject(maze.clone(), &config, out).expect("runs"));
+        assert!(
+            copied == loaded,
+            "{subject} subject's copy differs from the file's run"
+        );
+    }
+}
