@@ -90,7 +90,9 @@ impl Templates {
 
 /// The file compiled with a body of its own (a robot at the start, host
 /// state no subject uses); `None` if it does not compile once — then every
-/// subject loads it, and meets its load error if it has one.
+/// subject loads it, and meets its load error if it has one. A file that
+/// runs its model while it loads is not compiled once: the run would move
+/// the template's robot, not the subject's.
 fn compile(key: &Key, config: &SubjectConfig) -> Option<CompiledModel> {
     let sim = Arc::new(Mutex::new(SimRobot::with_config(
         key.maze.clone(),
@@ -100,5 +102,8 @@ fn compile(key: &Key, config: &SubjectConfig) -> Option<CompiledModel> {
     let p = &config.settings.nav;
     let mut engine = crate::engine_for(sim, &state, p, config.strategy, Output::sink());
     engine.options.quiet = key.quiet;
-    engine.compile(config.model.forms()).ok()
+    engine
+        .compile(config.model.forms())
+        .ok()
+        .filter(|c| c.model().events() == 0)
 }

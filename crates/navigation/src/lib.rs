@@ -10,7 +10,8 @@
 //! * the strategies of the paper ([`strategy`]) and the named parameters
 //!   ([`settings`]);
 //! * the runner ([`run_subject`]) that records every completed run and,
-//!   from declarative memory, every decision.
+//!   from declarative memory, every decision; it runs a copy of the model
+//!   file compiled once (`compiled.rs`), not the file loaded again.
 
 use std::sync::{Arc, Mutex};
 

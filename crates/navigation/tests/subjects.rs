@@ -288,3 +288,35 @@ fn a_subject_runs_the_same_from_the_model_compiled_once_as_from_the_file() {
         );
     }
 }
+
+#[test]
+fn a_model_file_that_runs_while_it_loads_runs_each_subject_on_its_own_robot() {
+    let maze = env("maze2-center");
+    let dir = std::env::temp_dir().join(format!("nav-runs-at-load-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("runs.lisp");
+    // Seeded: the run at load comes before the subject's seed.
+    let text = format!(
+        "{}\n(sgp :seed (7 0))\n(run 5)\n",
+        navigation::BUNDLED_MODEL
+    );
+    std::fs::write(&file, text).unwrap();
+    let mut config = SubjectConfig::new(Strategy::Gaussian, 3);
+    config.time_s = 100.0;
+    config.trace = true;
+    config.model = Arc::new(navigation::ModelSource::from_file(&file).unwrap());
+    let loaded = traced(|out| {
+        let sim = Arc::new(Mutex::new(SimRobot::with_config(
+            maze.clone(),
+            navigation::sim_config(&config.settings.nav),
+        )));
+        let restart = navigation::restart_at_start(&sim, &maze);
+        run_with_robot(maze.clone(), sim, Some(restart), &config, out).expect("runs")
+    });
+    assert!(loaded.0.contains("NXT-MOTOR"), "{}", loaded.0);
+    for _ in 0..2 {
+        let r = traced(|out| run_subject(maze.clone(), &config, out).expect("runs"));
+        assert!(r == loaded, "a subject's run differs from the file's");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
