@@ -338,7 +338,7 @@ fn keyboard_column() -> ModuleId {
 }
 
 /// The module of the KEYBOARD column: delivers `output-key`.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct KeyboardDevice;
 
 impl Module for KeyboardDevice {
@@ -353,6 +353,7 @@ impl Module for KeyboardDevice {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 #[cfg(test)]

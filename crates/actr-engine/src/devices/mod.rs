@@ -48,6 +48,22 @@ pub struct Devices {
 }
 
 impl Devices {
+    /// A copy for a copied model; none while a task listens (a task is the
+    /// host's, not copied).
+    pub(crate) fn try_copy(&self) -> Option<Devices> {
+        (!self.has_tasks()).then(|| Devices {
+            keyboard: self.keyboard,
+            cursor: self.cursor,
+            needs_mouse: self.needs_mouse,
+            microphone: self.microphone,
+            windows: self.windows.clone(),
+            tasks: Vec::new(),
+        })
+    }
+    /// Whether a task listens.
+    pub(crate) fn has_tasks(&self) -> bool {
+        !self.tasks.is_empty()
+    }
     pub fn keyboard_installed(&self) -> bool {
         self.keyboard
     }
@@ -306,7 +322,7 @@ impl Kernel {
 
 /// The module of the `NONE` column: runs the tasks' traced events
 /// ([`TaskContext::schedule_traced`]).
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct TracedTaskRunner;
 
 impl Module for TracedTaskRunner {
@@ -319,10 +335,11 @@ impl Module for TracedTaskRunner {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }
 
 /// The module of the `TASK` column: runs the tasks' scheduled events.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct TaskRunner;
 
 impl Module for TaskRunner {
@@ -335,4 +352,5 @@ impl Module for TaskRunner {
         }
     }
     crate::module_any!();
+    crate::module_copy!();
 }
