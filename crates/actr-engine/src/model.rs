@@ -303,6 +303,7 @@ impl Model {
                 std::thread::sleep(target - now);
             }
         };
+        self.k.check_esc_once();
         // Firings at the current instant, for the runaway guard.
         let mut instant = self.k.now;
         let mut firings_now = 0u64;
@@ -378,6 +379,7 @@ impl Model {
 
     /// Execute the next event; true when it was a break.
     pub(crate) fn execute_next(&mut self) -> bool {
+        self.k.check_esc_once();
         let Some((t, event)) = self.k.queue.pop() else {
             return false;
         };

@@ -409,7 +409,7 @@ fn warnings_do_not_echo_huge_symbols_or_control_bytes() {
         "{err}"
     );
     assert!(
-        err.contains("is not the name of a valid parameter"),
+        err.contains("is not the name of an available parameter"),
         "{err}"
     );
 

@@ -535,40 +535,10 @@ const CASES: &[Case] = &[
     },
     // ---- parameters --------------------------------------------------------
     Case {
-        name: "sgp_esc_not_boolean",
-        src: &["(define-model m", "  (sgp :esc 3))"],
-        at: (2, 13),
-        says: "bad value 3 for parameter :esc",
-    },
-    Case {
-        name: "sgp_lf_negative",
-        src: &["(define-model m", "  (sgp :esc t :lf -1))"],
-        at: (2, 19),
-        says: "bad value -1 for parameter :lf",
-    },
-    Case {
-        name: "sgp_trace_detail_unknown",
-        src: &["(define-model m", "  (sgp :trace-detail loud))"],
-        at: (2, 22),
-        says: "must be high, medium or low",
-    },
-    Case {
-        name: "sgp_seed_not_a_list",
-        src: &["(define-model m", "  (sgp :seed 5))"],
-        at: (2, 14),
-        says: "bad value 5 for parameter :seed",
-    },
-    Case {
         name: "chunk_type_bad_slot",
         src: &["(define-model m", "  (chunk-type task (a)))"],
         at: (2, 20),
         says: "is not a slot",
-    },
-    Case {
-        name: "sgp_seed_negative",
-        src: &["(define-model m", "  (sgp :seed (1 -2)))"],
-        at: (2, 14),
-        says: "two non-negative integers",
     },
     Case {
         name: "sgp_non_keyword",
@@ -977,4 +947,33 @@ fn goal_focus_of_an_undefined_chunk_warns_and_carries_on() {
         "#|Warning: NOBODY is not the name of a chunk in the current model - goal-focus failed |#\n"
     );
     assert!(stdout.contains("Stopped because no events left to process"));
+}
+
+#[test]
+fn a_bad_parameter_value_warns_in_actr_words_and_the_model_goes_on() {
+    // ACT-R's sgp checks each value, warns with the parameter's own
+    // wording, leaves the parameter as it was and goes on (7.27.7's
+    // test-and-set-parameter-value); the model still runs.
+    let dir = scratch_dir();
+    let path = dir.join("bad-values.lisp");
+    let text =
+        "(define-model m\n  (sgp :esc 3)\n  (sgp :esc t :lf -1)\n  (sgp :trace-detail loud)\n  \
+                (sgp :seed 5)\n  (sgp :seed (1 -2))\n  (sgp :trace-detail low :lf))\n(run 1)\n";
+    std::fs::write(&path, text).expect("write the model");
+    let out = run_file(&path);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert_eq!(
+        stderr,
+        "#|Warning: Parameter :ESC cannot take value 3 because it must be either t or nil. |#\n\
+         #|Warning: Parameter :LF cannot take value -1 because it must be a non-negative number. |#\n\
+         #|Warning: Parameter :TRACE-DETAIL cannot take value LOUD because it must be Must be one of high, medium, or low. |#\n\
+         #|Warning: Parameter :SEED cannot take value 5 because it must be a list of two non-negative integers. |#\n\
+         #|Warning: Parameter :SEED cannot take value (1 -2) because it must be a list of two non-negative integers. |#\n\
+         #|Warning: Odd number of parameters and values passed to sgp. |#\n"
+    );
+    // :trace-detail stayed medium (the odd-length sgp set nothing).
+    assert!(stdout.contains("CONFLICT-RESOLUTION"), "{stdout}");
 }

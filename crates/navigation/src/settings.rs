@@ -298,7 +298,7 @@ fn check_actr(name: &str, v: &ParamValue) -> Result<(), SettingsError> {
     let m = e.model_mut().ok_or_else(|| bad("no model".into()))?;
     m.set_parameter(name, v).map_err(|e| bad(e.to_string()))?;
     let warnings = warnings.text();
-    if warnings.contains("not the name of a valid parameter") {
+    if warnings.contains("not the name of an available parameter") {
         return Err(bad("not a parameter of cognav's ACT-R".into()));
     }
     Ok(())

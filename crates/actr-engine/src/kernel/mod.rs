@@ -20,6 +20,7 @@ pub mod chunk;
 pub mod dm;
 pub mod forms;
 pub mod module;
+pub(crate) mod param_docs;
 pub mod params;
 pub mod random;
 pub mod retrieval;
@@ -175,6 +176,18 @@ pub struct Kernel {
     /// Events this engine runs that the reference skips (their
     /// precondition failed): not counted by the reference.
     pub(crate) skipped_events: u64,
+    /// Chunks made without ACT-R's "Creating chunk" warning for a name in
+    /// a production's full request (which ACT-R leaves to the module): the
+    /// warning comes when something that does create chunks first meets
+    /// the name (add-dm, another production's test, a goal request's chunk).
+    unannounced: Vec<ChunkId>,
+    /// ACT-R's central-parameters module checks at the model's first event
+    /// (a maintenance event at time 0 scheduled by its reset) whether
+    /// subsymbolic parameters were set while `:esc` is nil.
+    pub(crate) esc_check_due: bool,
+    /// Each parameter `sgp` set, with its value as Lisp prints it, for
+    /// `sgp`'s printing of current values (the last setting wins).
+    pub(crate) param_texts: Vec<(String, String)>,
 }
 
 impl Kernel {
@@ -208,6 +221,9 @@ impl Kernel {
             detail_override: None,
             unscheduled_events: 0,
             skipped_events: 0,
+            unannounced: Vec::new(),
+            esc_check_due: true,
+            param_texts: Vec::new(),
         }
     }
 
@@ -287,6 +303,9 @@ impl Kernel {
         buffer: BufferId,
         slots: Vec<(crate::symbols::SlotId, Value)>,
     ) -> ChunkId {
+        for &(_, v) in &slots {
+            self.announce(Some(v));
+        }
         if self.buffer(buffer).chunk.is_some() {
             self.clear_buffer(buffer);
         }
@@ -394,6 +413,9 @@ impl Kernel {
 
     /// Change slots of the chunk in a buffer (`=buf> slot value`).
     pub fn mod_buffer_chunk(&mut self, buffer: BufferId, mods: &[SlotSpec]) {
+        for m in mods {
+            self.announce(m.value);
+        }
         if let Some(chunk) = self.buffer(buffer).chunk {
             let c = self.chunks.chunk_mut(chunk);
             for m in mods {
@@ -676,9 +698,48 @@ impl Kernel {
     pub fn chunk_for_name(&mut self, name: &str) -> ChunkId {
         let sym = self.names.symbol(name);
         if let Some(c) = self.chunks.find(sym) {
+            self.announce(Some(Value::Chunk(c)));
             return c;
         }
         self.warn(&format!("Creating chunk {name} with no slots"));
         self.chunks.create(sym, Vec::new())
+    }
+
+    /// The reference's warning when subsymbolic parameters differ from
+    /// their defaults but `:esc` is nil, once, before the model's first
+    /// event runs.
+    pub(crate) fn check_esc_once(&mut self) {
+        if std::mem::take(&mut self.esc_check_due) && self.params.subsymbolic_set_without_esc() {
+            self.warn("Subsymbolic parameters have been set but :esc is currently nil.");
+        }
+    }
+
+    /// The chunk of a name in a production's full request (`+buffer> slot
+    /// value`), made without a warning if there is none: ACT-R's procedural
+    /// module creates no chunks for those values, the module reads them.
+    pub(crate) fn chunk_for_request_name(&mut self, name: &str) -> ChunkId {
+        let sym = self.names.symbol(name);
+        if let Some(c) = self.chunks.find(sym) {
+            return c;
+        }
+        let c = self.chunks.create(sym, Vec::new());
+        self.unannounced.push(c);
+        c
+    }
+
+    /// Give the "Creating chunk" warning for a value made by
+    /// [`Kernel::chunk_for_request_name`], once, when a chunk is first
+    /// made with it or a form that creates chunks names it.
+    pub(crate) fn announce(&mut self, v: Option<Value>) {
+        if self.unannounced.is_empty() {
+            return;
+        }
+        if let Some(Value::Chunk(c)) = v {
+            if let Some(i) = self.unannounced.iter().position(|&u| u == c) {
+                self.unannounced.swap_remove(i);
+                let name = self.chunk_name(c).to_string();
+                self.warn(&format!("Creating chunk {name} with no slots"));
+            }
+        }
     }
 }

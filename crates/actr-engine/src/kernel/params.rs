@@ -277,6 +277,38 @@ pub fn name_list(v: &Sexpr) -> Result<Vec<String>, String> {
         .collect()
 }
 
+/// `:do-not-harvest` and `:do-not-query` as the reference's procedural
+/// module sets them: a name adds the buffer to the list (newest first; the
+/// goal, temporal and vision modules put theirs there at reset), `(:remove
+/// name)` takes it off, nil empties it. A list of names adds each.
+fn add_or_remove(list: &mut Vec<String>, v: &Sexpr) -> Result<(), String> {
+    if let Some([head, name]) = v.as_list() {
+        if head.as_keyword() == Some("REMOVE") {
+            let name = name
+                .as_symbol()
+                .map(str::to_string)
+                .or_else(|| name.as_str().map(str::to_ascii_uppercase))
+                .ok_or("must be a name or (:remove name)")?;
+            list.retain(|b| *b != name);
+            return Ok(());
+        }
+    }
+    if is_nil(v) {
+        list.clear();
+        return Ok(());
+    }
+    let names = match v.as_str() {
+        Some(s) => vec![s.to_ascii_uppercase()],
+        None => name_list(v)?,
+    };
+    for name in names {
+        if !list.contains(&name) {
+            list.insert(0, name);
+        }
+    }
+    Ok(())
+}
+
 impl Params {
     /// Set one parameter from its Lisp value.
     pub fn set(&mut self, name: &str, v: &Sexpr) -> Result<SetOutcome, String> {
@@ -367,8 +399,8 @@ impl Params {
             "IU" => self.iu = number(v)?,
             "NU" => self.nu = number(v)?,
             "UT" => self.ut = number_or_nil(v)?,
-            "DO-NOT-HARVEST" => self.do_not_harvest = name_list(v)?,
-            "DO-NOT-QUERY" => self.do_not_query = name_list(v)?,
+            "DO-NOT-HARVEST" => add_or_remove(&mut self.do_not_harvest, v)?,
+            "DO-NOT-QUERY" => add_or_remove(&mut self.do_not_query, v)?,
             "UTILITY-OFFSETS" => self.utility_offsets = name_list(v)?,
             "RANDOMIZE-TIME" => {
                 self.randomize_time = if is_t(v) {
@@ -395,6 +427,33 @@ impl Params {
             _ => return Ok(SetOutcome::Unknown),
         }
         Ok(SetOutcome::Set)
+    }
+}
+
+impl Params {
+    /// Whether `:esc` is nil while a parameter the reference registers as
+    /// subsymbolic (the declarative module's :blc :ans :pas :lf :le :mp :ms
+    /// :md :rt :bll :mas, the utility module's :egs :ul :iu :nu :alpha)
+    /// differs from its default.
+    pub(crate) fn subsymbolic_set_without_esc(&self) -> bool {
+        let d = Params::default();
+        !self.esc
+            && (self.blc != d.blc
+                || self.ans != d.ans
+                || self.pas != d.pas
+                || self.lf != d.lf
+                || self.le != d.le
+                || self.mp != d.mp
+                || self.ms != d.ms
+                || self.md != d.md
+                || self.rt != d.rt
+                || self.bll != d.bll
+                || self.mas != d.mas
+                || self.egs != d.egs
+                || self.ul != d.ul
+                || self.iu != d.iu
+                || self.nu != d.nu
+                || self.alpha != d.alpha)
     }
 }
 
@@ -428,120 +487,3 @@ pub const ACCEPTED_WITHOUT_EFFECT: &[&str] = &[
     "PPM",
     "DUAL-EXECUTION-STAGES",
 ];
-
-/// A parameter's value as Lisp prints it, for `(sgp)`.
-fn lisp_bool(b: bool) -> String {
-    if b { "T" } else { "NIL" }.to_string()
-}
-
-fn lisp_num(x: Option<f32>) -> String {
-    x.map_or_else(|| "NIL".to_string(), crate::value::format_f32)
-}
-
-fn lisp_names(v: &[String]) -> String {
-    if v.is_empty() {
-        "NIL".to_string()
-    } else {
-        format!("({})", v.join(" "))
-    }
-}
-
-impl Params {
-    /// The core parameters and their values, in the order `set` lists
-    /// them, for `(sgp)` with no arguments.
-    pub fn printed(&self) -> Vec<(&'static str, String)> {
-        let n = |x: f32| crate::value::format_f32(x);
-        // `:act t` is the high level.
-        let level = |l: Option<Level>| match l {
-            None => "NIL".to_string(),
-            Some(Level::High) => "T".to_string(),
-            Some(l) => l.name().to_string(),
-        };
-        vec![
-            ("ESC", lisp_bool(self.esc)),
-            ("ER", lisp_bool(self.er)),
-            (
-                "OL",
-                match self.ol {
-                    OptimizedLearning::On => "T".into(),
-                    OptimizedLearning::Off => "NIL".into(),
-                    OptimizedLearning::Hybrid(k) => k.to_string(),
-                },
-            ),
-            ("BLL", lisp_num(self.bll)),
-            ("BLC", n(self.blc)),
-            ("ANS", lisp_num(self.ans)),
-            ("PAS", lisp_num(self.pas)),
-            ("LF", n(self.lf)),
-            ("LE", n(self.le)),
-            ("RT", n(self.rt)),
-            ("MAS", lisp_num(self.mas)),
-            ("MP", lisp_num(self.mp)),
-            ("MS", n(self.ms)),
-            ("MD", n(self.md)),
-            (
-                "NSJI",
-                match self.nsji {
-                    NegativeSji::Warn => "WARN".into(),
-                    NegativeSji::Allow => "T".into(),
-                    NegativeSji::ClampSilently => "NIL".into(),
-                },
-            ),
-            (
-                "DECLARATIVE-NUM-FINSTS",
-                self.declarative_num_finsts.to_string(),
-            ),
-            ("DECLARATIVE-FINST-SPAN", n(self.declarative_finst_span)),
-            ("ACT", level(self.act)),
-            ("NCNAR", lisp_bool(self.ncnar)),
-            ("DCNN", lisp_bool(self.dcnn)),
-            (
-                "SIM-HOOK",
-                match self.sim_hook {
-                    Some(SimHook::ChunkSlotValue) => "\"chunk-slot-value\"".into(),
-                    None => "NIL".into(),
-                },
-            ),
-            (
-                "CACHE-SIM-HOOK-RESULTS",
-                lisp_bool(self.cache_sim_hook_results),
-            ),
-            ("IGNORE-BUFFERS", lisp_names(&self.ignore_buffers)),
-            ("TRACE-DETAIL", self.trace_detail.name().to_string()),
-            ("V", lisp_bool(self.v)),
-            (
-                "MAX-SAME-TIME-FIRINGS",
-                self.max_same_time_firings
-                    .map_or("NIL".into(), |x| x.to_string()),
-            ),
-            ("DAT", n(self.dat)),
-            ("UL", lisp_bool(self.ul)),
-            ("ULT", lisp_bool(self.ult)),
-            ("EGS", n(self.egs)),
-            ("ALPHA", n(self.alpha)),
-            ("IU", n(self.iu)),
-            ("NU", n(self.nu)),
-            ("UT", lisp_num(self.ut)),
-            ("DO-NOT-HARVEST", lisp_names(&self.do_not_harvest)),
-            ("DO-NOT-QUERY", lisp_names(&self.do_not_query)),
-            ("UTILITY-OFFSETS", lisp_names(&self.utility_offsets)),
-            (
-                "RANDOMIZE-TIME",
-                self.randomize_time.map_or("NIL".into(), |x| x.to_string()),
-            ),
-            ("VPFT", lisp_bool(self.vpft)),
-            ("IMAGINAL-DELAY", n(self.imaginal_delay)),
-            ("VIDT", lisp_bool(self.vidt)),
-            ("VISUAL-ATTENTION-LATENCY", n(self.visual_attention_latency)),
-            ("VISUAL-NUM-FINSTS", self.visual_num_finsts.to_string()),
-            ("VISUAL-FINST-SPAN", n(self.visual_finst_span)),
-            ("VISUAL-ONSET-SPAN", n(self.visual_onset_span)),
-            (
-                "VISUAL-MOVEMENT-TOLERANCE",
-                n(self.visual_movement_tolerance),
-            ),
-            ("VIEWING-DISTANCE", n(self.viewing_distance)),
-            ("PIXELS-PER-INCH", n(self.pixels_per_inch)),
-        ]
-    }
-}

@@ -865,6 +865,7 @@ fn production(
             k: &mut m.k,
             query_items: &query_items,
             commands: &has,
+            in_full_request: false,
         };
         c.production(form, args)?
     };
@@ -987,13 +988,31 @@ fn slot_pairs(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<Vec<SlotSpec
 }
 
 pub(crate) fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    sgp_with(m, args, span, false)
+}
+
+/// `sgp` from Rust: a value that is not valid is an error, not the
+/// reference's warning.
+pub(crate) fn sgp_strict(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    sgp_with(m, args, span, true)
+}
+
+fn sgp_with(m: &mut Model, args: &[Sexpr], span: Span, strict: bool) -> Result<(), EngineError> {
     if args.is_empty() {
-        print_parameters(&mut m.k);
+        print_parameters(m);
         return Ok(());
     }
-    let mut i = 0;
-    while i < args.len() {
-        let kx = &args[i];
+    if args.iter().all(|a| a.as_keyword().is_some()) {
+        print_named_parameters(m, args);
+        return Ok(());
+    }
+    if args.len() % 2 == 1 {
+        m.k.warn("Odd number of parameters and values passed to sgp.");
+        return Ok(());
+    }
+    let _ = span;
+    for pair in args.chunks(2) {
+        let (kx, v) = (&pair[0], &pair[1]);
         let name = kx
             .as_keyword()
             .ok_or_else(|| {
@@ -1003,90 +1022,171 @@ pub(crate) fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), Engin
                 )
             })?
             .to_string();
-        let Some(v) = args.get(i + 1) else {
-            // A lone name reads the parameter; nothing to set.
-            return Ok(());
-        };
-        i += 2;
-        let bad = |msg: String| {
-            err(
-                v.span,
-                format!(
-                    "bad value {v} for parameter :{}: {msg}",
-                    name.to_lowercase()
-                ),
-            )
-        };
-        if name == "SEED" {
-            let list = v
-                .as_list()
-                .ok_or_else(|| bad("must be a list of two integers".into()))?;
-            let nums: Vec<i64> = list.iter().filter_map(Sexpr::as_i64).collect();
-            match nums.as_slice() {
-                [a, b] if *a >= 0 && *b >= 0 && list.len() == 2 => {
-                    m.k.rng = ActrRandom::new(*a as u64, *b as u64);
-                }
-                _ => return Err(bad("must be a list of two non-negative integers".into())),
-            }
-            continue;
-        }
-        // Source spreads of buffers (:ga, :imaginal-activation, …).
-        let spread_buffer =
-            m.k.buffers
-                .iter()
-                .position(|b| b.spread_param.as_deref() == Some(name.as_str()));
-        if let Some(b) = spread_buffer {
-            let x = v
-                .as_number()
-                .map(|n| n.as_f32())
-                .ok_or_else(|| bad("must be a number".into()))?;
-            m.k.buffers[b].spread = x;
-            continue;
-        }
-        if name == "UTILITY-OFFSETS" {
-            for f in crate::params::name_list(v).map_err(bad)? {
-                if !m.offsets.contains_key(&f) {
-                    return Err(bad(format!(
-                        "{} is not a registered utility-offset function",
-                        f.to_lowercase()
-                    )));
+        match set_parameter(m, &name, v) {
+            Ok(true) => {
+                record_param_text(&mut m.k, &name, v);
+                if matches!(name.as_str(), "ESC" | "DAT" | "UL" | "IU")
+                    && !m.procedural.productions.is_empty()
+                {
+                    // The reference's utility module says so whenever it
+                    // hears of one of these once the model has productions.
+                    m.k.warn("Changing procedural parameters when productions exist unsupported.");
+                    m.k.warn("Results may not be what one expects.");
                 }
             }
-        }
-        match m.k.params.set(&name, v).map_err(bad)? {
-            SetOutcome::Set => {
-                if name == "UL" && m.k.params.ul && !m.k.params.esc {
-                    // As the reference: learning needs :esc t (checked at run).
+            Ok(false) => m.k.warn(&format!(
+                "Parameter :{name} is not the name of an available parameter"
+            )),
+            Err(bad) => match (bad, crate::kernel::param_docs::param_doc(&name)) {
+                // The reference warns, leaves the value as it was and goes on.
+                (BadParam::Invalid(_), Some(doc)) if !strict => {
+                    let shown = if v.is_nil() {
+                        "NIL".to_string()
+                    } else {
+                        v.to_string()
+                    };
+                    m.k.warn(&format!(
+                        "Parameter :{name} cannot take value {shown} because it must be {}.",
+                        doc.warning
+                    ));
                 }
-                continue;
-            }
-            SetOutcome::Unknown => {}
-        }
-        let mut handled = false;
-        for idx in 0..m.modules.len() {
-            if let Some(mut module) = m.modules[idx].take() {
-                let r = module.set_param(&mut m.k, &name, v);
-                m.modules[idx] = Some(module);
-                if let Some(r) = r {
-                    r.map_err(bad)?;
-                    handled = true;
-                    break;
+                (BadParam::Invalid(msg) | BadParam::Unsupported(msg), _) => {
+                    return Err(err(
+                        v.span,
+                        format!(
+                            "bad value {v} for parameter :{}: {msg}",
+                            name.to_lowercase()
+                        ),
+                    ))
                 }
-            }
+            },
         }
-        if handled
-            || ACCEPTED_WITHOUT_EFFECT.contains(&name.as_str())
-            || crate::modules::accepts_param(&name)
-        {
-            continue;
-        }
-        m.k.warn(&format!(
-            "Parameter :{} is not the name of a valid parameter",
-            name
-        ));
     }
-    let _ = span;
     Ok(())
+}
+
+/// Why `sgp` could not set a parameter.
+enum BadParam {
+    /// Not a value the parameter takes (the reference warns).
+    Invalid(String),
+    /// A value the reference may take but cognav cannot run: a
+    /// `:utility-offsets` function the host did not register.
+    Unsupported(String),
+}
+
+impl From<String> for BadParam {
+    fn from(s: String) -> Self {
+        BadParam::Invalid(s)
+    }
+}
+
+impl From<&str> for BadParam {
+    fn from(s: &str) -> Self {
+        BadParam::Invalid(s.to_string())
+    }
+}
+
+/// Set one parameter: Ok(true) when set, Ok(false) when no module has it,
+/// Err(why) when the value is not one it can take.
+fn set_parameter(m: &mut Model, name: &str, v: &Sexpr) -> Result<bool, BadParam> {
+    if name == "SEED" {
+        let list = v.as_list().ok_or("must be a list of two integers")?;
+        let nums: Vec<i64> = list.iter().filter_map(Sexpr::as_i64).collect();
+        return match nums.as_slice() {
+            [a, b] if *a >= 0 && *b >= 0 && list.len() == 2 => {
+                m.k.rng = ActrRandom::new(*a as u64, *b as u64);
+                Ok(true)
+            }
+            _ => Err("must be a list of two non-negative integers".into()),
+        };
+    }
+    // Source spreads of buffers (:ga, :imaginal-activation, …).
+    let spread_buffer =
+        m.k.buffers
+            .iter()
+            .position(|b| b.spread_param.as_deref() == Some(name));
+    if let Some(b) = spread_buffer {
+        let x = v
+            .as_number()
+            .map(|n| n.as_f32())
+            .ok_or("must be a number")?;
+        m.k.buffers[b].spread = x;
+        return Ok(true);
+    }
+    if name == "UTILITY-OFFSETS" {
+        for f in crate::params::name_list(v)? {
+            if !m.offsets.contains_key(&f) {
+                return Err(BadParam::Unsupported(format!(
+                    "{} is not a registered utility-offset function",
+                    f.to_lowercase()
+                )));
+            }
+        }
+    }
+    if let SetOutcome::Set = m.k.params.set(name, v).map_err(BadParam::Invalid)? {
+        return Ok(true);
+    }
+    for idx in 0..m.modules.len() {
+        if let Some(mut module) = m.modules[idx].take() {
+            let r = module.set_param(&mut m.k, name, v);
+            m.modules[idx] = Some(module);
+            if let Some(r) = r {
+                return r.map(|()| true).map_err(BadParam::Invalid);
+            }
+        }
+    }
+    Ok(ACCEPTED_WITHOUT_EFFECT.contains(&name) || crate::modules::accepts_param(name))
+}
+
+/// A production parameter's value as the reference prints it: a number as
+/// `~6,3F`, anything else as `~6@S`.
+fn spp_value_text(v: Option<f32>) -> String {
+    match v {
+        Some(x) => format!("{x:6.3}"),
+        None => format!("{:>6}", "NIL"),
+    }
+}
+
+/// `(spp name)` / `(spp name :u ...)`: the reference's
+/// production-parameter-fct print, `Parameters for production NAME:` then
+/// a line per parameter (all of them: `:utility` under `:esc`, `:u`, `:at`,
+/// and `:reward` and `:fixed-utility` under `:esc` and `:ul`).
+fn print_production_parameters(m: &mut Model, i: usize, names: &[Sexpr]) {
+    let p = &m.procedural.productions[i];
+    let name = m.k.names.symbol_name(p.name).to_string();
+    let at = Some(p.at_ms as f32 / 1000.0);
+    let fixed = if p.fixed_utility { "T" } else { "NIL" };
+    let mut lines = vec![format!("Parameters for production {name}:")];
+    if names.is_empty() {
+        let (esc, ul) = (m.k.params.esc, m.k.params.ul);
+        if esc {
+            lines.push(format!(" :utility {}", spp_value_text(p.utility)));
+        }
+        lines.push(format!(" :u  {}", spp_value_text(Some(p.u))));
+        lines.push(format!(" :at {}", spp_value_text(at)));
+        if esc && ul {
+            lines.push(format!(" :reward {}", spp_value_text(p.reward)));
+            lines.push(format!(" :fixed-utility {fixed:>6}"));
+        }
+    } else {
+        for n in names {
+            let key = n.as_keyword().unwrap_or_default();
+            let text = match key {
+                "NAME" => format!("{name:>6}"),
+                "UTILITY" => spp_value_text(p.utility),
+                "U" => spp_value_text(Some(p.u)),
+                "AT" => spp_value_text(at),
+                "REWARD" => spp_value_text(p.reward),
+                "FIXED-UTILITY" => format!("{fixed:>6}"),
+                _ => {
+                    m.k.warn(&format!("NO PARAMETER {key} DEFINED FOR PRODUCTIONS."));
+                    format!("{:>6}", ":ERROR")
+                }
+            };
+            lines.push(format!(" :{key} {text}"));
+        }
+    }
+    m.k.command_output(&lines.join("\n"));
 }
 
 pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
@@ -1103,9 +1203,13 @@ pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), Engin
         }
         return Ok(());
     }
-    let first = args
-        .first()
-        .ok_or_else(|| err(span, "spp needs a production name"))?;
+    let Some(first) = args.first() else {
+        // (spp): every production's parameters.
+        for i in 0..m.procedural.productions.len() {
+            print_production_parameters(m, i, &[]);
+        }
+        return Ok(());
+    };
     let names: Vec<&Sexpr> = match &first.kind {
         SexprKind::Symbol(_) => vec![first],
         SexprKind::List(l) => l.iter().collect(),
@@ -1123,6 +1227,12 @@ pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), Engin
         targets.push(i);
     }
     let rest = &args[1..];
+    if rest.iter().all(|a| a.as_keyword().is_some()) {
+        for &i in &targets {
+            print_production_parameters(m, i, rest);
+        }
+        return Ok(());
+    }
     if !rest.len().is_multiple_of(2) {
         return Err(err(span, "spp parameters and values must come in pairs"));
     }
@@ -1861,17 +1971,106 @@ fn print_dm(k: &mut Kernel, args: &[Sexpr]) -> Result<(), EngineError> {
     Ok(())
 }
 
-/// `(sgp)`: each core parameter with its value and default, one a line.
-/// The spec says only that they are printed with their defaults; this
-/// line format is cognav's own (not verified against ACT-R).
-fn print_parameters(k: &mut Kernel) {
-    let defaults = crate::params::Params::default().printed();
+/// Remember a parameter's value as set, as Lisp's `~S` prints it (a value
+/// that does not pass its test stops the load before it is used).
+fn record_param_text(k: &mut Kernel, name: &str, v: &Sexpr) {
+    let text = if v.is_nil() {
+        "NIL".to_string()
+    } else {
+        v.to_string()
+    };
+    match k.param_texts.iter_mut().find(|(n, _)| n == name) {
+        Some(entry) => entry.1 = text,
+        None => k.param_texts.push((name.to_string(), text)),
+    }
+}
+
+/// A parameter's current value as the reference's `sgp` prints it: the
+/// seed as `(seed draws)`, the buffer lists as they are now, a value the
+/// model set as it set it, otherwise the default.
+fn param_value_text(m: &Model, doc: &crate::kernel::param_docs::ParamDoc) -> String {
+    match doc.name {
+        "SEED" => {
+            let (seed, draws) = m.k.rng.state();
+            return format!("({seed} {draws})");
+        }
+        "DO-NOT-QUERY" | "DO-NOT-HARVEST" | "IGNORE-BUFFERS" => {
+            let names = match doc.name {
+                "DO-NOT-QUERY" => &m.k.params.do_not_query,
+                "DO-NOT-HARVEST" => &m.k.params.do_not_harvest,
+                _ => &m.k.params.ignore_buffers,
+            };
+            return if names.is_empty() {
+                "NIL".to_string()
+            } else {
+                format!("({})", names.join(" "))
+            };
+        }
+        _ => {}
+    }
+    m.k.param_texts
+        .iter()
+        .find(|(n, _)| n == doc.name)
+        .map_or_else(|| doc.default.to_string(), |(_, t)| t.clone())
+}
+
+/// `(sgp :name ...)`: a line per parameter the reference describes,
+/// `:NAME VALUE (default D) : DOC` (its `get-parameters`); a name it does
+/// not know prints nothing.
+fn print_named_parameters(m: &mut Model, args: &[Sexpr]) {
+    for a in args {
+        let Some(name) = a.as_keyword() else { continue };
+        if let Some(doc) = crate::kernel::param_docs::param_doc(name) {
+            let value = param_value_text(m, doc);
+            let line = format!(
+                ":{} {value} (default {}) : {}",
+                doc.name, doc.default, doc.doc
+            );
+            m.k.command_output(&line);
+        }
+    }
+}
+
+/// `(sgp)`: the reference's table (its `show-all-parameters`): for each
+/// module by name, a dashed header `NAME module`, then its parameters by
+/// name as `:NAME VALUE default: D : DOC`, the name, value and default
+/// columns each as wide as the widest entry of all the parameters (the
+/// name's one wider). The reference's table also holds the parameters of
+/// modules cognav lacks, so its widths can be larger than these.
+fn print_parameters(m: &mut Model) {
+    use crate::kernel::param_docs::PARAM_DOCS;
+    let values: Vec<String> = PARAM_DOCS.iter().map(|d| param_value_text(m, d)).collect();
+    let name_len = 1 + PARAM_DOCS.iter().map(|d| d.name.len()).max().unwrap_or(0);
+    let value_len = values.iter().map(String::len).max().unwrap_or(0);
+    let default_len = PARAM_DOCS
+        .iter()
+        .map(|d| d.default.len())
+        .max()
+        .unwrap_or(0);
+    let mut order: Vec<usize> = (0..PARAM_DOCS.len()).collect();
+    let module_key = |d: &crate::kernel::param_docs::ParamDoc| d.module.trim_start_matches(':');
+    order.sort_by(|&a, &b| {
+        let (x, y) = (&PARAM_DOCS[a], &PARAM_DOCS[b]);
+        (module_key(x), x.name).cmp(&(module_key(y), y.name))
+    });
     let mut text = String::new();
-    for ((name, value), (_, default)) in k.params.printed().into_iter().zip(defaults) {
-        text.push_str(&format!(":{name} {value} (default {default})\n"));
+    let mut module = "";
+    for i in order {
+        let d = &PARAM_DOCS[i];
+        if d.module != module {
+            module = d.module;
+            text.push_str(&format!(
+                "--------------------------------\n{module} module\n--------------------------------\n"
+            ));
+        }
+        let name = format!(":{}", d.name);
+        text.push_str(&format!(
+            "{name:<name_len$} {:<value_len$} default: {:<default_len$} : {}\n",
+            values[i], d.default, d.doc
+        ));
     }
     text.pop();
-    k.command_output(&text);
+    m.k.command_output(&text);
 }
 
 /// The longest time the clock can count to (integer ms), in seconds.

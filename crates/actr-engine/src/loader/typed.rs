@@ -44,7 +44,7 @@ fn keyword(name: &str) -> Sexpr {
 impl Model {
     /// `(sgp :name value)`; `name` with or without the colon.
     pub fn set_parameter(&mut self, name: &str, value: &ParamValue) -> Result<(), EngineError> {
-        crate::loader::sgp(self, &[keyword(name), value.to_sexpr()], Span::default())
+        crate::loader::sgp_strict(self, &[keyword(name), value.to_sexpr()], Span::default())
     }
 
     /// `(spp production :name value)`.

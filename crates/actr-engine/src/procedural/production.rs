@@ -289,6 +289,9 @@ pub struct Compiler<'a> {
     pub query_items: &'a dyn Fn(BufferId) -> Vec<String>,
     /// Names of host commands that `!eval!` and `!bind!` may call.
     pub commands: &'a dyn Fn(&str) -> bool,
+    /// Set while a full request's slots are read (`+b> slot v`, `*b> slot
+    /// v`): ACT-R creates no chunks for their values (no warning).
+    pub in_full_request: bool,
 }
 
 impl Compiler<'_> {
@@ -301,6 +304,9 @@ impl Compiler<'_> {
             // a chunk; the examples use it without defining a chunk.
             SexprKind::Symbol(s) if s.len() > 1 && s.starts_with('&') => {
                 Pattern::Const(Value::Symbol(self.k.names.symbol(s)))
+            }
+            SexprKind::Symbol(s) if self.in_full_request => {
+                Pattern::Const(Value::Chunk(self.k.chunk_for_request_name(s)))
             }
             SexprKind::Symbol(s) => Pattern::Const(Value::Chunk(self.k.chunk_for_name(s))),
             SexprKind::Keyword(s) => {
@@ -677,7 +683,10 @@ impl Compiler<'_> {
                                     Vec::new(),
                                 )
                             } else {
-                                let (t, s, p) = self.slot_list(items, &mut vars, true, true)?;
+                                self.in_full_request = true;
+                                let parsed = self.slot_list(items, &mut vars, true, true);
+                                self.in_full_request = false;
+                                let (t, s, p) = parsed?;
                                 (None, t, s, p)
                             };
                         actions.push(RhsAction::Request {
@@ -698,7 +707,10 @@ impl Compiler<'_> {
                                 ),
                             ));
                         }
-                        let (_, slots, _) = self.slot_list(items, &mut vars, false, false)?;
+                        self.in_full_request = true;
+                        let parsed = self.slot_list(items, &mut vars, false, false);
+                        self.in_full_request = false;
+                        let (_, slots, _) = parsed?;
                         actions.push(RhsAction::ModRequest { buffer, slots });
                         requested.push((buffer, false));
                     }

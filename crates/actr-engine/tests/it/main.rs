@@ -30,6 +30,7 @@ mod limits;
 mod matching;
 mod mechanisms;
 mod models;
+mod parameters;
 mod pm_sound;
 mod post_event;
 mod printing;

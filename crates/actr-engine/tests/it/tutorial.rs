@@ -255,15 +255,63 @@ fn sgp_with_no_arguments_prints_values_and_defaults() {
   (sgp))
 ");
     let text = r.text();
+    // ACT-R's show-all-parameters: modules by name, each under a dashed
+    // header, its parameters by name in aligned columns.
+    let dashes = "--------------------------------";
+    assert!(
+        text.starts_with(&format!(
+            "{dashes}\n:AUDIO module\n{dashes}\n:AURAL-ENCODING-HOOK "
+        )),
+        "{text}"
+    );
+    let squeezed = |l: &str| l.split_whitespace().collect::<Vec<_>>().join(" ");
     for want in [
-        ":ESC T (default NIL)",
-        ":RT -1.5 (default 0.0)",
-        ":ACT T (default NIL)",
-        ":DO-NOT-HARVEST (IMAGINAL) (default (GOAL TEMPORAL))",
-        ":LF 1.0 (default 1.0)",
+        ":ESC T default: NIL : Enable Subsymbolic Computations",
+        ":RT -1.5 default: 0.0 : Retrieval Threshold",
+        ":ACT T default: NIL : Activation Trace",
+        ":DO-NOT-HARVEST (IMAGINAL GOAL TEMPORAL) default: NIL : Buffers that are not strict harvested",
+        ":LF 1.0 default: 1.0 : Latency Factor",
+        "CENTRAL-PARAMETERS module",
+        "PROCEDURAL module",
     ] {
-        assert!(text.lines().any(|l| l == want), "{want:?} not in\n{text}");
+        assert!(
+            text.lines().any(|l| squeezed(l) == want),
+            "{want:?} not in\n{text}"
+        );
     }
+    // The columns line up: "default:" starts at the same place everywhere.
+    let at: Vec<usize> = text.lines().filter_map(|l| l.find(" default: ")).collect();
+    assert!(at.len() > 100 && at.iter().all(|&c| c == at[0]), "{text}");
+    let modules: Vec<&str> = text.lines().filter(|l| l.ends_with(" module")).collect();
+    let mut sorted = modules.clone();
+    sorted.sort_by_key(|m| m.trim_start_matches(':').to_string());
+    assert_eq!(modules, sorted);
+}
+
+/// `(sgp :name ...)` prints a line per parameter as ACT-R's get-parameters
+/// does (the form of ACT-R 7's own output `(sgp :trace-detail :lf)` in its
+/// tutorial): the current value, the default and the documentation.
+#[test]
+fn sgp_with_names_prints_each_value_default_and_doc() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :esc t :lf .05 :v nil :seed (42 3))
+  (sgp :trace-detail :lf :seed :no-such-parameter))
+");
+    assert_eq!(
+        r.text(),
+        ":TRACE-DETAIL MEDIUM (default MEDIUM) : Determines which events show in the trace\n\
+         :LF 0.05 (default 1.0) : Latency Factor\n\
+         :SEED (42 3) (default NO-DEFAULT) : Current seed of the random number generator\n"
+    );
+    assert_eq!(r.warnings.text(), "");
+    // A name without a value among settings is ACT-R's odd-length warning.
+    let r = run("(define-model m (sgp :esc t :lf))");
+    assert_eq!(
+        r.warnings.text(),
+        "#|Warning: Odd number of parameters and values passed to sgp. |#\n"
+    );
 }
 
 /// `whynot-dm` prints the reference's account of the last retrieval
@@ -630,4 +678,48 @@ fn an_isa_that_provides_no_tests_warns() {
     );
     let r = run(&model(":style-warnings nil"));
     assert_eq!(r.warnings.text(), "");
+}
+
+/// ACT-R 7.27.7's procedural module creates a chunk (with the warning
+/// `Creating chunk X with no slots`) for an undefined name in a
+/// condition, a modification and a request naming only a chunk, but not
+/// for a value in a full request (`+manual> cmd press-key key space`,
+/// unit 3's sperling model): that one is the module's to read. A goal
+/// request that makes a chunk holding such a name warns when it makes it,
+/// once; a later form naming it does not warn again.
+#[test]
+fn creating_chunk_warnings_follow_the_procedural_modules_rule() {
+    let r = run("
+(clear-all)
+(define-model m
+  (sgp :v nil)
+  (chunk-type task step mood)
+  (define-chunks (one) (g isa task step one))
+  (goal-focus g)
+  (p press
+     =goal> step one
+     ?manual> state free
+  ==>
+     =goal> step two
+     +manual> cmd press-key key space
+     +retrieval> mood cheery)
+  (p new-goal
+     =goal> step two mood nil
+  ==>
+     +goal> isa task step three mood cheery)
+  (p look
+     =goal> step three mood grumpy
+  ==>
+     -goal>))
+(run 1)
+(with-model m (add-dm (c1 isa task mood cheery)))
+");
+    assert_eq!(
+        r.warnings.text(),
+        "#|Warning: Creating chunk TWO with no slots |#\n\
+         #|Warning: Creating chunk THREE with no slots |#\n\
+         #|Warning: Creating chunk GRUMPY with no slots |#\n\
+         #|Warning: No keyboard device installed for motor module.  Press-key action ignored. |#\n\
+         #|Warning: Creating chunk CHEERY with no slots |#\n"
+    );
 }
