@@ -533,6 +533,16 @@ const CASES: &[Case] = &[
         at: (3, 26),
         says: "close is not a similarity value",
     },
+    Case {
+        // ACT-R refuses the production: "Invalid request parameters in request".
+        name: "request_with_a_parameter_the_buffer_does_not_take",
+        src: &[
+            "(define-model m",
+            "  (p go ?goal> buffer empty ==> +retrieval> isa chunk :foo 1))",
+        ],
+        at: (2, 55),
+        says: "invalid request parameter :FOO in a +RETRIEVAL> request",
+    },
     // ---- parameters --------------------------------------------------------
     Case {
         name: "chunk_type_bad_slot",

@@ -727,6 +727,19 @@ impl Kernel {
         c
     }
 
+    /// Whether `c` was made by [`Kernel::chunk_for_request_name`] and not
+    /// yet announced; if so it is now an ordinary chunk (a definition of
+    /// that name defines it, with no warning).
+    pub(crate) fn claim_unannounced(&mut self, c: ChunkId) -> bool {
+        match self.unannounced.iter().position(|&u| u == c) {
+            Some(i) => {
+                self.unannounced.swap_remove(i);
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Give the "Creating chunk" warning for a value made by
     /// [`Kernel::chunk_for_request_name`], once, when a chunk is first
     /// made with it or a form that creates chunks names it.

@@ -1427,7 +1427,9 @@ fn define_chunks(k: &mut Kernel, args: &[Sexpr]) -> Result<Vec<ChunkId>, EngineE
                 match k.chunks.find(sym) {
                     Some(existing) => {
                         let pre = crate::model::PREDEFINED_CHUNKS.contains(&n);
-                        if !pre || !body.is_empty() {
+                        // A name only a full request made is new to ACT-R.
+                        let fresh = k.claim_unannounced(existing);
+                        if !fresh && (!pre || !body.is_empty()) {
                             k.warn(&format!(
                                 "Chunk {n} already exists; its slots are being redefined."
                             ));

@@ -278,6 +278,53 @@ impl Vars {
     }
 }
 
+/// The request parameters of the reference's buffers (its define-buffer
+/// `:request-params`); a buffer not listed (a host module's) is not checked.
+fn request_params_of(buffer: &str) -> Option<&'static [&'static str]> {
+    Some(match buffer {
+        "RETRIEVAL" => &["RECENTLY-RETRIEVED", "MP-VALUE", "RT-VALUE"],
+        "VISUAL-LOCATION" => &["ATTENDED", "NEAREST", "CENTER"],
+        "AURAL-LOCATION" => &["ATTENDED", "FINISHED"],
+        "GOAL" | "IMAGINAL" | "IMAGINAL-ACTION" | "MANUAL" | "VOCAL" | "VISUAL" | "AURAL"
+        | "TEMPORAL" => &[],
+        _ => return None,
+    })
+}
+
+/// A request parameter the buffer does not take: the reference refuses
+/// the production ("Invalid request parameters in request ..."); here
+/// the load stops there.
+fn check_request_params(buffer: &str, items: &[Sexpr]) -> Result<(), EngineError> {
+    let Some(valid) = request_params_of(buffer) else {
+        return Ok(());
+    };
+    // Keywords in the parameters' places (a slot's value may be one too).
+    let mut i = usize::from(items.first().is_some_and(|x| x.is_symbol("ISA"))) * 2;
+    while let Some(x) = items.get(i) {
+        i += 2;
+        if x.as_symbol().and_then(Modifier::from_symbol).is_some() {
+            i += 1;
+        }
+        if let Some(kw) = x.as_keyword() {
+            if !valid.contains(&kw) {
+                let takes = if valid.is_empty() {
+                    "no request parameters".to_string()
+                } else {
+                    let names: Vec<String> = valid.iter().map(|v| format!(":{v}")).collect();
+                    format!("only {}", names.join(" "))
+                };
+                return Err(err(
+                    x.span,
+                    format!(
+                        "invalid request parameter :{kw} in a +{buffer}> request (buffer {buffer} takes {takes})"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 pub fn is_variable(sym: &str) -> bool {
     sym.len() > 1 && sym.starts_with('=')
 }
@@ -687,6 +734,7 @@ impl Compiler<'_> {
                                 let parsed = self.slot_list(items, &mut vars, true, true);
                                 self.in_full_request = false;
                                 let (t, s, p) = parsed?;
+                                check_request_params(bname, items)?;
                                 (None, t, s, p)
                             };
                         actions.push(RhsAction::Request {

@@ -686,7 +686,8 @@ fn an_isa_that_provides_no_tests_warns() {
 /// for a value in a full request (`+manual> cmd press-key key space`,
 /// unit 3's sperling model): that one is the module's to read. A goal
 /// request that makes a chunk holding such a name warns when it makes it,
-/// once; a later form naming it does not warn again.
+/// once; a later form naming it does not warn again, and defining the name
+/// later is an ordinary definition (no "already exists" warning).
 #[test]
 fn creating_chunk_warnings_follow_the_procedural_modules_rule() {
     let r = run("
@@ -713,6 +714,7 @@ fn creating_chunk_warnings_follow_the_procedural_modules_rule() {
      -goal>))
 (run 1)
 (with-model m (add-dm (c1 isa task mood cheery)))
+(with-model m (define-chunks space))
 ");
     assert_eq!(
         r.warnings.text(),
