@@ -557,32 +557,6 @@ const CASES: &[Case] = &[
         says: "is not a parameter name",
     },
     Case {
-        name: "spp_unknown_production",
-        src: &["(define-model m", "  (spp nope :u 1))"],
-        at: (2, 8),
-        says: "no production named nope",
-    },
-    Case {
-        name: "spp_unknown_parameter",
-        src: &[
-            "(define-model m",
-            "  (p ok =goal> ==> !stop!)",
-            "  (spp ok :zap 1))",
-        ],
-        at: (3, 11),
-        says: ":zap is not a production parameter",
-    },
-    Case {
-        name: "spp_bad_utility",
-        src: &[
-            "(define-model m",
-            "  (p ok =goal> ==> !stop!)",
-            "  (spp ok :u high))",
-        ],
-        at: (3, 14),
-        says: "must be a number",
-    },
-    Case {
         name: "spp_values_not_in_pairs",
         src: &[
             "(define-model m",
@@ -986,4 +960,29 @@ fn a_bad_parameter_value_warns_in_actr_words_and_the_model_goes_on() {
     );
     // :trace-detail stayed medium (the odd-length sgp set nothing).
     assert!(stdout.contains("CONFLICT-RESOLUTION"), "{stdout}");
+}
+
+#[test]
+fn bad_spp_settings_warn_in_actr_words_and_the_model_goes_on() {
+    // The utility module's spp warns for an unknown production, an unknown
+    // parameter and a bad value, and goes on with the rest.
+    let dir = scratch_dir();
+    let path = dir.join("bad-spp.lisp");
+    let text = "(define-model m\n  (sgp :v nil)\n  (p ok ?goal> buffer empty ==> !stop!)\n  \
+                (spp nope :u 1)\n  (spp ok :zap 1)\n  (spp ok :u high :at 0.1)\n  (spp ok :reward 3)\n  (spp ok :at))\n(run 1)\n";
+    std::fs::write(&path, text).expect("write the model");
+    let out = run_file(&path);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert_eq!(
+        stderr,
+        "#|Warning: Spp cannot adjust parameters because production NOPE does not exist |#\n\
+         #|Warning: NO PARAMETER ZAP DEFINED FOR PRODUCTIONS. |#\n\
+         #|Warning: PARAMETER U CANNOT TAKE VALUE HIGH BECAUSE IT MUST BE A NUMBER. |#\n\
+         #|Warning: PARAMETER REWARD CAN ONLY BE SET WHEN UL IS T. |#\n"
+    );
+    // :at 0.1 after the bad :u was still set.
+    assert_eq!(stdout, "Parameters for production OK:\n :AT  0.100\n");
 }

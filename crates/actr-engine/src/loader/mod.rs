@@ -1190,6 +1190,15 @@ fn print_production_parameters(m: &mut Model, i: usize, names: &[Sexpr]) {
 }
 
 pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    spp_with(m, args, span, false)
+}
+
+/// `spp` from Rust: what the reference warns of is an error.
+pub(crate) fn spp_strict(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
+    spp_with(m, args, span, true)
+}
+
+fn spp_with(m: &mut Model, args: &[Sexpr], span: Span, strict: bool) -> Result<(), EngineError> {
     // (spp (p1 :u 1) (p2 :u 2)) form.
     if !args.is_empty()
         && args.iter().all(|a| {
@@ -1199,7 +1208,7 @@ pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), Engin
     {
         for a in args {
             let l = a.as_list().unwrap_or_default();
-            spp(m, l, a.span)?;
+            spp_with(m, l, a.span, strict)?;
         }
         return Ok(());
     }
@@ -1221,10 +1230,14 @@ pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), Engin
             .as_symbol()
             .ok_or_else(|| err(n.span, format!("{n} is not a production name")))?;
         let sym = m.k.names.symbol(name);
-        let i = m
-            .production_index(sym)
-            .ok_or_else(|| err(n.span, format!("no production named {name}")))?;
-        targets.push(i);
+        match m.production_index(sym) {
+            Some(i) => targets.push(i),
+            None if strict => return Err(err(n.span, format!("no production named {name}"))),
+            // The reference warns and goes on with the others.
+            None => m.k.warn(&format!(
+                "Spp cannot adjust parameters because production {name} does not exist"
+            )),
+        }
     }
     let rest = &args[1..];
     if rest.iter().all(|a| a.as_keyword().is_some()) {
@@ -1236,59 +1249,67 @@ pub(crate) fn spp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), Engin
     if !rest.len().is_multiple_of(2) {
         return Err(err(span, "spp parameters and values must come in pairs"));
     }
-    for pair in rest.chunks(2) {
-        let key = pair[0].as_keyword().ok_or_else(|| {
-            err(
-                pair[0].span,
-                format!("{} is not a production parameter", pair[0]),
-            )
-        })?;
-        let v = &pair[1];
-        let bad = |msg: &str| {
-            err(
-                v.span,
-                format!(
-                    "bad value {v} for production parameter :{}: {msg}",
-                    key.to_lowercase()
-                ),
-            )
-        };
-        for &i in &targets {
-            let p = &mut m.procedural.productions[i];
-            match key {
-                "U" => {
-                    p.u = v
-                        .as_number()
-                        .ok_or_else(|| bad("must be a number"))?
-                        .as_f32()
+    for &i in &targets {
+        for pair in rest.chunks(2) {
+            let key = pair[0].as_keyword().ok_or_else(|| {
+                err(
+                    pair[0].span,
+                    format!("{} is not a production parameter", pair[0]),
+                )
+            })?;
+            if let Err(warning) = set_production_parameter(m, i, key, &pair[1]) {
+                if strict {
+                    return Err(err(pair[1].span, warning));
                 }
-                "AT" => {
-                    let s = v.as_f64().ok_or_else(|| bad("must be a number"))?;
-                    if s < 0.0 {
-                        return Err(bad("must be non-negative"));
-                    }
-                    p.at_ms = crate::time::seconds_to_ms(s).max(0) as u64;
-                }
-                "REWARD" => {
-                    p.reward = if v.is_nil() {
-                        None
-                    } else {
-                        Some(
-                            v.as_number()
-                                .ok_or_else(|| bad("must be a number or nil"))?
-                                .as_f32(),
-                        )
-                    }
-                }
-                "FIXED-UTILITY" => p.fixed_utility = !v.is_nil(),
-                _ => {
-                    return Err(err(
-                        pair[0].span,
-                        format!(":{} is not a production parameter", key.to_lowercase()),
-                    ))
-                }
+                m.k.warn(&warning);
             }
         }
+    }
+    Ok(())
+}
+
+/// One `spp` setting, or the reference's warning (the utility module's
+/// parameters-fct: `PARAMETER U CANNOT TAKE VALUE HIGH BECAUSE IT MUST BE A
+/// NUMBER.`), the parameter left as it was.
+fn set_production_parameter(m: &mut Model, i: usize, key: &str, v: &Sexpr) -> Result<(), String> {
+    let shown = if v.is_nil() {
+        "NIL".to_string()
+    } else {
+        v.to_string()
+    };
+    let bad = |must: &str| {
+        format!(
+            "PARAMETER {key} CANNOT TAKE VALUE {shown} BECAUSE IT MUST BE {}.",
+            must.to_ascii_uppercase()
+        )
+    };
+    let ul = m.k.params.ul;
+    let p = &mut m.procedural.productions[i];
+    match key {
+        "NAME" | "UTILITY" => return Err(format!("PARAMETER {key} CANNOT BE SET.")),
+        "U" => p.u = v.as_number().ok_or_else(|| bad("a number"))?.as_f32(),
+        "AT" => {
+            let s = v
+                .as_f64()
+                .filter(|s| *s >= 0.0)
+                .ok_or_else(|| bad("a positive number"))?;
+            p.at_ms = crate::time::seconds_to_ms(s).max(0) as u64;
+        }
+        "REWARD" if !ul => return Err("PARAMETER REWARD CAN ONLY BE SET WHEN UL IS T.".into()),
+        "REWARD" => {
+            p.reward = if v.is_nil() {
+                None
+            } else {
+                Some(
+                    v.as_number()
+                        .ok_or_else(|| bad("a number, t, or nil"))?
+                        .as_f32(),
+                )
+            }
+        }
+        "FIXED-UTILITY" if v.is_nil() || v.is_symbol("T") => p.fixed_utility = !v.is_nil(),
+        "FIXED-UTILITY" => return Err(bad("T or nil")),
+        _ => return Err(format!("NO PARAMETER {key} DEFINED FOR PRODUCTIONS.")),
     }
     Ok(())
 }

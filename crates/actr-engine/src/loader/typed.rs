@@ -55,7 +55,7 @@ impl Model {
         value: &ParamValue,
     ) -> Result<(), EngineError> {
         let p = Sexpr::symbol(production.to_ascii_uppercase());
-        crate::loader::spp(self, &[p, keyword(name), value.to_sexpr()], Span::default())
+        crate::loader::spp_strict(self, &[p, keyword(name), value.to_sexpr()], Span::default())
     }
 
     /// A production parameter as `spp` reads it (`:u`, `:at` in seconds,
