@@ -278,6 +278,53 @@ impl Vars {
     }
 }
 
+/// The request parameters of the reference's buffers (its define-buffer
+/// `:request-params`); a buffer not listed (a host module's) is not checked.
+fn request_params_of(buffer: &str) -> Option<&'static [&'static str]> {
+    Some(match buffer {
+        "RETRIEVAL" => &["RECENTLY-RETRIEVED", "MP-VALUE", "RT-VALUE"],
+        "VISUAL-LOCATION" => &["ATTENDED", "NEAREST", "CENTER"],
+        "AURAL-LOCATION" => &["ATTENDED", "FINISHED"],
+        "GOAL" | "IMAGINAL" | "IMAGINAL-ACTION" | "MANUAL" | "VOCAL" | "VISUAL" | "AURAL"
+        | "TEMPORAL" => &[],
+        _ => return None,
+    })
+}
+
+/// A request parameter the buffer does not take: the reference refuses
+/// the production ("Invalid request parameters in request ..."); here
+/// the load stops there.
+fn check_request_params(buffer: &str, items: &[Sexpr]) -> Result<(), EngineError> {
+    let Some(valid) = request_params_of(buffer) else {
+        return Ok(());
+    };
+    // Keywords in the parameters' places (a slot's value may be one too).
+    let mut i = usize::from(items.first().is_some_and(|x| x.is_symbol("ISA"))) * 2;
+    while let Some(x) = items.get(i) {
+        i += 2;
+        if x.as_symbol().and_then(Modifier::from_symbol).is_some() {
+            i += 1;
+        }
+        if let Some(kw) = x.as_keyword() {
+            if !valid.contains(&kw) {
+                let takes = if valid.is_empty() {
+                    "no request parameters".to_string()
+                } else {
+                    let names: Vec<String> = valid.iter().map(|v| format!(":{v}")).collect();
+                    format!("only {}", names.join(" "))
+                };
+                return Err(err(
+                    x.span,
+                    format!(
+                        "invalid request parameter :{kw} in a +{buffer}> request (buffer {buffer} takes {takes})"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 pub fn is_variable(sym: &str) -> bool {
     sym.len() > 1 && sym.starts_with('=')
 }
@@ -289,6 +336,9 @@ pub struct Compiler<'a> {
     pub query_items: &'a dyn Fn(BufferId) -> Vec<String>,
     /// Names of host commands that `!eval!` and `!bind!` may call.
     pub commands: &'a dyn Fn(&str) -> bool,
+    /// Set while a full request's slots are read (`+b> slot v`, `*b> slot
+    /// v`): ACT-R creates no chunks for their values (no warning).
+    pub in_full_request: bool,
 }
 
 impl Compiler<'_> {
@@ -301,6 +351,9 @@ impl Compiler<'_> {
             // a chunk; the examples use it without defining a chunk.
             SexprKind::Symbol(s) if s.len() > 1 && s.starts_with('&') => {
                 Pattern::Const(Value::Symbol(self.k.names.symbol(s)))
+            }
+            SexprKind::Symbol(s) if self.in_full_request => {
+                Pattern::Const(Value::Chunk(self.k.chunk_for_request_name(s)))
             }
             SexprKind::Symbol(s) => Pattern::Const(Value::Chunk(self.k.chunk_for_name(s))),
             SexprKind::Keyword(s) => {
@@ -677,7 +730,11 @@ impl Compiler<'_> {
                                     Vec::new(),
                                 )
                             } else {
-                                let (t, s, p) = self.slot_list(items, &mut vars, true, true)?;
+                                self.in_full_request = true;
+                                let parsed = self.slot_list(items, &mut vars, true, true);
+                                self.in_full_request = false;
+                                let (t, s, p) = parsed?;
+                                check_request_params(bname, items)?;
                                 (None, t, s, p)
                             };
                         actions.push(RhsAction::Request {
@@ -698,7 +755,10 @@ impl Compiler<'_> {
                                 ),
                             ));
                         }
-                        let (_, slots, _) = self.slot_list(items, &mut vars, false, false)?;
+                        self.in_full_request = true;
+                        let parsed = self.slot_list(items, &mut vars, false, false);
+                        self.in_full_request = false;
+                        let (_, slots, _) = parsed?;
                         actions.push(RhsAction::ModRequest { buffer, slots });
                         requested.push((buffer, false));
                     }

@@ -34,6 +34,7 @@ mod matching;
 mod mechanisms;
 mod memory;
 mod models;
+mod parameters;
 mod pm_sound;
 mod post_event;
 mod printing;
