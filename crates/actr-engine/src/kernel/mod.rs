@@ -266,6 +266,9 @@ impl Kernel {
             detail_override: self.detail_override,
             unscheduled_events: self.unscheduled_events,
             skipped_events: self.skipped_events,
+            unannounced: self.unannounced.clone(),
+            esc_check_due: self.esc_check_due,
+            param_texts: self.param_texts.clone(),
         })
     }
 

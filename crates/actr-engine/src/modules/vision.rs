@@ -496,7 +496,7 @@ pub struct VisionModule {
     /// changes for its capacity.
     changed_spare: Vec<u64>,
     /// The list of matching features, kept between searches.
-    spare_matches: std::cell::Cell<Vec<usize>>,
+    spare_matches: Spare,
 }
 
 /// Names the module uses on every request, found at their first use.
@@ -526,9 +526,28 @@ struct VisionNames {
 
 /// A name found without interning it, remembered once found (ids never
 /// change; a name not found yet is looked for again).
+/// A list kept only for its capacity: a copy of the module starts empty.
+#[derive(Default)]
+struct Spare(std::cell::Cell<Vec<usize>>);
+
+impl Clone for Spare {
+    fn clone(&self) -> Self {
+        Spare::default()
+    }
+}
+
 struct Found<Id> {
     name: &'static str,
     id: std::cell::Cell<Option<Id>>,
+}
+
+impl<Id: Copy> Clone for Found<Id> {
+    fn clone(&self) -> Self {
+        Found {
+            name: self.name,
+            id: self.id.clone(),
+        }
+    }
 }
 
 impl<Id: Copy> Found<Id> {
@@ -641,7 +660,7 @@ impl VisionModule {
             }
             None => request,
         };
-        let mut matches = self.spare_matches.take();
+        let mut matches = self.spare_matches.0.take();
         matches.clear();
         self.filter_matches(k, request, &mut matches);
         self.keep_nearest(k, request, &mut matches);
@@ -848,7 +867,7 @@ impl VisionModule {
     /// sorts them by name first.
     fn choose(&self, k: &mut Kernel, mut matches: Vec<usize>, stuffing: bool) -> Option<usize> {
         let Some(newest) = matches.iter().map(|&i| k.visicon.features[i].onset).max() else {
-            self.spare_matches.set(matches);
+            self.spare_matches.0.set(matches);
             return None;
         };
         matches.retain(|&i| k.visicon.features[i].onset == newest);
@@ -862,7 +881,7 @@ impl VisionModule {
         }
         let r = k.rng.random_int(matches.len() as u64) as usize;
         let chosen = matches.get(r).copied();
-        self.spare_matches.set(matches);
+        self.spare_matches.0.set(matches);
         chosen
     }
 
