@@ -241,6 +241,20 @@ fn test_value(k: &Kernel, modifier: Modifier, have: Option<Value>, want: Option<
     crate::chunk::slot_test(modifier, have, want, &k.chunks, &k.names)
 }
 
+/// `test_value` with its commonest cases decided inline (a test of nil,
+/// and `=` of two chunks), giving the same answers as `chunk::slot_test`.
+#[inline(always)]
+fn slot_holds(k: &Kernel, modifier: Modifier, have: Option<Value>, want: Option<Value>) -> bool {
+    match (modifier, want, have) {
+        (Modifier::Eq, None, h) => h.is_none(),
+        (Modifier::Ne, None, h) => h.is_some(),
+        (Modifier::Eq, Some(Value::Chunk(w)), Some(Value::Chunk(h))) => {
+            w == h || k.chunks.resolve(w) == k.chunks.resolve(h)
+        }
+        _ => test_value(k, modifier, have, want),
+    }
+}
+
 fn pattern_value(p: Pattern, b: &[Option<Value>]) -> Option<Value> {
     match p {
         Pattern::Const(v) => Some(v),
@@ -328,6 +342,55 @@ fn query_test_holds(k: &Kernel, modules: &Modules, q: &CompiledQuery, b: &[Optio
     }
 }
 
+/// The tests of `p` that need no binding and have no effect, in this
+/// order: its buffers hold chunks, its constant tests, its joins, and (with
+/// `early_queries`) its queries. Most candidates fail here; conflict
+/// resolution runs it inline, so they cost no call of the binding part.
+#[inline(always)]
+fn prefilter_holds(p: &Production, k: &Kernel, modules: &Modules) -> bool {
+    // The production index only offers productions whose key test holds
+    // (its ValueKey equality is `values_equal`), so it is not repeated.
+    debug_assert!(p.key.is_none_or(|(b, s, v)| {
+        k.buffer(b)
+            .chunk
+            .and_then(|c| k.chunks.chunk(c).get(s))
+            .is_some_and(|h| values_equal(v, h, &k.chunks, &k.names))
+    }));
+    if p.full_buffers.iter().any(|&b| k.buffer(b).chunk.is_none()) {
+        return false;
+    }
+    // The constant tests first: most candidates fail one of them.
+    for t in &p.const_tests {
+        let chunk = k.buffer(t.buffer).chunk.expect("checked full above");
+        let have = k.chunks.chunk(chunk).get(t.slot);
+        if !slot_holds(k, t.modifier, have, t.want) {
+            return false;
+        }
+    }
+    // Then the tests that need no binding (see `Production::joins` and
+    // `early_queries`); the binding part may test them again, which is cheap.
+    for j in &p.joins {
+        let from = k.buffer(j.from_buffer).chunk.expect("checked full above");
+        // An unset binding slot fails the binding below as well.
+        let Some(want) = k.chunks.chunk(from).get(j.from_slot) else {
+            return false;
+        };
+        let chunk = k.buffer(j.buffer).chunk.expect("checked full above");
+        let have = k.chunks.chunk(chunk).get(j.slot);
+        if !slot_holds(k, j.modifier, have, Some(want)) {
+            return false;
+        }
+    }
+    if p.early_queries {
+        for q in &p.queries {
+            if query_test_holds(k, modules, q, &[]) == q.negated {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 impl Procedural {
     pub fn find(&self, name: SymbolId) -> Option<u32> {
         self.by_name.get(&name).copied()
@@ -372,47 +435,21 @@ impl Procedural {
     /// Match production `pi` against the current buffers; bindings in
     /// `self.scratch`.
     fn matches(&mut self, pi: usize, k: &mut Kernel, modules: &Modules, hosts: &mut Hosts) -> bool {
+        prefilter_holds(&self.productions[pi], k, modules)
+            && self.bind_and_test(pi, k, modules, hosts)
+    }
+
+    /// The rest of matching after [`prefilter_holds`]: the bindings, then
+    /// the tests that need them, the queries and `!eval!`s.
+    #[inline(never)]
+    fn bind_and_test(
+        &mut self,
+        pi: usize,
+        k: &mut Kernel,
+        modules: &Modules,
+        hosts: &mut Hosts,
+    ) -> bool {
         let p = &self.productions[pi];
-        // The production index only offers productions whose key test holds
-        // (its ValueKey equality is `values_equal`), so it is not repeated.
-        debug_assert!(p.key.is_none_or(|(b, s, v)| {
-            k.buffer(b)
-                .chunk
-                .and_then(|c| k.chunks.chunk(c).get(s))
-                .is_some_and(|h| values_equal(v, h, &k.chunks, &k.names))
-        }));
-        if p.full_buffers.iter().any(|&b| k.buffer(b).chunk.is_none()) {
-            return false;
-        }
-        // The constant tests first: most candidates fail one of them.
-        for t in &p.const_tests {
-            let chunk = k.buffer(t.buffer).chunk.expect("checked full above");
-            let have = k.chunks.chunk(chunk).get(t.slot);
-            if !test_value(k, t.modifier, have, t.want) {
-                return false;
-            }
-        }
-        // Then the tests that need no binding (see `Production::joins` and
-        // `early_queries`); they are tested again below, which is cheap.
-        for j in &p.joins {
-            let from = k.buffer(j.from_buffer).chunk.expect("checked full above");
-            // An unset binding slot fails the binding below as well.
-            let Some(want) = k.chunks.chunk(from).get(j.from_slot) else {
-                return false;
-            };
-            let chunk = k.buffer(j.buffer).chunk.expect("checked full above");
-            let have = k.chunks.chunk(chunk).get(j.slot);
-            if !test_value(k, j.modifier, have, Some(want)) {
-                return false;
-            }
-        }
-        if p.early_queries {
-            for q in &p.queries {
-                if query_test_holds(k, modules, q, &[]) == q.negated {
-                    return false;
-                }
-            }
-        }
         let b = &mut self.scratch;
         b.clear();
         b.resize(p.var_names.len(), None);
@@ -558,7 +595,11 @@ impl Procedural {
         let mut matched = std::mem::take(&mut self.matched);
         for &pi in &candidates {
             let pi = pi as usize;
-            if self.productions[pi].enabled && self.matches(pi, k, modules, hosts) {
+            let p = &self.productions[pi];
+            if p.enabled
+                && prefilter_holds(p, k, modules)
+                && self.bind_and_test(pi, k, modules, hosts)
+            {
                 let bindings = std::mem::replace(
                     &mut self.scratch,
                     self.spare_bindings.pop().unwrap_or_default(),
