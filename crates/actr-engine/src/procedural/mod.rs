@@ -13,7 +13,7 @@ pub mod production;
 use crate::symbols::FxHashMap as HashMap;
 
 use crate::buffer::BufferId;
-use crate::chunk::{values_equal, ValueKey};
+use crate::chunk::{values_equal, Chunk, ValueKey};
 use crate::eval::{eval, EvalContext};
 use crate::kernel::{Action, Event, Kernel};
 use crate::module::{Modifier, Module, ModuleId, Request, SlotSpec};
@@ -58,6 +58,7 @@ pub struct Procedural {
     /// Productions grouped by the value their first constant test needs,
     /// so conflict resolution tests only those that can match.
     index: Option<ProductionIndex>,
+    places: SlotPlaces,
     candidates: Vec<u32>,
     ties: Vec<usize>,
 }
@@ -75,6 +76,46 @@ struct ProductionIndex {
         crate::symbols::FxHashMap<ValueKey, KeyGroup>,
     )>,
     unkeyed: Vec<u32>,
+}
+
+/// Where each slot was last found in a wide chunk (the navigation model's
+/// goal has about 50 slots, searched by halving): matching looks there
+/// first. Only a hint: the slot found there is compared, so a stale place
+/// costs one comparison, and the value is always the chunk's.
+#[derive(Default)]
+struct SlotPlaces(Vec<u32>);
+
+impl SlotPlaces {
+    #[inline(always)]
+    fn get(&mut self, chunk: &Chunk, slot: crate::symbols::SlotId) -> Option<Value> {
+        let slots = &chunk.slots;
+        // Narrow chunks: `Chunk::get`'s forward scan is as quick.
+        if slots.len() <= 12 {
+            return chunk.get(slot);
+        }
+        if let Some(&at) = self.0.get(slot.0 as usize) {
+            if let Some(&(s, v)) = slots.get(at as usize) {
+                if s == slot {
+                    return Some(v);
+                }
+            }
+        }
+        self.search(slots, slot)
+    }
+
+    fn search(
+        &mut self,
+        slots: &[(crate::symbols::SlotId, Value)],
+        slot: crate::symbols::SlotId,
+    ) -> Option<Value> {
+        let at = slots.binary_search_by_key(&slot, |&(s, _)| s).ok()?;
+        let i = slot.0 as usize;
+        if i >= self.0.len() {
+            self.0.resize(i + 1, 0);
+        }
+        self.0[i] = at as u32;
+        Some(slots[at].1)
+    }
 }
 
 /// The productions of one key value.
@@ -347,7 +388,7 @@ fn query_test_holds(k: &Kernel, modules: &Modules, q: &CompiledQuery, b: &[Optio
 /// `early_queries`) its queries. Most candidates fail here; conflict
 /// resolution runs it inline, so they cost no call of the binding part.
 #[inline(always)]
-fn prefilter_holds(p: &Production, k: &Kernel, modules: &Modules) -> bool {
+fn prefilter_holds(p: &Production, places: &mut SlotPlaces, k: &Kernel, modules: &Modules) -> bool {
     // The production index only offers productions whose key test holds
     // (its ValueKey equality is `values_equal`), so it is not repeated.
     debug_assert!(p.key.is_none_or(|(b, s, v)| {
@@ -362,7 +403,7 @@ fn prefilter_holds(p: &Production, k: &Kernel, modules: &Modules) -> bool {
     // The constant tests first: most candidates fail one of them.
     for t in &p.const_tests {
         let chunk = k.buffer(t.buffer).chunk.expect("checked full above");
-        let have = k.chunks.chunk(chunk).get(t.slot);
+        let have = places.get(k.chunks.chunk(chunk), t.slot);
         if !slot_holds(k, t.modifier, have, t.want) {
             return false;
         }
@@ -372,11 +413,11 @@ fn prefilter_holds(p: &Production, k: &Kernel, modules: &Modules) -> bool {
     for j in &p.joins {
         let from = k.buffer(j.from_buffer).chunk.expect("checked full above");
         // An unset binding slot fails the binding below as well.
-        let Some(want) = k.chunks.chunk(from).get(j.from_slot) else {
+        let Some(want) = places.get(k.chunks.chunk(from), j.from_slot) else {
             return false;
         };
         let chunk = k.buffer(j.buffer).chunk.expect("checked full above");
-        let have = k.chunks.chunk(chunk).get(j.slot);
+        let have = places.get(k.chunks.chunk(chunk), j.slot);
         if !slot_holds(k, j.modifier, have, Some(want)) {
             return false;
         }
@@ -435,7 +476,7 @@ impl Procedural {
     /// Match production `pi` against the current buffers; bindings in
     /// `self.scratch`.
     fn matches(&mut self, pi: usize, k: &mut Kernel, modules: &Modules, hosts: &mut Hosts) -> bool {
-        prefilter_holds(&self.productions[pi], k, modules)
+        prefilter_holds(&self.productions[pi], &mut self.places, k, modules)
             && self.bind_and_test(pi, k, modules, hosts)
     }
 
@@ -462,7 +503,7 @@ impl Procedural {
                 }
                 BindOp::Slot(buffer, slot, var) => {
                     let chunk = k.buffer(buffer).chunk.expect("checked full above");
-                    match k.chunks.chunk(chunk).get(slot) {
+                    match self.places.get(k.chunks.chunk(chunk), slot) {
                         Some(val) => b[var.0 as usize] = Some(val),
                         None => return false,
                     }
@@ -597,7 +638,7 @@ impl Procedural {
             let pi = pi as usize;
             let p = &self.productions[pi];
             if p.enabled
-                && prefilter_holds(p, k, modules)
+                && prefilter_holds(p, &mut self.places, k, modules)
                 && self.bind_and_test(pi, k, modules, hosts)
             {
                 let bindings = std::mem::replace(
