@@ -176,7 +176,7 @@ impl KeyGroup {
         g
     }
 
-    fn candidates(&self, k: &Kernel, out: &mut Vec<u32>) {
+    fn candidates(&self, k: &Kernel, places: &mut SlotPlaces, out: &mut Vec<u32>) {
         out.extend_from_slice(&self.any);
         let Some((b, s)) = self.second else {
             return;
@@ -185,10 +185,8 @@ impl KeyGroup {
         let Some(c) = k.buffer(b).chunk else {
             return;
         };
-        let key = k
-            .chunks
-            .chunk(c)
-            .get(s)
+        let key = places
+            .get(k.chunks.chunk(c), s)
             .map(|v| ValueKey::of(v, &k.chunks, &k.names));
         if let Some(list) = self.by_second.get(&key) {
             out.extend_from_slice(list);
@@ -234,19 +232,19 @@ impl ProductionIndex {
     }
 
     /// The productions that can match the buffers now, in definition order.
-    fn candidates(&self, k: &Kernel, out: &mut Vec<u32>) {
+    fn candidates(&self, k: &Kernel, places: &mut SlotPlaces, out: &mut Vec<u32>) {
         out.clear();
         out.extend_from_slice(&self.unkeyed);
         for (b, s, map) in &self.groups {
             let Some(c) = k.buffer(*b).chunk else {
                 continue;
             };
-            let Some(v) = k.chunks.chunk(c).get(*s) else {
+            let Some(v) = places.get(k.chunks.chunk(c), *s) else {
                 continue;
             };
             let key = ValueKey::of(v, &k.chunks, &k.names);
             if let Some(group) = map.get(&key) {
-                group.candidates(k, out);
+                group.candidates(k, places, out);
             }
         }
         out.sort_unstable();
@@ -628,7 +626,7 @@ impl Procedural {
         }
         let mut candidates = std::mem::take(&mut self.candidates);
         if let Some(ix) = &self.index {
-            ix.candidates(k, &mut candidates);
+            ix.candidates(k, &mut self.places, &mut candidates);
         }
         // As the reference: first every production is matched (its !bind!
         // and !eval! run), then the matching ones get their utilities, in
@@ -1092,5 +1090,41 @@ fn render_output(k: &Kernel, form: &OutputForm, b: &[Option<Value>]) -> String {
             let args: Vec<_> = args.iter().map(show).collect();
             crate::format::lisp_format(control, &args)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chunk::ChunkStore;
+    use crate::symbols::SlotId;
+
+    #[test]
+    fn slot_places_give_the_chunks_values_after_it_changed() {
+        let mut store = ChunkStore::default();
+        let slots: Vec<_> = (0..20)
+            .map(|i| (SlotId(i), Value::Int(i64::from(i))))
+            .collect();
+        let wide = store.create(SymbolId(0), slots);
+        let other = store.create(
+            SymbolId(1),
+            (5..25).map(|i| (SlotId(i), Value::Int(-1))).collect(),
+        );
+        let mut places = SlotPlaces::default();
+        let get = |p: &mut SlotPlaces, s: &ChunkStore, c, slot| p.get(s.chunk(c), SlotId(slot));
+        assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(15)));
+        // Another chunk: slot 15 has another place there.
+        assert_eq!(get(&mut places, &store, other, 15), Some(Value::Int(-1)));
+        assert_eq!(get(&mut places, &store, other, 3), None);
+        // Slot 3 emptied: slot 15 moves down a place, its place is stale.
+        store.chunk_mut(wide).set(SlotId(3), None);
+        assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(15)));
+        assert_eq!(get(&mut places, &store, wide, 3), None);
+        // Slot 15 emptied: the slot now at its place is 16.
+        store.chunk_mut(wide).set(SlotId(15), None);
+        assert_eq!(get(&mut places, &store, wide, 15), None);
+        assert_eq!(get(&mut places, &store, wide, 16), Some(Value::Int(16)));
+        store.chunk_mut(wide).set(SlotId(15), Some(Value::Int(7)));
+        assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(7)));
     }
 }
