@@ -13,7 +13,7 @@ pub mod production;
 use crate::symbols::FxHashMap as HashMap;
 
 use crate::buffer::BufferId;
-use crate::chunk::{values_equal, ValueKey};
+use crate::chunk::{values_equal, Chunk, ValueKey};
 use crate::eval::{eval, EvalContext};
 use crate::kernel::{Action, Event, Kernel};
 use crate::module::{Modifier, Module, ModuleId, Request, SlotSpec};
@@ -58,6 +58,7 @@ pub struct Procedural {
     /// Productions grouped by the value their first constant test needs,
     /// so conflict resolution tests only those that can match.
     index: Option<ProductionIndex>,
+    places: SlotPlaces,
     candidates: Vec<u32>,
     ties: Vec<usize>,
 }
@@ -75,6 +76,46 @@ struct ProductionIndex {
         crate::symbols::FxHashMap<ValueKey, KeyGroup>,
     )>,
     unkeyed: Vec<u32>,
+}
+
+/// Where each slot was last found in a wide chunk (the navigation model's
+/// goal has about 50 slots, searched by halving): matching looks there
+/// first. Only a hint: the slot found there is compared, so a stale place
+/// costs one comparison, and the value is always the chunk's.
+#[derive(Clone, Default)]
+struct SlotPlaces(Vec<u32>);
+
+impl SlotPlaces {
+    #[inline(always)]
+    fn get(&mut self, chunk: &Chunk, slot: crate::symbols::SlotId) -> Option<Value> {
+        let slots = &chunk.slots;
+        // Narrow chunks: `Chunk::get`'s forward scan is as quick.
+        if slots.len() <= 12 {
+            return chunk.get(slot);
+        }
+        if let Some(&at) = self.0.get(slot.0 as usize) {
+            if let Some(&(s, v)) = slots.get(at as usize) {
+                if s == slot {
+                    return Some(v);
+                }
+            }
+        }
+        self.search(slots, slot)
+    }
+
+    fn search(
+        &mut self,
+        slots: &[(crate::symbols::SlotId, Value)],
+        slot: crate::symbols::SlotId,
+    ) -> Option<Value> {
+        let at = slots.binary_search_by_key(&slot, |&(s, _)| s).ok()?;
+        let i = slot.0 as usize;
+        if i >= self.0.len() {
+            self.0.resize(i + 1, 0);
+        }
+        self.0[i] = at as u32;
+        Some(slots[at].1)
+    }
 }
 
 /// The productions of one key value.
@@ -135,7 +176,7 @@ impl KeyGroup {
         g
     }
 
-    fn candidates(&self, k: &Kernel, out: &mut Vec<u32>) {
+    fn candidates(&self, k: &Kernel, places: &mut SlotPlaces, out: &mut Vec<u32>) {
         out.extend_from_slice(&self.any);
         let Some((b, s)) = self.second else {
             return;
@@ -144,10 +185,8 @@ impl KeyGroup {
         let Some(c) = k.buffer(b).chunk else {
             return;
         };
-        let key = k
-            .chunks
-            .chunk(c)
-            .get(s)
+        let key = places
+            .get(k.chunks.chunk(c), s)
             .map(|v| ValueKey::of(v, &k.chunks, &k.names));
         if let Some(list) = self.by_second.get(&key) {
             out.extend_from_slice(list);
@@ -193,19 +232,19 @@ impl ProductionIndex {
     }
 
     /// The productions that can match the buffers now, in definition order.
-    fn candidates(&self, k: &Kernel, out: &mut Vec<u32>) {
+    fn candidates(&self, k: &Kernel, places: &mut SlotPlaces, out: &mut Vec<u32>) {
         out.clear();
         out.extend_from_slice(&self.unkeyed);
         for (b, s, map) in &self.groups {
             let Some(c) = k.buffer(*b).chunk else {
                 continue;
             };
-            let Some(v) = k.chunks.chunk(c).get(*s) else {
+            let Some(v) = places.get(k.chunks.chunk(c), *s) else {
                 continue;
             };
             let key = ValueKey::of(v, &k.chunks, &k.names);
             if let Some(group) = map.get(&key) {
-                group.candidates(k, out);
+                group.candidates(k, places, out);
             }
         }
         out.sort_unstable();
@@ -239,6 +278,20 @@ fn find_slot(k: &Kernel, slot: SlotRef, b: &[Option<Value>]) -> Option<crate::sy
 
 fn test_value(k: &Kernel, modifier: Modifier, have: Option<Value>, want: Option<Value>) -> bool {
     crate::chunk::slot_test(modifier, have, want, &k.chunks, &k.names)
+}
+
+/// `test_value` with its commonest cases decided inline (a test of nil,
+/// and `=` of two chunks), giving the same answers as `chunk::slot_test`.
+#[inline(always)]
+fn slot_holds(k: &Kernel, modifier: Modifier, have: Option<Value>, want: Option<Value>) -> bool {
+    match (modifier, want, have) {
+        (Modifier::Eq, None, h) => h.is_none(),
+        (Modifier::Ne, None, h) => h.is_some(),
+        (Modifier::Eq, Some(Value::Chunk(w)), Some(Value::Chunk(h))) => {
+            w == h || k.chunks.resolve(w) == k.chunks.resolve(h)
+        }
+        _ => test_value(k, modifier, have, want),
+    }
 }
 
 fn pattern_value(p: Pattern, b: &[Option<Value>]) -> Option<Value> {
@@ -328,6 +381,55 @@ fn query_test_holds(k: &Kernel, modules: &Modules, q: &CompiledQuery, b: &[Optio
     }
 }
 
+/// The tests of `p` that need no binding and have no effect, in this
+/// order: its buffers hold chunks, its constant tests, its joins, and (with
+/// `early_queries`) its queries. Most candidates fail here; conflict
+/// resolution runs it inline, so they cost no call of the binding part.
+#[inline(always)]
+fn prefilter_holds(p: &Production, places: &mut SlotPlaces, k: &Kernel, modules: &Modules) -> bool {
+    // The production index only offers productions whose key test holds
+    // (its ValueKey equality is `values_equal`), so it is not repeated.
+    debug_assert!(p.key.is_none_or(|(b, s, v)| {
+        k.buffer(b)
+            .chunk
+            .and_then(|c| k.chunks.chunk(c).get(s))
+            .is_some_and(|h| values_equal(v, h, &k.chunks, &k.names))
+    }));
+    if p.full_buffers.iter().any(|&b| k.buffer(b).chunk.is_none()) {
+        return false;
+    }
+    // The constant tests first: most candidates fail one of them.
+    for t in &p.const_tests {
+        let chunk = k.buffer(t.buffer).chunk.expect("checked full above");
+        let have = places.get(k.chunks.chunk(chunk), t.slot);
+        if !slot_holds(k, t.modifier, have, t.want) {
+            return false;
+        }
+    }
+    // Then the tests that need no binding (see `Production::joins` and
+    // `early_queries`); the binding part may test them again, which is cheap.
+    for j in &p.joins {
+        let from = k.buffer(j.from_buffer).chunk.expect("checked full above");
+        // An unset binding slot fails the binding below as well.
+        let Some(want) = places.get(k.chunks.chunk(from), j.from_slot) else {
+            return false;
+        };
+        let chunk = k.buffer(j.buffer).chunk.expect("checked full above");
+        let have = places.get(k.chunks.chunk(chunk), j.slot);
+        if !slot_holds(k, j.modifier, have, Some(want)) {
+            return false;
+        }
+    }
+    if p.early_queries {
+        for q in &p.queries {
+            if query_test_holds(k, modules, q, &[]) == q.negated {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 impl Procedural {
     pub fn find(&self, name: SymbolId) -> Option<u32> {
         self.by_name.get(&name).copied()
@@ -372,47 +474,21 @@ impl Procedural {
     /// Match production `pi` against the current buffers; bindings in
     /// `self.scratch`.
     fn matches(&mut self, pi: usize, k: &mut Kernel, modules: &Modules, hosts: &mut Hosts) -> bool {
+        prefilter_holds(&self.productions[pi], &mut self.places, k, modules)
+            && self.bind_and_test(pi, k, modules, hosts)
+    }
+
+    /// The rest of matching after [`prefilter_holds`]: the bindings, then
+    /// the tests that need them, the queries and `!eval!`s.
+    #[inline(never)]
+    fn bind_and_test(
+        &mut self,
+        pi: usize,
+        k: &mut Kernel,
+        modules: &Modules,
+        hosts: &mut Hosts,
+    ) -> bool {
         let p = &self.productions[pi];
-        // The production index only offers productions whose key test holds
-        // (its ValueKey equality is `values_equal`), so it is not repeated.
-        debug_assert!(p.key.is_none_or(|(b, s, v)| {
-            k.buffer(b)
-                .chunk
-                .and_then(|c| k.chunks.chunk(c).get(s))
-                .is_some_and(|h| values_equal(v, h, &k.chunks, &k.names))
-        }));
-        if p.full_buffers.iter().any(|&b| k.buffer(b).chunk.is_none()) {
-            return false;
-        }
-        // The constant tests first: most candidates fail one of them.
-        for t in &p.const_tests {
-            let chunk = k.buffer(t.buffer).chunk.expect("checked full above");
-            let have = k.chunks.chunk(chunk).get(t.slot);
-            if !test_value(k, t.modifier, have, t.want) {
-                return false;
-            }
-        }
-        // Then the tests that need no binding (see `Production::joins` and
-        // `early_queries`); they are tested again below, which is cheap.
-        for j in &p.joins {
-            let from = k.buffer(j.from_buffer).chunk.expect("checked full above");
-            // An unset binding slot fails the binding below as well.
-            let Some(want) = k.chunks.chunk(from).get(j.from_slot) else {
-                return false;
-            };
-            let chunk = k.buffer(j.buffer).chunk.expect("checked full above");
-            let have = k.chunks.chunk(chunk).get(j.slot);
-            if !test_value(k, j.modifier, have, Some(want)) {
-                return false;
-            }
-        }
-        if p.early_queries {
-            for q in &p.queries {
-                if query_test_holds(k, modules, q, &[]) == q.negated {
-                    return false;
-                }
-            }
-        }
         let b = &mut self.scratch;
         b.clear();
         b.resize(p.var_names.len(), None);
@@ -425,7 +501,7 @@ impl Procedural {
                 }
                 BindOp::Slot(buffer, slot, var) => {
                     let chunk = k.buffer(buffer).chunk.expect("checked full above");
-                    match k.chunks.chunk(chunk).get(slot) {
+                    match self.places.get(k.chunks.chunk(chunk), slot) {
                         Some(val) => b[var.0 as usize] = Some(val),
                         None => return false,
                     }
@@ -550,7 +626,7 @@ impl Procedural {
         }
         let mut candidates = std::mem::take(&mut self.candidates);
         if let Some(ix) = &self.index {
-            ix.candidates(k, &mut candidates);
+            ix.candidates(k, &mut self.places, &mut candidates);
         }
         // As the reference: first every production is matched (its !bind!
         // and !eval! run), then the matching ones get their utilities, in
@@ -558,7 +634,11 @@ impl Procedural {
         let mut matched = std::mem::take(&mut self.matched);
         for &pi in &candidates {
             let pi = pi as usize;
-            if self.productions[pi].enabled && self.matches(pi, k, modules, hosts) {
+            let p = &self.productions[pi];
+            if p.enabled
+                && prefilter_holds(p, &mut self.places, k, modules)
+                && self.bind_and_test(pi, k, modules, hosts)
+            {
                 let bindings = std::mem::replace(
                     &mut self.scratch,
                     self.spare_bindings.pop().unwrap_or_default(),
@@ -1010,5 +1090,41 @@ fn render_output(k: &Kernel, form: &OutputForm, b: &[Option<Value>]) -> String {
             let args: Vec<_> = args.iter().map(show).collect();
             crate::format::lisp_format(control, &args)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chunk::ChunkStore;
+    use crate::symbols::SlotId;
+
+    #[test]
+    fn slot_places_give_the_chunks_values_after_it_changed() {
+        let mut store = ChunkStore::default();
+        let slots: Vec<_> = (0..20)
+            .map(|i| (SlotId(i), Value::Int(i64::from(i))))
+            .collect();
+        let wide = store.create(SymbolId(0), slots);
+        let other = store.create(
+            SymbolId(1),
+            (5..25).map(|i| (SlotId(i), Value::Int(-1))).collect(),
+        );
+        let mut places = SlotPlaces::default();
+        let get = |p: &mut SlotPlaces, s: &ChunkStore, c, slot| p.get(s.chunk(c), SlotId(slot));
+        assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(15)));
+        // Another chunk: slot 15 has another place there.
+        assert_eq!(get(&mut places, &store, other, 15), Some(Value::Int(-1)));
+        assert_eq!(get(&mut places, &store, other, 3), None);
+        // Slot 3 emptied: slot 15 moves down a place, its place is stale.
+        store.chunk_mut(wide).set(SlotId(3), None);
+        assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(15)));
+        assert_eq!(get(&mut places, &store, wide, 3), None);
+        // Slot 15 emptied: the slot now at its place is 16.
+        store.chunk_mut(wide).set(SlotId(15), None);
+        assert_eq!(get(&mut places, &store, wide, 15), None);
+        assert_eq!(get(&mut places, &store, wide, 16), Some(Value::Int(16)));
+        store.chunk_mut(wide).set(SlotId(15), Some(Value::Int(7)));
+        assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(7)));
     }
 }
