@@ -114,11 +114,16 @@ pub struct ChunkStore {
     /// symbol ids are dense, so an array beats a map (no hashing, no
     /// rehashing as DM grows).
     by_name: Vec<u32>,
-    /// Per-prefix counters of the name generator (`CHUNK0`, `I1-0`, …).
+    /// Per-prefix counters of the name generator (`CHUNK0`, `I1-0`, …):
+    /// each prefix's place in `counter_values`.
     counters: HashMap<String, u32>,
-    /// Reused text buffers of the name generator.
+    counter_values: Vec<u32>,
+    /// The place in `counter_values` of each copy prefix `SOURCE-`, by the
+    /// source name's symbol id ([`NO_COUNTER`]: not looked up yet), so a
+    /// copy's name needs no look-up of its prefix's text.
+    copy_counters: Vec<u32>,
+    /// A reused text buffer of the name generator.
     scratch: String,
-    copy_prefix: String,
     pub(crate) types: Vec<ChunkType>,
     types_by_name: HashMap<SymbolId, TypeId>,
     /// For each type, the length of its longest `:include` chain (0 for a
@@ -135,6 +140,8 @@ pub struct ChunkStore {
 
 /// The entry of [`ChunkStore::by_name`] for a symbol that names no chunk.
 const NO_CHUNK: u32 = u32::MAX;
+/// A copy prefix whose counter is not looked up yet (`copy_counters`).
+const NO_COUNTER: u32 = u32::MAX;
 
 /// How long a chain of `:include`d chunk types may be. Real models include
 /// a few levels; a type's slots are those of all its ancestors, so a chain
@@ -249,16 +256,39 @@ impl ChunkStore {
     /// A fresh name `PREFIX<n>` (n counting per prefix from 0), skipping
     /// names already in use: `CHUNK0`, `GOAL-CHUNK0`.
     pub(crate) fn new_name(&mut self, names: &mut Names, prefix: &str) -> SymbolId {
+        let counter = self.counter_of(prefix);
         let mut candidate = std::mem::take(&mut self.scratch);
-        let counter = match self.counters.get_mut(prefix) {
-            Some(n) => n,
-            None => self.counters.entry(prefix.to_string()).or_insert(0),
-        };
+        candidate.clear();
+        candidate.push_str(prefix);
+        self.numbered_name(names, candidate, prefix.len(), counter)
+    }
+
+    /// The place of `prefix`'s counter in `counter_values`, made at 0 if new.
+    fn counter_of(&mut self, prefix: &str) -> usize {
+        if let Some(&at) = self.counters.get(prefix) {
+            return at as usize;
+        }
+        let at = self.counter_values.len() as u32;
+        self.counters.insert(prefix.to_string(), at);
+        self.counter_values.push(0);
+        at as usize
+    }
+
+    /// The first name `candidate[..prefix_len]<n>` not in use, n counting
+    /// on from the counter at `counter`; `candidate` holds the prefix and is
+    /// kept as the reused buffer.
+    fn numbered_name(
+        &mut self,
+        names: &mut Names,
+        mut candidate: String,
+        prefix_len: usize,
+        counter: usize,
+    ) -> SymbolId {
         let sym = loop {
-            candidate.clear();
-            candidate.push_str(prefix);
-            push_decimal(&mut candidate, *counter);
-            *counter += 1;
+            candidate.truncate(prefix_len);
+            let n = &mut self.counter_values[counter];
+            push_decimal(&mut candidate, *n);
+            *n += 1;
             let sym = names.symbol(&candidate);
             let in_use = matches!(self.by_name.get(sym.0 as usize), Some(&c) if c != NO_CHUNK);
             if !in_use {
@@ -269,15 +299,28 @@ impl ChunkStore {
         sym
     }
 
-    /// The name of a copy of `source`: `SOURCE-<n>`.
+    /// The name of a copy of `source`: `SOURCE-<n>`, with the counter of
+    /// the prefix `SOURCE-` (shared with [`ChunkStore::new_name`]'s).
     pub(crate) fn copy_name(&mut self, names: &mut Names, source: ChunkId) -> SymbolId {
-        let mut prefix = std::mem::take(&mut self.copy_prefix);
+        let source_name = self.chunk(source).name;
+        let mut prefix = std::mem::take(&mut self.scratch);
         prefix.clear();
-        prefix.push_str(names.symbol_name(self.chunk(source).name));
+        prefix.push_str(names.symbol_name(source_name));
         prefix.push('-');
-        let sym = self.new_name(names, &prefix);
-        self.copy_prefix = prefix;
-        sym
+        let at = source_name.0 as usize;
+        if at >= self.copy_counters.len() {
+            self.copy_counters.resize(at + 1, NO_COUNTER);
+        }
+        let counter = match self.copy_counters[at] {
+            NO_COUNTER => {
+                let counter = self.counter_of(&prefix);
+                self.copy_counters[at] = counter as u32;
+                counter
+            }
+            known => known as usize,
+        };
+        let prefix_len = prefix.len();
+        self.numbered_name(names, prefix, prefix_len, counter)
     }
 
     /// A copy of `source` (its slots) under a copy name, not in DM.
