@@ -764,8 +764,20 @@ impl Kernel {
     /// The reference's warning when subsymbolic parameters differ from
     /// their defaults but `:esc` is nil, once, before the model's first
     /// event runs.
+    /// Called before every event: the flag test is inlined, the check
+    /// itself (once per model) is not.
+    #[inline]
     pub(crate) fn check_esc_once(&mut self) {
-        if std::mem::take(&mut self.esc_check_due) && self.params.subsymbolic_set_without_esc() {
+        if self.esc_check_due {
+            self.check_esc_now();
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn check_esc_now(&mut self) {
+        self.esc_check_due = false;
+        if self.params.subsymbolic_set_without_esc() {
             self.warn("Subsymbolic parameters have been set but :esc is currently nil.");
         }
     }
