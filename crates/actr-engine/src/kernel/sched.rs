@@ -178,9 +178,14 @@ impl<A> Queue<A> {
         }
     }
 
-    /// Remove the key that runs next.
-    #[inline]
+    /// Remove the key that runs next. Inlined into every pop (the
+    /// compiler had kept it a call); a run that never fills the sorted
+    /// list has an empty heap and pops the list at once.
+    #[inline(always)]
     fn pop_key(&mut self) -> Option<Key> {
+        if self.heap.is_empty() {
+            return self.near.pop();
+        }
         let from_heap = match (self.near.last(), self.heap.peek()) {
             (Some(n), Some(h)) => h.runs_before(n),
             (None, Some(_)) => true,
