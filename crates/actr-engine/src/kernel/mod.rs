@@ -502,6 +502,7 @@ impl Kernel {
 
     /// Schedule an event `delay` ms from now (an absurd delay, such as the
     /// latency of `:lf 1e30`, saturates at the end of time).
+    #[inline]
     pub(crate) fn schedule(&mut self, delay: Ms, priority: Priority, event: Event) -> EventId {
         self.queue
             .schedule(self.now.saturating_add(delay), priority, event)
