@@ -502,6 +502,7 @@ impl Kernel {
 
     /// Schedule an event `delay` ms from now (an absurd delay, such as the
     /// latency of `:lf 1e30`, saturates at the end of time).
+    #[inline]
     pub(crate) fn schedule(&mut self, delay: Ms, priority: Priority, event: Event) -> EventId {
         self.queue
             .schedule(self.now.saturating_add(delay), priority, event)
@@ -764,8 +765,20 @@ impl Kernel {
     /// The reference's warning when subsymbolic parameters differ from
     /// their defaults but `:esc` is nil, once, before the model's first
     /// event runs.
+    /// Called before every event: the flag test is inlined, the check
+    /// itself (once per model) is not.
+    #[inline]
     pub(crate) fn check_esc_once(&mut self) {
-        if std::mem::take(&mut self.esc_check_due) && self.params.subsymbolic_set_without_esc() {
+        if self.esc_check_due {
+            self.check_esc_now();
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn check_esc_now(&mut self) {
+        self.esc_check_due = false;
+        if self.params.subsymbolic_set_without_esc() {
             self.warn("Subsymbolic parameters have been set but :esc is currently nil.");
         }
     }
