@@ -89,7 +89,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     };
     engine.options.trace_detail = args.trace_detail.map(Level::from);
     engine.options.quiet = args.quiet;
-    let loaded = engine.load_forms(&forms);
+    let runs = forms.iter().any(|f| {
+        f.as_list()
+            .and_then(|l| l.first())
+            .and_then(|h| h.as_symbol())
+            .is_some_and(|h| RUN_COMMANDS.contains(&h))
+    });
+    let loaded = engine.load_owned_forms(forms);
     crate::out::check(&status)?;
     loaded.map_err(|e| {
         let mut message = e.to_string();
@@ -113,12 +119,6 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         model.run(t);
         crate::out::check(&status)?;
     }
-    let runs = forms.iter().any(|f| {
-        f.as_list()
-            .and_then(|l| l.first())
-            .and_then(|h| h.as_symbol())
-            .is_some_and(|h| RUN_COMMANDS.contains(&h))
-    });
     if !runs && args.time.is_none() && written.load(Ordering::Relaxed) == 0 {
         crate::out::errln!(
             "note: {} printed nothing: it has no (run SECONDS) form, and ACT-R runs a model only when told to",

@@ -147,9 +147,14 @@ impl Engine {
 
     /// Read and execute every top-level form of a model file's text.
     pub fn load_str(&mut self, source: &str) -> Result<(), EngineError> {
-        let forms = actr_reader::read_all(source)?;
+        self.load_owned_forms(actr_reader::read_all(source)?)
+    }
+
+    /// Execute forms read and handed over: `define-model` keeps its form
+    /// (for `reset`) without a copy, which for a large `add-dm` would double
+    /// the memory the read text takes.
+    pub fn load_owned_forms(&mut self, forms: Vec<Sexpr>) -> Result<(), EngineError> {
         for f in forms {
-            // The form is owned here: `define-model` keeps it without a copy.
             let f = std::sync::Arc::new(f);
             self.eval_form(&f, Some(&f))?;
         }
