@@ -208,7 +208,11 @@ impl Session {
     }
 }
 
-/// Serve `brick` on `pty` until `stop` is set, on the wall clock (the
+/// How long the line must stay silent, once `stop` is set, before serving
+/// ends (the pty hands written bytes over asynchronously).
+const DRAIN_QUIET: Duration = Duration::from_millis(50);
+
+/// Serve `brick` on `pty` until `stop` is set (then until the line is quiet), on the wall clock (the
 /// firmware and the body both advance with real time from the call).
 /// `on_framing_error` is told about garbage on the line (the buffered
 /// bytes are dropped and the stream resynchronises).
@@ -222,6 +226,15 @@ pub fn serve<B: EmulatedBody>(
     let mut buf = [0u8; 512];
     while !stop.load(Ordering::Relaxed) {
         let n = pty.read_timeout(&mut buf, Duration::from_millis(20))?;
+        session.step(brick, pty, &buf[..n], &mut on_framing_error)?;
+    }
+    // What the client wrote before `stop` was set is still handled: a
+    // last stop-the-motors telegram must not be lost to the race.
+    loop {
+        let n = pty.read_timeout(&mut buf, DRAIN_QUIET)?;
+        if n == 0 {
+            break;
+        }
         session.step(brick, pty, &buf[..n], &mut on_framing_error)?;
     }
     Ok(session.stats)
@@ -240,6 +253,13 @@ pub fn serve_shared<B: EmulatedBody>(
     let mut buf = [0u8; 512];
     while !stop.load(Ordering::Relaxed) {
         let n = pty.read_timeout(&mut buf, Duration::from_millis(20))?;
+        session.step(&mut lock(), pty, &buf[..n], &mut on_framing_error)?;
+    }
+    loop {
+        let n = pty.read_timeout(&mut buf, DRAIN_QUIET)?;
+        if n == 0 {
+            break;
+        }
         session.step(&mut lock(), pty, &buf[..n], &mut on_framing_error)?;
     }
     Ok(session.stats)
