@@ -379,10 +379,11 @@ impl Model {
                     }
                     self.k.now = limit;
                     // The reference holds the clock to the limit with a
-                    // dummy event, which it runs and counts, whenever it
-                    // stops there: always in run-full-time, in run when
-                    // events are left.
-                    if full_time || self.k.queue.next_time().is_some() {
+                    // dummy event. run-full-time and run-until-time run and
+                    // count it; run, when events are left, runs it from a
+                    // second pass over the queue whose count it drops
+                    // (scheduling.lisp's run returns the first pass's).
+                    if full_time {
                         self.k.unscheduled_events += 1;
                     }
                     self.end_run("time limit reached");
@@ -719,6 +720,7 @@ impl Model {
                 detail: None,
             },
         );
+        self.k.schedule_clear_delayed_goal();
         Ok(())
     }
 

@@ -65,10 +65,12 @@ fn run_n_events_runs_that_many_events() {
         ev(&mut c, 3, r#"["run-n-events", false, 1]"#),
         ok(3, "[0.0,1,null]")
     );
-    // The run stops when nothing is left, before its count.
+    // The run stops when nothing is left, before its count: the conflict
+    // resolution and the goal-focus's silent clear-delayed-goal after it
+    // (goal.lisp schedules it after the goal module's event, at :min).
     assert_eq!(
         ev(&mut c, 4, r#"["run-n-events", false, 1000]"#),
-        ok(4, "[0.0,1,null]")
+        ok(4, "[0.0,2,null]")
     );
     assert_eq!(
         ev(&mut c, 5, r#"["run-n-events", false, 5]"#),
@@ -102,14 +104,22 @@ fn run_until_condition_asks_the_clients_condition_before_each_event() {
     }
     // One event ran before the second call said stop.
     assert_eq!(c.recv().unwrap(), ok(3, "[0.0,1,null]"));
-    // The other event is still there: asked once, then nothing is left.
+    // The other two events are still there (the conflict resolution and
+    // the goal-focus's silent clear-delayed-goal): asked before each, then
+    // nothing is left.
     c.send(r#"{"method": "evaluate", "params": ["run-until-condition", false, "stop?"], "id": 5}"#);
-    assert_eq!(
-        c.recv().unwrap(),
-        r#"{"method": "evaluate", "params": ["stop?","CHOICE-RT",0.0], "id": 3}"#
-    );
-    c.send(r#"{"id": 3, "result": [null], "error": null}"#);
-    assert_eq!(c.recv().unwrap(), ok(5, "[0.0,1,null]"));
+    for call in 3..=4 {
+        assert_eq!(
+            c.recv().unwrap(),
+            format!(
+                r#"{{"method": "evaluate", "params": ["stop?","CHOICE-RT",0.0], "id": {call}}}"#
+            )
+        );
+        c.send(&format!(
+            r#"{{"id": {call}, "result": [null], "error": null}}"#
+        ));
+    }
+    assert_eq!(c.recv().unwrap(), ok(5, "[0.0,2,null]"));
     // A condition nobody published.
     let reply = ev(&mut c, 4, r#"["run-until-condition", false, "nobody"]"#);
     assert!(reply.contains(r#""error": {"message": "Error "#), "{reply}");

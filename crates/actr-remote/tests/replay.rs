@@ -22,10 +22,10 @@ fn choice_rt_full_replay_except_event_counts() {
 }
 
 #[test]
-#[ignore = "line 48: the first run-full-time 0.5 replies [0.5,3,null], the reference \
-            [0.5,5,null]; each later run-full-time 0.5 counts 7 events (the reference 8) and each \
-            run 3 six fewer than the reference (five in the first trial): internal events of the \
-            reference the engine does not have or count, not worked out (docs/remote.md)"]
+#[ignore = "line 48: the first run-full-time 0.5 replies [0.5,4,null], the reference \
+            [0.5,5,null]: one silent event the reference makes at reset and runs in the first \
+            run is not known (docs/remote.md); every later run's count matches \
+            (choice_rt_run_counts_after_the_first)"]
 fn choice_rt_full_replay() {
     let addr = common::start_server();
     let t = transcript("choice-rt.transcript");
@@ -79,6 +79,45 @@ fn replay_all_masked(name: &str) {
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     let expected = t.lines().filter(|l| l.starts_with("S>C ")).count();
     assert_eq!(compared, expected);
+}
+
+/// The whole choice-rt session with every run's event count as the
+/// reference's except the first run's: the counts include the reference's
+/// silent events (the production buffer's request at each selection, the
+/// proc-display unlocks around a visual-location stuffing and a visual
+/// request, the change-state of a re-encoding, the goal-focus's
+/// clear-delayed-goal, the keyboard notification).
+#[test]
+fn choice_rt_run_counts_after_the_first() {
+    let addr = common::start_server();
+    let t = transcript("choice-rt.transcript");
+    let compared = common::replay_with(
+        addr,
+        &t,
+        t.lines().count(),
+        common::same_except_first_run_count(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(compared, 892);
+}
+
+/// paired-reward through its first test trial with every run's event count
+/// as the reference's except the first run's (its study runs count the
+/// imaginal module's two silent events per request, its find-locations the
+/// proc-display unlock).
+#[test]
+fn paired_reward_run_counts_after_the_first() {
+    let addr = common::start_server();
+    let t = transcript("paired-reward.transcript");
+    let compared = common::replay_with(addr, &t, 735, common::same_except_first_run_count())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        compared,
+        t.lines()
+            .take(735)
+            .filter(|l| l.starts_with("S>C "))
+            .count()
+    );
 }
 
 /// paired-reward's study phase and first test trial: `mod-focus` before the
@@ -135,8 +174,9 @@ fn tone_naming_replay_except_event_counts_and_ids() {
 
 #[test]
 #[ignore = "line 44: schedule-event-relative replies the server's own event number [1], \
-            the reference [5] (its count of every event made, internal ones included); the first \
-            run counts 47 events, the reference 50, each later run one fewer than the reference"]
+            the reference [5] (its count of every event made, internal ones included); the runs' \
+            event counts match except the first run's (49, the reference 50: an unknown silent \
+            event made at reset)"]
 fn tone_naming_replay_byte_for_byte() {
     let addr = common::start_server();
     let t = transcript("tone-naming.transcript");

@@ -195,6 +195,7 @@ impl TaskContext<'_> {
             .ok_or_else(|| crate::error::EngineError::Runtime("no goal buffer".into()))?;
         self.k
             .schedule_set_buffer_chunk(ModuleId::GOAL, 0, Priority::MAX, goal, chunk, false);
+        self.k.schedule_clear_delayed_goal();
         Ok(())
     }
     /// Install the mouse (`install-device '("motor" "cursor" "mouse")`).

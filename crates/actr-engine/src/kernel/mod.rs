@@ -554,6 +554,25 @@ impl Kernel {
         self.schedule_untraced(module, delay, code, arg, false)
     }
 
+    /// The silent maintenance event a goal-focus schedules after the goal
+    /// module's next event (the reference's clear-delayed-goal, which
+    /// forgets the pending chunk): the engine keeps nothing pending, so it
+    /// does nothing, but the reference runs and counts it, at the lowest
+    /// priority of the goal-focus's instant.
+    pub(crate) fn schedule_clear_delayed_goal(&mut self) {
+        self.schedule(
+            0,
+            Priority::MIN,
+            Event {
+                module: ModuleId::GOAL,
+                level: Level::High,
+                maintenance: true,
+                action: Action::Module { code: 0, arg: 0 },
+                detail: None,
+            },
+        );
+    }
+
     /// A module's own event with no trace text.
     fn schedule_untraced(
         &mut self,

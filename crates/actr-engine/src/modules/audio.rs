@@ -525,15 +525,21 @@ impl AudioModule {
     /// A sound has ended while its location is still in aural-location:
     /// the chunk there gets the offset and duration.
     fn event_ended(&mut self, k: &mut Kernel, me: ModuleId, id: u64) {
-        let (Some(i), Some(buffer)) = (k.sound_index(id), self.location_buffer) else {
-            return;
+        // The reference's precondition (aural-location still holds this
+        // sound's event) fails: its event is skipped, neither run nor counted.
+        let still_held = match (k.sound_index(id), self.location_buffer) {
+            (Some(i), Some(buffer)) => k
+                .buffer_chunk(buffer)
+                .is_some_and(|chunk| Self::sound_of_location(k, chunk) == Some(i)),
+            _ => false,
         };
-        let Some(chunk) = k.buffer_chunk(buffer) else {
-            return;
-        };
-        if Self::sound_of_location(k, chunk) != Some(i) {
+        if !still_held {
+            k.skipped_events += 1;
             return;
         }
+        let Some(buffer) = self.location_buffer else {
+            return;
+        };
         Self::refresh(k);
         let Some(i) = k.sound_index(id) else { return };
         let event = k.audicon.sounds[i].event;

@@ -13,6 +13,10 @@ use crate::trace::Level;
 pub struct ImaginalModule {
     busy: bool,
     error: bool,
+    /// The reference's silent events for the pending request, run and
+    /// counted when it completes: set-imaginal-free, and for a request the
+    /// goal-style-request that then sets the buffer.
+    silent_events: u64,
 }
 
 impl ImaginalModule {
@@ -39,6 +43,7 @@ impl ImaginalModule {
         }
         self.busy = true;
         self.error = false;
+        self.silent_events = if modify { 1 } else { 2 };
         let spec = k.store_spec(request.clone());
         let delay = self.delay(k);
         let action = if modify {
@@ -95,8 +100,9 @@ impl Module for ImaginalModule {
     ) -> Result<(), EngineError> {
         self.start(k, me, buffer, request, true)
     }
-    fn scheduled_action_done(&mut self, _k: &mut Kernel, _me: ModuleId, _buffer: BufferId) {
+    fn scheduled_action_done(&mut self, k: &mut Kernel, _me: ModuleId, _buffer: BufferId) {
         self.busy = false;
+        k.unscheduled_events += std::mem::take(&mut self.silent_events);
     }
     fn busy(&self) -> bool {
         self.busy

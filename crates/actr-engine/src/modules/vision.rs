@@ -914,6 +914,9 @@ impl VisionModule {
         if let Some(i) = self.choose(k, matches, true) {
             let loc = k.visicon.features[i].location;
             k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, loc, false);
+            // The reference locks proc-display until the chunk is in the
+            // buffer and unlocks it from a silent event.
+            k.unscheduled_events += 1;
             // A stuffed location nobody uses is erased after the onset span.
             self.stuffings += 1;
             let span = seconds_to_ms(f64::from(k.params.visual_onset_span)).max(0) as Ms;
@@ -991,6 +994,10 @@ impl Module for VisionModule {
             return Ok(());
         }
         // The visual buffer: cmd move-attention / clear / start-tracking.
+        // The reference locks proc-display when it selects a production that
+        // requests the visual buffer (its warning function) and unlocks it
+        // at the request from a silent event.
+        k.unscheduled_events += 1;
         let cmd_slot = self.names.cmd.get(&mut k.names);
         // The command as one of the known names (no text made per request;
         // an unknown one is copied for its warning).
@@ -1162,6 +1169,9 @@ impl Module for VisionModule {
                     (None, None) => None,
                 };
                 if let Some(loc) = reencode.filter(|_| !self.busy) {
+                    // The reference records the module's busy state from a
+                    // silent change-state event (update-attended-loc).
+                    k.unscheduled_events += 1;
                     let latency =
                         seconds_to_ms(f64::from(k.params.visual_attention_latency)).max(0) as Ms;
                     self.busy = true;
@@ -1198,6 +1208,9 @@ impl Module for VisionModule {
                     Some(i) => {
                         let loc = k.visicon.features[i].location;
                         k.schedule_set_buffer_chunk(me, 0, Priority::num(0), buffer, loc, true);
+                        // The reference's silent unlock-vision event, as when
+                        // stuffing.
+                        k.unscheduled_events += 1;
                     }
                     None => {
                         self.location_error = true;
@@ -1248,6 +1261,9 @@ impl Module for VisionModule {
                         if k.would_trace(Level::High) {
                             k.trace_line(me, "ERASE-BUFFER VISUAL-LOCATION");
                         }
+                        // The reference's silent unstuff event schedules the
+                        // erase as an event of its own.
+                        k.unscheduled_events += 1;
                         k.erase_buffer(b);
                     }
                     // The reference's precondition fails: the event is

@@ -737,6 +737,10 @@ impl Procedural {
         } else {
             k.unscheduled_events += 1 + p.read_order.len() as u64;
         }
+        // The reference's selection also requests the `production` buffer
+        // from a silent event (procedural.lisp's production-selected); it
+        // does nothing but is counted.
+        k.unscheduled_events += 1;
         if k.params.ul {
             self.history.push((pi as u32, k.now));
         }

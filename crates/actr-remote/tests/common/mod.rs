@@ -165,3 +165,22 @@ pub fn replay_masked(addr: SocketAddr, transcript: &str, limit: usize) -> Result
     }
     Ok(compared)
 }
+
+/// A comparison for [`replay_with`] that takes out the event count of the
+/// session's first run reply only (the one run whose count still differs:
+/// it runs one silent event the reference makes at reset that the engine
+/// does not have, see docs/remote.md); every later run's count must match.
+pub fn same_except_first_run_count() -> impl Fn(&str, &str) -> bool {
+    let first_seen = std::cell::Cell::new(false);
+    move |expected, got| {
+        let masked = mask_run_events(expected);
+        if masked == expected {
+            return expected == got;
+        }
+        if first_seen.replace(true) {
+            expected == got
+        } else {
+            masked == mask_run_events(got)
+        }
+    }
+}
