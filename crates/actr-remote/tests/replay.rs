@@ -146,9 +146,11 @@ fn paired_reward_study_phase_and_first_test_except_event_counts() {
 
 #[test]
 #[ignore = "line 736: at 18.320 the reference's model fires JUST-GUESS where the engine's \
-            fires TRY-RECALL: the reference draws one more number from the model's stream per \
-            test trial, between the guess's key press and the next trial's utility noise (a draw \
-            injected in each key callback makes the trials match), not worked out (docs/remote.md)"]
+            fires TRY-RECALL: the reference draws one more number from the model's stream per test \
+            trial, after the decision (and the retrieval) and before the next trial's decision (a \
+            draw injected in each key callback makes the trials match); ACT-R 7.27's motor, \
+            keyboard, reward and conflict-resolution code draws nothing there, the source of the \
+            draw not found (docs/remote.md)"]
 fn paired_reward_replay_except_event_counts() {
     replay_all_masked("paired-reward.transcript");
 }
