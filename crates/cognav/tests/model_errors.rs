@@ -586,12 +586,6 @@ const CASES: &[Case] = &[
         says: "run needs a time in seconds",
     },
     Case {
-        name: "pdisable_unknown_production",
-        src: &["(define-model m", "  (pdisable ghost-p))"],
-        at: (2, 13),
-        says: "no production named ghost-p",
-    },
-    Case {
         name: "mod_focus_not_in_pairs",
         src: &["(define-model m", "  (mod-focus n))"],
         at: (2, 3),

@@ -43,7 +43,7 @@ pub(crate) fn pp(m: &mut Model, args: &[Sexpr]) -> Result<(), EngineError> {
         let i = match i {
             Ok(i) => i,
             Err(name) => {
-                m.k.warn(&format!("pp called with {name} which is not a production"));
+                m.k.warn(&format!("No production named {name} is defined"));
                 continue;
             }
         };

@@ -600,16 +600,7 @@ impl Engine {
                 Ok(())
             }
             "PDISABLE" | "PENABLE" => {
-                for a in args {
-                    let name = a
-                        .as_symbol()
-                        .ok_or_else(|| err(a.span, format!("{a} is not a production name")))?;
-                    let sym = m.k.names.symbol(name);
-                    let i = m
-                        .production_index(sym)
-                        .ok_or_else(|| err(a.span, format!("no production named {name}")))?;
-                    m.procedural.productions[i].enabled = head == "PENABLE";
-                }
+                set_productions_enabled(m, args, head == "PENABLE");
                 Ok(())
             }
             "SET-SIMILARITIES" => set_similarities(&mut m.k, args),
@@ -997,6 +988,29 @@ fn slot_pairs(k: &mut Kernel, args: &[Sexpr], span: Span) -> Result<Vec<SlotSpec
 
 pub(crate) fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), EngineError> {
     sgp_with(m, args, span, false)
+}
+
+/// `(pdisable name ...)` / `(penable name ...)`: no name means every
+/// production, as in the reference; a name that is no production warns as
+/// the reference does (`X is not the name of a production`) and the others
+/// are still set, so the load goes on.
+fn set_productions_enabled(m: &mut Model, args: &[Sexpr], enabled: bool) {
+    if args.is_empty() {
+        for p in &mut m.procedural.productions {
+            p.enabled = enabled;
+        }
+        return;
+    }
+    for a in args {
+        let found = a
+            .as_symbol()
+            .and_then(|name| m.k.names.find_symbol(name))
+            .and_then(|sym| m.production_index(sym));
+        match found {
+            Some(i) => m.procedural.productions[i].enabled = enabled,
+            None => m.k.warn(&format!("{a} is not the name of a production")),
+        }
+    }
 }
 
 /// `sgp` from Rust: a value that is not valid is an error, not the

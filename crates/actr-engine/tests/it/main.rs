@@ -41,6 +41,7 @@ mod printing;
 mod reset;
 mod tasks;
 mod tutorial;
+mod unknown_productions;
 mod user_module;
 mod utility;
 mod vectors;
