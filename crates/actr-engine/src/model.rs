@@ -585,6 +585,14 @@ impl Model {
                 if let Err(e) = result {
                     self.k.warn(&e.to_string());
                 }
+                // The request named a command to call (imaginal-action).
+                if let Some((name, args)) = self.k.host_call.take() {
+                    let result = match self.hosts.get_mut(&name) {
+                        Some(f) => Some(f(&mut self.k, &args)),
+                        None => None,
+                    };
+                    self.with_module(module, |m, k| m.host_call_done(k, module, result));
+                }
                 self.k.recycle_spec(req);
             }
             Action::ClearBuffer(b) => {

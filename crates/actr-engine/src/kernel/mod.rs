@@ -188,6 +188,11 @@ pub struct Kernel {
     /// Each parameter `sgp` set, with its value as Lisp prints it, for
     /// `sgp`'s printing of current values (the last setting wins).
     pub(crate) param_texts: Vec<(String, String)>,
+    /// A host command a module asked for during its request (the
+    /// imaginal-action buffer's action): its name upper case and its
+    /// arguments. The model calls it after the request and hands the
+    /// result to the module (`Module::host_call_done`).
+    pub(crate) host_call: Option<(String, Vec<Option<Value>>)>,
 }
 
 impl Kernel {
@@ -224,6 +229,7 @@ impl Kernel {
             unannounced: Vec::new(),
             esc_check_due: true,
             param_texts: Vec::new(),
+            host_call: None,
         }
     }
 
@@ -269,6 +275,7 @@ impl Kernel {
             unannounced: self.unannounced.clone(),
             esc_check_due: self.esc_check_due,
             param_texts: self.param_texts.clone(),
+            host_call: None,
         })
     }
 
@@ -546,6 +553,28 @@ impl Kernel {
         arg: u64,
     ) -> EventId {
         self.schedule_untraced(module, delay, code, arg, true)
+    }
+
+    /// A maintenance event at a given priority.
+    pub fn schedule_maintenance_at(
+        &mut self,
+        module: ModuleId,
+        delay: Ms,
+        priority: Priority,
+        code: u32,
+        arg: u64,
+    ) -> EventId {
+        self.schedule(
+            delay,
+            priority,
+            Event {
+                module,
+                level: Level::High,
+                maintenance: true,
+                action: Action::Module { code, arg },
+                detail: None,
+            },
+        )
     }
 
     /// Schedule one of a module's own events that never prints but is a

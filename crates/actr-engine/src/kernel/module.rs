@@ -226,6 +226,16 @@ pub trait Module: Any {
     /// A buffer change this module scheduled as a core action
     /// (SET-BUFFER-CHUNK-FROM-SPEC, MOD-BUFFER-CHUNK) has just been made.
     fn scheduled_action_done(&mut self, _k: &mut Kernel, _me: ModuleId, _buffer: BufferId) {}
+    /// The result of the host command the module's request asked for by
+    /// setting `Kernel::host_call`: `None` when no such command is
+    /// registered, else what it returned.
+    fn host_call_done(
+        &mut self,
+        _k: &mut Kernel,
+        _me: ModuleId,
+        _result: Option<Result<Option<Value>, String>>,
+    ) {
+    }
     /// Whether [`Module::buffer_cleared`] should be called (asked once,
     /// when the model is made).
     fn wants_buffer_clears(&self) -> bool {

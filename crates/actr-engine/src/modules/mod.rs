@@ -133,6 +133,7 @@ pub(crate) const BUILTIN_MODULES: &[BuiltinModule] = &[
     },
     BuiltinModule {
         make: Some(imaginal),
+        chunk_types: crate::imaginal::CHUNK_TYPES,
         ..BuiltinModule::column("IMAGINAL")
     },
     BuiltinModule {

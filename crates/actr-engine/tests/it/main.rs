@@ -29,6 +29,7 @@ mod determinism;
 mod devices;
 mod grouped;
 mod host;
+mod imaginal_action;
 mod limits;
 mod matching;
 mod mechanisms;
