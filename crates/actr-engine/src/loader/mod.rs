@@ -611,6 +611,12 @@ impl Engine {
             "SDM" => print_sdm(&mut m.k, args, span),
             "BUFFER-CHUNK" => print_buffer_chunks(&mut m.k, args),
             "PP" => crate::inspect::pp(m, args),
+            "SCHEDULE-EVENT"
+            | "SCHEDULE-EVENT-RELATIVE"
+            | "SCHEDULE-EVENT-NOW"
+            | "SCHEDULE-EVENT-AFTER-MODULE"
+            | "SCHEDULE-EVENT-AFTER-CHANGE"
+            | "SCHEDULE-PERIODIC-EVENT" => schedule_event(m, &head, args, span),
             "WHYNOT" => crate::inspect::whynot(m, args),
             "WHYNOT-DM" => crate::inspect::whynot_dm(m, args),
             "PRINT-VISICON" => crate::inspect::print_visicon(m),
@@ -666,6 +672,12 @@ const KNOWN_COMMANDS: &[&str] = &[
     "WHYNOT",
     "WHYNOT-DM",
     "PRINT-VISICON",
+    "SCHEDULE-EVENT",
+    "SCHEDULE-EVENT-RELATIVE",
+    "SCHEDULE-EVENT-NOW",
+    "SCHEDULE-EVENT-AFTER-MODULE",
+    "SCHEDULE-EVENT-AFTER-CHANGE",
+    "SCHEDULE-PERIODIC-EVENT",
 ];
 
 /// `'x` as `x`: the arguments of the function commands are quoted.
@@ -990,6 +1002,60 @@ pub(crate) fn sgp(m: &mut Model, args: &[Sexpr], span: Span) -> Result<(), Engin
     sgp_with(m, args, span, false)
 }
 
+/// `(schedule-event time action ...)` and its siblings from a model file:
+/// the action names a Lisp function or a command, which cognav cannot call
+/// from here. The reference's checks come in its order and words (7.27.7's
+/// `framework/scheduling.lisp`: `Time must be non-negative number.`, then
+/// `Can't schedule X because it is not a valid command identifier.`, which
+/// is what it says of a name that is no function); nothing is scheduled and
+/// the load goes on. A host command registered from Rust is named as such:
+/// a task schedules it (`TaskContext::schedule`).
+fn schedule_event(
+    m: &mut Model,
+    head: &str,
+    args: &[Sexpr],
+    span: Span,
+) -> Result<(), EngineError> {
+    let timed = matches!(
+        head,
+        "SCHEDULE-EVENT" | "SCHEDULE-EVENT-RELATIVE" | "SCHEDULE-PERIODIC-EVENT"
+    );
+    let first = usize::from(timed || head == "SCHEDULE-EVENT-AFTER-MODULE");
+    let Some(action) = args.get(first) else {
+        return Err(err(
+            span,
+            format!("{} needs an action", head.to_lowercase()),
+        ));
+    };
+    if timed && !args[0].as_number().is_some_and(|n| n.as_f64() >= 0.0) {
+        m.k.warn(if head == "SCHEDULE-EVENT" {
+            "Time must be non-negative number."
+        } else {
+            "Time-delay must be non-negative number."
+        });
+        return Ok(());
+    }
+    let action = match action.as_list() {
+        Some([q, inner]) if q.is_symbol("QUOTE") || q.is_symbol("FUNCTION") => inner,
+        _ => action,
+    };
+    let command = match &action.kind {
+        SexprKind::String(s) => Some(s.to_ascii_uppercase()),
+        SexprKind::Symbol(s) => Some(s.clone()),
+        _ => None,
+    };
+    match command {
+        Some(c) if m.hosts.contains_key(&c) => m.k.warn(&format!(
+            "Can't schedule {action}: cognav calls the host command {} from a task's events (TaskContext::schedule), not from a model file.",
+            c.to_lowercase()
+        )),
+        _ => m.k.warn(&format!(
+            "Can't schedule {action} because it is not a valid command identifier."
+        )),
+    }
+    Ok(())
+}
+
 /// `(pdisable name ...)` / `(penable name ...)`: no name means every
 /// production, as in the reference; a name that is no production warns as
 /// the reference does (`X is not the name of a production`) and the others
@@ -1056,6 +1122,27 @@ fn sgp_with(m: &mut Model, args: &[Sexpr], span: Span, strict: bool) -> Result<(
                     m.k.warn("Results may not be what one expects.");
                 }
             }
+            Ok(false) if is_hook_parameter(&name) => {
+                // The reference takes a Lisp function or a command here;
+                // none can exist in cognav, so a value warns as the
+                // reference warns of a name that is not a function.
+                if v.is_nil() || is_remove_form(v) {
+                    record_param_text(&mut m.k, &name, v);
+                } else if strict {
+                    return Err(err(
+                        v.span,
+                        format!(
+                            "bad value {v} for parameter :{}: cognav calls no function named by a hook",
+                            name.to_lowercase()
+                        ),
+                    ));
+                } else if let Some(doc) = crate::kernel::param_docs::param_doc(&name) {
+                    m.k.warn(&format!(
+                        "Parameter :{name} cannot take value {v} because it must be {}.",
+                        doc.warning
+                    ));
+                }
+            }
             Ok(false) => m.k.warn(&format!(
                 "Parameter :{name} is not the name of an available parameter"
             )),
@@ -1085,6 +1172,21 @@ fn sgp_with(m: &mut Model, args: &[Sexpr], span: Span, strict: bool) -> Result<(
         }
     }
     Ok(())
+}
+
+/// A parameter of the reference that names a function to call (`:bl-hook`,
+/// `:cycle-hook`, ...), which cognav does not hold.
+fn is_hook_parameter(name: &str) -> bool {
+    crate::kernel::param_docs::param_doc(name)
+        .is_some_and(|d| d.warning.to_ascii_lowercase().contains("function"))
+}
+
+/// `(:remove item)`, which takes a function off a hook list.
+fn is_remove_form(v: &Sexpr) -> bool {
+    v.as_list()
+        .and_then(|l| l.first())
+        .and_then(Sexpr::as_keyword)
+        == Some("REMOVE")
 }
 
 /// Why `sgp` could not set a parameter.

@@ -31,6 +31,7 @@ mod grouped;
 mod host;
 mod imaginal_action;
 mod limits;
+mod lisp_hooks;
 mod matching;
 mod mechanisms;
 mod memory;
