@@ -1027,18 +1027,37 @@ fn schedule_event(
             format!("{} needs an action", head.to_lowercase()),
         ));
     };
-    if timed && !args[0].as_number().is_some_and(|n| n.as_f64() >= 0.0) {
-        m.k.warn(if head == "SCHEDULE-EVENT" {
-            "Time must be non-negative number."
-        } else {
-            "Time-delay must be non-negative number."
-        });
+    let unquoted = |x: &'_ Sexpr| -> Sexpr {
+        match x.as_list() {
+            Some([q, inner]) if q.is_symbol("QUOTE") || q.is_symbol("FUNCTION") => inner.clone(),
+            _ => x.clone(),
+        }
+    };
+    let time = args[0].as_number().map(|n| n.as_f64());
+    let bad_time = match head {
+        "SCHEDULE-PERIODIC-EVENT" if !time.is_some_and(|t| t > 0.0) => {
+            Some("period must be greater than 0.")
+        }
+        "SCHEDULE-EVENT" if !time.is_some_and(|t| t >= 0.0) => {
+            Some("Time must be non-negative number.")
+        }
+        "SCHEDULE-EVENT-RELATIVE" if !time.is_some_and(|t| t >= 0.0) => {
+            Some("Time-delay must be non-negative number.")
+        }
+        "SCHEDULE-EVENT-AFTER-MODULE"
+            if !unquoted(&args[0])
+                .as_symbol()
+                .is_some_and(|n| m.k.module_names.iter().any(|x| x == n)) =>
+        {
+            Some("after-module must name a module.")
+        }
+        _ => None,
+    };
+    if let Some(text) = bad_time {
+        m.k.warn(text);
         return Ok(());
     }
-    let action = match action.as_list() {
-        Some([q, inner]) if q.is_symbol("QUOTE") || q.is_symbol("FUNCTION") => inner,
-        _ => action,
-    };
+    let action = &unquoted(action);
     let command = match &action.kind {
         SexprKind::String(s) => Some(s.to_ascii_uppercase()),
         SexprKind::Symbol(s) => Some(s.clone()),

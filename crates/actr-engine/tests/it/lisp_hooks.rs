@@ -16,6 +16,9 @@ const MODEL: &str = "(clear-all)
 (schedule-event 0 \"utility-learning-issues-choose\" :module :none)
 (schedule-event -1 \"late\")
 (schedule-event-now #'next-trial)
+(schedule-periodic-event 0 'tick)
+(schedule-event-after-module 'nowhere 'after)
+(schedule-event-after-module 'vision 'after)
 (run 1)
 ";
 
@@ -30,7 +33,10 @@ fn lisp_functions_named_for_calling_warn_and_the_load_goes_on() {
          #|Warning: Can't schedule SHOW-IT because it is not a valid command identifier. |#\n\
          #|Warning: Can't schedule \"utility-learning-issues-choose\" because it is not a valid command identifier. |#\n\
          #|Warning: Time must be non-negative number. |#\n\
-         #|Warning: Can't schedule NEXT-TRIAL because it is not a valid command identifier. |#\n"
+         #|Warning: Can't schedule NEXT-TRIAL because it is not a valid command identifier. |#\n\
+         #|Warning: period must be greater than 0. |#\n\
+         #|Warning: after-module must name a module. |#\n\
+         #|Warning: Can't schedule AFTER because it is not a valid command identifier. |#\n"
     );
     assert!(
         r.text()
