@@ -136,6 +136,33 @@ pub struct ChunkStore {
     normalize_at_run_end: Vec<ChunkId>,
     /// How many merged copies had their slots released ([`release`]).
     released: usize,
+    /// Where each slot was last set in a wide chunk ([`ChunkStore::set_slot`]).
+    set_places: SlotHints,
+}
+
+/// Where each slot (by id) was last found in a wide chunk: the navigation
+/// model's goal has about 50 slots, and a production's `=goal>` sets a few
+/// of them. Only a hint: the slot found there is compared, and a place one
+/// off (a slot before it was added or removed) is tried too.
+#[derive(Default, Debug, Clone)]
+struct SlotHints(Vec<u32>);
+
+impl SlotHints {
+    /// The index of `slot` in `slots`, if the hint (or its neighbours) has it.
+    #[inline]
+    fn find(&self, slots: &[(SlotId, Value)], slot: SlotId) -> Option<usize> {
+        let at = *self.0.get(slot.0 as usize)? as usize;
+        [at, at.wrapping_sub(1), at + 1]
+            .into_iter()
+            .find(|&i| slots.get(i).is_some_and(|&(s, _)| s == slot))
+    }
+    fn remember(&mut self, slot: SlotId, at: usize) {
+        let i = slot.0 as usize;
+        if i >= self.0.len() {
+            self.0.resize(i + 1, 0);
+        }
+        self.0[i] = at as u32;
+    }
 }
 
 /// The entry of [`ChunkStore::by_name`] for a symbol that names no chunk.
@@ -167,6 +194,33 @@ impl ChunkStore {
     }
     pub fn chunk_mut(&mut self, id: ChunkId) -> &mut Chunk {
         &mut self.chunks[id.0 as usize]
+    }
+    /// Set (or, with `None`, empty) a slot of a chunk, as [`Chunk::set`]:
+    /// a wide chunk's slot is looked for where it was last set first.
+    pub(crate) fn set_slot(&mut self, id: ChunkId, slot: SlotId, value: Option<Value>) {
+        let c = &mut self.chunks[id.0 as usize];
+        if c.slots.len() <= 12 {
+            c.set(slot, value);
+            return;
+        }
+        let at = match self.set_places.find(&c.slots, slot) {
+            Some(at) => Ok(at),
+            None => c.slots.binary_search_by_key(&slot, |&(s, _)| s),
+        };
+        match (at, value) {
+            (Ok(i), Some(v)) => {
+                c.slots[i].1 = v;
+                self.set_places.remember(slot, i);
+            }
+            (Ok(i), None) => {
+                c.slots.remove(i);
+            }
+            (Err(i), Some(v)) => {
+                c.slots.insert(i, (slot, v));
+                self.set_places.remember(slot, i);
+            }
+            (Err(_), None) => {}
+        }
     }
     /// Follow merges to the chunk that stands for `id`.
     pub fn resolve(&self, mut id: ChunkId) -> ChunkId {
@@ -499,6 +553,27 @@ mod tests {
         store.chunk_mut(c).set(s1, None);
         assert_eq!(store.chunk(c).get(s1), None);
         assert_eq!(store.chunk(c).get(s2), Some(Value::Int(2)));
+    }
+
+    #[test]
+    fn setting_slots_of_a_wide_chunk_by_hint_sets_them_as_set_does() {
+        let mut names = Names::default();
+        let mut store = ChunkStore::default();
+        let slots: Vec<SlotId> = (0..40).map(|i| names.slot(&format!("S{i}"))).collect();
+        let full = slots.iter().map(|&s| (s, Value::Int(0))).collect();
+        let wide = store.create(names.symbol("WIDE"), full);
+        let mut expected = store.chunk(wide).clone();
+        // A fixed pseudo-random walk of sets and removals (a linear
+        // congruential generator), so slots shift under the hints.
+        let mut x: u32 = 12345;
+        for step in 0..2000 {
+            x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let slot = slots[(x >> 16) as usize % slots.len()];
+            let value = (!x.is_multiple_of(3)).then_some(Value::Int(step));
+            store.set_slot(wide, slot, value);
+            expected.set(slot, value);
+            assert_eq!(store.chunk(wide).slots, expected.slots, "step {step}");
+        }
     }
 
     #[test]

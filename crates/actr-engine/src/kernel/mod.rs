@@ -458,13 +458,14 @@ impl Kernel {
 
     /// Change slots of the chunk in a buffer (`=buf> slot value`).
     pub fn mod_buffer_chunk(&mut self, buffer: BufferId, mods: &[SlotSpec]) {
-        for m in mods {
-            self.announce(m.value);
+        if !self.unannounced.is_empty() {
+            for m in mods {
+                self.announce(m.value);
+            }
         }
         if let Some(chunk) = self.buffer(buffer).chunk {
-            let c = self.chunks.chunk_mut(chunk);
             for m in mods {
-                c.set(m.slot, m.value);
+                self.chunks.set_slot(chunk, m.slot, m.value);
             }
         }
     }
@@ -812,10 +813,18 @@ impl Kernel {
     /// Give the "Creating chunk" warning for a value made by
     /// [`Kernel::chunk_for_request_name`], once, when a chunk is first
     /// made with it or a form that creates chunks names it.
+    #[inline]
     pub(crate) fn announce(&mut self, v: Option<Value>) {
-        if self.unannounced.is_empty() {
-            return;
+        if !self.unannounced.is_empty() {
+            self.announce_now(v);
         }
+    }
+
+    /// [`Kernel::announce`] when some chunk is unannounced (rare: out of
+    /// line, so the common test is inlined).
+    #[cold]
+    #[inline(never)]
+    fn announce_now(&mut self, v: Option<Value>) {
         if let Some(Value::Chunk(c)) = v {
             if let Some(i) = self.unannounced.iter().position(|&u| u == c) {
                 self.unannounced.swap_remove(i);
