@@ -283,13 +283,19 @@ impl ChunkStore {
 
     /// Create a chunk with a given (unused) name.
     pub fn create(&mut self, name: SymbolId, slots: Vec<(SlotId, Value)>) -> ChunkId {
-        let id = ChunkId(self.chunks.len() as u32);
         let mut slots = slots;
-        // A copy's slots are sorted already: no sort then.
+        // Slots in order already (a module's list): no sort then.
         if !slots.windows(2).all(|w| w[0].0 < w[1].0) {
             slots.sort_by_key(|&(s, _)| s);
             slots.dedup_by_key(|&mut (s, _)| s);
         }
+        self.create_sorted(name, slots)
+    }
+
+    /// [`ChunkStore::create`] of slots known to be sorted and without
+    /// repeats (a chunk's own, for a copy).
+    fn create_sorted(&mut self, name: SymbolId, slots: Vec<(SlotId, Value)>) -> ChunkId {
+        let id = ChunkId(self.chunks.len() as u32);
         self.chunks.push(Chunk {
             name,
             slots,
@@ -310,7 +316,7 @@ impl ChunkStore {
     /// A fresh name `PREFIX<n>` (n counting per prefix from 0), skipping
     /// names already in use: `CHUNK0`, `GOAL-CHUNK0`.
     pub(crate) fn new_name(&mut self, names: &mut Names, prefix: &str) -> SymbolId {
-        let counter = self.counter_of(prefix);
+        let counter = self.counter_of(names, prefix);
         let mut candidate = std::mem::take(&mut self.scratch);
         candidate.clear();
         candidate.push_str(prefix);
@@ -318,13 +324,25 @@ impl ChunkStore {
     }
 
     /// The place of `prefix`'s counter in `counter_values`, made at 0 if new.
-    fn counter_of(&mut self, prefix: &str) -> usize {
+    fn counter_of(&mut self, names: &Names, prefix: &str) -> usize {
         if let Some(&at) = self.counters.get(prefix) {
             return at as usize;
         }
-        let at = self.counter_values.len() as u32;
+        // A copy prefix `SOURCE-` that copies made first: its counter is
+        // kept by the source's name only (see `copy_name`).
+        let copied = prefix
+            .strip_suffix('-')
+            .and_then(|source| names.find_symbol(source))
+            .and_then(|source| self.copy_counters.get(source.0 as usize))
+            .filter(|&&c| c != NO_COUNTER);
+        let at = match copied {
+            Some(&at) => at,
+            None => {
+                self.counter_values.push(0);
+                self.counter_values.len() as u32 - 1
+            }
+        };
         self.counters.insert(prefix.to_string(), at);
-        self.counter_values.push(0);
         at as usize
     }
 
@@ -366,10 +384,20 @@ impl ChunkStore {
             self.copy_counters.resize(at + 1, NO_COUNTER);
         }
         let counter = match self.copy_counters[at] {
+            // The first copy of `source`: the prefix's counter if
+            // `new_name` made one, else a new one kept by the source's
+            // name only (no text key made per copied chunk; `counter_of`
+            // finds it from the prefix).
             NO_COUNTER => {
-                let counter = self.counter_of(&prefix);
-                self.copy_counters[at] = counter as u32;
-                counter
+                let counter = match self.counters.get(prefix.as_str()) {
+                    Some(&c) => c,
+                    None => {
+                        self.counter_values.push(0);
+                        self.counter_values.len() as u32 - 1
+                    }
+                };
+                self.copy_counters[at] = counter;
+                counter as usize
             }
             known => known as usize,
         };
@@ -381,7 +409,7 @@ impl ChunkStore {
     pub fn copy(&mut self, names: &mut Names, source: ChunkId) -> ChunkId {
         let name = self.copy_name(names, source);
         let slots = self.chunk(source).slots.clone();
-        let copy = self.create(name, slots);
+        let copy = self.create_sorted(name, slots);
         self.chunk_mut(copy).copied_from = Some(source);
         copy
     }
@@ -530,6 +558,15 @@ mod tests {
         assert_eq!(names.symbol_name(store.own_name(c0)), "I1-0");
         assert_eq!(names.symbol_name(store.own_name(c00)), "I1-0-0");
         assert_eq!(names.symbol_name(store.own_name(c1)), "I1-1");
+        // The prefix of copies and `new_name`'s share one counter,
+        // whichever names first.
+        let next = store.new_name(&mut names, "I1-");
+        assert_eq!(names.symbol_name(next), "I1-2");
+        let j = store.create(names.symbol("J"), vec![]);
+        let first = store.new_name(&mut names, "J-");
+        let copy = store.copy(&mut names, j);
+        assert_eq!(names.symbol_name(first), "J-0");
+        assert_eq!(names.symbol_name(store.own_name(copy)), "J-1");
     }
 
     #[test]

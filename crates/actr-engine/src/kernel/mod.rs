@@ -326,10 +326,15 @@ impl Kernel {
             self.copy_chunk(source)
         } else {
             let reusable = self.reusable_chunk(buffer);
-            let slots = self.chunks.chunk(source).slots.clone();
+            if reusable != source {
+                // The reusable chunk's slot list is refilled in place.
+                let mut slots = std::mem::take(&mut self.chunks.chunk_mut(reusable).slots);
+                slots.clear();
+                slots.extend_from_slice(&self.chunks.chunk(source).slots);
+                self.chunks.chunk_mut(reusable).slots = slots;
+            }
             let noise = self.permanent_noise(source);
             let r = self.chunks.chunk_mut(reusable);
-            r.slots = slots;
             r.permanent_noise = Some(noise);
             r.copied_from = Some(source);
             reusable
