@@ -80,8 +80,10 @@ struct ProductionIndex {
 
 /// Where each slot was last found in a wide chunk (the navigation model's
 /// goal has about 50 slots, searched by halving): matching looks there
-/// first. Only a hint: the slot found there is compared, so a stale place
-/// costs one comparison, and the value is always the chunk's.
+/// first. For an empty (nil) slot, the place is where it would be: the
+/// slots on either side show that it is absent. Only a hint: the slots
+/// there are compared, so a stale place costs a few comparisons, and the
+/// value is always the chunk's.
 #[derive(Clone, Default)]
 struct SlotPlaces(Vec<u32>);
 
@@ -94,10 +96,17 @@ impl SlotPlaces {
             return chunk.get(slot);
         }
         if let Some(&at) = self.0.get(slot.0 as usize) {
-            if let Some(&(s, v)) = slots.get(at as usize) {
-                if s == slot {
-                    return Some(v);
+            let at = at as usize;
+            match slots.get(at) {
+                Some(&(s, v)) if s == slot => return Some(v),
+                // Absent: the slot before the place is lower, the one at
+                // it (if any) higher.
+                next if next.is_none_or(|&(s, _)| s > slot)
+                    && (at == 0 || slots.get(at - 1).is_some_and(|&(s, _)| s < slot)) =>
+                {
+                    return None
                 }
+                _ => {}
             }
         }
         self.search(slots, slot)
@@ -108,13 +117,21 @@ impl SlotPlaces {
         slots: &[(crate::symbols::SlotId, Value)],
         slot: crate::symbols::SlotId,
     ) -> Option<Value> {
-        let at = slots.binary_search_by_key(&slot, |&(s, _)| s).ok()?;
+        let found = slots.binary_search_by_key(&slot, |&(s, _)| s);
         let i = slot.0 as usize;
         if i >= self.0.len() {
             self.0.resize(i + 1, 0);
         }
-        self.0[i] = at as u32;
-        Some(slots[at].1)
+        match found {
+            Ok(at) => {
+                self.0[i] = at as u32;
+                Some(slots[at].1)
+            }
+            Err(at) => {
+                self.0[i] = at as u32;
+                None
+            }
+        }
     }
 }
 
@@ -1126,5 +1143,33 @@ mod tests {
         assert_eq!(get(&mut places, &store, wide, 16), Some(Value::Int(16)));
         store.chunk_mut(wide).set(SlotId(15), Some(Value::Int(7)));
         assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(7)));
+    }
+
+    #[test]
+    fn slot_places_of_empty_slots_follow_the_chunks_changes() {
+        let mut store = ChunkStore::default();
+        let a = store.create(
+            SymbolId(0),
+            (0..40).map(|i| (SlotId(i), Value::Int(0))).collect(),
+        );
+        let b = store.create(
+            SymbolId(1),
+            (10..50).map(|i| (SlotId(i), Value::Int(1))).collect(),
+        );
+        let mut places = SlotPlaces::default();
+        // A fixed pseudo-random walk (a linear congruential generator) of
+        // reads of both chunks, full and empty slots, between changes.
+        let mut x: u32 = 7;
+        for step in 0..4000 {
+            x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let c = if x & 1 == 0 { a } else { b };
+            let slot = SlotId((x >> 8) % 55);
+            if x & 6 == 0 {
+                let value = (x & 8 == 0).then_some(Value::Int(i64::from(step)));
+                store.chunk_mut(c).set(slot, value);
+            }
+            let want = store.chunk(c).get(slot);
+            assert_eq!(places.get(store.chunk(c), slot), want, "step {step}");
+        }
     }
 }
