@@ -140,21 +140,38 @@ pub struct ChunkStore {
     set_places: SlotHints,
 }
 
-/// Where each slot (by id) was last found in a wide chunk: the navigation
+/// Where each slot (by id) was last set in a wide chunk: the navigation
 /// model's goal has about 50 slots, and a production's `=goal>` sets a few
-/// of them. Only a hint: the slot found there is compared, and a place one
-/// off (a slot before it was added or removed) is tried too.
+/// of them. For an empty slot, the place is where it would go. Only a
+/// hint: the slots there are compared, and a place one off (a slot before
+/// it was added or removed) is tried too.
 #[derive(Default, Debug, Clone)]
 struct SlotHints(Vec<u32>);
 
 impl SlotHints {
-    /// The index of `slot` in `slots`, if the hint (or its neighbours) has it.
+    /// As `binary_search` of `slot` in `slots` answers (its index, or
+    /// where it would go), if the hint shows it.
     #[inline]
-    fn find(&self, slots: &[(SlotId, Value)], slot: SlotId) -> Option<usize> {
+    fn place(&self, slots: &[(SlotId, Value)], slot: SlotId) -> Option<Result<usize, usize>> {
         let at = *self.0.get(slot.0 as usize)? as usize;
-        [at, at.wrapping_sub(1), at + 1]
-            .into_iter()
-            .find(|&i| slots.get(i).is_some_and(|&(s, _)| s == slot))
+        match slots.get(at) {
+            Some(&(s, _)) if s == slot => Some(Ok(at)),
+            // The slot at the place is lower: one place up if it is the
+            // slot there, absent if the slot there (if any) is higher.
+            Some(&(s, _)) if s < slot => match slots.get(at + 1) {
+                Some(&(next, _)) if next == slot => Some(Ok(at + 1)),
+                Some(&(next, _)) if next < slot => None,
+                _ => Some(Err(at + 1)),
+            },
+            // The slot at the place (if any) is higher: absent if the one
+            // before is lower, one place down if it is the slot.
+            _ if at == 0 => Some(Err(0)),
+            _ => match slots.get(at - 1) {
+                Some(&(before, _)) if before < slot => Some(Err(at)),
+                Some(&(before, _)) if before == slot => Some(Ok(at - 1)),
+                _ => None,
+            },
+        }
     }
     fn remember(&mut self, slot: SlotId, at: usize) {
         let i = slot.0 as usize;
@@ -203,24 +220,26 @@ impl ChunkStore {
             c.set(slot, value);
             return;
         }
-        let at = match self.set_places.find(&c.slots, slot) {
-            Some(at) => Ok(at),
-            None => c.slots.binary_search_by_key(&slot, |&(s, _)| s),
-        };
-        match (at, value) {
+        let at = self
+            .set_places
+            .place(&c.slots, slot)
+            .unwrap_or_else(|| c.slots.binary_search_by_key(&slot, |&(s, _)| s));
+        let i = match (at, value) {
             (Ok(i), Some(v)) => {
                 c.slots[i].1 = v;
-                self.set_places.remember(slot, i);
+                i
             }
             (Ok(i), None) => {
                 c.slots.remove(i);
+                i
             }
             (Err(i), Some(v)) => {
                 c.slots.insert(i, (slot, v));
-                self.set_places.remember(slot, i);
+                i
             }
-            (Err(_), None) => {}
-        }
+            (Err(i), None) => i,
+        };
+        self.set_places.remember(slot, i);
     }
     /// Follow merges to the chunk that stands for `id`.
     pub fn resolve(&self, mut id: ChunkId) -> ChunkId {
