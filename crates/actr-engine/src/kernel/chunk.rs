@@ -136,6 +136,50 @@ pub struct ChunkStore {
     normalize_at_run_end: Vec<ChunkId>,
     /// How many merged copies had their slots released ([`release`]).
     released: usize,
+    /// Where each slot was last set in a wide chunk ([`ChunkStore::set_slot`]).
+    set_places: SlotHints,
+}
+
+/// Where each slot (by id) was last set in a wide chunk: the navigation
+/// model's goal has about 50 slots, and a production's `=goal>` sets a few
+/// of them. For an empty slot, the place is where it would go. Only a
+/// hint: the slots there are compared, and a place one off (a slot before
+/// it was added or removed) is tried too.
+#[derive(Default, Debug, Clone)]
+struct SlotHints(Vec<u32>);
+
+impl SlotHints {
+    /// As `binary_search` of `slot` in `slots` answers (its index, or
+    /// where it would go), if the hint shows it.
+    #[inline]
+    fn place(&self, slots: &[(SlotId, Value)], slot: SlotId) -> Option<Result<usize, usize>> {
+        let at = *self.0.get(slot.0 as usize)? as usize;
+        match slots.get(at) {
+            Some(&(s, _)) if s == slot => Some(Ok(at)),
+            // The slot at the place is lower: one place up if it is the
+            // slot there, absent if the slot there (if any) is higher.
+            Some(&(s, _)) if s < slot => match slots.get(at + 1) {
+                Some(&(next, _)) if next == slot => Some(Ok(at + 1)),
+                Some(&(next, _)) if next < slot => None,
+                _ => Some(Err(at + 1)),
+            },
+            // The slot at the place (if any) is higher: absent if the one
+            // before is lower, one place down if it is the slot.
+            _ if at == 0 => Some(Err(0)),
+            _ => match slots.get(at - 1) {
+                Some(&(before, _)) if before < slot => Some(Err(at)),
+                Some(&(before, _)) if before == slot => Some(Ok(at - 1)),
+                _ => None,
+            },
+        }
+    }
+    fn remember(&mut self, slot: SlotId, at: usize) {
+        let i = slot.0 as usize;
+        if i >= self.0.len() {
+            self.0.resize(i + 1, 0);
+        }
+        self.0[i] = at as u32;
+    }
 }
 
 /// The entry of [`ChunkStore::by_name`] for a symbol that names no chunk.
@@ -167,6 +211,35 @@ impl ChunkStore {
     }
     pub fn chunk_mut(&mut self, id: ChunkId) -> &mut Chunk {
         &mut self.chunks[id.0 as usize]
+    }
+    /// Set (or, with `None`, empty) a slot of a chunk, as [`Chunk::set`]:
+    /// a wide chunk's slot is looked for where it was last set first.
+    pub(crate) fn set_slot(&mut self, id: ChunkId, slot: SlotId, value: Option<Value>) {
+        let c = &mut self.chunks[id.0 as usize];
+        if c.slots.len() <= 12 {
+            c.set(slot, value);
+            return;
+        }
+        let at = self
+            .set_places
+            .place(&c.slots, slot)
+            .unwrap_or_else(|| c.slots.binary_search_by_key(&slot, |&(s, _)| s));
+        let i = match (at, value) {
+            (Ok(i), Some(v)) => {
+                c.slots[i].1 = v;
+                i
+            }
+            (Ok(i), None) => {
+                c.slots.remove(i);
+                i
+            }
+            (Err(i), Some(v)) => {
+                c.slots.insert(i, (slot, v));
+                i
+            }
+            (Err(i), None) => i,
+        };
+        self.set_places.remember(slot, i);
     }
     /// Follow merges to the chunk that stands for `id`.
     pub fn resolve(&self, mut id: ChunkId) -> ChunkId {
@@ -229,13 +302,19 @@ impl ChunkStore {
 
     /// Create a chunk with a given (unused) name.
     pub fn create(&mut self, name: SymbolId, slots: Vec<(SlotId, Value)>) -> ChunkId {
-        let id = ChunkId(self.chunks.len() as u32);
         let mut slots = slots;
-        // A copy's slots are sorted already: no sort then.
+        // Slots in order already (a module's list): no sort then.
         if !slots.windows(2).all(|w| w[0].0 < w[1].0) {
             slots.sort_by_key(|&(s, _)| s);
             slots.dedup_by_key(|&mut (s, _)| s);
         }
+        self.create_sorted(name, slots)
+    }
+
+    /// [`ChunkStore::create`] of slots known to be sorted and without
+    /// repeats (a chunk's own, for a copy).
+    fn create_sorted(&mut self, name: SymbolId, slots: Vec<(SlotId, Value)>) -> ChunkId {
+        let id = ChunkId(self.chunks.len() as u32);
         self.chunks.push(Chunk {
             name,
             slots,
@@ -256,7 +335,7 @@ impl ChunkStore {
     /// A fresh name `PREFIX<n>` (n counting per prefix from 0), skipping
     /// names already in use: `CHUNK0`, `GOAL-CHUNK0`.
     pub(crate) fn new_name(&mut self, names: &mut Names, prefix: &str) -> SymbolId {
-        let counter = self.counter_of(prefix);
+        let counter = self.counter_of(names, prefix);
         let mut candidate = std::mem::take(&mut self.scratch);
         candidate.clear();
         candidate.push_str(prefix);
@@ -264,13 +343,25 @@ impl ChunkStore {
     }
 
     /// The place of `prefix`'s counter in `counter_values`, made at 0 if new.
-    fn counter_of(&mut self, prefix: &str) -> usize {
+    fn counter_of(&mut self, names: &Names, prefix: &str) -> usize {
         if let Some(&at) = self.counters.get(prefix) {
             return at as usize;
         }
-        let at = self.counter_values.len() as u32;
+        // A copy prefix `SOURCE-` that copies made first: its counter is
+        // kept by the source's name only (see `copy_name`).
+        let copied = prefix
+            .strip_suffix('-')
+            .and_then(|source| names.find_symbol(source))
+            .and_then(|source| self.copy_counters.get(source.0 as usize))
+            .filter(|&&c| c != NO_COUNTER);
+        let at = match copied {
+            Some(&at) => at,
+            None => {
+                self.counter_values.push(0);
+                self.counter_values.len() as u32 - 1
+            }
+        };
         self.counters.insert(prefix.to_string(), at);
-        self.counter_values.push(0);
         at as usize
     }
 
@@ -312,10 +403,20 @@ impl ChunkStore {
             self.copy_counters.resize(at + 1, NO_COUNTER);
         }
         let counter = match self.copy_counters[at] {
+            // The first copy of `source`: the prefix's counter if
+            // `new_name` made one, else a new one kept by the source's
+            // name only (no text key made per copied chunk; `counter_of`
+            // finds it from the prefix).
             NO_COUNTER => {
-                let counter = self.counter_of(&prefix);
-                self.copy_counters[at] = counter as u32;
-                counter
+                let counter = match self.counters.get(prefix.as_str()) {
+                    Some(&c) => c,
+                    None => {
+                        self.counter_values.push(0);
+                        self.counter_values.len() as u32 - 1
+                    }
+                };
+                self.copy_counters[at] = counter;
+                counter as usize
             }
             known => known as usize,
         };
@@ -327,7 +428,7 @@ impl ChunkStore {
     pub fn copy(&mut self, names: &mut Names, source: ChunkId) -> ChunkId {
         let name = self.copy_name(names, source);
         let slots = self.chunk(source).slots.clone();
-        let copy = self.create(name, slots);
+        let copy = self.create_sorted(name, slots);
         self.chunk_mut(copy).copied_from = Some(source);
         copy
     }
@@ -476,6 +577,15 @@ mod tests {
         assert_eq!(names.symbol_name(store.own_name(c0)), "I1-0");
         assert_eq!(names.symbol_name(store.own_name(c00)), "I1-0-0");
         assert_eq!(names.symbol_name(store.own_name(c1)), "I1-1");
+        // The prefix of copies and `new_name`'s share one counter,
+        // whichever names first.
+        let next = store.new_name(&mut names, "I1-");
+        assert_eq!(names.symbol_name(next), "I1-2");
+        let j = store.create(names.symbol("J"), vec![]);
+        let first = store.new_name(&mut names, "J-");
+        let copy = store.copy(&mut names, j);
+        assert_eq!(names.symbol_name(first), "J-0");
+        assert_eq!(names.symbol_name(store.own_name(copy)), "J-1");
     }
 
     #[test]
@@ -499,6 +609,27 @@ mod tests {
         store.chunk_mut(c).set(s1, None);
         assert_eq!(store.chunk(c).get(s1), None);
         assert_eq!(store.chunk(c).get(s2), Some(Value::Int(2)));
+    }
+
+    #[test]
+    fn setting_slots_of_a_wide_chunk_by_hint_sets_them_as_set_does() {
+        let mut names = Names::default();
+        let mut store = ChunkStore::default();
+        let slots: Vec<SlotId> = (0..40).map(|i| names.slot(&format!("S{i}"))).collect();
+        let full = slots.iter().map(|&s| (s, Value::Int(0))).collect();
+        let wide = store.create(names.symbol("WIDE"), full);
+        let mut expected = store.chunk(wide).clone();
+        // A fixed pseudo-random walk of sets and removals (a linear
+        // congruential generator), so slots shift under the hints.
+        let mut x: u32 = 12345;
+        for step in 0..2000 {
+            x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let slot = slots[(x >> 16) as usize % slots.len()];
+            let value = (!x.is_multiple_of(3)).then_some(Value::Int(step));
+            store.set_slot(wide, slot, value);
+            expected.set(slot, value);
+            assert_eq!(store.chunk(wide).slots, expected.slots, "step {step}");
+        }
     }
 
     #[test]
