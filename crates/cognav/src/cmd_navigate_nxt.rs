@@ -289,8 +289,10 @@ impl StopReport {
         config: &NxtConfig,
     ) -> StopReport {
         let confirmed = last.is_ok() || matches!(earlier, Some(Ok(())));
+        // Worded as nxt::safety words it: on a closed pipe the SIGPIPE
+        // handler and this path race to say it, and either may win.
         let text = if confirmed {
-            "the brick confirmed that the motors are stopped".to_string()
+            "the motors were stopped (the brick confirmed it)".to_string()
         } else {
             let why = match (last, &earlier) {
                 (Err(e), _) => e.to_string(),
