@@ -24,6 +24,9 @@ fn repo_root() -> PathBuf {
 struct Emulator {
     child: Child,
     pty: String,
+    /// Its standard error so far, read as it comes.
+    err: std::sync::Arc<std::sync::Mutex<String>>,
+    err_reader: Option<std::thread::JoinHandle<()>>,
 }
 
 impl Emulator {
@@ -51,16 +54,50 @@ impl Emulator {
             pty.starts_with("/dev/"),
             "first line should be the pty path alone, got {line:?}"
         );
-        Emulator { child, pty }
+        let err = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+        let stderr = child.stderr.take().unwrap();
+        let sink = err.clone();
+        let err_reader = std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                let mut e = sink.lock().unwrap_or_else(|p| p.into_inner());
+                e.push_str(&line);
+                e.push('\n');
+            }
+        });
+        Emulator {
+            child,
+            pty,
+            err,
+            err_reader: Some(err_reader),
+        }
+    }
+
+    /// Wait until its standard error holds `needle` (false after `guard`).
+    fn wait_for_stderr(&self, needle: &str, guard: Duration) -> bool {
+        let deadline = Instant::now() + guard;
+        loop {
+            if self.stderr().contains(needle) {
+                return true;
+            }
+            if Instant::now() > deadline {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    fn stderr(&self) -> String {
+        self.err.lock().unwrap_or_else(|p| p.into_inner()).clone()
     }
 
     /// Stop it with SIGINT, as Ctrl-C would; its exit status and stderr.
     fn stop(mut self) -> (ExitStatus, String) {
         let status = interrupt_and_wait(&mut self.child);
-        let mut err = String::new();
-        if let Some(mut e) = self.child.stderr.take() {
-            let _ = e.read_to_string(&mut err);
+        // The process is gone: its stderr is at end of file.
+        if let Some(r) = self.err_reader.take() {
+            let _ = r.join();
         }
+        let err = self.stderr();
         std::mem::forget(self);
         (status, err)
     }
@@ -807,8 +844,15 @@ fn emulate_can_lose_the_link_under_navigate() {
         ]),
         Duration::from_secs(120),
     );
+    // The emulator reports the motors stopped by themselves; SIGINT only
+    // after that, or it would end the emulator before it could see them.
+    let stopped_alone = emu.wait_for_stderr("every motor at power 0", Duration::from_secs(60));
     let (status, emu_err) = emu.stop();
     let err = text(&nav.stderr);
+    assert!(
+        stopped_alone,
+        "the brick did not stop by itself:\n{emu_err}"
+    );
     assert_eq!(nav.status.code(), Some(1), "{err}");
     assert!(err.contains("NOT confirmed"), "{err}");
     assert!(status.success(), "{emu_err}");
