@@ -209,11 +209,16 @@ impl Session {
 }
 
 /// How long the line must stay silent, once `stop` is set, before serving
-/// ends (the pty hands written bytes over asynchronously).
+/// ends. What a client wrote before `stop` was set (with `Release`, or
+/// before a join or a process exit the setter waited for) is seen by the
+/// first read after it: a poll on the master moves the bytes the slave
+/// side queued into the line discipline before it answers (Linux
+/// `n_tty_poll`). The quiet time only takes in a client still writing.
 const DRAIN_QUIET: Duration = Duration::from_millis(50);
 
-/// Serve `brick` on `pty` until `stop` is set (then until the line is quiet), on the wall clock (the
-/// firmware and the body both advance with real time from the call).
+/// Serve `brick` on `pty` until `stop` is set (then until the line is
+/// quiet), on the wall clock (the firmware and the body both advance with
+/// real time from the call).
 /// `on_framing_error` is told about garbage on the line (the buffered
 /// bytes are dropped and the stream resynchronises).
 pub fn serve<B: EmulatedBody>(
@@ -224,7 +229,7 @@ pub fn serve<B: EmulatedBody>(
 ) -> io::Result<ServeStats> {
     let mut session = Session::new(brick.now_ms());
     let mut buf = [0u8; 512];
-    while !stop.load(Ordering::Relaxed) {
+    while !stop.load(Ordering::Acquire) {
         let n = pty.read_timeout(&mut buf, Duration::from_millis(20))?;
         session.step(brick, pty, &buf[..n], &mut on_framing_error)?;
     }
@@ -251,7 +256,7 @@ pub fn serve_shared<B: EmulatedBody>(
     let lock = || brick.lock().unwrap_or_else(|p| p.into_inner());
     let mut session = Session::new(lock().now_ms());
     let mut buf = [0u8; 512];
-    while !stop.load(Ordering::Relaxed) {
+    while !stop.load(Ordering::Acquire) {
         let n = pty.read_timeout(&mut buf, Duration::from_millis(20))?;
         session.step(&mut lock(), pty, &buf[..n], &mut on_framing_error)?;
     }

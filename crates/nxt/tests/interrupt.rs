@@ -103,9 +103,9 @@ fn ctrl_c_stops_the_motors() {
         }
         std::thread::sleep(Duration::from_millis(20));
     };
-    // Let the server read everything the child wrote before it stops.
-    std::thread::sleep(Duration::from_millis(200));
-    stop.store(true, Ordering::Relaxed);
+    // The child has exited, so its stop telegram is on the line: serving
+    // ends only after reading what was written before `stop` (nxt::pty).
+    stop.store(true, Ordering::Release);
     let mut brick = server.join().unwrap();
 
     assert_eq!(status.code(), Some(130), "exit status after Ctrl-C");

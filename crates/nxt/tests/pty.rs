@@ -43,7 +43,7 @@ fn serve_brick(sensors: [Physical; 4]) -> Served {
 
 impl Served {
     fn finish(self) -> EmulatedBrick<StaticBody> {
-        self.stop.store(true, Ordering::Relaxed);
+        self.stop.store(true, Ordering::Release);
         self.thread.join().expect("server thread")
     }
 }
