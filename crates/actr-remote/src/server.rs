@@ -385,7 +385,7 @@ impl DiscoveryFiles {
         ];
         let mut written = DiscoveryFiles { paths: Vec::new() };
         for (path, text) in files {
-            std::fs::write(&path, text).map_err(|source| ServeError::Discovery {
+            write_whole(&path, &text).map_err(|source| ServeError::Discovery {
                 path: path.clone(),
                 source,
             })?;
@@ -397,6 +397,21 @@ impl DiscoveryFiles {
     pub fn paths(&self) -> &[PathBuf] {
         &self.paths
     }
+}
+
+/// Write `text` beside `path` and rename it into place: a client that
+/// polls for the file (as actr.py and the tests do) sees it whole or not at
+/// all, never empty or cut short.
+fn write_whole(path: &Path, text: &str) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
 }
 
 impl Drop for DiscoveryFiles {

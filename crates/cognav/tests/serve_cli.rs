@@ -37,15 +37,23 @@ fn serve_writes_discovery_files_answers_and_cleans_up_on_ctrl_c() {
         .expect("cognav serve starts");
     let port_file = dir.join("act-r-port-num.txt");
     let address_file = dir.join("act-r-address.txt");
+    // Each file appears whole (renamed into place), the address first: once
+    // the port file is there, both can be read. The deadline only guards
+    // against a hang.
     let start = Instant::now();
-    while !port_file.exists() && start.elapsed() < Duration::from_secs(20) {
+    while !port_file.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no port file after 60 s"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(50));
     // Written without a trailing newline: actr.py uses the line unstripped.
     let port = std::fs::read_to_string(&port_file).expect("port file");
     assert_eq!(std::fs::read_to_string(&address_file).unwrap(), "127.0.0.1");
-    let port: u16 = port.parse().expect("a bare port number");
+    let port: u16 = port
+        .parse()
+        .unwrap_or_else(|e| panic!("{port:?} is not a bare port number: {e}"));
     let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     assert_eq!(
