@@ -460,14 +460,17 @@ fn a_real_time_stepped_run_keeps_to_the_wall_clock() {
     let reply = ev(&mut c, 3, r#"["run-n-events", false, 100, true]"#);
     let wall = start.elapsed();
     assert!(reply.starts_with(r#"{"result": [0.3,"#), "{reply}");
+    // A lower bound only: each event waits for the wall clock to reach its
+    // time, so no load can make the run take less.
     assert!(wall >= std::time::Duration::from_millis(300), "{wall:?}");
-    // Not in real time: at once.
+    // Not in real time: an hour of model time comes back at once. Kept to
+    // the wall clock it would outlast the client's 30 s read timeout, which
+    // fails the test; no duration is asserted.
     ev(
         &mut c,
         4,
-        r#"["schedule-set-buffer-chunk", false, "retrieval", "x-mapping", 5]"#,
+        r#"["schedule-set-buffer-chunk", false, "retrieval", "x-mapping", 3600]"#,
     );
-    let start = std::time::Instant::now();
-    ev(&mut c, 5, r#"["run-n-events", false, 100]"#);
-    assert!(start.elapsed() < std::time::Duration::from_secs(4));
+    let reply = ev(&mut c, 5, r#"["run-n-events", false, 100]"#);
+    assert!(reply.contains(r#""error": null"#), "{reply}");
 }
