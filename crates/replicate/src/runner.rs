@@ -427,10 +427,14 @@ where
 {
     let next = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
-    let (tx, rx) = mpsc::channel::<Result<SubjectRecord, ReplicateError>>();
+    let workers = threads.min(todo.len()).max(1);
+    // Bounded: a worker waits while `workers` results are unwritten, so
+    // the writer, however late it is scheduled, stops them within a few
+    // subjects of a failure (and memory stays bounded).
+    let (tx, rx) = mpsc::sync_channel::<Result<SubjectRecord, ReplicateError>>(workers);
     let mut first_error = None;
     std::thread::scope(|scope| {
-        for _ in 0..threads.min(todo.len()).max(1) {
+        for _ in 0..workers {
             let tx = tx.clone();
             let (next, stop, compute) = (&next, &stop, &compute);
             scope.spawn(move || {
@@ -736,9 +740,14 @@ mod tests {
         assert_eq!(kept.len(), 3);
         let written = String::from_utf8(sink.lines).unwrap();
         assert_eq!(written.lines().count(), 3);
-        // …and the workers stopped at once instead of running all 200.
+        // …and the workers stopped at once instead of running all 200: the
+        // four the writer took, two waiting in the channel and one in hand
+        // per worker at most, however the threads were scheduled.
         let n = computed.load(Ordering::Relaxed);
-        assert!(n < 20, "{n} subjects computed after the disk was full");
+        assert!(
+            n <= 4 + 2 + 2,
+            "{n} subjects computed after the disk was full"
+        );
     }
 
     #[test]
