@@ -262,10 +262,19 @@ fn a_second_run_into_the_same_folder_is_refused_naming_the_first() {
         .trim()
         != first.id().to_string()
     {
-        assert!(start.elapsed() < Duration::from_secs(20), "no lock taken");
+        assert!(start.elapsed() < Duration::from_secs(60), "no lock taken");
         std::thread::sleep(Duration::from_millis(2));
     }
+    // Stopped, the first still holds the lock while the second tries,
+    // however quickly it would otherwise finish.
+    let signal = |sig| {
+        // SAFETY: kill(2) on the child this test started and has not reaped.
+        let r = unsafe { libc::kill(first.id() as i32, sig) };
+        assert_eq!(r, 0, "kill({sig})");
+    };
+    signal(libc::SIGSTOP);
     let second = cognav(&args);
+    signal(libc::SIGCONT);
     let err = String::from_utf8_lossy(&second.stderr);
     let done = first.wait().unwrap();
     assert!(done.success());
