@@ -70,7 +70,14 @@ fn replicate_shows_a_bar_on_a_terminal_and_lines_in_a_log() {
         .expect("cognav runs");
     assert!(o.status.success());
     let err = text(&o.stderr);
-    assert!(err.lines().any(|l| l == "0/6 subjects, 0.0 s"), "{err}");
+    // The first line comes at once; its time is the wall clock's (0.0 s,
+    // or more on a loaded machine).
+    assert!(
+        err.lines()
+            .next()
+            .is_some_and(|l| l.starts_with("0/6 subjects, ") && l.ends_with(" s")),
+        "{err}"
+    );
     assert!(
         err.lines().any(|l| l.starts_with("6/6 subjects, ")),
         "{err}"
