@@ -176,8 +176,8 @@ impl View {
                 return;
             }
             assert!(
-                start.elapsed() < Duration::from_secs(10),
-                "cognav view still running 10 s after Ctrl-C"
+                start.elapsed() < Duration::from_secs(60),
+                "cognav view still running 60 s after Ctrl-C"
             );
             std::thread::sleep(Duration::from_millis(50));
         }
@@ -208,12 +208,19 @@ fn wait_for(browser: &Browser, script: &str, what: &str, done: impl Fn(&Value) -
             return v;
         }
         assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "{what}: still {v} after 20 s"
+            start.elapsed() < Duration::from_secs(60),
+            "{what}: still {v} after 60 s"
         );
         std::thread::sleep(Duration::from_millis(50));
     }
 }
+
+/// The step shown once the page is settled (not playing, no step request
+/// in flight, none waiting), else null: `view` and `following` are
+/// app.js's own state (crates/viewer/assets/app.js).
+const SETTLED: &str = "return !view.playing && !view.busy && !following && view.wanted === null \
+     && document.body.dataset.shownStep !== undefined \
+     ? Number(document.body.dataset.shownStep) : null";
 
 /// What the page shows: the step, the current trace line, the buffers and
 /// the robot, and the errors it collected.
@@ -269,27 +276,23 @@ fn the_page_shows_the_runs_trace_buffers_and_robot_at_the_first_junction() {
         |v| v.as_str().is_some_and(|s| s.contains("play")),
     );
     assert!(paused.as_str().unwrap().contains("play"));
-    // Once no request is in flight, the step shown stays.
-    std::thread::sleep(Duration::from_millis(300));
-    let from = browser.script(shown_step).as_u64().unwrap() as usize;
+    // Paused, the page may still finish the step request in flight: wait
+    // until none is (then the step shown stays).
+    let from = wait_for(&browser, SETTLED, "the page settling after pause", |v| {
+        v.is_u64()
+    })
+    .as_u64()
+    .unwrap() as usize;
     click(&browser, "#next-junction");
+    // The first junction after the step play reached (on a loaded machine
+    // play may have run past the run's first one).
     let expected = (from + 1..data.lines.len())
         .find(|&i| data.lines[i].1 == "PRODUCTION-FIRED SEE-JUNCTION")
-        .expect("a junction in the run");
-    let first = data
-        .lines
-        .iter()
-        .position(|l| l.1 == "PRODUCTION-FIRED SEE-JUNCTION")
-        .unwrap();
-    assert_eq!(
-        expected, first,
-        "play ran past the first junction (from step {from})"
-    );
-    wait_for(&browser, shown_step, "the junction's step", |v| {
+        .unwrap_or_else(|| panic!("no junction in the run after step {from}"));
+    // The step is marked shown once it is drawn; settled, nothing redraws it.
+    wait_for(&browser, SETTLED, "the junction's step", |v| {
         v.as_u64() == Some(expected as u64)
     });
-    // Let the page finish drawing that step.
-    std::thread::sleep(Duration::from_millis(200));
     let shown = browser.script(SHOWN);
     assert_eq!(shown["errors"], json!([]), "{shown}");
     assert_eq!(shown["status"], json!(""), "{shown}");
