@@ -4,7 +4,7 @@
 #![allow(dead_code)] // each test uses its part
 
 use std::io::{Read, Write};
-use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::net::{SocketAddr, TcpStream};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -66,15 +66,13 @@ pub struct Browser {
 
 impl Browser {
     pub fn start(work: &Path) -> Browser {
-        let port = TcpListener::bind("127.0.0.1:0")
-            .and_then(|l| l.local_addr())
-            .expect("a free port")
-            .port();
-        let addr = SocketAddr::from(([127, 0, 0, 1], port));
-        let log = std::fs::File::create(work.join("chromedriver.log")).expect("log file");
+        // Port 0: ChromeDriver takes a free port itself and names it in its
+        // log (a port found free here could be taken before it listened).
+        let log_path = work.join("chromedriver.log");
+        let log = std::fs::File::create(&log_path).expect("log file");
         let driver = Group(
             Command::new("chromedriver")
-                .arg(format!("--port={port}"))
+                .arg("--port=0")
                 .stdin(Stdio::null())
                 .stdout(log.try_clone().unwrap())
                 .stderr(log)
@@ -83,6 +81,19 @@ impl Browser {
                 .expect("chromedriver starts"),
         );
         let start = Instant::now();
+        let port = loop {
+            let text = std::fs::read_to_string(&log_path).unwrap_or_default();
+            if let Some(port) = started_on_port(&text) {
+                break port;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "chromedriver named no port after 60 s; its log: {}",
+                log_path.display()
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        let addr = SocketAddr::from(([127, 0, 0, 1], port));
         loop {
             let ready = http(addr, "GET", "/status", None, Duration::from_secs(5))
                 .is_ok_and(|v| v["ready"] == json!(true));
@@ -90,9 +101,9 @@ impl Browser {
                 break;
             }
             assert!(
-                start.elapsed() < Duration::from_secs(30),
-                "chromedriver not ready after 30 s; its log: {}",
-                work.join("chromedriver.log").display()
+                start.elapsed() < Duration::from_secs(60),
+                "chromedriver not ready after 60 s; its log: {}",
+                log_path.display()
             );
             std::thread::sleep(Duration::from_millis(100));
         }
@@ -177,6 +188,14 @@ impl Drop for Browser {
         let path = format!("/session/{}", self.session);
         let _ = http(self.addr, "DELETE", &path, None, Duration::from_secs(10));
     }
+}
+
+/// The port of ChromeDriver's "ChromeDriver was started successfully on
+/// port N." line, once the whole line is in its log.
+fn started_on_port(log: &str) -> Option<u16> {
+    let rest = log.split("started successfully on port ").nth(1)?;
+    let (number, _) = rest.split_once('.')?;
+    number.trim().parse().ok()
 }
 
 pub fn chromium_path() -> String {
