@@ -158,7 +158,9 @@ impl Kernel {
             c != chunk
                 && other.len() == slots.len()
                 && other.iter().zip(slots).all(|(&(s1, v1), &(s2, v2))| {
-                    s1 == s2 && values_equal(v1, v2, &self.chunks, &self.names)
+                    // Equal values (the commonest case) are `values_equal`
+                    // without its call.
+                    s1 == s2 && (v1 == v2 || values_equal(v1, v2, &self.chunks, &self.names))
                 })
         });
         (found, hash)

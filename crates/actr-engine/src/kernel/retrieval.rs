@@ -71,10 +71,13 @@ impl Kernel {
 
     /// Similarity of two slot values (spec §3.5).
     pub fn similarity(&self, a: Value, b: Value) -> f32 {
-        let ka = ValueKey::of(a, &self.chunks, &self.names);
-        let kb = ValueKey::of(b, &self.chunks, &self.names);
-        if let Some(&s) = self.dm.similarities.get(&(ka, kb)) {
-            return s;
+        // Most models set no similarities: then no keys and no look-up.
+        if !self.dm.similarities.is_empty() {
+            let ka = ValueKey::of(a, &self.chunks, &self.names);
+            let kb = ValueKey::of(b, &self.chunks, &self.names);
+            if let Some(&s) = self.dm.similarities.get(&(ka, kb)) {
+                return s;
+            }
         }
         if values_equal(a, b, &self.chunks, &self.names) {
             self.params.ms
@@ -412,14 +415,45 @@ impl Kernel {
         mp: Option<f32>,
         trace: &mut Option<Vec<String>>,
     ) -> ActivationParts {
+        let parts = self.activation_parts(i, request, mp, trace);
+        if let Some(info) = self.chunks.chunk_mut(i).dm.as_deref_mut() {
+            info.last_activation = Some(parts.total);
+        }
+        parts
+    }
+
+    /// [`Kernel::activation`] without noting it in the chunk's parameters
+    /// (a retrieval notes it with the retrieval's time in one write).
+    fn activation_parts(
+        &mut self,
+        i: ChunkId,
+        request: &Request,
+        mp: Option<f32>,
+        trace: &mut Option<Vec<String>>,
+    ) -> ActivationParts {
         if let Some(l) = trace.as_mut() {
             l.push(format!(
                 "Computing activation for chunk {}",
                 self.chunk_name(i)
             ));
         }
-        let base = self.base_level_traced(i, trace.as_mut());
-        let spreading = self.spreading_traced(i, trace);
+        let base = match (trace.is_none(), self.params.bll) {
+            // Without base-level learning or a trace: the constant that
+            // `base_level_traced` returns, without its trace machinery.
+            (true, None) => self
+                .chunks
+                .chunk(i)
+                .dm
+                .as_deref()
+                .map_or(0.0, |info| info.base_level.unwrap_or(self.params.blc)),
+            _ => self.base_level_traced(i, trace.as_mut()),
+        };
+        // No spreading (and no trace of it) without `:mas`.
+        let spreading = if self.params.mas.is_some() {
+            self.spreading_traced(i, trace)
+        } else {
+            0.0
+        };
         let partial = match mp {
             Some(mp) => self.partial_traced(i, request, mp, trace),
             None => 0.0,
@@ -428,16 +462,17 @@ impl Kernel {
             Some(s) if s > 0.0 => self.rng.noise(s),
             _ => 0.0,
         };
-        let permanent = self.permanent_noise(i);
+        // Drawn once per chunk: after that, read in place.
+        let permanent = match self.chunks.chunk(i).permanent_noise {
+            Some(n) => n,
+            None => self.permanent_noise(i),
+        };
         if let Some(l) = trace.as_mut() {
             l.push(format!("Adding transient noise {}", format_f32(transient)));
             l.push(format!("Adding permanent noise {}", format_f32(permanent)));
         }
         let noise = transient + permanent;
         let total = base + spreading + partial + noise;
-        if let Some(info) = self.chunks.chunk_mut(i).dm.as_deref_mut() {
-            info.last_activation = Some(total);
-        }
         ActivationParts {
             base,
             spreading,
@@ -613,12 +648,13 @@ impl Kernel {
         // Borrowed: `candidates` moves into the whynot-dm record afterwards.
         for &c in &candidates {
             let mut trace = medium.then(Vec::new);
-            let parts = self.activation(c, request, mp, &mut trace);
+            let parts = self.activation_parts(c, request, mp, &mut trace);
             if let Some(t) = trace {
                 lines.extend(t);
             }
             let a = parts.total;
             if let Some(info) = self.chunks.chunk_mut(c).dm.as_deref_mut() {
+                info.last_activation = Some(a);
                 info.last_retrieval = Some((now, a));
             }
             // The name only for the trace (an allocation per candidate otherwise).
