@@ -383,12 +383,40 @@ fn push_decimal(out: &mut String, mut n: u32) {
 
 /// A hashable identity of a slot value, for indexes and merging: chunks by
 /// their resolved identity, numbers by value, strings case-insensitively.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ValueKey {
     Chunk(u32),
     Num(u64),
     Str(u32),
     Symbol(u32),
+}
+
+/// By hand for numbers: f64 bits of the usual values (1.0, -1.0, 0.5 …)
+/// differ only in their high half, which FxHash's multiply carries only
+/// upward, past the bits a table's tags are taken from: 450 such numbers
+/// got 5 tags, so a look-up of DM's slot-value index compared about four
+/// keys. Folding the high half into the low one spreads them (127 tags).
+impl std::hash::Hash for ValueKey {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        match *self {
+            ValueKey::Chunk(c) => {
+                state.write_u8(0);
+                state.write_u32(c);
+            }
+            ValueKey::Num(bits) => {
+                state.write_u8(1);
+                state.write_u64(bits ^ (bits >> 32));
+            }
+            ValueKey::Str(s) => {
+                state.write_u8(2);
+                state.write_u32(s);
+            }
+            ValueKey::Symbol(s) => {
+                state.write_u8(3);
+                state.write_u32(s);
+            }
+        }
+    }
 }
 
 impl ValueKey {

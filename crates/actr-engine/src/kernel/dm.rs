@@ -502,6 +502,25 @@ mod tests {
     }
 
     #[test]
+    fn numbers_get_distinct_tags_in_the_value_index() {
+        // A table compares the keys whose top 7 hash bits (its tag) match
+        // in a probed group: numbers' keys must spread over the tags, not
+        // share a few (they got 5 of 128 for these numbers before
+        // `ValueKey` hashed them by hand).
+        let k = Kernel::new(crate::trace::Output::sink());
+        let slot = SlotId(17);
+        let mut tags = std::collections::HashSet::new();
+        let numbers = (-50..300)
+            .map(f64::from)
+            .chain((0..100).map(|i| f64::from(i) / 10.0));
+        for x in numbers {
+            let key = ValueKey::of(Value::Float(x), &k.chunks, &k.names);
+            tags.insert(k.dm.by_slot_value.hasher().hash_one((slot, key)) >> 57);
+        }
+        assert!(tags.len() > 100, "{} tags", tags.len());
+    }
+
+    #[test]
     fn dm_indexes_grow_linearly() {
         let mut k = Kernel::new(crate::trace::Output::sink());
         let n_slot = k.names.slot("N");

@@ -145,9 +145,8 @@ impl Kernel {
             // tests of a slot's presence first, as they tell other types'
             // chunks apart.
             let test = |t: &ExactTest| t.holds(chunk.get(t.slot), &self.chunks, &self.names);
-            let nil = |t: &&ExactTest| matches!(t.want, Want::Nil);
-            return tests.iter().filter(nil).all(test)
-                && tests.iter().filter(|t| !nil(t)).all(test);
+            return tests.iter().filter(|t| t.is_presence()).all(test)
+                && tests.iter().filter(|t| !t.is_presence()).all(test);
         }
         let mut slots = chunk.slots.iter();
         let mut at = slots.next();
@@ -759,73 +758,92 @@ impl Kernel {
 /// Requests with more slot tests than this use [`Kernel::slot_matches`].
 const MAX_EXACT_TESTS: usize = 12;
 
-/// A request's slot value prepared for testing many chunks: a chunk
-/// resolved, a string folded, a number as a float (as
-/// [`values_equal`] compares them).
-#[derive(Clone, Copy, Debug)]
-enum Want {
-    Nil,
-    Chunk(ChunkId),
-    Num(f64),
-    Str(u32),
-    Symbol(SymbolId),
-}
-
-impl Want {
-    /// `values_equal(want, have)` for the value this was prepared from.
-    fn equals(self, have: Value, chunks: &ChunkStore, names: &Names) -> bool {
-        match (self, have) {
-            (Want::Chunk(w), Value::Chunk(h)) => h == w || chunks.resolve(h) == w,
-            (Want::Num(w), h) => h.as_number() == Some(w),
-            (Want::Str(w), Value::Str(h)) => names.folded(h) == w,
-            (Want::Symbol(w), Value::Symbol(h)) => h == w,
-            _ => false,
-        }
-    }
-}
-
 /// One slot test of an exact request, prepared once per request: the same
-/// outcome as [`crate::chunk::slot_test`] of its spec for every value.
+/// outcome as [`crate::chunk::slot_test`] of its spec for every value,
+/// decided by one match on what it checks (a chunk resolved, a string
+/// folded, a number as a float, as [`values_equal`] compares them).
 #[derive(Clone, Copy, Debug)]
 struct ExactTest {
     slot: SlotId,
-    modifier: Modifier,
-    want: Want,
+    check: Check,
+}
+
+/// What an [`ExactTest`] checks of the slot's value; `bool`: negated (`-`).
+#[derive(Clone, Copy, Debug)]
+enum Check {
+    /// `= slot nil`.
+    Absent,
+    /// `- slot nil`.
+    Present,
+    Chunk(ChunkId, bool),
+    Symbol(SymbolId, bool),
+    Num(f64, bool),
+    Str(u32, bool),
+    /// `<`, `>`, `<=`, `>=` a number.
+    Compare(Modifier, f64),
+    /// An inequality of a value that is not a number.
+    Never,
 }
 
 impl ExactTest {
     const NONE: ExactTest = ExactTest {
         slot: SlotId(0),
-        modifier: Modifier::Eq,
-        want: Want::Nil,
+        check: Check::Never,
     };
 
     fn of(spec: &SlotSpec, chunks: &ChunkStore, names: &Names) -> ExactTest {
-        let want = match spec.value {
-            None => Want::Nil,
-            Some(Value::Chunk(c)) => Want::Chunk(chunks.resolve(c)),
-            Some(Value::Int(i)) => Want::Num(i as f64),
-            Some(Value::Float(f)) => Want::Num(f),
-            Some(Value::Str(s)) => Want::Str(names.folded(s)),
-            Some(Value::Symbol(s)) => Want::Symbol(s),
+        let ne = match spec.modifier {
+            Modifier::Eq => false,
+            Modifier::Ne => true,
+            m => {
+                let check = match spec.value.and_then(Value::as_number) {
+                    Some(b) => Check::Compare(m, b),
+                    None => Check::Never,
+                };
+                return ExactTest {
+                    slot: spec.slot,
+                    check,
+                };
+            }
+        };
+        let check = match spec.value {
+            None if ne => Check::Present,
+            None => Check::Absent,
+            Some(Value::Chunk(c)) => Check::Chunk(chunks.resolve(c), ne),
+            Some(Value::Int(i)) => Check::Num(i as f64, ne),
+            Some(Value::Float(f)) => Check::Num(f, ne),
+            Some(Value::Str(s)) => Check::Str(names.folded(s), ne),
+            Some(Value::Symbol(s)) => Check::Symbol(s, ne),
         };
         ExactTest {
             slot: spec.slot,
-            modifier: spec.modifier,
-            want,
+            check,
         }
     }
 
-    /// Does a chunk whose slot holds `have` pass?
+    /// Does a test of a slot's presence or absence?
+    fn is_presence(&self) -> bool {
+        matches!(self.check, Check::Absent | Check::Present)
+    }
+
+    /// Does a chunk whose slot holds `have` pass? (An empty slot passes
+    /// only a negated test.)
+    #[inline(always)]
     fn holds(&self, have: Option<Value>, chunks: &ChunkStore, names: &Names) -> bool {
-        match (self.modifier, self.want, have) {
-            (Modifier::Eq, Want::Nil, h) => h.is_none(),
-            (Modifier::Ne, Want::Nil, h) => h.is_some(),
-            (Modifier::Eq, w, Some(h)) => w.equals(h, chunks, names),
-            (Modifier::Eq, _, None) => false,
-            (Modifier::Ne, w, Some(h)) => !w.equals(h, chunks, names),
-            (Modifier::Ne, _, None) => true,
-            (m, Want::Num(b), Some(h)) => match h.as_number() {
+        match (self.check, have) {
+            (Check::Absent, h) => h.is_none(),
+            (Check::Present, h) => h.is_some(),
+            (Check::Chunk(w, ne), Some(Value::Chunk(h))) => {
+                (h == w || chunks.resolve(h) == w) != ne
+            }
+            (Check::Symbol(w, ne), Some(Value::Symbol(h))) => (h == w) != ne,
+            (Check::Num(w, ne), Some(h)) => (h.as_number() == Some(w)) != ne,
+            (Check::Str(w, ne), Some(Value::Str(h))) => (names.folded(h) == w) != ne,
+            (
+                Check::Chunk(_, ne) | Check::Symbol(_, ne) | Check::Num(_, ne) | Check::Str(_, ne),
+                _,
+            ) => ne,
+            (Check::Compare(m, b), Some(h)) => match h.as_number() {
                 Some(a) => match m {
                     Modifier::Lt => a < b,
                     Modifier::Gt => a > b,
@@ -834,7 +852,7 @@ impl ExactTest {
                 },
                 None => false,
             },
-            _ => false,
+            (Check::Compare(..), None) | (Check::Never, _) => false,
         }
     }
 }

@@ -79,9 +79,11 @@ struct ProductionIndex {
 }
 
 /// Where each slot was last found in a wide chunk (the navigation model's
-/// goal has about 50 slots, searched by halving): matching looks there
-/// first. Only a hint: the slot found there is compared, so a stale place
-/// costs one comparison, and the value is always the chunk's.
+/// goal has about 50 slots, searched by halving), or, for a slot the chunk
+/// lacked, where it would have been: matching looks there first. Only a
+/// hint: the slot found there is compared (an absent slot's neighbours
+/// must bracket it), so a stale place costs a comparison or two, and the
+/// value is always the chunk's.
 #[derive(Clone, Default)]
 struct SlotPlaces(Vec<u32>);
 
@@ -94,9 +96,19 @@ impl SlotPlaces {
             return chunk.get(slot);
         }
         if let Some(&at) = self.0.get(slot.0 as usize) {
-            if let Some(&(s, v)) = slots.get(at as usize) {
-                if s == slot {
-                    return Some(v);
+            let at = at as usize;
+            match slots.get(at) {
+                Some(&(s, v)) if s == slot => return Some(v),
+                // Absent (slots are sorted): a smaller slot before the
+                // place and a larger one (or the end) at it. Conditions
+                // test many empty goal slots (`counting nil`).
+                next => {
+                    if at <= slots.len()
+                        && next.is_none_or(|&(s, _)| s > slot)
+                        && (at == 0 || slots[at - 1].0 < slot)
+                    {
+                        return None;
+                    }
                 }
             }
         }
@@ -108,13 +120,29 @@ impl SlotPlaces {
         slots: &[(crate::symbols::SlotId, Value)],
         slot: crate::symbols::SlotId,
     ) -> Option<Value> {
-        let at = slots.binary_search_by_key(&slot, |&(s, _)| s).ok()?;
         let i = slot.0 as usize;
         if i >= self.0.len() {
             self.0.resize(i + 1, 0);
         }
-        self.0[i] = at as u32;
-        Some(slots[at].1)
+        // A slot set or emptied before this one moved it by one place.
+        let at = self.0[i] as usize;
+        let near = [at + 1, at.wrapping_sub(1)]
+            .into_iter()
+            .find(|&j| slots.get(j).is_some_and(|&(s, _)| s == slot));
+        let found = match near {
+            Some(j) => Ok(j),
+            None => slots.binary_search_by_key(&slot, |&(s, _)| s),
+        };
+        match found {
+            Ok(at) => {
+                self.0[i] = at as u32;
+                Some(slots[at].1)
+            }
+            Err(at) => {
+                self.0[i] = at as u32;
+                None
+            }
+        }
     }
 }
 
@@ -1126,5 +1154,24 @@ mod tests {
         assert_eq!(get(&mut places, &store, wide, 16), Some(Value::Int(16)));
         store.chunk_mut(wide).set(SlotId(15), Some(Value::Int(7)));
         assert_eq!(get(&mut places, &store, wide, 15), Some(Value::Int(7)));
+        // An absent slot's place, then the slot set there, then a slot set
+        // before it (its place is one too low), then emptied again.
+        assert_eq!(get(&mut places, &store, wide, 30), None);
+        assert_eq!(get(&mut places, &store, wide, 30), None);
+        store.chunk_mut(wide).set(SlotId(30), Some(Value::Int(30)));
+        assert_eq!(get(&mut places, &store, wide, 30), Some(Value::Int(30)));
+        store.chunk_mut(wide).set(SlotId(3), Some(Value::Int(3)));
+        assert_eq!(get(&mut places, &store, wide, 30), Some(Value::Int(30)));
+        assert_eq!(get(&mut places, &store, wide, 3), Some(Value::Int(3)));
+        store.chunk_mut(wide).set(SlotId(30), None);
+        assert_eq!(get(&mut places, &store, wide, 30), None);
+        // Every slot of both chunks, present or not, after the changes and
+        // from every stale place: the chunk's own value.
+        for c in [wide, other, wide] {
+            for slot in 0..32 {
+                let want = store.chunk(c).get(SlotId(slot));
+                assert_eq!(get(&mut places, &store, c, slot), want, "slot {slot}");
+            }
+        }
     }
 }
