@@ -525,6 +525,16 @@ impl Kernel {
         let mut keyed = std::mem::take(&mut self.dm.visit_scratch);
         keyed.clear();
         keyed.extend(list.iter().map(|&c| (rank(c), c)));
+        // A posting list is in DM order, so candidates of one signature
+        // come in (exact requests: the reverse of) visit order already.
+        let ascending = keyed.windows(2).all(|w| w[0].0 < w[1].0);
+        if ascending {
+            if !reversed {
+                list.reverse();
+            }
+            self.dm.visit_scratch = keyed;
+            return;
+        }
         // Stable, as the sorts by `visit_key` were (chunks outside DM share
         // a key).
         if reversed {
@@ -837,7 +847,8 @@ impl ExactTest {
                 (h == w || chunks.resolve(h) == w) != ne
             }
             (Check::Symbol(w, ne), Some(Value::Symbol(h))) => (h == w) != ne,
-            (Check::Num(w, ne), Some(h)) => (h.as_number() == Some(w)) != ne,
+            (Check::Num(w, ne), Some(Value::Int(h))) => (h as f64 == w) != ne,
+            (Check::Num(w, ne), Some(Value::Float(h))) => (h == w) != ne,
             (Check::Str(w, ne), Some(Value::Str(h))) => (names.folded(h) == w) != ne,
             (
                 Check::Chunk(_, ne) | Check::Symbol(_, ne) | Check::Num(_, ne) | Check::Str(_, ne),
