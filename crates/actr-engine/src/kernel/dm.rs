@@ -158,7 +158,9 @@ impl Kernel {
             c != chunk
                 && other.len() == slots.len()
                 && other.iter().zip(slots).all(|(&(s1, v1), &(s2, v2))| {
-                    s1 == s2 && values_equal(v1, v2, &self.chunks, &self.names)
+                    // Equal values (the commonest case) are `values_equal`
+                    // without its call.
+                    s1 == s2 && (v1 == v2 || values_equal(v1, v2, &self.chunks, &self.names))
                 })
         });
         (found, hash)
@@ -497,6 +499,25 @@ mod tests {
             .filter(|&x| pow_minus_half(x) != (f64::from(x).powf(-0.5)) as f32)
             .count();
         assert_eq!(differ, 0);
+    }
+
+    #[test]
+    fn numbers_get_distinct_tags_in_the_value_index() {
+        // A table compares the keys whose top 7 hash bits (its tag) match
+        // in a probed group: numbers' keys must spread over the tags, not
+        // share a few (they got 5 of 128 for these numbers before
+        // `ValueKey` hashed them by hand).
+        let k = Kernel::new(crate::trace::Output::sink());
+        let slot = SlotId(17);
+        let mut tags = std::collections::HashSet::new();
+        let numbers = (-50..300)
+            .map(f64::from)
+            .chain((0..100).map(|i| f64::from(i) / 10.0));
+        for x in numbers {
+            let key = ValueKey::of(Value::Float(x), &k.chunks, &k.names);
+            tags.insert(k.dm.by_slot_value.hasher().hash_one((slot, key)) >> 57);
+        }
+        assert!(tags.len() > 100, "{} tags", tags.len());
     }
 
     #[test]
