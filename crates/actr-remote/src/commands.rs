@@ -353,6 +353,16 @@ impl Agi {
         self.windows.iter().position(|w| w.spec.title == title)
     }
 
+    /// `clear-all` closes every window (the reference's AGI component
+    /// closes them at clear-all; a reset keeps them): viewers hear `close`.
+    fn close_all(&mut self) {
+        for w in 0..self.windows.len() {
+            let title = self.windows[w].spec.title.clone();
+            self.notice(w, vec![ActValue::Str("close".into()), ActValue::Str(title)]);
+        }
+        self.windows.clear();
+    }
+
     fn forget_engine(&mut self) {
         for w in &mut self.windows {
             w.engine = None;
@@ -430,6 +440,14 @@ pub(crate) struct EngineHost {
     model_dir: PathBuf,
     /// The model file `load-act-r-model` read last, for `reload`.
     last_file: Option<PathBuf>,
+}
+
+/// Whether `form` is a call of `head` (upper case), e.g. `(clear-all)`.
+fn is_form(form: &actr_reader::Sexpr, head: &str) -> bool {
+    form.as_list()
+        .and_then(|l| l.first())
+        .and_then(|h| h.as_symbol())
+        .is_some_and(|h| h == head)
 }
 
 /// Where commands run: between runs (the whole engine) or inside a
@@ -532,13 +550,12 @@ impl EngineHost {
         let text = std::fs::read_to_string(&file)
             .map_err(|e| format!("cannot read the code file {}: {e}", file.display()))?;
         let forms = actr_reader::read_all(&text).map_err(|e| format!("{}: {e}", file.display()))?;
-        let defines_a_model = forms.iter().any(|f| {
-            let head = f
-                .as_list()
-                .and_then(|l| l.first())
-                .and_then(|h| h.as_symbol());
-            head.is_some_and(|h| h == "CLEAR-ALL" || h == "DEFINE-MODEL")
-        });
+        let defines_a_model = forms
+            .iter()
+            .any(|f| is_form(f, "CLEAR-ALL") || is_form(f, "DEFINE-MODEL"));
+        if forms.iter().any(|f| is_form(f, "CLEAR-ALL")) {
+            lock(&self.hub.agi).close_all();
+        }
         let output = self.output();
         let engine = self.engine.get_or_insert_with(|| Engine::new(output));
         let loaded = engine.load_str(&text);
@@ -552,6 +569,11 @@ impl EngineHost {
     fn load_file(&mut self, file: PathBuf) -> Reply {
         let text = std::fs::read_to_string(&file)
             .map_err(|e| format!("cannot read the model file {}: {e}", file.display()))?;
+        let clears = actr_reader::read_all(&text)
+            .is_ok_and(|forms| forms.iter().any(|f| is_form(f, "CLEAR-ALL")));
+        if clears {
+            lock(&self.hub.agi).close_all();
+        }
         let mut engine = Engine::new(self.output());
         let loaded = engine.load_str(&text);
         self.engine = Some(engine);

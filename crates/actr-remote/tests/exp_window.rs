@@ -354,3 +354,62 @@ fn a_window_handler_hears_of_a_visible_windows_changes() {
         ok(15, "[null]")
     );
 }
+
+/// A model file in the style of a tutorial unit: `clear-all`, then a model
+/// that only looks at the screen.
+fn looker(name: &str) -> String {
+    format!("(clear-all)\n(define-model {name} (sgp :v nil))\n")
+}
+
+/// Two task scripts run one after the other against one server, each
+/// loading its own model file (with `clear-all`) and opening its own
+/// window: the second script's commands without a window name must find
+/// its window, since `clear-all` closed the first script's (a reset does
+/// not close them).
+#[test]
+fn clear_all_in_a_loaded_model_file_closes_the_windows() {
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    let dir = std::env::temp_dir().join(format!("actr-remote-clear-all-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let load = |c: &mut Client, id: u32, name: &str| {
+        let model = dir.join(format!("{name}.lisp"));
+        std::fs::write(&model, looker(name)).expect("model file");
+        let path = serde_json::to_string(&model.to_string_lossy()).expect("path");
+        ev(c, id, &format!(r#"["load-act-r-model", false, {path}]"#))
+    };
+    assert_eq!(load(&mut c, 1, "first"), ok(1, "[true]"));
+    ev(
+        &mut c,
+        2,
+        r#"["open-exp-window", false, "First task", [["visible", false]]]"#,
+    );
+    // A reset keeps the window: a command without a window still finds it.
+    assert_eq!(ev(&mut c, 3, r#"["reset", false]"#), ok(3, "[true]"));
+    assert_eq!(
+        ev(&mut c, 4, r#"["clear-exp-window", false, null]"#),
+        ok(4, "[true]")
+    );
+    assert_eq!(load(&mut c, 5, "second"), ok(5, "[true]"));
+    ev(
+        &mut c,
+        6,
+        r#"["open-exp-window", false, "Second task", [["visible", false]]]"#,
+    );
+    assert_eq!(
+        ev(&mut c, 7, r#"["clear-exp-window", false, null]"#),
+        ok(7, "[true]")
+    );
+    let added = ev(
+        &mut c,
+        8,
+        r#"["add-text-to-exp-window", false, null, "x", [["x", 10], ["y", 10]]]"#,
+    );
+    assert!(added.contains(r#"[["Second task","TEXT-VDI-"#), "{added}");
+    // The first window is gone: naming it is a warning and nil.
+    assert_eq!(
+        ev(&mut c, 9, r#"["clear-exp-window", false, "First task"]"#),
+        ok(9, "[null]")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
