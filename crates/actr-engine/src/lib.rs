@@ -60,7 +60,7 @@ pub use kernel::{CachedChunk, Kernel};
 pub use loader::{CompiledModel, Engine, RunOptions};
 pub use model::{Model, PostEventHook, StopReason};
 pub use model_api::ProductionId;
-pub use module::{BufferDef, Modifier, Module, ModuleId, Request, SlotSpec};
+pub use module::{BufferDef, Modifier, Module, ModuleId, Request, Roots, SlotSpec};
 pub use sched::{EventId, Priority};
 pub use symbols::{CachedSlot, CachedSymbol};
 pub use trace::{Level, Output, WriteStatus};

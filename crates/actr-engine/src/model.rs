@@ -1,6 +1,8 @@
 //! A model: the kernel, its modules and the procedural system, and the run
 //! loop that executes events in order.
 
+mod sweep;
+
 use crate::buffer::BufferId;
 use crate::error::EngineError;
 use crate::eval::HostCommand;
@@ -135,6 +137,8 @@ pub struct Model {
     clear_listeners: Vec<ModuleId>,
     /// Observers of every event ([`PostEventHook`]).
     post_event_hooks: Vec<PostEventHook>,
+    /// When chunks nothing reaches are freed ([`Model::free_unreachable_chunks`]).
+    sweep: sweep::Sweep,
 }
 
 impl Model {
@@ -197,6 +201,7 @@ impl Model {
             real_time: false,
             clear_listeners: Vec::new(),
             post_event_hooks: Vec::new(),
+            sweep: Default::default(),
         };
         model.clear_listeners = model
             .modules
@@ -246,6 +251,7 @@ impl Model {
             real_time: self.real_time,
             clear_listeners: self.clear_listeners.clone(),
             post_event_hooks: Vec::new(),
+            sweep: Default::default(),
         })
     }
 
@@ -453,6 +459,7 @@ impl Model {
             }
             self.post_event_hooks = hooks;
         }
+        self.sweep_if_due();
         std::mem::take(&mut self.k.break_requested)
     }
 

@@ -264,6 +264,10 @@ fn motion_of(name: &str) -> Option<MotionCommand> {
 }
 
 impl Module for MotorModule {
+    fn roots(&self, roots: &mut actr_engine::Roots) -> bool {
+        roots.slots(self.report.as_deref().unwrap_or_default());
+        true
+    }
     fn name(&self) -> &str {
         "NXT-MOTOR"
     }
@@ -435,6 +439,10 @@ impl TouchModule {
 }
 
 impl Module for TouchModule {
+    fn roots(&self, _roots: &mut actr_engine::Roots) -> bool {
+        // Holds no chunk.
+        true
+    }
     fn name(&self) -> &str {
         "NXT-TOUCH"
     }
@@ -619,6 +627,12 @@ impl VisionModule {
 }
 
 impl Module for VisionModule {
+    fn roots(&self, roots: &mut actr_engine::Roots) -> bool {
+        // The colours' chunks and TEXT; its features are the visicon's.
+        let n = &self.names;
+        roots.chunks_of(n.colors.iter().flatten().copied().chain(n.text.found()));
+        true
+    }
     fn name(&self) -> &str {
         "NXT-VISION"
     }
@@ -715,6 +729,12 @@ impl DistanceModule {
 }
 
 impl Module for DistanceModule {
+    fn roots(&self, roots: &mut actr_engine::Roots) -> bool {
+        if let Some(r) = &self.request {
+            roots.request(r);
+        }
+        true
+    }
     fn name(&self) -> &str {
         "NXT-DISTANCE"
     }

@@ -294,6 +294,10 @@ fn run_observed(
     };
     apply_settings(model, config)?;
     model.set_real_time(config.real_time);
+    // Nothing here looks up a chunk by a name it read in the trace, and
+    // the host keeps only DM chunks: the model may give back what the
+    // robot's views leave behind (docs/cli.md).
+    model.free_unreachable_chunks();
     if let Some(r) = recorder {
         r.watch(model, &state);
     }

@@ -342,6 +342,10 @@ fn keyboard_column() -> ModuleId {
 pub(crate) struct KeyboardDevice;
 
 impl Module for KeyboardDevice {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk; its events carry keys.
+        true
+    }
     fn name(&self) -> &str {
         "KEYBOARD"
     }

@@ -64,6 +64,11 @@ impl Devices {
     pub(crate) fn has_tasks(&self) -> bool {
         !self.tasks.is_empty()
     }
+    /// Whether a window or a task may hold chunks (their items' features,
+    /// a task's state) that the sweep of unreachable chunks cannot list.
+    pub(crate) fn holds_chunks(&self) -> bool {
+        self.has_tasks() || !self.windows.is_empty()
+    }
     pub fn keyboard_installed(&self) -> bool {
         self.keyboard
     }
@@ -326,6 +331,10 @@ impl Kernel {
 pub(crate) struct TracedTaskRunner;
 
 impl Module for TracedTaskRunner {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk; its events carry a task's codes (no sweep runs while a task is installed).
+        true
+    }
     fn name(&self) -> &str {
         "NONE"
     }
@@ -343,6 +352,10 @@ impl Module for TracedTaskRunner {
 pub(crate) struct TaskRunner;
 
 impl Module for TaskRunner {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk; its events carry a task's codes (no sweep runs while a task is installed).
+        true
+    }
     fn name(&self) -> &str {
         "TASK"
     }

@@ -99,6 +99,10 @@ pub(crate) struct MouseDevice {
 }
 
 impl Module for MouseDevice {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk; its events carry positions and buttons.
+        true
+    }
     fn name(&self) -> &str {
         "MOUSE"
     }

@@ -124,6 +124,13 @@ pub(crate) struct Windows {
     last_size: Option<(i64, i64, f32)>,
 }
 
+impl Windows {
+    /// Whether no window is open.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.open.is_empty()
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct FeatureKinds([CachedChunk; 3]);
 

@@ -5,7 +5,9 @@
 //! declarative chunk becomes an alias of it ([`Chunk::alias`]) and every
 //! comparison resolves aliases first. A merged copy whose name stands for
 //! the declarative chunk reads as that chunk, so its own slots are
-//! released ([`release`]; what a long run keeps: docs/cli.md).
+//! released ([`release`]; what a long run keeps: docs/cli.md). Where a
+//! host allows it, a chunk nothing reaches any more gives back its slots
+//! too, keeping its record and name (`Model::free_unreachable_chunks`).
 
 use crate::symbols::FxHashMap as HashMap;
 
@@ -136,6 +138,8 @@ pub struct ChunkStore {
     normalize_at_run_end: Vec<ChunkId>,
     /// How many merged copies had their slots released ([`release`]).
     released: usize,
+    /// How many unreachable chunks had their slots freed ([`release`]).
+    freed: usize,
 }
 
 /// The entry of [`ChunkStore::by_name`] for a symbol that names no chunk.

@@ -24,6 +24,7 @@ pub(crate) mod param_docs;
 pub mod params;
 pub mod random;
 pub mod retrieval;
+mod roots;
 pub mod sched;
 pub mod symbols;
 pub mod time;

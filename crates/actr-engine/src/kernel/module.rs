@@ -151,6 +151,49 @@ impl BufferDef {
     }
 }
 
+/// The chunks something holds, gathered for the sweep that frees the
+/// chunks nothing reaches ([`Module::roots`]).
+#[derive(Default, Debug)]
+pub struct Roots {
+    pub(crate) chunks: Vec<ChunkId>,
+}
+
+impl Roots {
+    /// A chunk held.
+    pub fn chunk(&mut self, c: ChunkId) {
+        self.chunks.push(c);
+    }
+    /// Chunks held.
+    pub fn chunks_of(&mut self, cs: impl IntoIterator<Item = ChunkId>) {
+        self.chunks.extend(cs);
+    }
+    /// A value held: a chunk if it is one.
+    pub fn value(&mut self, v: Option<Value>) {
+        if let Some(Value::Chunk(c)) = v {
+            self.chunks.push(c);
+        }
+    }
+    /// The values of slot/value pairs held.
+    pub fn slots(&mut self, slots: &[(crate::symbols::SlotId, Value)]) {
+        for &(_, v) in slots {
+            self.value(Some(v));
+        }
+    }
+    /// Everything a request names: its slots' values, its parameters and
+    /// its chunk.
+    pub fn request(&mut self, r: &Request) {
+        for s in &r.slots {
+            self.value(s.value);
+        }
+        for &(_, v) in &r.params {
+            self.value(Some(v));
+        }
+        if let Some(c) = r.chunk {
+            self.chunks.push(c);
+        }
+    }
+}
+
 /// The contract every module fulfils. Only `name` and `buffers` are
 /// required; the rest defaults to "nothing to do".
 pub trait Module: Any {
@@ -256,6 +299,20 @@ pub trait Module: Any {
     fn copy_from(&mut self, template: &dyn Module) -> bool {
         let _ = template;
         false
+    }
+    /// Report every chunk this module holds (in its state, its pending
+    /// requests, a report to make) to `roots`, for freeing the chunks
+    /// nothing reaches ([`crate::Model::free_unreachable_chunks`]). False
+    /// (the default): the module cannot say, and nothing is freed.
+    fn roots(&self, roots: &mut Roots) -> bool {
+        let _ = roots;
+        false
+    }
+    /// The chunk one of this module's pending events carries in its `arg`
+    /// ([`Kernel::schedule_module_event`]), if its `code` says it does.
+    fn event_chunk(&self, code: u32, arg: u64) -> Option<ChunkId> {
+        let _ = (code, arg);
+        None
     }
     fn as_any(&self) -> &dyn Any;
     fn as_any_mut(&mut self) -> &mut dyn Any;

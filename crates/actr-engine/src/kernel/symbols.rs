@@ -179,6 +179,10 @@ impl<Id: Copy> CachedName<Id> {
     pub fn reset(&mut self) {
         self.id = None;
     }
+    /// The id, if found already.
+    pub fn found(&self) -> Option<Id> {
+        self.id
+    }
 }
 
 impl CachedSlot {

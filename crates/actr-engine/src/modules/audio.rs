@@ -588,6 +588,15 @@ impl AudioModule {
 }
 
 impl Module for AudioModule {
+    fn roots(&self, roots: &mut crate::module::Roots) -> bool {
+        for r in self.default_spec.iter().chain(self.finds.iter().flatten()) {
+            roots.request(r);
+        }
+        true
+    }
+    fn event_chunk(&self, code: u32, arg: u64) -> Option<ChunkId> {
+        (code == ATTEND_SOUND).then_some(ChunkId(arg as u32))
+    }
     fn name(&self) -> &str {
         "AUDIO"
     }

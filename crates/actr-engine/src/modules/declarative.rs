@@ -99,6 +99,15 @@ fn latency_ms(k: &Kernel, activation: f32) -> u64 {
 }
 
 impl Module for DeclarativeModule {
+    fn roots(&self, roots: &mut crate::module::Roots) -> bool {
+        if let Some(r) = &self.last_request {
+            roots.request(r);
+        }
+        true
+    }
+    fn event_chunk(&self, code: u32, arg: u64) -> Option<ChunkId> {
+        (code == RETRIEVED).then_some(ChunkId(arg as u32))
+    }
     fn name(&self) -> &str {
         "DECLARATIVE"
     }

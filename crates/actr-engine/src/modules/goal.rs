@@ -12,6 +12,10 @@ use crate::trace::Level;
 pub struct GoalModule;
 
 impl Module for GoalModule {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk between events.
+        true
+    }
     fn name(&self) -> &str {
         "GOAL"
     }

@@ -65,6 +65,10 @@ impl ImaginalModule {
 }
 
 impl Module for ImaginalModule {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk between events.
+        true
+    }
     fn name(&self) -> &str {
         "IMAGINAL"
     }

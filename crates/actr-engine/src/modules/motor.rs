@@ -1137,6 +1137,16 @@ impl MotorModule {
 }
 
 impl Module for MotorModule {
+    fn roots(&self, roots: &mut crate::module::Roots) -> bool {
+        // Movements keep coordinates, read from chunks at the request; the
+        // commands waiting keep their requests.
+        for c in &self.commands {
+            if let Command::Move(r) | Command::Prepare(r) = c {
+                roots.request(r);
+            }
+        }
+        true
+    }
     fn name(&self) -> &str {
         "MOTOR"
     }

@@ -344,6 +344,10 @@ fn free_busy(busy: bool, value: Option<Value>, k: &Kernel) -> bool {
 }
 
 impl Module for SpeechModule {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Utterances keep their text, not a chunk.
+        true
+    }
     fn name(&self) -> &str {
         "SPEECH"
     }
@@ -597,6 +601,10 @@ impl Microphone {
 }
 
 impl Module for Microphone {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Its monitors are the host's (see `Model::free_unreachable_chunks`).
+        true
+    }
     fn name(&self) -> &str {
         "MICROPHONE"
     }

@@ -203,6 +203,10 @@ fn positive(v: &Sexpr) -> Result<f32, String> {
 }
 
 impl Module for TemporalModule {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk between events.
+        true
+    }
     fn name(&self) -> &str {
         "TEMPORAL"
     }

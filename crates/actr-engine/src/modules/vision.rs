@@ -926,6 +926,21 @@ impl VisionModule {
 }
 
 impl Module for VisionModule {
+    fn roots(&self, roots: &mut crate::module::Roots) -> bool {
+        let requests = [
+            &self.find,
+            &self.stuff_spec,
+            &self.default_stuff,
+            &self.pending_default,
+        ];
+        for r in requests.into_iter().flatten() {
+            roots.request(r);
+        }
+        roots.chunks.extend(self.target);
+        roots.chunks.extend(self.attended.map(|(_, c)| c));
+        roots.chunks.extend(self.lost);
+        true
+    }
     fn name(&self) -> &str {
         "VISION"
     }

@@ -431,6 +431,24 @@ fn prefilter_holds(p: &Production, places: &mut SlotPlaces, k: &Kernel, modules:
 }
 
 impl Procedural {
+    /// The values conflict resolution holds between events (the selected
+    /// production's bindings, and the vectors kept for reuse), for the
+    /// sweep of unreachable chunks. The productions' own constants name
+    /// chunks made before they were defined.
+    pub(crate) fn roots(&self, roots: &mut crate::module::Roots) {
+        let selected = self.selected.iter().map(|(_, b)| b);
+        let matched = self.matched.iter().map(|(_, b)| b);
+        for bindings in selected
+            .chain(matched)
+            .chain(&self.spare_bindings)
+            .chain(std::iter::once(&self.scratch))
+        {
+            for &v in bindings {
+                roots.value(v);
+            }
+        }
+    }
+
     pub fn find(&self, name: SymbolId) -> Option<u32> {
         self.by_name.get(&name).copied()
     }

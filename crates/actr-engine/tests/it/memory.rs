@@ -75,3 +75,96 @@ fn without_name_normalizing_the_copies_keep_their_slots() {
     assert_eq!(store.released(), 0);
     assert_eq!(store.holding_slots(), store.len());
 }
+
+/// Attends whatever the visual-location buffer is stuffed with, then lets
+/// the object go: each new view leaves a location chunk and an object
+/// behind that nothing refers to.
+const SEE: &str = "(define-model see
+  (sgp :trace-detail high)
+  (chunk-type task state)
+  (define-chunks (g isa task state look))
+  (p attend
+     =goal> state look
+     =visual-location>
+     ?visual> state free
+  ==>
+     +visual> cmd move-attention screen-pos =visual-location
+     =goal> state encode)
+  (p encoded
+     =goal> state encode
+     =visual>
+  ==>
+     -visual>
+     =goal> state look)
+  (goal-focus g))
+";
+
+/// `views` views, a second each, as the robot shows its floor colours:
+/// the trace with the declarative memory printed at the end, and the
+/// model.
+fn see(views: usize, free: bool) -> (String, crate::Run) {
+    let mut r = crate::run(SEE);
+    let m = r.model_mut();
+    if free {
+        m.free_unreachable_chunks();
+    }
+    for i in 0..views {
+        let k = m.kernel_mut();
+        k.clear_visicon();
+        let x = k.names_mut().slot("SCREEN-X");
+        let y = k.names_mut().slot("SCREEN-Y");
+        let slots = vec![(x, Value::Int((i % 7) as i64 * 10)), (y, Value::Int(5))];
+        k.add_visicon_feature(slots);
+        m.run(1.0);
+    }
+    r.engine.load_str("(dm)").expect("dm prints");
+    (r.text(), r)
+}
+
+use actr_engine::Value;
+
+#[test]
+fn what_the_views_leave_behind_is_freed_and_the_run_is_the_same() {
+    let (kept_text, kept) = see(6000, false);
+    let (freed_text, freed) = see(6000, true);
+    assert!(kept_text.contains("Encoding-complete"), "{kept_text}");
+    assert_eq!(freed_text, kept_text, "the same trace and memory");
+    let (kept, freed) = (kept.model().kernel(), freed.model().kernel());
+    assert_eq!(kept.chunks().len(), freed.chunks().len(), "ids are kept");
+    assert_eq!(kept.chunks().freed(), 0);
+    let store = freed.chunks();
+    assert!(
+        store.freed() > 6000,
+        "locations and objects of old views freed: {}",
+        store.freed()
+    );
+    // A freed chunk keeps its name.
+    let loc = crate::chunk(freed, "CHUNK10");
+    assert_eq!(freed.chunk_name(loc), kept.chunk_name(loc));
+    // What is still reached reads as before.
+    for b in ["VISUAL-LOCATION", "VISUAL", "GOAL"] {
+        let (a, c) = (kept.buffer_chunk_named(b), freed.buffer_chunk_named(b));
+        assert_eq!(a, c);
+        if let Some(c) = c {
+            assert_eq!(
+                kept.chunks().chunk(c).slots(),
+                freed.chunks().chunk(c).slots()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_long_run_of_views_keeps_only_what_memory_keeps() {
+    let held = |views| {
+        let (_, r) = see(views, true);
+        let k = r.model().kernel();
+        // Chunks holding slots outside declarative memory.
+        k.chunks().holding_slots() - k.dm().len()
+    };
+    let (short, long) = (held(1000), held(12_000));
+    assert!(
+        long <= short + 4096 + 12_000 / 8,
+        "12 times the views, at most one sweep's growth more: {short} then {long}"
+    );
+}

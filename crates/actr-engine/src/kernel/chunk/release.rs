@@ -16,6 +16,7 @@
 //! Under `:ncnar nil` a merged copy keeps its own name and its slots.
 
 use super::{Chunk, ChunkId, ChunkStore};
+use crate::value::Value;
 
 impl ChunkStore {
     /// Does a merged copy read as the chunk it merged into (its name is
@@ -46,9 +47,62 @@ impl ChunkStore {
     }
 
     /// How many chunks hold their own slots: all but the merged copies that
-    /// released theirs (what a long run keeps: docs/cli.md).
+    /// released theirs and the chunks freed as unreachable (what a long run
+    /// keeps: docs/cli.md).
     pub fn holding_slots(&self) -> usize {
-        self.chunks.len() - self.released
+        self.chunks.len() - self.released - self.freed
+    }
+
+    /// How many slot values all chunks hold.
+    pub fn slot_values(&self) -> usize {
+        self.chunks.iter().map(|c| c.slots.len()).sum()
+    }
+
+    /// How many chunks were freed as unreachable ([`ChunkStore::free_unreached`]).
+    pub fn freed(&self) -> usize {
+        self.freed
+    }
+
+    /// Give back the slots of the chunks made from `from` on that nothing
+    /// reaches: not in declarative memory, not merged, and not reached from
+    /// `roots`, from a chunk made before `from`, from a DM chunk, or from a
+    /// slot of a reached chunk. Their record and name stay (ids are never
+    /// reused, and their names print as before). Returns how many were
+    /// freed.
+    pub(crate) fn free_unreached(&mut self, mut roots: Vec<ChunkId>, from: usize) -> usize {
+        let n = self.chunks.len();
+        let from = from.min(n);
+        let mut reached = vec![0u64; n.div_ceil(64)];
+        roots.extend((0..from as u32).map(ChunkId));
+        roots.extend(
+            (from..n)
+                .filter(|&i| self.chunks[i].dm.is_some())
+                .map(|i| ChunkId(i as u32)),
+        );
+        while let Some(c) = roots.pop() {
+            let i = c.0 as usize;
+            if i >= n || reached[i / 64] & (1 << (i % 64)) != 0 {
+                continue;
+            }
+            reached[i / 64] |= 1 << (i % 64);
+            let chunk = &self.chunks[i];
+            roots.extend(chunk.alias);
+            for &(_, v) in &chunk.slots {
+                if let Value::Chunk(to) = v {
+                    roots.push(to);
+                }
+            }
+        }
+        let mut freed = 0;
+        for (i, c) in self.chunks.iter_mut().enumerate().skip(from) {
+            let unreached = reached[i / 64] & (1 << (i % 64)) == 0;
+            if unreached && c.alias.is_none() && c.dm.is_none() && c.slots.capacity() > 0 {
+                c.slots = Vec::new();
+                freed += 1;
+            }
+        }
+        self.freed += freed;
+        freed
     }
 
     /// How many merged copies released their slots.
