@@ -88,6 +88,11 @@ pub struct NavigateArgs {
     /// and the run ends at the goal (see docs/nxt.md).
     #[arg(long, value_name = "DEVICE")]
     pub nxt: Option<String>,
+    /// At the end, print on stderr what the simulated subject keeps: its chunks,
+    /// those in declarative memory, those holding slots, and the slot
+    /// values (docs/cli.md, "What a subject keeps per simulated second").
+    #[arg(long)]
+    pub memory: bool,
 }
 
 pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
@@ -160,6 +165,17 @@ pub fn run(args: NavigateArgs) -> anyhow::Result<ExitCode> {
         }
     };
     crate::out::check(&written)?;
+    if args.memory {
+        use std::io::Write as _;
+        let _ = writeln!(
+            std::io::stderr(),
+            "memory: {} chunks, {} in declarative memory, {} holding slots, {} slot values",
+            result.chunks,
+            result.dm_chunks,
+            result.holding_slots,
+            result.slot_values
+        );
+    }
     // The picture first: a closed or full stdout must not lose it.
     if let Some(out) = &args.svg {
         let first = "run 1".to_string();

@@ -128,6 +128,10 @@ pub struct SubjectResult {
     /// subject's memory grows with them (docs/cli.md).
     pub chunks: usize,
     pub dm_chunks: usize,
+    /// Of the chunks, those that hold slots of their own (not merged into
+    /// a DM chunk, not freed as unreachable), and the slot values all hold.
+    pub holding_slots: usize,
+    pub slot_values: usize,
 }
 
 /// The simulator's settings for a subject.
@@ -303,7 +307,9 @@ fn run_observed(
     }
     model.run(config.time_s);
     let firings = model.firings();
-    let (chunks, dm_chunks) = (model.kernel().chunks().len(), model.kernel().dm().len());
+    let store = model.kernel().chunks();
+    let (chunks, dm_chunks) = (store.len(), model.kernel().dm().len());
+    let (holding_slots, slot_values) = (store.holding_slots(), store.slot_values());
     let decisions = host::decisions(model.kernel());
     let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
     if let Some(e) = st.observer_error.take() {
@@ -319,5 +325,7 @@ fn run_observed(
         goal_distances: std::mem::take(&mut st.goal_distances),
         chunks,
         dm_chunks,
+        holding_slots,
+        slot_values,
     })
 }
