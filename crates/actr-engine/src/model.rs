@@ -459,7 +459,6 @@ impl Model {
             }
             self.post_event_hooks = hooks;
         }
-        self.sweep_if_due();
         std::mem::take(&mut self.k.break_requested)
     }
 
@@ -548,6 +547,9 @@ impl Model {
         }
         match event.action {
             Action::ConflictResolution => {
+                // Between two events' work, nothing holds a chunk on the
+                // stack: a sweep may run (tested here, not at every event).
+                self.sweep_if_due();
                 self.procedural.waiting = false;
                 self.procedural.conflict_resolution(
                     &mut self.k,

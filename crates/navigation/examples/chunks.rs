@@ -36,6 +36,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Setting::Production(p, n, v) => model.set_production_parameter(p, n, &v)?,
         }
     }
+    // As a subject does (navigation::run_subject).
+    model.free_unreachable_chunks();
     model.run(time_s);
     let k = model.kernel();
     let store = k.chunks();
@@ -45,6 +47,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for id in (0..store.len() as u32).map(actr_engine::ChunkId) {
         let (kind, slots) = if store.resolve(id) != id {
             ("merged copy", 0)
+        } else if !store.chunk(id).in_dm() && store.chunk(id).slots().is_empty() {
+            ("no slots", 0)
         } else if store.chunk(id).in_dm() {
             ("in DM", store.chunk(id).slots().len())
         } else if in_buffers.contains(&id) {
@@ -67,11 +71,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "maze2-center, gaussian, seed {seed}, {time_s} s: {} chunks, {} in DM, {} holding slots, {} merged copies released",
+        "maze2-center, gaussian, seed {seed}, {time_s} s: {} chunks, {} in DM, {} holding slots, {} merged copies released, {} unreachable freed",
         store.len(),
         k.dm().len(),
         store.holding_slots(),
-        store.released()
+        store.released(),
+        store.freed()
     )?;
     writeln!(
         out,

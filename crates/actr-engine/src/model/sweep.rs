@@ -15,8 +15,8 @@
 //! never reused, and a name prints as before. Nothing a run prints or
 //! computes reads them, so the run is the same event for event.
 
-use crate::module::{Module, Roots};
 use super::Model;
+use crate::module::{Module, Roots};
 
 /// How many chunks a run makes, at least, between two sweeps.
 const MIN_GROWTH: usize = 4096;
@@ -62,8 +62,8 @@ impl Model {
         };
     }
 
-    /// Sweep if enough chunks were made since the last sweep (one test per
-    /// event).
+    /// Sweep if enough chunks were made since the last sweep (tested at
+    /// each conflict resolution).
     #[inline]
     pub(crate) fn sweep_if_due(&mut self) {
         if self.k.chunks.len() >= self.sweep.next {
