@@ -49,7 +49,7 @@ impl SubjectArgs {
         }
         if self.time > navigation::MAX_TIME_S {
             return Err(bad_input(format!(
-                "--time {} is beyond the limit of {} s (a subject keeps about 0.6 KB per simulated second: docs/cli.md)",
+                "--time {} is beyond the limit of {} s (a subject keeps about 0.5 KB per simulated second: docs/cli.md)",
                 self.time,
                 navigation::MAX_TIME_S
             )));

@@ -52,7 +52,7 @@ pub enum NavError {
 
 /// The longest ACT-R time a subject is run for, in seconds (250 times the
 /// paper's 4000 s). A subject's memory grows with its simulated time (about
-/// 0.6 KB per second, mostly the chunks its model keeps: docs/cli.md),
+/// 0.5 KB per second, mostly the chunks its model keeps: docs/cli.md),
 /// so a longer run is refused rather than run out of memory.
 pub const MAX_TIME_S: f64 = 1.0e6;
 
