@@ -52,7 +52,7 @@ pub enum NavError {
 
 /// The longest ACT-R time a subject is run for, in seconds (250 times the
 /// paper's 4000 s). A subject's memory grows with its simulated time (about
-/// 0.6 KB per second, mostly the chunks its model keeps: docs/cli.md),
+/// 0.5 KB per second, mostly the chunks its model keeps: docs/cli.md),
 /// so a longer run is refused rather than run out of memory.
 pub const MAX_TIME_S: f64 = 1.0e6;
 
@@ -128,6 +128,10 @@ pub struct SubjectResult {
     /// subject's memory grows with them (docs/cli.md).
     pub chunks: usize,
     pub dm_chunks: usize,
+    /// Of the chunks, those that hold slots of their own (not merged into
+    /// a DM chunk, not freed as unreachable), and the slot values all hold.
+    pub holding_slots: usize,
+    pub slot_values: usize,
 }
 
 /// The simulator's settings for a subject.
@@ -294,12 +298,18 @@ fn run_observed(
     };
     apply_settings(model, config)?;
     model.set_real_time(config.real_time);
+    // Nothing here looks up a chunk by a name it read in the trace, and
+    // the host keeps only DM chunks: the model may give back what the
+    // robot's views leave behind (docs/cli.md).
+    model.free_unreachable_chunks();
     if let Some(r) = recorder {
         r.watch(model, &state);
     }
     model.run(config.time_s);
     let firings = model.firings();
-    let (chunks, dm_chunks) = (model.kernel().chunks().len(), model.kernel().dm().len());
+    let store = model.kernel().chunks();
+    let (chunks, dm_chunks) = (store.len(), model.kernel().dm().len());
+    let (holding_slots, slot_values) = (store.holding_slots(), store.slot_values());
     let decisions = host::decisions(model.kernel());
     let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
     if let Some(e) = st.observer_error.take() {
@@ -315,5 +325,7 @@ fn run_observed(
         goal_distances: std::mem::take(&mut st.goal_distances),
         chunks,
         dm_chunks,
+        holding_slots,
+        slot_values,
     })
 }

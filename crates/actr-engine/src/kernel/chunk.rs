@@ -5,7 +5,9 @@
 //! declarative chunk becomes an alias of it ([`Chunk::alias`]) and every
 //! comparison resolves aliases first. A merged copy whose name stands for
 //! the declarative chunk reads as that chunk, so its own slots are
-//! released ([`release`]; what a long run keeps: docs/cli.md).
+//! released ([`release`]; what a long run keeps: docs/cli.md). Where a
+//! host allows it, a chunk nothing reaches any more gives back its slots
+//! too, keeping its record and name (`Model::free_unreachable_chunks`).
 
 use crate::symbols::FxHashMap as HashMap;
 
@@ -138,6 +140,8 @@ pub struct ChunkStore {
     released: usize,
     /// Where each slot was last set in a wide chunk ([`ChunkStore::set_slot`]).
     set_places: SlotHints,
+    /// How many unreachable chunks had their slots freed ([`release`]).
+    freed: usize,
 }
 
 /// Where each slot (by id) was last set in a wide chunk: the navigation

@@ -242,6 +242,10 @@ fn result_chunk(k: &Kernel, v: Value) -> Option<ChunkId> {
 }
 
 impl Module for ImaginalModule {
+    fn roots(&self, _roots: &mut crate::module::Roots) -> bool {
+        // Holds no chunk between events.
+        true
+    }
     fn name(&self) -> &str {
         "IMAGINAL"
     }
