@@ -20,28 +20,29 @@ impl Priority {
     }
 }
 
-/// A handle to a scheduled event, to cancel it.
+/// A handle to a scheduled event, to cancel it: its sequence number as it
+/// was scheduled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct EventId {
     seq: u64,
-    slot: u32,
 }
 
-/// The ordering key of a scheduled event; the action itself waits in a
-/// slab, so queue operations move 32 bytes, not whole events.
-#[derive(Clone, Copy)]
-struct Key {
+/// A scheduled event with its ordering key. The action waits in the list
+/// itself: taking it from a slab and keeping a free list cost more than
+/// moving the few entries an insertion passes.
+#[derive(Clone)]
+struct Entry<A> {
     time: Ms,
     priority: Priority,
     seq: u64,
-    slot: u32,
+    action: A,
 }
 
-impl Key {
+impl<A> Entry<A> {
     /// Whether this event runs before `other`: earlier, then higher
     /// priority, then scheduled first.
     #[inline]
-    fn runs_before(&self, other: &Key) -> bool {
+    fn runs_before(&self, other: &Entry<A>) -> bool {
         if self.time != other.time {
             return self.time < other.time;
         }
@@ -52,19 +53,19 @@ impl Key {
     }
 }
 
-impl PartialEq for Key {
+impl<A> PartialEq for Entry<A> {
     fn eq(&self, other: &Self) -> bool {
         self.seq == other.seq
     }
 }
-impl Eq for Key {}
-impl PartialOrd for Key {
+impl<A> Eq for Entry<A> {}
+impl<A> PartialOrd for Entry<A> {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
-impl Ord for Key {
-    // BinaryHeap is a max-heap: the "greatest" key is the next to run.
+impl<A> Ord for Entry<A> {
+    // BinaryHeap is a max-heap: the "greatest" entry is the next to run.
     fn cmp(&self, other: &Self) -> Ordering {
         other
             .time
@@ -81,29 +82,21 @@ impl Ord for Key {
 /// every operation logarithmic.
 const NEAR_CAPACITY: usize = 64;
 
-/// An action waiting in the slab, with the sequence number of its event.
-#[derive(Clone)]
-struct Slot<A> {
-    seq: u64,
-    action: Option<A>,
-}
-
 /// A priority queue of actions of type `A`.
 #[derive(Clone)]
 pub struct Queue<A> {
-    /// Up to [`NEAR_CAPACITY`] keys sorted so that the last runs first.
-    near: Vec<Key>,
-    /// The keys that did not fit into `near`.
-    heap: BinaryHeap<Key>,
-    slots: Vec<Slot<A>>,
-    free: Vec<u32>,
+    /// Up to [`NEAR_CAPACITY`] events sorted so that the last runs first.
+    near: Vec<Entry<A>>,
+    /// The events that did not fit into `near`.
+    heap: BinaryHeap<Entry<A>>,
     next_seq: u64,
-    /// Keys of cancelled events still queued.
-    cancelled: usize,
     /// With several models on one clock, the sequence numbers all their
     /// queues share, so same-time events of different models run in the
     /// order they were scheduled.
     shared_seq: Option<Arc<AtomicU64>>,
+    /// When sharing began: the handles numbered below `.0` (by this
+    /// queue's own counter) name the events renumbered by `.1`.
+    renumbered: Option<(u64, u64)>,
 }
 
 impl<A> Default for Queue<A> {
@@ -111,11 +104,9 @@ impl<A> Default for Queue<A> {
         Queue {
             near: Vec::new(),
             heap: BinaryHeap::new(),
-            slots: Vec::new(),
-            free: Vec::new(),
             next_seq: 0,
-            cancelled: 0,
             shared_seq: None,
+            renumbered: None,
         }
     }
 }
@@ -130,47 +121,29 @@ impl<A> Queue<A> {
             }
             Some(counter) => counter.fetch_add(1, AtomicOrdering::Relaxed),
         };
-        let slot = match self.free.pop() {
-            Some(i) => {
-                self.slots[i as usize] = Slot {
-                    seq,
-                    action: Some(action),
-                };
-                i
-            }
-            None => {
-                self.slots.push(Slot {
-                    seq,
-                    action: Some(action),
-                });
-                self.slots.len() as u32 - 1
-            }
-        };
-        let key = Key {
+        let entry = Entry {
             time,
             priority,
             seq,
-            slot,
+            action,
         };
         if self.near.len() < NEAR_CAPACITY {
-            // Most events run soon: the scan from the soon end is short.
-            // Each key passed moves up one place (no call to move memory).
+            // Most events run soon: the scan from the soon end is short,
+            // and an event that runs after all waiting ones is pushed.
             let mut i = self.near.len();
-            self.near.push(key);
-            while i > 0 && self.near[i - 1].runs_before(&key) {
-                self.near[i] = self.near[i - 1];
+            while i > 0 && self.near[i - 1].runs_before(&entry) {
                 i -= 1;
             }
-            self.near[i] = key;
+            self.near.insert(i, entry);
         } else {
-            self.heap.push(key);
+            self.heap.push(entry);
         }
-        EventId { seq, slot }
+        EventId { seq }
     }
 
-    /// The key that runs next (of both the sorted list and the heap).
+    /// The event that runs next (of both the sorted list and the heap).
     #[inline]
-    fn top(&self) -> Option<&Key> {
+    fn top(&self) -> Option<&Entry<A>> {
         match (self.near.last(), self.heap.peek()) {
             (Some(n), Some(h)) => Some(if h.runs_before(n) { h } else { n }),
             (n, None) => n,
@@ -178,14 +151,89 @@ impl<A> Queue<A> {
         }
     }
 
-    /// Remove the key that runs next. Inlined into every pop (the
-    /// compiler had kept it a call); a run that never fills the sorted
-    /// list has an empty heap and pops the list at once.
-    #[inline(always)]
-    fn pop_key(&mut self) -> Option<Key> {
-        if self.heap.is_empty() {
-            return self.near.pop();
+    /// Remove a scheduled event; it will not run.
+    pub fn cancel(&mut self, id: EventId) {
+        let seq = match self.renumbered {
+            Some((end, offset)) if id.seq < end => id.seq + offset,
+            _ => id.seq,
+        };
+        // An event in the sorted list leaves it at once (a short scan; the
+        // others keep their order); one in the heap (only with more than
+        // the list holds waiting) is filtered out. An event that already
+        // ran is in neither: nothing happens.
+        match self.near.iter().rposition(|e| e.seq == seq) {
+            Some(i) => {
+                self.near.remove(i);
+            }
+            None => {
+                if self.heap.iter().any(|e| e.seq == seq) {
+                    self.heap.retain(|e| e.seq != seq);
+                }
+            }
         }
+    }
+
+    /// Whether the sequence numbers are shared with other models' queues.
+    pub fn shares_sequence(&self) -> bool {
+        self.shared_seq.is_some()
+    }
+
+    /// Take sequence numbers from `counter` from now on, which other
+    /// queues share. The events already waiting keep their order and come
+    /// after every event the counter numbered before (they were scheduled
+    /// later); their handles stay valid.
+    pub fn share_sequence(&mut self, counter: &Arc<AtomicU64>) {
+        if self.shared_seq.is_some() {
+            return;
+        }
+        let offset = counter.fetch_add(self.next_seq, AtomicOrdering::Relaxed);
+        if offset > 0 {
+            // The same offset for every event keeps the sorted list sorted.
+            for e in &mut self.near {
+                e.seq += offset;
+            }
+            let entries = std::mem::take(&mut self.heap).into_vec();
+            self.heap = entries
+                .into_iter()
+                .map(|mut e| {
+                    e.seq += offset;
+                    e
+                })
+                .collect();
+            // The counter hands out numbers from offset + next_seq on, so
+            // the handles below next_seq are all of this queue's own.
+            self.renumbered = Some((self.next_seq, offset));
+        }
+        self.shared_seq = Some(Arc::clone(counter));
+    }
+
+    /// The ordering key of the next event to run: time, priority and
+    /// scheduling sequence (earlier first, higher priority first, lower
+    /// sequence first).
+    pub fn next_key(&self) -> Option<(Ms, Priority, u64)> {
+        self.top().map(|e| (e.time, e.priority, e.seq))
+    }
+
+    /// The time of the next event to run.
+    #[inline]
+    pub fn next_time(&self) -> Option<Ms> {
+        self.top().map(|e| e.time)
+    }
+
+    /// Remove the event that runs next. A run that never fills the sorted
+    /// list has an empty heap and pops the list at once.
+    #[inline]
+    pub fn pop(&mut self) -> Option<(Ms, A)> {
+        let e = if self.heap.is_empty() {
+            self.near.pop()
+        } else {
+            self.pop_either()
+        }?;
+        Some((e.time, e.action))
+    }
+
+    #[cold]
+    fn pop_either(&mut self) -> Option<Entry<A>> {
         let from_heap = match (self.near.last(), self.heap.peek()) {
             (Some(n), Some(h)) => h.runs_before(n),
             (None, Some(_)) => true,
@@ -198,118 +246,13 @@ impl<A> Queue<A> {
         }
     }
 
-    /// Remove a scheduled event; it will not run.
-    pub fn cancel(&mut self, id: EventId) {
-        // Only an event still waiting can be cancelled: its slot still holds
-        // its action (a slot is reused only after its event left the queue).
-        let Some(s) = self.slots.get_mut(id.slot as usize) else {
-            return;
-        };
-        if s.seq != id.seq || s.action.take().is_none() {
-            return;
-        }
-        // A key in the sorted list leaves it at once (a short scan; the
-        // others keep their order), so the list's top is always live and
-        // its slot is free again; a key in the heap waits until it comes up.
-        match self.near.iter().rposition(|k| k.seq == id.seq) {
-            Some(i) => {
-                self.near.remove(i);
-                self.free.push(id.slot);
-            }
-            None => self.cancelled += 1,
-        }
-    }
-
-    fn take(&mut self, slot: u32) -> Option<A> {
-        self.free.push(slot);
-        self.slots[slot as usize].action.take()
-    }
-
-    /// Pop the cancelled keys on top (most calls find none cancelled).
-    #[inline]
-    fn drop_cancelled(&mut self) {
-        if self.cancelled > 0 {
-            self.drop_cancelled_on_top();
-        }
-    }
-
-    #[inline]
-    fn drop_cancelled_on_top(&mut self) {
-        while self.cancelled > 0 {
-            let Some(top) = self.top() else { break };
-            if self.slots[top.slot as usize].action.is_some() {
-                break;
-            }
-            let slot = top.slot;
-            self.pop_key();
-            self.free.push(slot);
-            self.cancelled -= 1;
-        }
-    }
-
-    /// Take sequence numbers from `counter` from now on, which other
-    /// queues share. The events already waiting keep their order and come
-    /// after every event the counter numbered before (they were scheduled
-    /// later); their handles stay valid.
-    /// Whether the sequence numbers are shared with other models' queues.
-    pub fn shares_sequence(&self) -> bool {
-        self.shared_seq.is_some()
-    }
-
-    pub fn share_sequence(&mut self, counter: &Arc<AtomicU64>) {
-        if self.shared_seq.is_some() {
-            return;
-        }
-        let offset = counter.fetch_add(self.next_seq, AtomicOrdering::Relaxed);
-        if offset > 0 {
-            // The same offset for every key keeps the sorted list sorted.
-            for k in &mut self.near {
-                k.seq += offset;
-            }
-            let keys = std::mem::take(&mut self.heap).into_vec();
-            self.heap = keys
-                .into_iter()
-                .map(|mut k| {
-                    k.seq += offset;
-                    k
-                })
-                .collect();
-        }
-        self.shared_seq = Some(Arc::clone(counter));
-    }
-
-    /// The ordering key of the next event to run: time, priority and
-    /// scheduling sequence (earlier first, higher priority first, lower
-    /// sequence first).
-    pub fn next_key(&mut self) -> Option<(Ms, Priority, u64)> {
-        self.drop_cancelled();
-        self.top().map(|e| (e.time, e.priority, e.seq))
-    }
-
-    /// The time of the next event to run.
-    pub fn next_time(&mut self) -> Option<Ms> {
-        self.drop_cancelled();
-        self.top().map(|e| e.time)
-    }
-
-    pub fn pop(&mut self) -> Option<(Ms, A)> {
-        // Cancelled events are skipped here rather than by a separate scan:
-        // after `next_time` the top is live, so this pops once.
-        loop {
-            let key = self.pop_key()?;
-            match self.take(key.slot) {
-                Some(action) => return Some((key.time, action)),
-                None => self.cancelled -= 1,
-            }
-        }
-    }
-
     /// The actions still waiting, each with its scheduling sequence number
     /// (in no particular order).
     pub fn waiting(&self) -> impl Iterator<Item = (u64, &A)> {
-        self.slots
+        self.near
             .iter()
-            .filter_map(|s| s.action.as_ref().map(|a| (s.seq, a)))
+            .chain(self.heap.iter())
+            .map(|e| (e.seq, &e.action))
     }
 }
 
@@ -398,8 +341,8 @@ mod tests {
                 q.cancel(*id);
             }
         }
-        // A freed slot taken by a new event: the old handle no longer
-        // cancels it.
+        // A new event after the cancellations: an old handle, cancelled
+        // already, does not cancel it.
         let late = q.schedule(60, Priority::num(0), 1000);
         expected.push((60, std::cmp::Reverse(Priority::num(0)), 1000));
         q.cancel(ids[0]);
