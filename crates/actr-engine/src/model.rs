@@ -437,23 +437,31 @@ impl Model {
         self.k.queue.next_key()
     }
 
-    /// Execute the next event; true when it was a break.
+    /// Execute the next event; true when it was a break. Inlined into the
+    /// run loops: it runs once per event.
+    #[inline(always)]
     pub(crate) fn execute_next(&mut self) -> bool {
         self.k.check_esc_once();
         let Some((t, event)) = self.k.queue.pop() else {
             return false;
         };
         self.k.now = t;
-        self.execute(event);
+        // By reference: the event is copied once, out of the queue.
+        self.execute(&event);
         if !self.post_event_hooks.is_empty() {
-            // Taken out for the call: a hook sees the model, not itself.
-            let mut hooks = std::mem::take(&mut self.post_event_hooks);
-            for hook in &mut hooks {
-                hook(self);
-            }
-            self.post_event_hooks = hooks;
+            self.run_post_event_hooks();
         }
         std::mem::take(&mut self.k.break_requested)
+    }
+
+    #[inline(never)]
+    fn run_post_event_hooks(&mut self) {
+        // Taken out for the call: a hook sees the model, not itself.
+        let mut hooks = std::mem::take(&mut self.post_event_hooks);
+        for hook in &mut hooks {
+            hook(self);
+        }
+        self.post_event_hooks = hooks;
     }
 
     /// Call `hook` after every event from now on ([`PostEventHook`]).
@@ -475,7 +483,7 @@ impl Model {
         self.run_until(Some(limit))
     }
 
-    fn detail_text(&self, event: &Event) -> Option<String> {
+    fn detail_text(&self, event: &Event, detail: Option<Box<str>>) -> Option<String> {
         let k = &self.k;
         let bname = |b: BufferId| k.buffer(b).name.as_str();
         let pname = |p: u32| {
@@ -517,7 +525,7 @@ impl Model {
             Action::GoalModification(_) => "GOAL-MODIFICATION".into(),
             Action::TriggerReward(v) => format!("TRIGGER-REWARD {}", k.prin1(*v)),
             Action::PropagateReward(v) => format!("PROPAGATE-REWARD {}", k.prin1(*v)),
-            Action::Module { .. } => return event.detail.as_deref().map(str::to_string),
+            Action::Module { .. } => return detail.map(String::from),
             Action::Break => "BREAK-EVENT".into(),
         })
     }
@@ -531,11 +539,13 @@ impl Model {
     }
 
     /// Execute one event.
-    pub(crate) fn execute(&mut self, event: Event) {
+    pub(crate) fn execute(&mut self, event: &Event) {
         self.events += 1;
         let was_waiting = self.procedural.waiting;
+        // Taken whether or not it prints now, so that its place is freed.
+        let detail = event.detail.and_then(|d| self.k.take_detail(d));
         if self.k.would_trace(event.level) {
-            if let Some(text) = self.detail_text(&event) {
+            if let Some(text) = self.detail_text(event, detail) {
                 self.k.trace_line(event.module, &text);
             }
         }

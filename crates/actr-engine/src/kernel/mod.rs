@@ -50,7 +50,7 @@ use crate::value::{format_float, Value};
 pub struct SpecId(pub u32);
 
 /// What an event does when it runs.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub enum Action {
     ConflictResolution,
     ProductionSelected(u32),
@@ -108,8 +108,13 @@ pub enum Action {
     Break,
 }
 
+/// The trace text of a module's event, kept by the kernel while the event
+/// waits (so that events are small `Copy` values).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DetailId(std::num::NonZeroU32);
+
 /// A scheduled event.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub struct Event {
     /// The module in whose name the event runs (the trace column).
     pub module: ModuleId,
@@ -117,8 +122,8 @@ pub struct Event {
     /// Maintenance events do not wake a waiting conflict resolution.
     pub maintenance: bool,
     pub action: Action,
-    /// The details text of the trace line, for module events.
-    pub detail: Option<Box<str>>,
+    /// The details text of the trace line, for module events that print.
+    pub detail: Option<DetailId>,
 }
 
 /// A chunk that code names by a constant (a command, a colour): found at
@@ -151,6 +156,9 @@ pub struct Kernel {
     pub(crate) module_names: Vec<String>,
     specs: Vec<Option<Request>>,
     free_specs: Vec<u32>,
+    /// The trace texts of waiting module events ([`DetailId`]).
+    details: Vec<Option<Box<str>>>,
+    free_details: Vec<u32>,
     /// Slot vectors of requests already carried out, for the next ones (a
     /// firing instantiates several).
     spare_slots: Vec<Vec<crate::module::SlotSpec>>,
@@ -211,6 +219,8 @@ impl Kernel {
             module_names: Vec::new(),
             specs: Vec::new(),
             free_specs: Vec::new(),
+            details: Vec::new(),
+            free_details: Vec::new(),
             spare_slots: Vec::new(),
             cleared: Vec::new(),
             break_requested: false,
@@ -256,6 +266,8 @@ impl Kernel {
             module_names: self.module_names.clone(),
             specs: self.specs.clone(),
             free_specs: self.free_specs.clone(),
+            details: self.details.clone(),
+            free_details: self.free_details.clone(),
             spare_slots: self.spare_slots.clone(),
             cleared: self.cleared.clone(),
             break_requested: self.break_requested,
@@ -522,7 +534,11 @@ impl Kernel {
         level: Level,
         detail: impl FnOnce() -> String,
     ) -> EventId {
-        let detail = self.would_trace(level).then(|| detail().into_boxed_str());
+        let detail = if self.would_trace(level) {
+            Some(self.store_detail(detail().into_boxed_str()))
+        } else {
+            None
+        };
         self.schedule(
             delay,
             priority,
@@ -619,7 +635,37 @@ impl Kernel {
     }
 
     pub fn cancel(&mut self, id: EventId) {
-        self.queue.cancel(id);
+        if let Some(Event {
+            detail: Some(d), ..
+        }) = self.queue.cancel(id)
+        {
+            self.take_detail(d);
+        }
+    }
+
+    fn store_detail(&mut self, text: Box<str>) -> DetailId {
+        let i = match self.free_details.pop() {
+            Some(i) => {
+                self.details[i as usize] = Some(text);
+                i
+            }
+            None => {
+                self.details.push(Some(text));
+                self.details.len() as u32 - 1
+            }
+        };
+        DetailId(std::num::NonZeroU32::MIN.saturating_add(i))
+    }
+
+    /// The trace text of an event that runs or is cancelled (its place is
+    /// free again).
+    pub(crate) fn take_detail(&mut self, id: DetailId) -> Option<Box<str>> {
+        let i = id.0.get() - 1;
+        let text = self.details.get_mut(i as usize)?.take();
+        if text.is_some() {
+            self.free_details.push(i);
+        }
+        text
     }
 
     // ----- output --------------------------------------------------------

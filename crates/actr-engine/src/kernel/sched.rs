@@ -29,8 +29,9 @@ pub struct EventId {
 
 /// A scheduled event with its ordering key. The action waits in the list
 /// itself: taking it from a slab and keeping a free list cost more than
-/// moving the few entries an insertion passes.
-#[derive(Clone)]
+/// moving the few entries an insertion passes (small `Copy` values, moved
+/// without a call to move memory).
+#[derive(Clone, Copy)]
 struct Entry<A> {
     time: Ms,
     priority: Priority,
@@ -77,7 +78,7 @@ impl<A> Ord for Entry<A> {
 
 /// How many events the sorted list holds before new ones go to the heap.
 /// A model has a few dozen events waiting at most; inserting into a short
-/// sorted list (scanned from its soon end) and popping its last element
+/// sorted list (at either end, mostly) and popping its first element
 /// cost a fraction of a heap's sift down and up. Beyond it the heap keeps
 /// every operation logarithmic.
 const NEAR_CAPACITY: usize = 64;
@@ -85,8 +86,12 @@ const NEAR_CAPACITY: usize = 64;
 /// A priority queue of actions of type `A`.
 #[derive(Clone)]
 pub struct Queue<A> {
-    /// Up to [`NEAR_CAPACITY`] events sorted so that the last runs first.
+    /// Up to [`NEAR_CAPACITY`] waiting events, `near[head..]`, sorted so
+    /// that the first runs first. The places before `head` are of events
+    /// that ran: an event that runs before all waiting ones takes one, and
+    /// one that runs after all is pushed (neither moves another).
     near: Vec<Entry<A>>,
+    head: usize,
     /// The events that did not fit into `near`.
     heap: BinaryHeap<Entry<A>>,
     next_seq: u64,
@@ -103,6 +108,7 @@ impl<A> Default for Queue<A> {
     fn default() -> Self {
         Queue {
             near: Vec::new(),
+            head: 0,
             heap: BinaryHeap::new(),
             next_seq: 0,
             shared_seq: None,
@@ -111,7 +117,7 @@ impl<A> Default for Queue<A> {
     }
 }
 
-impl<A> Queue<A> {
+impl<A: Copy> Queue<A> {
     pub fn schedule(&mut self, time: Ms, priority: Priority, action: A) -> EventId {
         let seq = match &self.shared_seq {
             None => {
@@ -127,16 +133,33 @@ impl<A> Queue<A> {
             seq,
             action,
         };
-        if self.near.len() < NEAR_CAPACITY {
-            // Most events run soon: the scan from the soon end is short,
-            // and an event that runs after all waiting ones is pushed.
-            let mut i = self.near.len();
-            while i > 0 && self.near[i - 1].runs_before(&entry) {
+        let (head, len) = (self.head, self.near.len());
+        if len - head >= NEAR_CAPACITY {
+            self.heap.push(entry);
+        } else if len == head || self.near[len - 1].runs_before(&entry) {
+            // It runs after every waiting event: a push, in a place of an
+            // event that ran if the list is full.
+            if len == self.near.capacity() && head > 0 {
+                self.near.drain(..head);
+                self.head = 0;
+            }
+            self.near.push(entry);
+        } else if head > 0 && entry.runs_before(&self.near[head]) {
+            // It runs before every waiting event (at "now"): in the place
+            // of the event that ran last.
+            self.head = head - 1;
+            self.near[head - 1] = entry;
+        } else {
+            // The scan from the late end is short; each entry passed moves
+            // up one place (no call to move memory).
+            let last = self.near[len - 1];
+            self.near.push(last);
+            let mut i = len - 1;
+            while i > head && !self.near[i - 1].runs_before(&entry) {
+                self.near[i] = self.near[i - 1];
                 i -= 1;
             }
-            self.near.insert(i, entry);
-        } else {
-            self.heap.push(entry);
+            self.near[i] = entry;
         }
         EventId { seq }
     }
@@ -144,33 +167,35 @@ impl<A> Queue<A> {
     /// The event that runs next (of both the sorted list and the heap).
     #[inline]
     fn top(&self) -> Option<&Entry<A>> {
-        match (self.near.last(), self.heap.peek()) {
+        match (self.near.get(self.head), self.heap.peek()) {
             (Some(n), Some(h)) => Some(if h.runs_before(n) { h } else { n }),
             (n, None) => n,
             (None, h) => h,
         }
     }
 
-    /// Remove a scheduled event; it will not run.
-    pub fn cancel(&mut self, id: EventId) {
+    /// Remove a scheduled event; it will not run. Its action, if it was
+    /// still waiting.
+    pub fn cancel(&mut self, id: EventId) -> Option<A> {
         let seq = match self.renumbered {
             Some((end, offset)) if id.seq < end => id.seq + offset,
             _ => id.seq,
         };
         // An event in the sorted list leaves it at once (a short scan; the
         // others keep their order); one in the heap (only with more than
-        // the list holds waiting) is filtered out. An event that already
+        // the list holds waiting) is taken out of it. An event that already
         // ran is in neither: nothing happens.
-        match self.near.iter().rposition(|e| e.seq == seq) {
-            Some(i) => {
-                self.near.remove(i);
-            }
-            None => {
-                if self.heap.iter().any(|e| e.seq == seq) {
-                    self.heap.retain(|e| e.seq != seq);
-                }
-            }
+        if let Some(i) = self.near[self.head..].iter().rposition(|e| e.seq == seq) {
+            return Some(self.near.remove(self.head + i).action);
         }
+        if !self.heap.iter().any(|e| e.seq == seq) {
+            return None;
+        }
+        let mut entries = std::mem::take(&mut self.heap).into_vec();
+        let i = entries.iter().position(|e| e.seq == seq)?;
+        let e = entries.swap_remove(i);
+        self.heap = entries.into();
+        Some(e.action)
     }
 
     /// Whether the sequence numbers are shared with other models' queues.
@@ -189,7 +214,7 @@ impl<A> Queue<A> {
         let offset = counter.fetch_add(self.next_seq, AtomicOrdering::Relaxed);
         if offset > 0 {
             // The same offset for every event keeps the sorted list sorted.
-            for e in &mut self.near {
+            for e in &mut self.near[self.head..] {
                 e.seq += offset;
             }
             let entries = std::mem::take(&mut self.heap).into_vec();
@@ -225,16 +250,28 @@ impl<A> Queue<A> {
     #[inline]
     pub fn pop(&mut self) -> Option<(Ms, A)> {
         let e = if self.heap.is_empty() {
-            self.near.pop()
+            self.pop_near()
         } else {
             self.pop_either()
         }?;
         Some((e.time, e.action))
     }
 
+    /// Remove the first waiting event of the sorted list.
+    #[inline]
+    fn pop_near(&mut self) -> Option<Entry<A>> {
+        let e = *self.near.get(self.head)?;
+        self.head += 1;
+        if self.head == self.near.len() {
+            self.near.clear();
+            self.head = 0;
+        }
+        Some(e)
+    }
+
     #[cold]
     fn pop_either(&mut self) -> Option<Entry<A>> {
-        let from_heap = match (self.near.last(), self.heap.peek()) {
+        let from_heap = match (self.near.get(self.head), self.heap.peek()) {
             (Some(n), Some(h)) => h.runs_before(n),
             (None, Some(_)) => true,
             (_, None) => false,
@@ -242,14 +279,14 @@ impl<A> Queue<A> {
         if from_heap {
             self.heap.pop()
         } else {
-            self.near.pop()
+            self.pop_near()
         }
     }
 
     /// The actions still waiting, each with its scheduling sequence number
     /// (in no particular order).
     pub fn waiting(&self) -> impl Iterator<Item = (u64, &A)> {
-        self.near
+        self.near[self.head..]
             .iter()
             .chain(self.heap.iter())
             .map(|e| (e.seq, &e.action))
@@ -353,6 +390,45 @@ mod tests {
         assert_eq!(got, want);
         q.cancel(late);
         assert_eq!(q.next_time(), None);
+    }
+
+    #[test]
+    fn events_at_now_and_later_keep_the_order_as_places_are_reused() {
+        // As a run schedules: mostly at the current time (high or low
+        // priority) or later than everything waiting, popping one event
+        // at a time; the order must be a full sort's.
+        let mut q = Queue::default();
+        let mut expected: Vec<(Ms, std::cmp::Reverse<Priority>, u64)> = Vec::new();
+        let mut now = 0;
+        let mut seq = 0u64;
+        for round in 0..2000u64 {
+            let n = 1 + round % 3;
+            for j in 0..n {
+                let (delay, priority) = match (round * 7 + j * 3) % 5 {
+                    0 => (0, Priority::MAX),
+                    1 => (0, Priority::MIN),
+                    2 => (0, Priority::num(0)),
+                    3 => (50, Priority::num(0)),
+                    _ => (1 + (round % 13), Priority::num(-1)),
+                };
+                q.schedule(now + delay, priority, seq);
+                expected.push((now + delay, std::cmp::Reverse(priority), seq));
+                seq += 1;
+            }
+            for _ in 0..n.min(2) {
+                expected.sort();
+                if expected.is_empty() {
+                    break;
+                }
+                let first = expected.remove(0);
+                now = first.0;
+                assert_eq!(q.pop(), Some((first.0, first.2)));
+            }
+        }
+        expected.sort();
+        let rest: Vec<_> = std::iter::from_fn(|| q.pop()).collect();
+        let want: Vec<_> = expected.iter().map(|e| (e.0, e.2)).collect();
+        assert_eq!(rest, want);
     }
 
     #[test]

@@ -918,7 +918,7 @@ impl VisionModule {
             self.stuffings += 1;
             let span = seconds_to_ms(f64::from(k.params.visual_onset_span)).max(0) as Ms;
             if let Some(old) = self.erase.take() {
-                k.queue.cancel(old);
+                k.cancel(old);
             }
             self.erase = Some(k.schedule_maintenance(me, span, ERASE_STUFFED, self.stuffings));
         }
@@ -940,7 +940,7 @@ impl Module for VisionModule {
     fn buffer_cleared(&mut self, k: &mut Kernel, buffer: BufferId, _chunk: ChunkId) {
         if Some(buffer) == self.location_buffer {
             if let Some(e) = self.erase.take() {
-                k.queue.cancel(e);
+                k.cancel(e);
             }
         }
     }
