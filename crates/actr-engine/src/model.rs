@@ -442,12 +442,12 @@ impl Model {
     #[inline(always)]
     pub(crate) fn execute_next(&mut self) -> bool {
         self.k.check_esc_once();
-        let Some((t, event)) = self.k.queue.pop() else {
+        let Some(entry) = self.k.queue.pop_entry() else {
             return false;
         };
-        self.k.now = t;
+        self.k.now = entry.time;
         // By reference: the event is copied once, out of the queue.
-        self.execute(&event);
+        self.execute(&entry.action);
         if !self.post_event_hooks.is_empty() {
             self.run_post_event_hooks();
         }

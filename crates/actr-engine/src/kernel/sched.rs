@@ -32,11 +32,11 @@ pub struct EventId {
 /// moving the few entries an insertion passes (small `Copy` values, moved
 /// without a call to move memory).
 #[derive(Clone, Copy)]
-struct Entry<A> {
-    time: Ms,
+pub(crate) struct Entry<A> {
+    pub(crate) time: Ms,
     priority: Priority,
     seq: u64,
-    action: A,
+    pub(crate) action: A,
 }
 
 impl<A> Entry<A> {
@@ -245,16 +245,23 @@ impl<A: Copy> Queue<A> {
         self.top().map(|e| e.time)
     }
 
-    /// Remove the event that runs next. A run that never fills the sorted
-    /// list has an empty heap and pops the list at once.
-    #[inline]
+    /// Remove the event that runs next (the tests' view of `pop_entry`).
+    #[cfg(test)]
     pub fn pop(&mut self) -> Option<(Ms, A)> {
-        let e = if self.heap.is_empty() {
+        self.pop_entry().map(|e| (e.time, e.action))
+    }
+
+    /// Remove the event that runs next, as the entry itself: the run loop
+    /// reads its time and action in place (no copy into a pair). A run that
+    /// never fills the sorted list has an empty heap and pops the list at
+    /// once.
+    #[inline]
+    pub(crate) fn pop_entry(&mut self) -> Option<Entry<A>> {
+        if self.heap.is_empty() {
             self.pop_near()
         } else {
             self.pop_either()
-        }?;
-        Some((e.time, e.action))
+        }
     }
 
     /// Remove the first waiting event of the sorted list.
