@@ -293,12 +293,16 @@ impl Maze {
         // For q ≥ 0, floor(q) is the truncation `as usize` does, and
         // floor(q) < n ⟺ q < n for whole n: no call to floor (the robot's
         // sensors ask this thousands of times per simulated second).
-        if !(qx >= 0.0 && qy >= 0.0 && qx < self.width as f64 && qy < self.height as f64) {
+        // Through i64 (the sizes of a grid in memory fit it): the same
+        // numbers as `as usize` and `as f64` of usize, with shorter
+        // conversions than those of unsigned 64-bit numbers.
+        let (w, h) = (self.width as i64 as f64, self.height as i64 as f64);
+        if !(qx >= 0.0 && qy >= 0.0 && qx < w && qy < h) {
             return None;
         }
         Some(Cell {
-            col: qx as usize,
-            row: qy as usize,
+            col: qx as i64 as usize,
+            row: qy as i64 as usize,
         })
     }
 
