@@ -20,28 +20,30 @@ impl Priority {
     }
 }
 
-/// A handle to a scheduled event, to cancel it.
+/// A handle to a scheduled event, to cancel it: its sequence number as it
+/// was scheduled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct EventId {
     seq: u64,
-    slot: u32,
 }
 
-/// The ordering key of a scheduled event; the action itself waits in a
-/// slab, so queue operations move 32 bytes, not whole events.
+/// A scheduled event with its ordering key. The action waits in the list
+/// itself: taking it from a slab and keeping a free list cost more than
+/// moving the few entries an insertion passes (small `Copy` values, moved
+/// without a call to move memory).
 #[derive(Clone, Copy)]
-struct Key {
-    time: Ms,
+pub(crate) struct Entry<A> {
+    pub(crate) time: Ms,
     priority: Priority,
     seq: u64,
-    slot: u32,
+    pub(crate) action: A,
 }
 
-impl Key {
+impl<A> Entry<A> {
     /// Whether this event runs before `other`: earlier, then higher
     /// priority, then scheduled first.
     #[inline]
-    fn runs_before(&self, other: &Key) -> bool {
+    fn runs_before(&self, other: &Entry<A>) -> bool {
         if self.time != other.time {
             return self.time < other.time;
         }
@@ -52,19 +54,19 @@ impl Key {
     }
 }
 
-impl PartialEq for Key {
+impl<A> PartialEq for Entry<A> {
     fn eq(&self, other: &Self) -> bool {
         self.seq == other.seq
     }
 }
-impl Eq for Key {}
-impl PartialOrd for Key {
+impl<A> Eq for Entry<A> {}
+impl<A> PartialOrd for Entry<A> {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
-impl Ord for Key {
-    // BinaryHeap is a max-heap: the "greatest" key is the next to run.
+impl<A> Ord for Entry<A> {
+    // BinaryHeap is a max-heap: the "greatest" entry is the next to run.
     fn cmp(&self, other: &Self) -> Ordering {
         other
             .time
@@ -76,51 +78,46 @@ impl Ord for Key {
 
 /// How many events the sorted list holds before new ones go to the heap.
 /// A model has a few dozen events waiting at most; inserting into a short
-/// sorted list (scanned from its soon end) and popping its last element
+/// sorted list (at either end, mostly) and popping its first element
 /// cost a fraction of a heap's sift down and up. Beyond it the heap keeps
 /// every operation logarithmic.
 const NEAR_CAPACITY: usize = 64;
 
-/// An action waiting in the slab, with the sequence number of its event.
-#[derive(Clone)]
-struct Slot<A> {
-    seq: u64,
-    action: Option<A>,
-}
-
 /// A priority queue of actions of type `A`.
 #[derive(Clone)]
 pub struct Queue<A> {
-    /// Up to [`NEAR_CAPACITY`] keys sorted so that the last runs first.
-    near: Vec<Key>,
-    /// The keys that did not fit into `near`.
-    heap: BinaryHeap<Key>,
-    slots: Vec<Slot<A>>,
-    free: Vec<u32>,
+    /// Up to [`NEAR_CAPACITY`] waiting events, `near[head..]`, sorted so
+    /// that the first runs first. The places before `head` are of events
+    /// that ran: an event that runs before all waiting ones takes one, and
+    /// one that runs after all is pushed (neither moves another).
+    near: Vec<Entry<A>>,
+    head: usize,
+    /// The events that did not fit into `near`.
+    heap: BinaryHeap<Entry<A>>,
     next_seq: u64,
-    /// Keys of cancelled events still queued.
-    cancelled: usize,
     /// With several models on one clock, the sequence numbers all their
     /// queues share, so same-time events of different models run in the
     /// order they were scheduled.
     shared_seq: Option<Arc<AtomicU64>>,
+    /// When sharing began: the handles numbered below `.0` (by this
+    /// queue's own counter) name the events renumbered by `.1`.
+    renumbered: Option<(u64, u64)>,
 }
 
 impl<A> Default for Queue<A> {
     fn default() -> Self {
         Queue {
             near: Vec::new(),
+            head: 0,
             heap: BinaryHeap::new(),
-            slots: Vec::new(),
-            free: Vec::new(),
             next_seq: 0,
-            cancelled: 0,
             shared_seq: None,
+            renumbered: None,
         }
     }
 }
 
-impl<A> Queue<A> {
+impl<A: Copy> Queue<A> {
     pub fn schedule(&mut self, time: Ms, priority: Priority, action: A) -> EventId {
         let seq = match &self.shared_seq {
             None => {
@@ -130,150 +127,107 @@ impl<A> Queue<A> {
             }
             Some(counter) => counter.fetch_add(1, AtomicOrdering::Relaxed),
         };
-        let slot = match self.free.pop() {
-            Some(i) => {
-                self.slots[i as usize] = Slot {
-                    seq,
-                    action: Some(action),
-                };
-                i
-            }
-            None => {
-                self.slots.push(Slot {
-                    seq,
-                    action: Some(action),
-                });
-                self.slots.len() as u32 - 1
-            }
-        };
-        let key = Key {
+        let entry = Entry {
             time,
             priority,
             seq,
-            slot,
+            action,
         };
-        if self.near.len() < NEAR_CAPACITY {
-            // Most events run soon: the scan from the soon end is short.
-            // Each key passed moves up one place (no call to move memory).
-            let mut i = self.near.len();
-            self.near.push(key);
-            while i > 0 && self.near[i - 1].runs_before(&key) {
+        let (head, len) = (self.head, self.near.len());
+        if len - head >= NEAR_CAPACITY {
+            self.heap.push(entry);
+        } else if len == head || self.near[len - 1].runs_before(&entry) {
+            // It runs after every waiting event: a push, in a place of an
+            // event that ran if the list is full.
+            if len == self.near.capacity() && head > 0 {
+                self.near.drain(..head);
+                self.head = 0;
+            }
+            self.near.push(entry);
+        } else if head > 0 && entry.runs_before(&self.near[head]) {
+            // It runs before every waiting event (at "now"): in the place
+            // of the event that ran last.
+            self.head = head - 1;
+            self.near[head - 1] = entry;
+        } else {
+            // The scan from the late end is short; each entry passed moves
+            // up one place (no call to move memory).
+            let last = self.near[len - 1];
+            self.near.push(last);
+            let mut i = len - 1;
+            while i > head && !self.near[i - 1].runs_before(&entry) {
                 self.near[i] = self.near[i - 1];
                 i -= 1;
             }
-            self.near[i] = key;
-        } else {
-            self.heap.push(key);
+            self.near[i] = entry;
         }
-        EventId { seq, slot }
+        EventId { seq }
     }
 
-    /// The key that runs next (of both the sorted list and the heap).
+    /// The event that runs next (of both the sorted list and the heap).
     #[inline]
-    fn top(&self) -> Option<&Key> {
-        match (self.near.last(), self.heap.peek()) {
+    fn top(&self) -> Option<&Entry<A>> {
+        match (self.near.get(self.head), self.heap.peek()) {
             (Some(n), Some(h)) => Some(if h.runs_before(n) { h } else { n }),
             (n, None) => n,
             (None, h) => h,
         }
     }
 
-    /// Remove the key that runs next. Inlined into every pop (the
-    /// compiler had kept it a call); a run that never fills the sorted
-    /// list has an empty heap and pops the list at once.
-    #[inline(always)]
-    fn pop_key(&mut self) -> Option<Key> {
-        if self.heap.is_empty() {
-            return self.near.pop();
-        }
-        let from_heap = match (self.near.last(), self.heap.peek()) {
-            (Some(n), Some(h)) => h.runs_before(n),
-            (None, Some(_)) => true,
-            (_, None) => false,
+    /// Remove a scheduled event; it will not run. Its action, if it was
+    /// still waiting.
+    pub fn cancel(&mut self, id: EventId) -> Option<A> {
+        let seq = match self.renumbered {
+            Some((end, offset)) if id.seq < end => id.seq + offset,
+            _ => id.seq,
         };
-        if from_heap {
-            self.heap.pop()
-        } else {
-            self.near.pop()
+        // An event in the sorted list leaves it at once (a short scan; the
+        // others keep their order); one in the heap (only with more than
+        // the list holds waiting) is taken out of it. An event that already
+        // ran is in neither: nothing happens.
+        if let Some(i) = self.near[self.head..].iter().rposition(|e| e.seq == seq) {
+            return Some(self.near.remove(self.head + i).action);
         }
+        if !self.heap.iter().any(|e| e.seq == seq) {
+            return None;
+        }
+        let mut entries = std::mem::take(&mut self.heap).into_vec();
+        let i = entries.iter().position(|e| e.seq == seq)?;
+        let e = entries.swap_remove(i);
+        self.heap = entries.into();
+        Some(e.action)
     }
 
-    /// Remove a scheduled event; it will not run.
-    pub fn cancel(&mut self, id: EventId) {
-        // Only an event still waiting can be cancelled: its slot still holds
-        // its action (a slot is reused only after its event left the queue).
-        let Some(s) = self.slots.get_mut(id.slot as usize) else {
-            return;
-        };
-        if s.seq != id.seq || s.action.take().is_none() {
-            return;
-        }
-        // A key in the sorted list leaves it at once (a short scan; the
-        // others keep their order), so the list's top is always live and
-        // its slot is free again; a key in the heap waits until it comes up.
-        match self.near.iter().rposition(|k| k.seq == id.seq) {
-            Some(i) => {
-                self.near.remove(i);
-                self.free.push(id.slot);
-            }
-            None => self.cancelled += 1,
-        }
-    }
-
-    fn take(&mut self, slot: u32) -> Option<A> {
-        self.free.push(slot);
-        self.slots[slot as usize].action.take()
-    }
-
-    /// Pop the cancelled keys on top (most calls find none cancelled).
-    #[inline]
-    fn drop_cancelled(&mut self) {
-        if self.cancelled > 0 {
-            self.drop_cancelled_on_top();
-        }
-    }
-
-    #[inline]
-    fn drop_cancelled_on_top(&mut self) {
-        while self.cancelled > 0 {
-            let Some(top) = self.top() else { break };
-            if self.slots[top.slot as usize].action.is_some() {
-                break;
-            }
-            let slot = top.slot;
-            self.pop_key();
-            self.free.push(slot);
-            self.cancelled -= 1;
-        }
+    /// Whether the sequence numbers are shared with other models' queues.
+    pub fn shares_sequence(&self) -> bool {
+        self.shared_seq.is_some()
     }
 
     /// Take sequence numbers from `counter` from now on, which other
     /// queues share. The events already waiting keep their order and come
     /// after every event the counter numbered before (they were scheduled
     /// later); their handles stay valid.
-    /// Whether the sequence numbers are shared with other models' queues.
-    pub fn shares_sequence(&self) -> bool {
-        self.shared_seq.is_some()
-    }
-
     pub fn share_sequence(&mut self, counter: &Arc<AtomicU64>) {
         if self.shared_seq.is_some() {
             return;
         }
         let offset = counter.fetch_add(self.next_seq, AtomicOrdering::Relaxed);
         if offset > 0 {
-            // The same offset for every key keeps the sorted list sorted.
-            for k in &mut self.near {
-                k.seq += offset;
+            // The same offset for every event keeps the sorted list sorted.
+            for e in &mut self.near[self.head..] {
+                e.seq += offset;
             }
-            let keys = std::mem::take(&mut self.heap).into_vec();
-            self.heap = keys
+            let entries = std::mem::take(&mut self.heap).into_vec();
+            self.heap = entries
                 .into_iter()
-                .map(|mut k| {
-                    k.seq += offset;
-                    k
+                .map(|mut e| {
+                    e.seq += offset;
+                    e
                 })
                 .collect();
+            // The counter hands out numbers from offset + next_seq on, so
+            // the handles below next_seq are all of this queue's own.
+            self.renumbered = Some((self.next_seq, offset));
         }
         self.shared_seq = Some(Arc::clone(counter));
     }
@@ -281,35 +235,68 @@ impl<A> Queue<A> {
     /// The ordering key of the next event to run: time, priority and
     /// scheduling sequence (earlier first, higher priority first, lower
     /// sequence first).
-    pub fn next_key(&mut self) -> Option<(Ms, Priority, u64)> {
-        self.drop_cancelled();
+    pub fn next_key(&self) -> Option<(Ms, Priority, u64)> {
         self.top().map(|e| (e.time, e.priority, e.seq))
     }
 
     /// The time of the next event to run.
-    pub fn next_time(&mut self) -> Option<Ms> {
-        self.drop_cancelled();
+    #[inline]
+    pub fn next_time(&self) -> Option<Ms> {
         self.top().map(|e| e.time)
     }
 
+    /// Remove the event that runs next (the tests' view of `pop_entry`).
+    #[cfg(test)]
     pub fn pop(&mut self) -> Option<(Ms, A)> {
-        // Cancelled events are skipped here rather than by a separate scan:
-        // after `next_time` the top is live, so this pops once.
-        loop {
-            let key = self.pop_key()?;
-            match self.take(key.slot) {
-                Some(action) => return Some((key.time, action)),
-                None => self.cancelled -= 1,
-            }
+        self.pop_entry().map(|e| (e.time, e.action))
+    }
+
+    /// Remove the event that runs next, as the entry itself: the run loop
+    /// reads its time and action in place (no copy into a pair). A run that
+    /// never fills the sorted list has an empty heap and pops the list at
+    /// once.
+    #[inline]
+    pub(crate) fn pop_entry(&mut self) -> Option<Entry<A>> {
+        if self.heap.is_empty() {
+            self.pop_near()
+        } else {
+            self.pop_either()
+        }
+    }
+
+    /// Remove the first waiting event of the sorted list.
+    #[inline]
+    fn pop_near(&mut self) -> Option<Entry<A>> {
+        let e = *self.near.get(self.head)?;
+        self.head += 1;
+        if self.head == self.near.len() {
+            self.near.clear();
+            self.head = 0;
+        }
+        Some(e)
+    }
+
+    #[cold]
+    fn pop_either(&mut self) -> Option<Entry<A>> {
+        let from_heap = match (self.near.get(self.head), self.heap.peek()) {
+            (Some(n), Some(h)) => h.runs_before(n),
+            (None, Some(_)) => true,
+            (_, None) => false,
+        };
+        if from_heap {
+            self.heap.pop()
+        } else {
+            self.pop_near()
         }
     }
 
     /// The actions still waiting, each with its scheduling sequence number
     /// (in no particular order).
     pub fn waiting(&self) -> impl Iterator<Item = (u64, &A)> {
-        self.slots
+        self.near[self.head..]
             .iter()
-            .filter_map(|s| s.action.as_ref().map(|a| (s.seq, a)))
+            .chain(self.heap.iter())
+            .map(|e| (e.seq, &e.action))
     }
 }
 
@@ -398,8 +385,8 @@ mod tests {
                 q.cancel(*id);
             }
         }
-        // A freed slot taken by a new event: the old handle no longer
-        // cancels it.
+        // A new event after the cancellations: an old handle, cancelled
+        // already, does not cancel it.
         let late = q.schedule(60, Priority::num(0), 1000);
         expected.push((60, std::cmp::Reverse(Priority::num(0)), 1000));
         q.cancel(ids[0]);
@@ -410,6 +397,45 @@ mod tests {
         assert_eq!(got, want);
         q.cancel(late);
         assert_eq!(q.next_time(), None);
+    }
+
+    #[test]
+    fn events_at_now_and_later_keep_the_order_as_places_are_reused() {
+        // As a run schedules: mostly at the current time (high or low
+        // priority) or later than everything waiting, popping one event
+        // at a time; the order must be a full sort's.
+        let mut q = Queue::default();
+        let mut expected: Vec<(Ms, std::cmp::Reverse<Priority>, u64)> = Vec::new();
+        let mut now = 0;
+        let mut seq = 0u64;
+        for round in 0..2000u64 {
+            let n = 1 + round % 3;
+            for j in 0..n {
+                let (delay, priority) = match (round * 7 + j * 3) % 5 {
+                    0 => (0, Priority::MAX),
+                    1 => (0, Priority::MIN),
+                    2 => (0, Priority::num(0)),
+                    3 => (50, Priority::num(0)),
+                    _ => (1 + (round % 13), Priority::num(-1)),
+                };
+                q.schedule(now + delay, priority, seq);
+                expected.push((now + delay, std::cmp::Reverse(priority), seq));
+                seq += 1;
+            }
+            for _ in 0..n.min(2) {
+                expected.sort();
+                if expected.is_empty() {
+                    break;
+                }
+                let first = expected.remove(0);
+                now = first.0;
+                assert_eq!(q.pop(), Some((first.0, first.2)));
+            }
+        }
+        expected.sort();
+        let rest: Vec<_> = std::iter::from_fn(|| q.pop()).collect();
+        let want: Vec<_> = expected.iter().map(|e| (e.0, e.2)).collect();
+        assert_eq!(rest, want);
     }
 
     #[test]
