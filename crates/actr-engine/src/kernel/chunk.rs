@@ -138,6 +138,19 @@ pub struct ChunkStore {
     released: usize,
     /// Where each slot was last set in a wide chunk ([`ChunkStore::set_slot`]).
     set_places: SlotHints,
+    /// Shared by a compiled model's copies: how many chunks the last copy
+    /// dropped had made, so the next copy reserves room for them at once
+    /// ([`ChunkStore::reserve_as_reached`]) instead of growing its arrays
+    /// step by step (each step copies them).
+    reached: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
+}
+
+impl Drop for ChunkStore {
+    fn drop(&mut self) {
+        if let Some(reached) = &self.reached {
+            reached.store(self.chunks.len(), std::sync::atomic::Ordering::Relaxed);
+        }
+    }
 }
 
 /// Where each slot (by id) was last set in a wide chunk: the navigation
@@ -298,6 +311,30 @@ impl ChunkStore {
     pub(crate) fn reserve(&mut self, n: usize) {
         self.chunks.reserve(n);
         self.by_name.reserve(n);
+    }
+
+    /// Make this store (a compiled model's) share with its copies how many
+    /// chunks a copy reached ([`ChunkStore::reserve_as_reached`]).
+    pub(crate) fn track_reached(&mut self) {
+        self.reached = Some(Default::default());
+    }
+
+    /// Room for as many chunks as the last dropped copy of the same
+    /// compiled model reached (none before one is dropped): a copy of a
+    /// replicated model makes about as many. What it reserves is what
+    /// that copy used, no more; so at most one previous run's arrays.
+    /// The chunks' names are new symbols, so `names` reserves as many.
+    pub(crate) fn reserve_as_reached(&mut self, names: &mut Names) {
+        let Some(reached) = &self.reached else {
+            return;
+        };
+        let more = reached
+            .load(std::sync::atomic::Ordering::Relaxed)
+            .saturating_sub(self.chunks.len());
+        // Exactly that: no amortized growth on top.
+        self.chunks.reserve_exact(more);
+        self.by_name.reserve_exact(more);
+        names.reserve_symbols(more);
     }
 
     /// Create a chunk with a given (unused) name.
@@ -586,6 +623,37 @@ mod tests {
         let copy = store.copy(&mut names, j);
         assert_eq!(names.symbol_name(first), "J-0");
         assert_eq!(names.symbol_name(store.own_name(copy)), "J-1");
+    }
+
+    #[test]
+    fn a_copy_reserves_what_the_last_dropped_copy_reached() {
+        let mut names = Names::default();
+        let mut template = ChunkStore::default();
+        template.create(names.symbol("G"), vec![]);
+        // Not tracked: a copy reserves nothing.
+        let mut untracked = template.clone();
+        untracked.reserve_as_reached(&mut names);
+        assert_eq!(untracked.chunks.capacity(), 1);
+        template.track_reached();
+        // No copy dropped yet: nothing reserved.
+        let mut first = template.clone();
+        first.reserve_as_reached(&mut names);
+        assert_eq!(first.chunks.capacity(), 1);
+        for _ in 0..100 {
+            let name = first.new_name(&mut names, "CHUNK");
+            first.create(name, vec![]);
+        }
+        drop(first);
+        let mut second = template.clone();
+        second.reserve_as_reached(&mut names);
+        assert!(second.chunks.capacity() >= 101);
+        assert!(second.by_name.capacity() >= template.by_name.len() + 100);
+        // A shorter copy dropped: the next reserves what it reached only.
+        second.create(names.symbol("H"), vec![]);
+        drop(second);
+        let mut third = template.clone();
+        third.reserve_as_reached(&mut names);
+        assert_eq!(third.chunks.capacity(), 2);
     }
 
     #[test]

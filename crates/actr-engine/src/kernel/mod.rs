@@ -245,7 +245,7 @@ impl Kernel {
         if !self.copyable() {
             return None;
         }
-        Some(Kernel {
+        let mut k = Kernel {
             names: self.names.clone(),
             chunks: self.chunks.clone(),
             dm: self.dm.clone(),
@@ -276,7 +276,9 @@ impl Kernel {
             esc_check_due: self.esc_check_due,
             param_texts: self.param_texts.clone(),
             host_call: None,
-        })
+        };
+        k.chunks.reserve_as_reached(&mut k.names);
+        Some(k)
     }
 
     // ----- buffers -------------------------------------------------------

@@ -122,7 +122,8 @@ impl Engine {
                 self.models.len()
             )));
         }
-        let (Some(model), Some(definition)) = (self.models.pop(), self.definitions.pop()) else {
+        let (Some(mut model), Some(definition)) = (self.models.pop(), self.definitions.pop())
+        else {
             return Err(copy_refused("it defines no model"));
         };
         // Refused now rather than at the first copy (the modules are what
@@ -133,6 +134,8 @@ impl Engine {
                 "a module, a task or a post-event hook of it cannot be copied",
             ));
         }
+        // Its copies reserve room for as many chunks as the last one made.
+        model.k.chunks.track_reached();
         let printed = std::mem::take(&mut *log.lock().unwrap_or_else(|e| e.into_inner()));
         Ok(CompiledModel {
             model,
