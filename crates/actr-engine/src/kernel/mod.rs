@@ -256,7 +256,7 @@ impl Kernel {
         if !self.copyable() {
             return None;
         }
-        Some(Kernel {
+        let mut k = Kernel {
             names: self.names.clone(),
             chunks: self.chunks.clone(),
             dm: self.dm.clone(),
@@ -289,7 +289,9 @@ impl Kernel {
             esc_check_due: self.esc_check_due,
             param_texts: self.param_texts.clone(),
             host_call: None,
-        })
+        };
+        k.chunks.reserve_as_reached(&mut k.names);
+        Some(k)
     }
 
     // ----- buffers -------------------------------------------------------
