@@ -46,6 +46,17 @@ pub struct Visicon {
     pending: bool,
     /// Features changed since the last proc-display (ids).
     changed: Vec<u64>,
+    /// ACT-R's proc-display locks (`lock-vision`): while one is held a
+    /// proc-display event only marks the display `blocked`; the last unlock
+    /// processes it.
+    locks: u32,
+    /// A proc-display came while locked.
+    blocked: bool,
+    /// The lock `warn-vision` took when a production requesting the visual
+    /// buffer was selected; that request releases it.
+    visual_lock: bool,
+    /// The visual buffer, whose requests take and release that lock.
+    visual_buffer: Option<BufferId>,
     /// The slots every added feature is looked at for.
     slots: VisiconSlots,
 }
@@ -75,6 +86,7 @@ const SET_VISLOC_DEFAULT: u32 = 9;
 const CLEAR: u32 = 7;
 const CHANGE_STATE: u32 = 8;
 const ERASE_STUFFED: u32 = 10;
+const UNLOCK_VISION: u32 = 11;
 
 /// The vision module's chunk types (its row in the table of built-in
 /// modules defines them in every model).
@@ -177,6 +189,21 @@ const WIDTH: usize = 4;
 const HEIGHT: usize = 5;
 
 impl Kernel {
+    /// ACT-R's `warn-vision`, called when conflict resolution selects a
+    /// production: if it requests the visual buffer, the display is locked
+    /// until that request, so a change of the scene in between is processed
+    /// (stuffing, re-encoding, `visicon-update`) only after the production
+    /// has fired, as in the reference.
+    pub(crate) fn warn_vision(&mut self, mut requests: impl Iterator<Item = BufferId>) {
+        let Some(visual) = self.visicon.visual_buffer else {
+            return;
+        };
+        if !self.visicon.visual_lock && requests.any(|b| b == visual) {
+            self.visicon.visual_lock = true;
+            self.visicon.locks += 1;
+        }
+    }
+
     fn schedule_proc_display(&mut self) {
         if !self.visicon.pending {
             self.visicon.pending = true;
@@ -885,11 +912,61 @@ impl VisionModule {
         chosen
     }
 
+    /// ACT-R's process-display: stuff the visual-location buffer, print
+    /// `visicon-update`, re-encode what changed under attention.
+    fn process_display(&mut self, k: &mut Kernel, me: ModuleId) {
+        k.visicon.pending = false;
+        // Swapped with the spare list, given back below: no new
+        // vector per display change.
+        let mut changed = std::mem::take(&mut self.changed_spare);
+        std::mem::swap(&mut changed, &mut k.visicon.changed);
+        self.stuff(k, me);
+        k.schedule_module_event(
+            me,
+            0,
+            Priority::num(0),
+            VISICON_UPDATE,
+            0,
+            Level::Medium,
+            || "visicon-update".into(),
+        );
+        // The attended feature changed or disappeared, or something
+        // changed at the attended location without an object:
+        // re-encode.
+        let reencode = match (self.attended, self.lost) {
+            (Some((id, l)), _) => changed.contains(&id).then_some(l),
+            (None, Some(l)) => self
+                .feature_at(k, l)
+                .is_some_and(|id| changed.contains(&id))
+                .then_some(l),
+            (None, None) => None,
+        };
+        if let Some(loc) = reencode.filter(|_| !self.busy) {
+            let latency = seconds_to_ms(f64::from(k.params.visual_attention_latency)).max(0) as Ms;
+            self.busy = true;
+            let detail = Self::location_detail(k, Level::Medium, "Encoding-complete", loc);
+            self.pending = Some(k.schedule_module_event(
+                me,
+                latency,
+                Priority::num(0),
+                REENCODE,
+                0,
+                Level::Medium,
+                || detail.unwrap_or_default(),
+            ));
+        }
+        changed.clear();
+        self.changed_spare = changed;
+    }
+
     fn stuff(&mut self, k: &mut Kernel, me: ModuleId) {
         let Some(buffer) = self.location_buffer else {
             return;
         };
-        if k.buffer(buffer).chunk.is_some() || k.visicon.features.is_empty() {
+        // No stuffing while the display is locked (the reference's
+        // stuff-visloc-buffer checks the lock count).
+        if k.buffer(buffer).chunk.is_some() || k.visicon.features.is_empty() || k.visicon.locks > 0
+        {
             return;
         }
         if self.stuff_spec.is_none() && self.default_stuff.is_none() {
@@ -945,6 +1022,10 @@ impl Module for VisionModule {
         }
     }
     fn reset(&mut self, k: &mut Kernel, _me: ModuleId) {
+        k.visicon.locks = 0;
+        k.visicon.blocked = false;
+        k.visicon.visual_lock = false;
+        k.visicon.visual_buffer = k.find_buffer("VISUAL");
         *self = VisionModule {
             location_buffer: k.find_buffer("VISUAL-LOCATION"),
             visual_buffer: k.find_buffer("VISUAL"),
@@ -991,6 +1072,12 @@ impl Module for VisionModule {
             return Ok(());
         }
         // The visual buffer: cmd move-attention / clear / start-tracking.
+        // Any request releases warn-vision's lock, at the end of this
+        // time step (the reference's unlock-vision: :min, maintenance).
+        if k.visicon.visual_lock {
+            k.visicon.visual_lock = false;
+            k.schedule_maintenance_at(me, 0, Priority::MIN, UNLOCK_VISION, 0);
+        }
         let cmd_slot = self.names.cmd.get(&mut k.names);
         // The command as one of the known names (no text made per request;
         // an unknown one is copied for its warning).
@@ -1134,50 +1221,14 @@ impl Module for VisionModule {
     }
     fn event(&mut self, k: &mut Kernel, me: ModuleId, code: u32, arg: u64) {
         match code {
-            PROC_DISPLAY => {
-                k.visicon.pending = false;
-                // Swapped with the spare list, given back below: no new
-                // vector per display change.
-                let mut changed = std::mem::take(&mut self.changed_spare);
-                std::mem::swap(&mut changed, &mut k.visicon.changed);
-                self.stuff(k, me);
-                k.schedule_module_event(
-                    me,
-                    0,
-                    Priority::num(0),
-                    VISICON_UPDATE,
-                    0,
-                    Level::Medium,
-                    || "visicon-update".into(),
-                );
-                // The attended feature changed or disappeared, or something
-                // changed at the attended location without an object:
-                // re-encode.
-                let reencode = match (self.attended, self.lost) {
-                    (Some((id, l)), _) => changed.contains(&id).then_some(l),
-                    (None, Some(l)) => self
-                        .feature_at(k, l)
-                        .is_some_and(|id| changed.contains(&id))
-                        .then_some(l),
-                    (None, None) => None,
-                };
-                if let Some(loc) = reencode.filter(|_| !self.busy) {
-                    let latency =
-                        seconds_to_ms(f64::from(k.params.visual_attention_latency)).max(0) as Ms;
-                    self.busy = true;
-                    let detail = Self::location_detail(k, Level::Medium, "Encoding-complete", loc);
-                    self.pending = Some(k.schedule_module_event(
-                        me,
-                        latency,
-                        Priority::num(0),
-                        REENCODE,
-                        0,
-                        Level::Medium,
-                        || detail.unwrap_or_default(),
-                    ));
+            PROC_DISPLAY if k.visicon.locks > 0 => k.visicon.blocked = true,
+            PROC_DISPLAY => self.process_display(k, me),
+            UNLOCK_VISION => {
+                k.visicon.locks = k.visicon.locks.saturating_sub(1);
+                if k.visicon.locks == 0 && k.visicon.blocked {
+                    k.visicon.blocked = false;
+                    self.process_display(k, me);
                 }
-                changed.clear();
-                self.changed_spare = changed;
             }
             VISICON_UPDATE => {}
             SET_VISLOC_DEFAULT => {

@@ -737,6 +737,10 @@ impl Procedural {
         } else {
             k.unscheduled_events += 1 + p.read_order.len() as u64;
         }
+        k.warn_vision(p.actions.iter().filter_map(|a| match a {
+            RhsAction::Request { buffer, .. } => Some(*buffer),
+            _ => None,
+        }));
         if k.params.ul {
             self.history.push((pi as u32, k.now));
         }

@@ -47,6 +47,7 @@ mod unknown_productions;
 mod user_module;
 mod utility;
 mod vectors;
+mod visual_lock;
 
 use actr_engine::Captured;
 use actr_engine::{ChunkId, Engine, Kernel, Model, Output};
