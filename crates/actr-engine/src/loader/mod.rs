@@ -9,6 +9,7 @@
 //! commands and parameters); nothing below uses the loader.
 
 mod compiled;
+mod dispatch;
 pub(crate) mod inspect;
 pub mod typed;
 
@@ -512,6 +513,13 @@ impl Engine {
         let args = &items[1..];
         let has_cmd: Vec<String> = self.host_factories.iter().map(|(n, _)| n.clone()).collect();
         let span = form.span;
+        if head == "CALL-ACT-R-COMMAND" {
+            return self.call_act_r_command(form, args);
+        }
+        if dispatch::is_function_form(&head) && dispatch::has_nested_call(args) {
+            let resolved = self.resolve_nested_calls(form)?;
+            return self.eval_command(&resolved);
+        }
         if !KNOWN_COMMANDS.contains(&head.as_str())
             && crate::modules::command_owner(&head).is_none()
         {

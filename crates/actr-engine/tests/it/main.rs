@@ -27,6 +27,7 @@ mod choices;
 mod compiled;
 mod determinism;
 mod devices;
+mod dispatcher_calls;
 mod grouped;
 mod host;
 mod imaginal_action;
