@@ -404,7 +404,11 @@ impl Model {
                 return StopReason::Runaway;
             }
             if brk {
-                self.end_run("a break event was reached");
+                if std::mem::take(&mut self.k.break_quiet) {
+                    self.k.chunks.normalize_names();
+                } else {
+                    self.end_run("a break event was reached");
+                }
                 return StopReason::Break;
             }
             if self.k.output.failed() {
@@ -519,7 +523,11 @@ impl Model {
             Action::TriggerReward(v) => format!("TRIGGER-REWARD {}", k.prin1(*v)),
             Action::PropagateReward(v) => format!("PROPAGATE-REWARD {}", k.prin1(*v)),
             Action::Module { .. } => return event.detail.as_deref().map(str::to_string),
-            Action::Break => "BREAK-EVENT".into(),
+            Action::Break => match &event.detail {
+                Some(d) => format!("BREAK-EVENT {d}"),
+                None => "BREAK-EVENT".into(),
+            },
+            Action::PrintInstantiation(_) => return None,
         })
     }
 
@@ -529,6 +537,27 @@ impl Model {
             f(m.as_mut(), &mut self.k);
             self.modules[i] = Some(m);
         }
+    }
+
+    /// The selected production with its variables shown as their values,
+    /// on the command output (a `pbreak` production's selection).
+    fn print_instantiation(&mut self, pi: usize) {
+        let p = &self.procedural.productions[pi];
+        let bindings = match &self.procedural.selected {
+            Some((sel, b)) if *sel as usize == pi => b.as_slice(),
+            _ => &[],
+        };
+        let k = &self.k;
+        let bound = |var: &str| -> Option<String> {
+            let at = p
+                .var_names
+                .iter()
+                .position(|n| n.eq_ignore_ascii_case(var))?;
+            bindings.get(at).copied().flatten().map(|v| k.prin1(v))
+        };
+        let text = crate::procedural::format::printed_production(&p.definition, &bound)
+            .unwrap_or_else(|| p.definition.to_string());
+        self.k.command_output(&text);
     }
 
     /// Execute one event.
@@ -641,7 +670,11 @@ impl Model {
                 let id = event.module;
                 self.with_module(id, |m, k| m.event(k, id, code, arg));
             }
-            Action::Break => self.k.break_requested = true,
+            Action::Break => {
+                self.k.break_requested = true;
+                self.k.break_quiet = event.detail.is_some();
+            }
+            Action::PrintInstantiation(p) => self.print_instantiation(p as usize),
         }
         if !self.k.cleared.is_empty() {
             let mut cleared = std::mem::take(&mut self.k.cleared);

@@ -62,9 +62,14 @@ impl Model {
         self.execute_next()
     }
     /// End a run made of [`Model::run_next_event`] steps as every run
-    /// ends: chunk names normalized, `Stopped because REASON` traced.
+    /// ends: chunk names normalized, `Stopped because REASON` traced (not
+    /// after a `pbreak` production's break, as in the reference).
     pub fn end_stepped_run(&mut self, reason: &str) {
-        self.end_run(reason);
+        if std::mem::take(&mut self.k.break_quiet) {
+            self.k.chunks.normalize_names();
+        } else {
+            self.end_run(reason);
+        }
     }
     /// `(run-until-time seconds)` with the end as absolute model time in
     /// ms: like [`Model::run_full_time`], the clock advances to the end,

@@ -106,6 +106,9 @@ pub enum Action {
     },
     /// `!stop!` and `schedule-break`.
     Break,
+    /// A `pbreak` production selected: its instantiation printed (a
+    /// silent event, as the reference's print-instantiation).
+    PrintInstantiation(u32),
 }
 
 /// A scheduled event.
@@ -158,6 +161,9 @@ pub struct Kernel {
     pub(crate) cleared: Vec<(BufferId, ChunkId)>,
     /// Set by a break event: the run stops after the current event.
     pub(crate) break_requested: bool,
+    /// The break was a `pbreak` production's: as in the reference's `run`,
+    /// no "Stopped because" line follows it.
+    pub(crate) break_quiet: bool,
     /// Model name.
     pub(crate) model_name: String,
     /// With several models: the width of the model-name column (the
@@ -219,6 +225,7 @@ impl Kernel {
             spare_slots: Vec::new(),
             cleared: Vec::new(),
             break_requested: false,
+            break_quiet: false,
             model_name: String::new(),
             model_column: None,
             sym_t,
@@ -265,6 +272,7 @@ impl Kernel {
             spare_slots: self.spare_slots.clone(),
             cleared: self.cleared.clone(),
             break_requested: self.break_requested,
+            break_quiet: self.break_quiet,
             model_name: self.model_name.clone(),
             model_column: self.model_column,
             sym_t: self.sym_t,

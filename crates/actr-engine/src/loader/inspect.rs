@@ -12,6 +12,7 @@ use crate::chunk::ChunkId;
 use crate::error::EngineError;
 use crate::model::Model;
 use crate::module::Modifier;
+use crate::procedural::format::printed_production;
 use crate::production::{Condition, Pattern, QueryItem, SlotRef};
 use crate::value::Value;
 
@@ -398,103 +399,6 @@ pub(crate) fn print_visicon(m: &mut Model) -> Result<(), EngineError> {
     }
     m.k.command_output(&text);
     Ok(())
-}
-
-/// A production as the reference's `pp` and `whynot` print it: `(P NAME`,
-/// each buffer test or action as `   =GOAL>` with its slots below it
-/// (`       SLOT VALUE`, a modifier other than `=` before the slot), `isa`
-/// and the documentation string left out, ` ==>` between the sides, `)`.
-/// With `bound`, a variable is shown as its value (an instantiation).
-fn printed_production(form: &Sexpr, bound: &dyn Fn(&str) -> Option<String>) -> Option<String> {
-    let items = form.as_list()?;
-    let (head, rest) = items.split_first()?;
-    let name = rest.first()?;
-    let mut out = format!("({} {name}\n", head.to_string().to_uppercase());
-    let mut body = &rest[1..];
-    if let Some((first, tail)) = body.split_first() {
-        if matches!(first.kind, actr_reader::SexprKind::String(_)) {
-            body = tail;
-        }
-    }
-    let show = |x: &Sexpr| instantiate(x, bound);
-    let mut i = 0;
-    while i < body.len() {
-        let x = &body[i];
-        let sym = x.as_symbol().unwrap_or("");
-        if sym == "==>" {
-            out.push_str(" ==>\n");
-            i += 1;
-        } else if sym.len() > 2 && sym.starts_with('!') && sym.ends_with('!') {
-            // `!output! (…)`, `!eval! (…)`, `!bind! =x (…)`: the command and
-            // the forms up to the next section.
-            out.push_str(&format!("   {sym}"));
-            i += 1;
-            while i < body.len() && !section_start(&body[i]) {
-                out.push_str(&format!(" {}", show(&body[i])));
-                i += 1;
-            }
-            out.push('\n');
-        } else if sym.len() > 2 && sym.ends_with('>') {
-            out.push_str(&format!("   {sym}\n"));
-            i += 1;
-            // A `+buf> chunk-name` request or a `=buf> =chunk` overwrite.
-            if i < body.len()
-                && !section_start(&body[i])
-                && i + 1 < body.len()
-                && section_start(&body[i + 1])
-            {
-                out.push_str(&format!("       {}\n", show(&body[i])));
-                i += 1;
-            }
-            while i < body.len() && !section_start(&body[i]) {
-                let m = body[i].as_symbol().filter(|s| MODIFIERS.contains(s));
-                if m.is_some() {
-                    i += 1;
-                }
-                let (Some(slot), Some(value)) = (body.get(i), body.get(i + 1)) else {
-                    break;
-                };
-                i += 2;
-                if slot.as_symbol() == Some("ISA") {
-                    continue;
-                }
-                match m.filter(|&m| m != "=") {
-                    Some(m) => {
-                        out.push_str(&format!("    {m:<2} {} {}\n", show(slot), show(value)))
-                    }
-                    None => out.push_str(&format!("       {} {}\n", show(slot), show(value))),
-                }
-            }
-        } else {
-            i += 1;
-        }
-    }
-    out.push(')');
-    Some(out)
-}
-
-const MODIFIERS: [&str; 6] = ["=", "-", "<", ">", "<=", ">="];
-
-fn section_start(x: &Sexpr) -> bool {
-    x.as_symbol().is_some_and(|s| {
-        s == "==>"
-            || (s.len() > 2 && s.starts_with('!') && s.ends_with('!'))
-            || (s.len() > 2 && s.ends_with('>') && "=?+-@*".contains(&s[..1]))
-    })
-}
-
-/// A form with its bound variables replaced by their values.
-fn instantiate(x: &Sexpr, bound: &dyn Fn(&str) -> Option<String>) -> String {
-    match (x.as_symbol(), x.as_list()) {
-        (Some(s), _) if s.starts_with('=') && s.len() > 1 => {
-            bound(s).unwrap_or_else(|| x.to_string())
-        }
-        (_, Some(items)) => {
-            let parts: Vec<String> = items.iter().map(|i| instantiate(i, bound)).collect();
-            format!("({})", parts.join(" "))
-        }
-        _ => x.to_string(),
-    }
 }
 
 /// The bindings a production's buffer tests make now (each `=var` of a

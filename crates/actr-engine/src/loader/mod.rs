@@ -412,6 +412,7 @@ impl Engine {
     /// among all their queues (time, priority, order of scheduling).
     fn run_models(&mut self, limit: u64, full_time: bool) -> StopReason {
         let mut clock = self.models.iter().map(|m| m.k.now).max().unwrap_or(0);
+        let mut quiet = false;
         let reason = loop {
             let mut next: Option<(usize, (u64, Priority, u64))> = None;
             for (i, m) in self.models.iter_mut().enumerate() {
@@ -430,6 +431,7 @@ impl Engine {
                 Some((i, (t, _, _))) if t <= limit => {
                     clock = t;
                     if self.models[i].execute_next() {
+                        quiet = std::mem::take(&mut self.models[i].k.break_quiet);
                         break StopReason::Break;
                     }
                 }
@@ -451,7 +453,9 @@ impl Engine {
             StopReason::Runaway => "productions fired with no time passing",
         };
         if let Some(m) = self.models.iter_mut().find(|m| m.k.would_trace(Level::Low)) {
-            m.k.trace_run_end(text);
+            if !quiet {
+                m.k.trace_run_end(text);
+            }
         }
         reason
     }
@@ -611,6 +615,10 @@ impl Engine {
                 set_productions_enabled(m, args, head == "PENABLE");
                 Ok(())
             }
+            "PBREAK" | "PUNBREAK" => {
+                set_breakpoints(m, args, head == "PBREAK");
+                Ok(())
+            }
             "SET-SIMILARITIES" => set_similarities(&mut m.k, args),
             "SET-BASE-LEVELS" => set_base_levels(&mut m.k, args),
             "SET-ALL-BASE-LEVELS" => set_all_base_levels(&mut m.k, args, span),
@@ -658,6 +666,8 @@ const KNOWN_COMMANDS: &[&str] = &[
     "TRIGGER-REWARD",
     "PDISABLE",
     "PENABLE",
+    "PBREAK",
+    "PUNBREAK",
     "SET-SIMILARITIES",
     "SET-BASE-LEVELS",
     "SET-ALL-BASE-LEVELS",
@@ -1101,6 +1111,31 @@ fn set_productions_enabled(m: &mut Model, args: &[Sexpr], enabled: bool) {
             .and_then(|sym| m.production_index(sym));
         match found {
             Some(i) => m.procedural.productions[i].enabled = enabled,
+            None => m.k.warn(&format!("{a} is not the name of a production")),
+        }
+    }
+}
+
+/// `(pbreak name ...)` / `(punbreak name ...)`: set or clear the
+/// productions' breakpoints, as 7.27.7's `procedural-cmds.lisp` does: a
+/// name that is no production warns as `pdisable` does; `punbreak` with no
+/// names clears every breakpoint, `pbreak` with none sets nothing. Both
+/// return the productions that have a breakpoint, which a model file's
+/// load does not print, so nothing is printed here.
+fn set_breakpoints(m: &mut Model, args: &[Sexpr], on: bool) {
+    if args.is_empty() && !on {
+        for p in &mut m.procedural.productions {
+            p.breakpoint = false;
+        }
+        return;
+    }
+    for a in args {
+        let found = a
+            .as_symbol()
+            .and_then(|name| m.k.names.find_symbol(name))
+            .and_then(|sym| m.production_index(sym));
+        match found {
+            Some(i) => m.procedural.productions[i].breakpoint = on,
             None => m.k.warn(&format!("{a} is not the name of a production")),
         }
     }

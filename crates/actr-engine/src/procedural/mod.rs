@@ -722,6 +722,9 @@ impl Procedural {
                     Action::ProductionSelected(pi as u32),
                 ),
             );
+            if p.breakpoint {
+                schedule_breakpoint(k, pi, p.name);
+            }
             for &(b, query) in &p.read_order {
                 let action = if query {
                     Action::QueryBuffer(b)
@@ -736,6 +739,9 @@ impl Procedural {
             }
         } else {
             k.unscheduled_events += 1 + p.read_order.len() as u64;
+            if p.breakpoint {
+                schedule_breakpoint(k, pi, p.name);
+            }
         }
         // The reference's selection also requests the `production` buffer
         // from a silent event (procedural.lisp's production-selected); it
@@ -1029,6 +1035,35 @@ fn float_value(x: f32) -> Value {
     } else {
         Value::Float(f64::from(x))
     }
+}
+
+/// A `pbreak` production selected: as the reference's conflict resolution
+/// does, right after PRODUCTION-SELECTED (the buffer reads, which that
+/// event schedules there, come after) a silent event that prints the
+/// instantiation and a break event, `BREAK-EVENT PRODUCTION NAME`, both
+/// now at priority :max.
+fn schedule_breakpoint(k: &mut Kernel, pi: usize, name: crate::symbols::SymbolId) {
+    let detail = format!("PRODUCTION {}", k.names.symbol_name(name));
+    k.schedule(
+        0,
+        Priority::MAX,
+        ev(
+            ModuleId::PROCEDURAL,
+            Level::Low,
+            Action::PrintInstantiation(pi as u32),
+        ),
+    );
+    k.schedule(
+        0,
+        Priority::MAX,
+        Event {
+            module: ModuleId::NONE,
+            level: Level::Low,
+            maintenance: true,
+            action: Action::Break,
+            detail: Some(detail.into()),
+        },
+    );
 }
 
 pub(crate) fn ev(module: ModuleId, level: Level, action: Action) -> Event {

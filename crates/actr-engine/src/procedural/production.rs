@@ -199,6 +199,8 @@ pub struct Production {
     pub reward: Option<f32>,
     pub fixed_utility: bool,
     pub enabled: bool,
+    /// `pbreak`: the run stops when this production is selected.
+    pub breakpoint: bool,
     /// The last utility computed in conflict resolution (`:utility`).
     pub utility: Option<f32>,
     /// The first buffer tested and a slot value it must have, used to skip
@@ -1018,6 +1020,7 @@ impl Compiler<'_> {
             reward: None,
             fixed_utility: false,
             enabled: true,
+            breakpoint: false,
             utility: None,
             key,
             full_buffers,

@@ -23,6 +23,7 @@
 //! * [`compiled`]: a model compiled once and copied runs as the file
 //!   loaded afresh.
 
+mod breakpoints;
 mod choices;
 mod compiled;
 mod determinism;
