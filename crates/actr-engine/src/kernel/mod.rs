@@ -107,6 +107,9 @@ pub enum Action {
     },
     /// `!stop!` and `schedule-break`.
     Break,
+    /// A `pbreak` production selected: its instantiation printed (a
+    /// silent event, as the reference's print-instantiation).
+    PrintInstantiation(u32),
 }
 
 /// The trace text of a module's event, kept by the kernel while the event
@@ -167,6 +170,9 @@ pub struct Kernel {
     pub(crate) cleared: Vec<(BufferId, ChunkId)>,
     /// Set by a break event: the run stops after the current event.
     pub(crate) break_requested: bool,
+    /// The break was a `pbreak` production's: as in the reference's `run`,
+    /// no "Stopped because" line follows it.
+    pub(crate) break_quiet: bool,
     /// Model name.
     pub(crate) model_name: String,
     /// With several models: the width of the model-name column (the
@@ -230,6 +236,7 @@ impl Kernel {
             spare_slots: Vec::new(),
             cleared: Vec::new(),
             break_requested: false,
+            break_quiet: false,
             model_name: String::new(),
             model_column: None,
             sym_t,
@@ -278,6 +285,7 @@ impl Kernel {
             spare_slots: self.spare_slots.clone(),
             cleared: self.cleared.clone(),
             break_requested: self.break_requested,
+            break_quiet: self.break_quiet,
             model_name: self.model_name.clone(),
             model_column: self.model_column,
             sym_t: self.sym_t,
@@ -700,7 +708,7 @@ impl Kernel {
         }
     }
 
-    fn store_detail(&mut self, text: Box<str>) -> DetailId {
+    pub(crate) fn store_detail(&mut self, text: Box<str>) -> DetailId {
         let i = match self.free_details.pop() {
             Some(i) => {
                 self.details[i as usize] = Some(text);

@@ -23,10 +23,12 @@
 //! * [`compiled`]: a model compiled once and copied runs as the file
 //!   loaded afresh.
 
+mod breakpoints;
 mod choices;
 mod compiled;
 mod determinism;
 mod devices;
+mod dispatcher_calls;
 mod grouped;
 mod host;
 mod imaginal_action;
