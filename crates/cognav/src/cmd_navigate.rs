@@ -88,6 +88,11 @@ pub struct NavigateArgs {
     /// and the run ends at the goal (see docs/nxt.md).
     #[arg(long, value_name = "DEVICE")]
     pub nxt: Option<String>,
+    /// With --nxt: how long to wait for each of the brick's replies, in
+    /// milliseconds, before the request is retried (as `nxt probe
+    /// --timeout-ms`).
+    #[arg(long, default_value_t = 1000, value_name = "MS", requires = "nxt")]
+    pub link_timeout_ms: u64,
 }
 
 pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {

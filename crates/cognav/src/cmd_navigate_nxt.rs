@@ -138,7 +138,14 @@ pub fn run(
         .transpose()?;
     let link = crate::cmd_nxt::open_link("--nxt", device)?;
     let describe = link.describe();
-    let nxt_config = NxtConfig::default();
+    let defaults = NxtConfig::default();
+    let nxt_config = NxtConfig {
+        link: nxt::LinkPolicy {
+            timeout: std::time::Duration::from_millis(args.link_timeout_ms.max(1)),
+            ..defaults.link
+        },
+        ..defaults
+    };
     let robot = NxtRobot::connect(link, nxt_config)
         .with_context(|| format!("cannot connect to the brick on {describe}"))?;
     let handle = robot.stop_handle();

@@ -99,8 +99,15 @@ pub struct ProbeArgs {
     /// pseudo-terminal), or `usb` (`usb:N` for the N-th brick on USB).
     #[arg(long, value_name = "DEVICE")]
     port: String,
-    /// How long to wait for each reply, in milliseconds.
-    #[arg(long, default_value_t = 1000, value_name = "MS")]
+    /// How long to wait for each reply, in milliseconds, before the
+    /// request is retried (`--link-timeout-ms` is the same, as `navigate
+    /// --nxt` names it).
+    #[arg(
+        long,
+        default_value_t = 1000,
+        value_name = "MS",
+        visible_alias = "link-timeout-ms"
+    )]
     timeout_ms: u64,
     #[command(flatten)]
     ports: PortArgs,

@@ -16,6 +16,13 @@ mod terminal;
 
 const BIN: &str = env!("CARGO_BIN_EXE_cognav");
 
+/// The reply timeout (ms) given to every probe and navigate here whose
+/// subject is not a lost link: on a loaded machine a reply can come more
+/// than the product's 1 s late, and that must not fail them. The link-loss
+/// tests keep the product's default (they are ordered by what the brick
+/// reports, not by the timeout's length).
+const PATIENT_MS: &str = "10000";
+
 fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -245,7 +252,14 @@ fn probe_reads_the_emulated_brick() {
     let _turn = one_at_a_time();
     let emu = Emulator::start(&["--floor", "red", "--distance", "77", "--pressed", "right"]);
     let out = run_guarded(
-        Command::new(BIN).args(["nxt", "probe", "--port", &emu.pty]),
+        Command::new(BIN).args([
+            "nxt",
+            "probe",
+            "--port",
+            &emu.pty,
+            "--timeout-ms",
+            PATIENT_MS,
+        ]),
         Duration::from_secs(60),
     );
     let stdout = text(&out.stdout);
@@ -278,6 +292,8 @@ fn probe_with_other_ports() {
             "1",
             "--left-touch",
             "4",
+            "--timeout-ms",
+            PATIENT_MS,
         ]),
         Duration::from_secs(60),
     );
@@ -300,7 +316,14 @@ fn emulate_carries_a_maze() {
     .unwrap();
     let emu = Emulator::start(&["--maze", file.to_str().unwrap()]);
     let out = run_guarded(
-        Command::new(BIN).args(["nxt", "probe", "--port", &emu.pty]),
+        Command::new(BIN).args([
+            "nxt",
+            "probe",
+            "--port",
+            &emu.pty,
+            "--timeout-ms",
+            PATIENT_MS,
+        ]),
         Duration::from_secs(60),
     );
     let stdout = text(&out.stdout);
@@ -484,12 +507,14 @@ fn corridor(cells: usize) -> String {
     format!("name: corridor\ncell: 50\n\n{wall}| > {inner}  G |\n{wall}")
 }
 
-/// `cognav navigate --nxt PTY` in the corridor, its output piped.
+/// `cognav navigate --nxt PTY` in the corridor, its output piped, with a
+/// patient link ([`PATIENT_MS`]).
 fn start_navigate(dir: &std::path::Path, maze_text: &str, pty: &str) -> Child {
-    start_navigate_with(dir, maze_text, pty, &[])
+    start_navigate_with(dir, maze_text, pty, &["--link-timeout-ms", PATIENT_MS])
 }
 
-/// [`start_navigate`] with more arguments.
+/// `cognav navigate --nxt PTY` with these arguments only (the product's
+/// reply timeout unless they give one).
 fn start_navigate_with(dir: &std::path::Path, maze_text: &str, pty: &str, more: &[&str]) -> Child {
     std::fs::create_dir_all(dir).unwrap();
     let file = dir.join("corridor.maze");
@@ -672,7 +697,8 @@ fn a_black_holed_link_ends_navigate_and_the_brick_stops_by_itself() {
     let _turn = one_at_a_time();
     let served = served::Served::start(&corridor(40));
     let dir = scratch("blackhole");
-    let mut nav = start_navigate(&dir, &corridor(40), &served.path);
+    // The product's reply timeout: the lost link is the subject.
+    let mut nav = start_navigate_with(&dir, &corridor(40), &served.path, &[]);
     served.wait_driving();
     let at_loss = {
         let mut b = served.brick();
@@ -762,7 +788,12 @@ fn navigate_nxt_saves_its_run_log() {
         &dir,
         &maze,
         &served.path,
-        &["--save", log.to_str().unwrap()],
+        &[
+            "--save",
+            log.to_str().unwrap(),
+            "--link-timeout-ms",
+            PATIENT_MS,
+        ],
     );
     let status = wait_exit(&mut nav, Duration::from_secs(120));
     let (out, err) = outputs(&mut nav);
@@ -838,6 +869,7 @@ fn emulate_can_lose_the_link_under_navigate() {
     std::fs::write(&file, corridor(40)).unwrap();
     let file = file.to_str().unwrap();
     let emu = Emulator::start(&["--maze", file, "--lose-link-after-ms", "500"]);
+    // The product's reply timeout: the lost link is the subject.
     let nav = run_guarded(
         Command::new(BIN).args([
             "navigate", "--maze", file, "--time", "600", "--nxt", &emu.pty,
@@ -884,6 +916,8 @@ fn navigate_nxt_shows_progress_on_a_terminal() {
         "600",
         "--nxt",
         &served.path,
+        "--link-timeout-ms",
+        PATIENT_MS,
     ]);
     assert!(status.success(), "{seen}");
     let line = seen
@@ -916,6 +950,7 @@ fn a_closed_output_pipe_stops_the_motors() {
             "600",
         ])
         .args(["--trace", "--nxt", &served.path])
+        .args(["--link-timeout-ms", PATIENT_MS])
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

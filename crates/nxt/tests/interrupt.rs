@@ -19,7 +19,16 @@ const CHILD_ENV: &str = "NXT_INTERRUPT_TEST_CHILD";
 /// The controller: drive forward, then wait to be interrupted.
 fn child(path: &str) -> ! {
     let link = BtSerial::open(path).expect("open pty");
-    let mut robot = NxtRobot::connect(link, NxtConfig::default()).expect("connect");
+    // A reply timeout generous enough for a loaded machine (the brick does
+    // answer; the subject is the signal, not the timeout).
+    let config = NxtConfig {
+        link: nxt::LinkPolicy {
+            timeout: Duration::from_secs(10),
+            ..nxt::LinkPolicy::default()
+        },
+        ..NxtConfig::default()
+    };
+    let mut robot = NxtRobot::connect(link, config).expect("connect");
     nxt::safety::stop_on_signals(robot.stop_handle()).expect("handler");
     robot.command(MotionCommand::Forward).unwrap();
     // Ready once the brick reports that motor B has turned (on a loaded

@@ -22,6 +22,16 @@ fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     PTYS.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The product's link policy with a reply timeout generous enough for a
+/// loaded machine: these bricks do answer, and a reply more than the
+/// default 1 s late must not fail a test whose subject is not the timeout.
+fn patient() -> LinkPolicy {
+    LinkPolicy {
+        timeout: Duration::from_secs(10),
+        ..LinkPolicy::default()
+    }
+}
+
 struct Served {
     path: std::path::PathBuf,
     stop: Arc<AtomicBool>,
@@ -58,7 +68,11 @@ fn nxt_robot_over_bluetooth_framing() {
         Physical::Sonar { cm: 64 },
     ]);
     let link = BtSerial::open(&served.path).expect("open pty slave");
-    let mut robot = NxtRobot::connect(link, NxtConfig::default()).expect("connect");
+    let config = NxtConfig {
+        link: patient(),
+        ..NxtConfig::default()
+    };
+    let mut robot = NxtRobot::connect(link, config).expect("connect");
     assert_eq!(
         robot.touch().unwrap(),
         Touch {
@@ -84,7 +98,7 @@ fn nxt_robot_over_bluetooth_framing() {
 fn garbage_on_the_line_is_survived() {
     let _turn = one_at_a_time();
     let served = serve_brick([Physical::Nothing; 4]);
-    let mut brick = Brick::new(BtSerial::open(&served.path).unwrap());
+    let mut brick = Brick::with_policy(BtSerial::open(&served.path).unwrap(), patient());
     assert_eq!(brick.battery_mv().unwrap(), 8123);
     {
         use std::io::Write;
@@ -130,13 +144,13 @@ fn fake_brick(reply: fn(&[u8]) -> Vec<u8>) -> (std::path::PathBuf, Arc<AtomicBoo
     (path, stop)
 }
 
-/// One retry, no reconnect; a timeout generous enough for a loaded
-/// machine, since these fake bricks do answer.
+/// One retry, no reconnect, and [`patient`]'s timeout, since these fake
+/// bricks do answer.
 fn quick() -> LinkPolicy {
     LinkPolicy {
-        timeout: Duration::from_millis(2000),
         retries: 1,
         reconnects: 0,
+        ..patient()
     }
 }
 
