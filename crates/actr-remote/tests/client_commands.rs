@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::Client;
+use common::{ev, ok, Client};
 
 #[test]
 fn a_client_command_called_from_another_client() {
@@ -77,13 +77,6 @@ fn evaluating_a_signal_calls_its_monitors() {
 fn chunk_and_buffer_slots() {
     let addr = common::start_server();
     let mut c = Client::connect(addr);
-    let ev = |c: &mut Client, id: u32, params: &str| {
-        c.call(&format!(
-            r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
-        ))
-    };
-    let ok =
-        |id: u32, result: &str| format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#);
     assert_eq!(
         ev(
             &mut c,
@@ -180,20 +173,7 @@ fn output_speech_reaches_the_monitors_of_the_microphone() {
 
 #[test]
 fn model_commands_and_a_scheduled_server_command() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    let ev = |c: &mut Client, id: u32, params: &str| {
-        c.call(&format!(
-            r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
-        ))
-    };
-    let ok =
-        |id: u32, result: &str| format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     assert_eq!(
         ev(&mut c, 2, r#"["chunk-p", false, "x-mapping"]"#),
         ok(2, "[true]")
@@ -243,13 +223,6 @@ fn model_commands_and_a_scheduled_server_command() {
 fn spp_reads_and_sets_production_parameters() {
     let addr = common::start_server();
     let mut c = Client::connect(addr);
-    let ev = |c: &mut Client, id: u32, params: &str| {
-        c.call(&format!(
-            r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
-        ))
-    };
-    let ok =
-        |id: u32, result: &str| format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#);
     ev(
         &mut c,
         1,
@@ -287,20 +260,7 @@ fn spp_reads_and_sets_production_parameters() {
 
 #[test]
 fn chunk_commands_between_runs() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    let ev = |c: &mut Client, id: u32, params: &str| {
-        c.call(&format!(
-            r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
-        ))
-    };
-    let ok =
-        |id: u32, result: &str| format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     assert_eq!(
         ev(
             &mut c,

@@ -4,17 +4,7 @@
 
 mod common;
 
-use common::Client;
-
-fn ev(c: &mut Client, id: u32, params: &str) -> String {
-    c.call(&format!(
-        r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
-    ))
-}
-
-fn ok(id: u32, result: &str) -> String {
-    format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#)
-}
+use common::{ev, ok, Client};
 
 /// A model that reaches for the mouse, points at the window's button and
 /// clicks it.
@@ -261,13 +251,7 @@ fn answer_until_reply(c: &mut Client, id: u32) -> (Vec<serde_json::Value>, Strin
 
 #[test]
 fn a_window_handler_hears_of_a_visible_windows_changes() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     // Not a command yet: null.
     assert_eq!(
         ev(&mut c, 2, r#"["add-virtual-window-handler", false, "vv"]"#),

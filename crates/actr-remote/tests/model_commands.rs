@@ -3,17 +3,7 @@
 
 mod common;
 
-use common::Client;
-
-fn ev(c: &mut Client, id: u32, params: &str) -> String {
-    c.call(&format!(
-        r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
-    ))
-}
-
-fn ok(id: u32, result: &str) -> String {
-    format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#)
-}
+use common::{ev, ok, Client};
 
 #[test]
 fn reload_loads_the_last_model_file_again() {
@@ -48,13 +38,7 @@ fn reload_loads_the_last_model_file_again() {
 
 #[test]
 fn run_n_events_runs_that_many_events() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     assert_eq!(
         ev(&mut c, 2, r#"["run-n-events", false, 0]"#),
         ok(2, "[null]")
@@ -80,13 +64,7 @@ fn run_n_events_runs_that_many_events() {
 
 #[test]
 fn run_until_condition_asks_the_clients_condition_before_each_event() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     c.call(r#"{"method": "add", "params": ["stop?", "stop?"], "id": 2}"#);
     c.send(r#"{"method": "evaluate", "params": ["run-until-condition", false, "stop?"], "id": 3}"#);
     // Before each event: the event's time in seconds; the run waits.
@@ -147,13 +125,7 @@ fn collect_until_reply(c: &mut Client, id: u32) -> (Vec<String>, String) {
 
 #[test]
 fn buffer_chunk_prints_on_command_trace_and_names_the_chunks() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     ev(&mut c, 2, r#"["run-full-time", false, 0.1]"#);
     c.call(r#"{"method": "add", "params": ["out", "out"], "id": 3}"#);
     c.call(r#"{"method": "monitor", "params": ["command-trace", "out"], "id": 4}"#);
@@ -221,13 +193,7 @@ fn get_new_command_name_reserves_a_fresh_name() {
 
 #[test]
 fn mod_focus_and_goal_focus_inside_a_callback() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     // The model's goal-focus puts GOAL-CHUNK0 (a copy of TASK-GOAL) in.
     ev(&mut c, 2, r#"["run-n-events", false, 1]"#);
     c.call(r#"{"method": "add", "params": ["stop?", "stop?"], "id": 3}"#);
@@ -324,13 +290,7 @@ fn load_act_r_code_runs_a_file_in_the_current_state() {
 
 #[test]
 fn extend_possible_slots_names_the_slot() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     c.call(r#"{"method": "add", "params": ["warned", "warned"], "id": 2}"#);
     c.call(r#"{"method": "monitor", "params": ["warning-trace", "warned"], "id": 3}"#);
     c.send(
@@ -378,13 +338,7 @@ fn extend_possible_slots_names_the_slot() {
 
 #[test]
 fn schedule_set_buffer_chunk_puts_the_chunk_in_after_the_delay() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     c.call(r#"{"method": "add", "params": ["trace", "trace"], "id": 2}"#);
     c.call(r#"{"method": "monitor", "params": ["model-trace", "trace"], "id": 3}"#);
     let number = ev(
@@ -454,13 +408,7 @@ fn an_unknown_command_gets_the_error_naming_it() {
 
 #[test]
 fn a_real_time_stepped_run_keeps_to_the_wall_clock() {
-    let addr = common::start_server();
-    let mut c = Client::connect(addr);
-    ev(
-        &mut c,
-        1,
-        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
-    );
+    let mut c = common::choice_rt_client();
     ev(
         &mut c,
         2,

@@ -76,6 +76,30 @@ impl Client {
     }
 }
 
+/// `evaluate` of `params` (a JSON array) as request `id`; its reply.
+pub fn ev(c: &mut Client, id: u32, params: &str) -> String {
+    c.call(&format!(
+        r#"{{"method": "evaluate", "params": {params}, "id": {id}}}"#
+    ))
+}
+
+/// The reply to a successful request `id`.
+pub fn ok(id: u32, result: &str) -> String {
+    format!(r#"{{"result": {result}, "error": null, "id": {id}}}"#)
+}
+
+/// A client of a new server, with choice-rt-model.lisp loaded (request 1;
+/// its reply not checked).
+pub fn choice_rt_client() -> Client {
+    let mut c = Client::connect(start_server());
+    ev(
+        &mut c,
+        1,
+        r#"["load-act-r-model", false, "choice-rt-model.lisp"]"#,
+    );
+    c
+}
+
 /// Replay a transcript's first `limit` lines: send the client's messages,
 /// compare the server's byte for byte. The first difference, if any.
 pub fn replay(addr: SocketAddr, transcript: &str, limit: usize) -> Result<usize, String> {
