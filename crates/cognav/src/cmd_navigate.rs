@@ -93,6 +93,11 @@ pub struct NavigateArgs {
     /// values (docs/cli.md, "What a subject keeps per simulated second").
     #[arg(long)]
     pub memory: bool,
+    /// With --nxt: how long to wait for each of the brick's replies, in
+    /// milliseconds, before the request is retried (as `nxt probe
+    /// --timeout-ms`).
+    #[arg(long, default_value_t = 1000, value_name = "MS", requires = "nxt")]
+    pub link_timeout_ms: u64,
 }
 
 pub fn load_maze(spec: &str) -> anyhow::Result<maze::Maze> {
