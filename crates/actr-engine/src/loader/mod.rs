@@ -1098,22 +1098,7 @@ fn schedule_event(
 /// the reference does (`X is not the name of a production`) and the others
 /// are still set, so the load goes on.
 fn set_productions_enabled(m: &mut Model, args: &[Sexpr], enabled: bool) {
-    if args.is_empty() {
-        for p in &mut m.procedural.productions {
-            p.enabled = enabled;
-        }
-        return;
-    }
-    for a in args {
-        let found = a
-            .as_symbol()
-            .and_then(|name| m.k.names.find_symbol(name))
-            .and_then(|sym| m.production_index(sym));
-        match found {
-            Some(i) => m.procedural.productions[i].enabled = enabled,
-            None => m.k.warn(&format!("{a} is not the name of a production")),
-        }
-    }
+    set_production_flag(m, args, true, |p| p.enabled = enabled);
 }
 
 /// `(pbreak name ...)` / `(punbreak name ...)`: set or clear the
@@ -1123,9 +1108,20 @@ fn set_productions_enabled(m: &mut Model, args: &[Sexpr], enabled: bool) {
 /// return the productions that have a breakpoint, which a model file's
 /// load does not print, so nothing is printed here.
 fn set_breakpoints(m: &mut Model, args: &[Sexpr], on: bool) {
-    if args.is_empty() && !on {
-        for p in &mut m.procedural.productions {
-            p.breakpoint = false;
+    set_production_flag(m, args, !on, |p| p.breakpoint = on);
+}
+
+/// Apply `set` to the named productions (to all of them when no name is
+/// given and `all_when_none`), warning for a name that is no production.
+fn set_production_flag(
+    m: &mut Model,
+    args: &[Sexpr],
+    all_when_none: bool,
+    set: impl Fn(&mut crate::procedural::production::Production),
+) {
+    if args.is_empty() {
+        if all_when_none {
+            m.procedural.productions.iter_mut().for_each(&set);
         }
         return;
     }
@@ -1135,7 +1131,7 @@ fn set_breakpoints(m: &mut Model, args: &[Sexpr], on: bool) {
             .and_then(|name| m.k.names.find_symbol(name))
             .and_then(|sym| m.production_index(sym));
         match found {
-            Some(i) => m.procedural.productions[i].breakpoint = on,
+            Some(i) => set(&mut m.procedural.productions[i]),
             None => m.k.warn(&format!("{a} is not the name of a production")),
         }
     }
