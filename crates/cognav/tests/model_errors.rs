@@ -346,18 +346,6 @@ const CASES: &[Case] = &[
         says: "variable =mystery in production unbound is never bound",
     },
     Case {
-        name: "eval_unknown_function",
-        src: &[
-            "(define-model m",
-            "  (p launch",
-            "    =goal>",
-            "    ==>",
-            "    !eval! (launch-rockets 3)))",
-        ],
-        at: (5, 13),
-        says: "launch-rockets is not a function cognav knows",
-    },
-    Case {
         name: "output_with_two_arguments",
         src: &[
             "(define-model m",
@@ -906,6 +894,36 @@ fn a_valid_model_still_loads() {
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert_eq!(stderr, "");
+}
+
+#[test]
+fn eval_of_a_command_nobody_added_warns_when_it_fires_and_carries_on() {
+    // ACT-R looks a command up when the production fires (a client may add
+    // it after the model loaded): the model loads, the firing warns, the
+    // production's other actions happen and the run goes on.
+    let dir = scratch_dir();
+    let path = dir.join("rockets.lisp");
+    let text = "(define-model m\n  (sgp :trace-detail low)\n  (chunk-type task n)\n  \
+                (add-dm (g isa task n 1))\n  \
+                (p launch =goal> n 1 ==> !eval! (launch-rockets 3) =goal> n 2)\n  \
+                (p after =goal> n 2 ==> -goal>)\n  (goal-focus g))\n(run 1)\n";
+    std::fs::write(&path, text).expect("write the model");
+    let out = run_file(&path);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    assert!(
+        stderr.contains(
+            "Error in the right-hand side of LAUNCH: Command \"launch-rockets\" not found in the table and cannot be executed."
+        ),
+        "stderr: {stderr}"
+    );
+    assert!(
+        stdout.contains("PRODUCTION-FIRED AFTER"),
+        "stdout: {stdout}"
+    );
 }
 
 #[test]

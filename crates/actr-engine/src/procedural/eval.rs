@@ -113,9 +113,14 @@ pub enum Expr {
     Var(VarId),
     Builtin(Builtin, Vec<Expr>),
     Host(String, Vec<Expr>),
+    /// A command unknown at load, named as written: ACT-R looks a command
+    /// up when the production fires, so a client may add it after the
+    /// model is loaded (the tutorial's grouped task).
+    Deferred(String, Vec<Expr>),
 }
 
-/// Compile a form. Unknown function names are load-time errors.
+/// Compile a form. A head that cannot name a function is a load-time
+/// error; a name no function has yet is looked up at firing.
 pub(crate) fn compile(
     x: &Sexpr,
     vars: &mut Vars,
@@ -140,11 +145,11 @@ pub(crate) fn compile(
             // named (the tutorial's `("grouped-response" =name)`); host
             // commands are registered by upper-case name.
             let named;
-            let head = match &items[0].kind {
-                SexprKind::Symbol(s) => s.as_str(),
+            let (head, written) = match &items[0].kind {
+                SexprKind::Symbol(s) => (s.as_str(), None),
                 SexprKind::String(s) => {
                     named = s.to_ascii_uppercase();
-                    named.as_str()
+                    (named.as_str(), Some(s.as_str()))
                 }
                 _ => {
                     return Err(EngineError::load(
@@ -197,10 +202,10 @@ pub(crate) fn compile(
             } else if commands(head) {
                 Expr::Host(head.to_string(), args)
             } else {
-                return Err(EngineError::load(
-                    items[0].span,
-                    format!("{head} is not a function cognav knows: register it as a host command"),
-                ));
+                // Shown as written; a symbol the reader upper-cased in the
+                // lower case ACT-R's command names have.
+                let shown = written.map_or_else(|| head.to_ascii_lowercase(), str::to_string);
+                Expr::Deferred(shown, args)
             }
         }
         _ => {
@@ -268,6 +273,12 @@ pub fn eval(e: &Expr, cx: &mut EvalContext<'_>) -> Result<Option<Value>, String>
         Expr::Const(v) => Ok(*v),
         Expr::Var(v) => Ok(cx.bindings.get(v.0 as usize).copied().flatten()),
         Expr::Host(name, args) => {
+            let mut stack = [None; ARGS_ON_STACK];
+            let mut heap = Vec::new();
+            let vals = eval_args(args, cx, &mut stack, &mut heap)?;
+            (cx.hosts)(name, cx.k, vals)
+        }
+        Expr::Deferred(name, args) => {
             let mut stack = [None; ARGS_ON_STACK];
             let mut heap = Vec::new();
             let vals = eval_args(args, cx, &mut stack, &mut heap)?;

@@ -1153,9 +1153,16 @@ pub(crate) fn call_host(
     k: &mut Kernel,
     args: &[Option<Value>],
 ) -> Result<Option<Value>, String> {
-    match hosts.get_mut(name) {
+    // Known commands come upper-case (resolved at load); a deferred one
+    // comes as written and is looked up case-insensitively.
+    if let Some(f) = hosts.get_mut(name) {
+        return f(k, args);
+    }
+    match hosts.get_mut(&name.to_ascii_uppercase()) {
         Some(f) => f(k, args),
-        None => Err(format!("no host command {name}")),
+        None => Err(format!(
+            "Command \"{name}\" not found in the table and cannot be executed."
+        )),
     }
 }
 

@@ -7,7 +7,7 @@ use actr_engine::format_f32;
 use actr_engine::SymbolId;
 use actr_engine::{Kernel, Value};
 
-use crate::{engine, line, position_of, run_with};
+use crate::{chunk, engine, line, position_of, run, run_with};
 
 type Log = Arc<Mutex<Vec<String>>>;
 
@@ -158,50 +158,105 @@ fn a_condition_bind_runs_before_a_failing_variable_test() {
     assert!(r.text().contains("PRODUCTION-FIRED GO"), "{}", r.text());
 }
 
+/// The tutorial's grouped task names its command with a string and adds
+/// it only after loading the model: ACT-R looks the command up when the
+/// production fires.
+const LATE_COMMAND: &str = "(define-model m
+  (sgp :trace-detail low)
+  (chunk-type task state)
+  (define-chunks start done (job isa task state start))
+  (p answer
+     =goal> state start
+   ==>
+     !bind! =v (\"late-response\" 2)
+     !eval! (later-still =v)
+     =goal> state done)
+  (goal-focus job))";
+
 #[test]
-fn unknown_function_in_a_condition_is_a_load_error_with_its_position() {
+fn a_command_added_after_the_model_loaded_is_called_when_the_production_fires() {
+    let log: Log = Arc::default();
+    let (e, trace, warnings) = engine();
+    let mut r = run_with(e, trace, warnings, LATE_COMMAND);
+    for (name, answer) in [("late-response", 7), ("later-still", 1)] {
+        let log = log.clone();
+        r.model_mut().add_host_command(
+            name,
+            Box::new(move |k: &mut Kernel, args: &[Option<Value>]| {
+                log.lock()
+                    .unwrap()
+                    .push(format!("{name}@{}({})", k.now(), show(k, args)));
+                Ok(Some(Value::Int(answer)))
+            }),
+        );
+    }
+    r.model_mut().run(1.0);
+    assert_eq!(
+        *log.lock().unwrap(),
+        ["late-response@50(2)", "later-still@50(7)"]
+    );
+    assert_eq!(r.warnings.text(), "");
+    assert!(r
+        .text()
+        .contains(&line(50, "PROCEDURAL", "PRODUCTION-FIRED ANSWER")));
+}
+
+#[test]
+fn a_command_never_added_warns_when_the_production_fires_and_the_run_goes_on() {
+    let mut r = run(LATE_COMMAND);
+    r.model_mut().run(1.0);
+    let warnings = r.warnings.text();
+    assert!(
+        warnings.contains(
+            "Error in the right-hand side of ANSWER: Command \"late-response\" not found in the table and cannot be executed."
+        ),
+        "{warnings}"
+    );
+    assert!(
+        warnings.contains(
+            "Error in the right-hand side of ANSWER: Command \"later-still\" not found in the table and cannot be executed."
+        ),
+        "{warnings}"
+    );
+    // The production's other actions still happen: the goal is modified.
+    let k = r.model().kernel();
+    let goal = k.buffer_chunk_named("goal").expect("a goal");
+    let state = k.chunk_slot_value(goal, "state").and_then(|v| v.as_chunk());
+    assert_eq!(state, Some(chunk(k, "done")));
+}
+
+#[test]
+fn a_condition_naming_no_command_fails_to_match_with_a_warning() {
     let src = "(define-model m
   (chunk-type task state)
+  (define-chunks start done (job isa task state start))
   (p oops
      =goal> state start
      !eval! (no-such-fn 1)
    ==>
-     =goal> state done))";
-    let (mut e, _t, _w) = engine();
-    let err = e.load_str(src).expect_err("no-such-fn is not registered");
-    assert_eq!(
-        err.to_string(),
-        format!(
-            "{}: NO-SUCH-FN is not a function cognav knows: register it as a host command",
-            position_of(src, "no-such-fn")
-        )
-    );
+     =goal> state done)
+  (goal-focus job))";
+    let mut r = run(src);
+    r.model_mut().run(1.0);
+    assert!(r.warnings.text().contains(
+        "!eval! failed: Command \"no-such-fn\" not found in the table and cannot be executed."
+    ));
 }
 
 #[test]
-fn unknown_function_in_an_action_is_a_load_error_with_its_position() {
+fn a_head_that_cannot_name_a_command_is_a_load_error_with_its_position() {
     let src = "(define-model m
   (chunk-type task state)
   (p oops
      =goal> state start
    ==>
-     !bind! =v (+ 1 (not-registered 2))
+     !bind! =v (+ 1 (3 2))
      =goal> state =v))";
     let (mut e, _t, _w) = engine();
-    // Registered commands are known; others are not.
-    e.register_command(
-        "registered",
-        Box::new(|| Box::new(|_: &mut Kernel, _: &[Option<Value>]| Ok(None))),
-    );
-    let err = e
-        .load_str(src)
-        .expect_err("not-registered is not registered");
+    let err = e.load_str(src).expect_err("3 is not a function name");
     assert_eq!(
         err.to_string(),
-        format!(
-            "{}: NOT-REGISTERED is not a function cognav knows: register it as a host command",
-            position_of(src, "not-registered")
-        )
+        format!("{}: 3 is not a function name", position_of(src, "3 2"))
     );
 }
 
@@ -336,10 +391,14 @@ fn a_string_names_the_command_eval_calls() {
     let _r = run_with(e, trace, warnings, model);
     assert_eq!(*log.lock().unwrap(), ["record-response@50(\"7\")"]);
 
-    // Without the task's command the file does not load, at the name.
-    let (mut e, _, _) = engine();
-    let msg = e.load_str(model).unwrap_err().to_string();
-    let at = position_of(model, "\"record-response\"");
-    assert!(msg.contains(&at), "{msg}");
-    assert!(msg.contains("RECORD-RESPONSE"), "{msg}");
+    // Without the task's command the file loads and the firing warns,
+    // naming the command as written.
+    let r = run(model);
+    assert!(
+        r.warnings.text().contains(
+            "Error in the right-hand side of SAY: Command \"record-response\" not found in the table and cannot be executed."
+        ),
+        "{}",
+        r.warnings.text()
+    );
 }
