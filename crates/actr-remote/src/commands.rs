@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use actr_engine::{
-    ButtonSpec, Engine, ItemId, Output, Signal, Task, TaskContext, WindowId, WindowSpec,
+    ButtonSpec, Engine, ItemId, Output, Signal, Task, TaskContext, Value, WindowId, WindowSpec,
 };
 use serde_json::Value as Json;
 
@@ -2264,6 +2264,55 @@ impl Task for RemoteTask {
         let args = [model, ActValue::Str(text.to_string())];
         self.hub
             .signal_from_engine(name, &args, &mut Nested::Task(tc));
+    }
+
+    /// A production's `!eval!`/`!bind!` names a client's command (the
+    /// grouped task's `("grouped-response" =val)`): the client is called
+    /// while the model waits, with `[private, model, args...]`.
+    fn command(
+        &mut self,
+        tc: &mut TaskContext,
+        name: &str,
+        args: &[Option<Value>],
+    ) -> Option<Result<Option<Value>, String>> {
+        let implementation = lock(&self.hub.table).implementation(name).cloned();
+        let Some(Implementation::Client { owner, private }) = implementation else {
+            return None;
+        };
+        let k = tc.kernel();
+        let args: Vec<ActValue> = args.iter().map(|v| act_value_of(k, *v)).collect();
+        let model = self.hub.current_model();
+        let reply = self
+            .hub
+            .call_from_engine(owner, &private, model, &args, &mut Nested::Task(tc));
+        Some(reply.map(|values| values.first().and_then(|j| value_of_json(tc, j))))
+    }
+}
+
+/// An engine value as a client receives it: strings stay strings, chunk
+/// and symbol names are names.
+fn act_value_of(k: &actr_engine::Kernel, v: Option<Value>) -> ActValue {
+    match v {
+        None => ActValue::Nil,
+        Some(Value::Int(i)) => ActValue::Int(i),
+        Some(Value::Float(f)) => ActValue::Float(f as f32),
+        Some(v @ Value::Str(_)) => ActValue::Str(k.princ(v)),
+        Some(v) => ActValue::Name(k.prin1(v)),
+    }
+}
+
+/// A client's answer as an engine value (nil for null, false, []).
+fn value_of_json(tc: &mut TaskContext, j: &Json) -> Option<Value> {
+    match j {
+        Json::Null | Json::Bool(false) => None,
+        Json::Array(a) if a.is_empty() => None,
+        Json::Bool(true) => Some(Value::Symbol(tc.kernel().symbol_t())),
+        Json::Number(n) => Some(match n.as_i64() {
+            Some(i) => Value::Int(i),
+            None => Value::Float(f64::from(n.as_f64().unwrap_or(0.0) as f32)),
+        }),
+        Json::String(s) => Some(tc.string_value(s)),
+        other => Some(tc.string_value(&other.to_string())),
     }
 }
 

@@ -311,3 +311,52 @@ fn chunk_commands_between_runs() {
         ok(8, "[null]")
     );
 }
+
+#[test]
+fn a_production_calls_a_client_command_added_after_the_model_loaded() {
+    // The grouped task's way: the model names the command with a string,
+    // the client adds it only after load-act-r-model.
+    let dir = std::env::temp_dir().join(format!("actr-remote-late-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let model = dir.join("late.lisp");
+    std::fs::write(
+        &model,
+        r#"(clear-all)
+(define-model late
+  (sgp :v nil)
+  (chunk-type step state name answer)
+  (define-chunks ask done over (s1 isa step state ask name "7"))
+  (p ask =goal> state ask name =n ==> !bind! =v ("late-response" =n)
+     =goal> state done answer =v)
+  (p again =goal> state done answer 3 ==> !eval! ("late-response" "again")
+     =goal> state over)
+  (goal-focus s1))
+"#,
+    )
+    .expect("model file");
+    let addr = common::start_server();
+    let mut c = Client::connect(addr);
+    let path = serde_json::to_string(&model.to_string_lossy()).expect("path");
+    assert_eq!(
+        c.call(&format!(
+            r#"{{"method": "evaluate", "params": ["load-act-r-model", false, {path}], "id": 1}}"#
+        )),
+        r#"{"result": [true], "error": null, "id": 1}"#
+    );
+    c.call(r#"{"method": "add", "params": ["late-response", "late-response"], "id": 2}"#);
+    c.send(r#"{"method": "evaluate", "params": ["run", false, 1], "id": 3}"#);
+    assert_eq!(
+        c.recv().unwrap(),
+        r#"{"method": "evaluate", "params": ["late-response","LATE","7"], "id": 1}"#
+    );
+    c.send(r#"{"id": 1, "result": [3], "error": null}"#);
+    // The answer was bound: the second production matches answer 3.
+    assert_eq!(
+        c.recv().unwrap(),
+        r#"{"method": "evaluate", "params": ["late-response","LATE","again"], "id": 2}"#
+    );
+    c.send(r#"{"id": 2, "result": [null], "error": null}"#);
+    let reply = c.recv().unwrap();
+    assert!(reply.ends_with(r#""error": null, "id": 3}"#), "{reply}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -108,6 +108,17 @@ pub trait Task: Send {
     fn start(&mut self, _task: &mut TaskContext) {}
     /// A device signal or one of the task's own events.
     fn signal(&mut self, task: &mut TaskContext, signal: Signal);
+    /// A production's `!eval!`/`!bind!` named a command the model has no
+    /// host command for: `Some` if this task implements it (e.g. a
+    /// client's command of `cognav serve`), with its value or error.
+    fn command(
+        &mut self,
+        _task: &mut TaskContext,
+        _name: &str,
+        _args: &[Option<crate::value::Value>],
+    ) -> Option<Result<Option<crate::value::Value>, String>> {
+        None
+    }
 }
 
 /// What a task may do while the model runs: read the clock, schedule its
@@ -122,6 +133,11 @@ pub(crate) fn task_column() -> ModuleId {
 }
 
 impl TaskContext<'_> {
+    /// A string value (interned in the model's names), e.g. a command's
+    /// answer.
+    pub fn string_value(&mut self, text: &str) -> crate::value::Value {
+        crate::value::Value::Str(self.k.names.string(text))
+    }
     /// Model time in ms.
     pub fn now_ms(&self) -> Ms {
         self.k.now
@@ -283,6 +299,22 @@ impl Kernel {
         // Tasks added while signalling come after the old ones.
         tasks.append(&mut self.devices.tasks);
         self.devices.tasks = tasks;
+    }
+
+    /// The first task that implements command `name` calls it.
+    pub(crate) fn command_from_tasks(
+        &mut self,
+        name: &str,
+        args: &[Option<crate::value::Value>],
+    ) -> Option<Result<Option<crate::value::Value>, String>> {
+        let mut tasks = std::mem::take(&mut self.devices.tasks);
+        let answer = tasks
+            .iter_mut()
+            .flatten()
+            .find_map(|t| t.command(&mut TaskContext { k: self }, name, args));
+        tasks.append(&mut self.devices.tasks);
+        self.devices.tasks = tasks;
+        answer
     }
 
     /// Add a task: it starts now and hears the model's device signals from

@@ -1158,8 +1158,11 @@ pub(crate) fn call_host(
     if let Some(f) = hosts.get_mut(name) {
         return f(k, args);
     }
-    match hosts.get_mut(&name.to_ascii_uppercase()) {
-        Some(f) => f(k, args),
+    if let Some(f) = hosts.get_mut(&name.to_ascii_uppercase()) {
+        return f(k, args);
+    }
+    match k.command_from_tasks(name, args) {
+        Some(answer) => answer,
         None => Err(format!(
             "Command \"{name}\" not found in the table and cannot be executed."
         )),
