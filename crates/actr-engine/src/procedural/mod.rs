@@ -1153,9 +1153,19 @@ pub(crate) fn call_host(
     k: &mut Kernel,
     args: &[Option<Value>],
 ) -> Result<Option<Value>, String> {
-    match hosts.get_mut(name) {
-        Some(f) => f(k, args),
-        None => Err(format!("no host command {name}")),
+    // Known commands come upper-case (resolved at load); a deferred one
+    // comes as written and is looked up case-insensitively.
+    if let Some(f) = hosts.get_mut(name) {
+        return f(k, args);
+    }
+    if let Some(f) = hosts.get_mut(&name.to_ascii_uppercase()) {
+        return f(k, args);
+    }
+    match k.command_from_tasks(name, args) {
+        Some(answer) => answer,
+        None => Err(format!(
+            "Command \"{name}\" not found in the table and cannot be executed."
+        )),
     }
 }
 
