@@ -346,6 +346,18 @@ const CASES: &[Case] = &[
         says: "variable =mystery in production unbound is never bound",
     },
     Case {
+        name: "eval_unknown_function",
+        src: &[
+            "(define-model m",
+            "  (p launch",
+            "    =goal>",
+            "    ==>",
+            "    !eval! (launch-rockets 3)))",
+        ],
+        at: (5, 13),
+        says: "launch-rockets is not a function cognav knows",
+    },
+    Case {
         name: "output_with_two_arguments",
         src: &[
             "(define-model m",
@@ -905,7 +917,7 @@ fn eval_of_a_command_nobody_added_warns_when_it_fires_and_carries_on() {
     let path = dir.join("rockets.lisp");
     let text = "(define-model m\n  (sgp :trace-detail low)\n  (chunk-type task n)\n  \
                 (add-dm (g isa task n 1))\n  \
-                (p launch =goal> n 1 ==> !eval! (launch-rockets 3) =goal> n 2)\n  \
+                (p launch =goal> n 1 ==> !eval! (\"launch-rockets\" 3) =goal> n 2)\n  \
                 (p after =goal> n 2 ==> -goal>)\n  (goal-focus g))\n(run 1)\n";
     std::fs::write(&path, text).expect("write the model");
     let out = run_file(&path);

@@ -119,8 +119,8 @@ pub enum Expr {
     Deferred(String, Vec<Expr>),
 }
 
-/// Compile a form. A head that cannot name a function is a load-time
-/// error; a name no function has yet is looked up at firing.
+/// Compile a form. A symbol naming no known function is a load-time error;
+/// a string naming no command yet is looked up at firing.
 pub(crate) fn compile(
     x: &Sexpr,
     vars: &mut Vars,
@@ -201,11 +201,17 @@ pub(crate) fn compile(
                 Expr::Builtin(b, args)
             } else if commands(head) {
                 Expr::Host(head.to_string(), args)
+            } else if let Some(written) = written {
+                // A string names a dispatcher command, which ACT-R looks up
+                // when the production fires: a client may add it later.
+                Expr::Deferred(written.to_string(), args)
             } else {
-                // Shown as written; a symbol the reader upper-cased in the
-                // lower case ACT-R's command names have.
-                let shown = written.map_or_else(|| head.to_ascii_lowercase(), str::to_string);
-                Expr::Deferred(shown, args)
+                // A symbol names a Lisp function, which cognav cannot have
+                // unless it is registered by the time the model loads.
+                return Err(EngineError::load(
+                    items[0].span,
+                    format!("{head} is not a function cognav knows: register it as a host command"),
+                ));
             }
         }
         _ => {

@@ -169,7 +169,7 @@ const LATE_COMMAND: &str = "(define-model m
      =goal> state start
    ==>
      !bind! =v (\"late-response\" 2)
-     !eval! (later-still =v)
+     !eval! (\"later-still\" =v)
      =goal> state done)
   (goal-focus job))";
 
@@ -232,7 +232,7 @@ fn a_condition_naming_no_command_fails_to_match_with_a_warning() {
   (define-chunks start done (job isa task state start))
   (p oops
      =goal> state start
-     !eval! (no-such-fn 1)
+     !eval! (\"no-such-fn\" 1)
    ==>
      =goal> state done)
   (goal-focus job))";
