@@ -12,6 +12,25 @@ use clap::{CommandFactory, Parser, Subcommand};
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+/// Let the allocator back its arenas with the kernel's transparent huge
+/// pages (2 MiB) where the kernel allows it: a model of a million chunks
+/// touches a gigabyte, and with 4 KiB pages about half of its load time
+/// went to page faults (`cognav run` of an add-dm of 1 M chunks: 1.4 s of
+/// system time, 0.1 s with huge pages; small runs' memory unchanged). An
+/// environment setting `MIMALLOC_ALLOW_LARGE_OS_PAGES` still wins.
+fn allow_huge_pages() {
+    // mimalloc's `mi_option_allow_large_os_pages` (its option 6), from the
+    // C library the `mimalloc` crate links.
+    const ALLOW_LARGE_OS_PAGES: std::ffi::c_int = 6;
+    unsafe extern "C" {
+        fn mi_option_set(option: std::ffi::c_int, value: std::ffi::c_long);
+    }
+    if std::env::var_os("MIMALLOC_ALLOW_LARGE_OS_PAGES").is_none() {
+        // SAFETY: sets one of the allocator's options; any value is valid.
+        unsafe { mi_option_set(ALLOW_LARGE_OS_PAGES, 1) };
+    }
+}
+
 mod cmd_bench;
 mod cmd_maze;
 mod cmd_navigate;
@@ -79,6 +98,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    allow_huge_pages();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
