@@ -585,7 +585,7 @@ impl Kernel {
         code: u32,
         arg: u64,
     ) -> EventId {
-        self.schedule_untraced(module, delay, code, arg, true)
+        self.schedule_untraced(module, delay, Priority::num(0), code, arg, true)
     }
 
     /// A maintenance event at a given priority.
@@ -597,23 +597,13 @@ impl Kernel {
         code: u32,
         arg: u64,
     ) -> EventId {
-        self.schedule(
-            delay,
-            priority,
-            Event {
-                module,
-                level: Level::High,
-                maintenance: true,
-                action: Action::Module { code, arg },
-                detail: None,
-            },
-        )
+        self.schedule_untraced(module, delay, priority, code, arg, true)
     }
 
     /// Schedule one of a module's own events that never prints but is a
     /// model event (it wakes a waiting conflict resolution).
     pub fn schedule_silent(&mut self, module: ModuleId, delay: Ms, code: u32, arg: u64) -> EventId {
-        self.schedule_untraced(module, delay, code, arg, false)
+        self.schedule_untraced(module, delay, Priority::num(0), code, arg, false)
     }
 
     /// The silent maintenance event a goal-focus schedules after the goal
@@ -640,13 +630,14 @@ impl Kernel {
         &mut self,
         module: ModuleId,
         delay: Ms,
+        priority: Priority,
         code: u32,
         arg: u64,
         maintenance: bool,
     ) -> EventId {
         self.schedule(
             delay,
-            Priority::num(0),
+            priority,
             Event {
                 module,
                 level: Level::High,
