@@ -742,6 +742,19 @@ fn run_file(path: &Path) -> Output {
         .expect("run cognav")
 }
 
+/// Write `text` as the model file `name` in a fresh folder, run it, and
+/// give the outcome with its standard output and error as text.
+fn run_text(name: &str, text: &str) -> (Output, String, String) {
+    let dir = scratch_dir();
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write the model");
+    let out = run_file(&path);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    (out, stdout, stderr)
+}
+
 /// What is wrong with the outcome of a case, if anything.
 fn check(case: &Case, path: &Path, out: &Output) -> Option<String> {
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -913,17 +926,11 @@ fn eval_of_a_command_nobody_added_warns_when_it_fires_and_carries_on() {
     // ACT-R looks a command up when the production fires (a client may add
     // it after the model loaded): the model loads, the firing warns, the
     // production's other actions happen and the run goes on.
-    let dir = scratch_dir();
-    let path = dir.join("rockets.lisp");
     let text = "(define-model m\n  (sgp :trace-detail low)\n  (chunk-type task n)\n  \
                 (add-dm (g isa task n 1))\n  \
                 (p launch =goal> n 1 ==> !eval! (\"launch-rockets\" 3) =goal> n 2)\n  \
                 (p after =goal> n 2 ==> -goal>)\n  (goal-focus g))\n(run 1)\n";
-    std::fs::write(&path, text).expect("write the model");
-    let out = run_file(&path);
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    let _ = std::fs::remove_dir_all(&dir);
+    let (out, stdout, stderr) = run_text("rockets.lisp", text);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
     assert!(
@@ -941,14 +948,8 @@ fn eval_of_a_command_nobody_added_warns_when_it_fires_and_carries_on() {
 #[test]
 fn goal_focus_of_an_undefined_chunk_warns_and_carries_on() {
     // ACT-R warns and leaves the goal as it was; the model still runs.
-    let dir = scratch_dir();
-    let path = dir.join("nobody.lisp");
     let text = "(define-model m\n  (sgp :trace-detail low)\n  (goal-focus nobody))\n(run 1)\n";
-    std::fs::write(&path, text).expect("write the model");
-    let out = run_file(&path);
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    let _ = std::fs::remove_dir_all(&dir);
+    let (out, stdout, stderr) = run_text("nobody.lisp", text);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert_eq!(
         stderr,
@@ -962,16 +963,10 @@ fn a_bad_parameter_value_warns_in_actr_words_and_the_model_goes_on() {
     // ACT-R's sgp checks each value, warns with the parameter's own
     // wording, leaves the parameter as it was and goes on (7.27.7's
     // test-and-set-parameter-value); the model still runs.
-    let dir = scratch_dir();
-    let path = dir.join("bad-values.lisp");
     let text =
         "(define-model m\n  (sgp :esc 3)\n  (sgp :esc t :lf -1)\n  (sgp :trace-detail loud)\n  \
                 (sgp :seed 5)\n  (sgp :seed (1 -2))\n  (sgp :trace-detail low :lf))\n(run 1)\n";
-    std::fs::write(&path, text).expect("write the model");
-    let out = run_file(&path);
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    let _ = std::fs::remove_dir_all(&dir);
+    let (out, stdout, stderr) = run_text("bad-values.lisp", text);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert_eq!(
         stderr,
@@ -990,15 +985,9 @@ fn a_bad_parameter_value_warns_in_actr_words_and_the_model_goes_on() {
 fn bad_spp_settings_warn_in_actr_words_and_the_model_goes_on() {
     // The utility module's spp warns for an unknown production, an unknown
     // parameter and a bad value, and goes on with the rest.
-    let dir = scratch_dir();
-    let path = dir.join("bad-spp.lisp");
     let text = "(define-model m\n  (sgp :v nil)\n  (p ok ?goal> buffer empty ==> !stop!)\n  \
                 (spp nope :u 1)\n  (spp ok :zap 1)\n  (spp ok :u high :at 0.1)\n  (spp ok :reward 3)\n  (spp ok :at))\n(run 1)\n";
-    std::fs::write(&path, text).expect("write the model");
-    let out = run_file(&path);
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    let _ = std::fs::remove_dir_all(&dir);
+    let (out, stdout, stderr) = run_text("bad-spp.lisp", text);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert_eq!(
         stderr,
